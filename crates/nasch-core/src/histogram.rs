@@ -1,0 +1,146 @@
+//! Integer-count histograms of non-negative integers (gaps, distances between jams).
+
+use std::collections::BTreeMap;
+
+/// Values below this are counted in a dense array; larger ones (rare: the gap in front of a lone
+/// vehicle on a huge ring) in a sparse map, so memory stays bounded whatever `L` is.
+const DENSE_LIMIT: u64 = 1 << 16;
+
+/// Exact counts of integer observations. Histograms merge exactly (integer addition), so the
+/// result of a run does not depend on the order in which partial histograms are combined.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Histogram {
+    dense: Vec<u64>,
+    sparse: BTreeMap<u64, u64>,
+    total: u64,
+}
+
+impl Histogram {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Counts one observation of `x`.
+    #[inline]
+    pub fn add(&mut self, x: u64) {
+        self.total += 1;
+        match self.dense.get_mut(x as usize) {
+            Some(slot) => *slot += 1,
+            None => self.add_slow(x),
+        }
+    }
+
+    #[cold]
+    fn add_slow(&mut self, x: u64) {
+        if x < DENSE_LIMIT {
+            self.dense.resize(x as usize + 1, 0);
+            self.dense[x as usize] += 1;
+        } else {
+            *self.sparse.entry(x).or_insert(0) += 1;
+        }
+    }
+
+    /// Observations of exactly `x`.
+    pub fn count(&self, x: u64) -> u64 {
+        match self.dense.get(x as usize) {
+            Some(&c) => c,
+            None => self.sparse.get(&x).copied().unwrap_or(0),
+        }
+    }
+
+    /// Number of observations.
+    pub fn total(&self) -> u64 {
+        self.total
+    }
+
+    /// `count(x) / total`, 0 for an empty histogram.
+    pub fn probability(&self, x: u64) -> f64 {
+        if self.total == 0 {
+            0.0
+        } else {
+            self.count(x) as f64 / self.total as f64
+        }
+    }
+
+    /// Largest value observed, `None` if empty.
+    pub fn max_value(&self) -> Option<u64> {
+        if let Some((&x, _)) = self.sparse.iter().next_back() {
+            return Some(x);
+        }
+        self.dense.iter().rposition(|&c| c > 0).map(|i| i as u64)
+    }
+
+    /// `(x, count)` for every `x` with a non-zero count, in increasing `x`.
+    pub fn iter(&self) -> impl Iterator<Item = (u64, u64)> + '_ {
+        self.dense
+            .iter()
+            .enumerate()
+            .filter(|(_, &c)| c > 0)
+            .map(|(x, &c)| (x as u64, c))
+            .chain(self.sparse.iter().map(|(&x, &c)| (x, c)))
+    }
+
+    /// Mean of the observations (exact integer sums, one final division).
+    pub fn mean(&self) -> f64 {
+        if self.total == 0 {
+            return f64::NAN;
+        }
+        let sum: u128 = self.iter().map(|(x, c)| x as u128 * c as u128).sum();
+        sum as f64 / self.total as f64
+    }
+
+    /// Adds `other`'s counts to these.
+    pub fn merge(&mut self, other: &Histogram) {
+        if self.dense.len() < other.dense.len() {
+            self.dense.resize(other.dense.len(), 0);
+        }
+        for (a, b) in self.dense.iter_mut().zip(&other.dense) {
+            *a += b;
+        }
+        for (&x, &c) in &other.sparse {
+            *self.sparse.entry(x).or_insert(0) += c;
+        }
+        self.total += other.total;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn merge_is_exact_and_order_independent() {
+        let mut a = Histogram::new();
+        let mut b = Histogram::new();
+        for x in [0, 3, 3, 7, 1 << 20] {
+            a.add(x);
+        }
+        for x in [1, 3, 1 << 40] {
+            b.add(x);
+        }
+        let mut ab = a.clone();
+        ab.merge(&b);
+        let mut ba = b.clone();
+        ba.merge(&a);
+        assert_eq!(ab, ba);
+        assert_eq!(ab.total(), 8);
+        assert_eq!(ab.count(3), 3);
+        assert_eq!(ab.count(1 << 40), 1);
+        assert_eq!(ab.max_value(), Some(1 << 40));
+        let sum: u64 = ab.iter().map(|(_, c)| c).sum();
+        assert_eq!(sum, ab.total());
+    }
+
+    #[test]
+    fn probabilities_sum_to_one() {
+        let mut h = Histogram::new();
+        for x in 0..1000u64 {
+            h.add(x % 17);
+        }
+        let s: f64 = (0..17).map(|x| h.probability(x)).sum();
+        assert!((s - 1.0).abs() < 1e-12);
+        assert!(
+            (h.mean() - (0..1000u64).map(|x| x % 17).sum::<u64>() as f64 / 1000.0).abs() < 1e-12
+        );
+    }
+}

@@ -1,0 +1,54 @@
+//! Simulation engine for particle-hopping models of traffic on a ring.
+//!
+//! `nasch-core` runs the two models of §2 of Chowdhury, Ghosh, Majumdar, Sinha & Stinchcombe
+//! (1997) on a periodic lane of `L` sites holding `N` vehicles (density `c = N/L`):
+//!
+//! * the Nagel–Schreckenberg (NaSch) model with any `vmax ≥ 1` and braking probability `p`,
+//!   updated in parallel in the paper's order 1 accelerate, 2 brake to the gap, 3 random brake,
+//!   4 move ([`Model::Nasch`]);
+//! * the asymmetric simple exclusion process (ASEP) with random-sequential update, one time unit
+//!   being `N` random picks ([`Model::Asep`]);
+//!
+//! and measures the observables of §2.3: the distance-headway (gap) histogram, the
+//! distance-between-jams histogram, the flux, the jammed fraction and the mean speed.
+//!
+//! ```
+//! use nasch_core::{run, Model, RunParams};
+//! let params = RunParams {
+//!     model: Model::Nasch { vmax: 5, p: 0.5 },
+//!     length: 1000,
+//!     vehicles: 100,
+//!     warmup: 1000,
+//!     steps: 1000,
+//!     sample_every: 10,
+//!     seed: 1997,
+//!     stream: 0,
+//! };
+//! let result = run(&params).unwrap();
+//! assert_eq!(result.samples, 100);
+//! assert_eq!(result.gap.total(), 100 * 100);
+//! assert!(result.flux() > 0.0);
+//! ```
+//!
+//! The crate is a pure library: no I/O, no printing, no global state. Invalid parameters come
+//! back as a [`ParamError`], never as a panic. Randomness comes only from the ChaCha8 stream
+//! named by `(seed, stream)` ([`unit_rng`]), so a run is a pure function of its parameters.
+
+mod dynamics;
+mod histogram;
+mod model;
+mod observe;
+mod params;
+pub mod reference;
+mod ring;
+mod rng;
+mod run;
+mod stats;
+
+pub use histogram::Histogram;
+pub use model::Model;
+pub use params::{ParamError, RunParams, MAX_LENGTH, MAX_VMAX};
+pub use ring::Ring;
+pub use rng::{unit_rng, BrakeMasks, P_RESOLUTION_BITS};
+pub use run::{run, run_with_progress, RunResult};
+pub use stats::{histogram_estimates, Estimate};

@@ -1,0 +1,52 @@
+//! The observables of §2.3, accumulated over the samples of one run.
+
+use crate::{Histogram, Ring};
+
+/// Sums over the samples of one run. Everything is an integer, so accumulators of different
+/// runs combine exactly.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Accumulator {
+    pub gap: Histogram,
+    pub jam: Histogram,
+    pub samples: u64,
+    /// Σ over samples of the sites moved by all vehicles in the step before the sample.
+    pub displacement: u128,
+    /// Σ over samples of the number of vehicles with speed 0.
+    pub jammed: u128,
+}
+
+impl Accumulator {
+    /// Records one sample of `ring`. `displacement` is the number of sites all vehicles moved in
+    /// the last time step; `None` means "the sum of the speeds", which is the NaSch case.
+    pub fn sample(&mut self, ring: &Ring, displacement: Option<u64>) {
+        self.samples += 1;
+        for &g in &ring.gaps {
+            self.gap.add(g as u64);
+        }
+        // Distance between jams: sites between a speed-0 vehicle and the next speed-0 vehicle
+        // ahead. `x` is the site of vehicle i relative to vehicle 0.
+        let mut x = 0u64;
+        let mut first = None;
+        let mut last = 0u64;
+        let mut jammed = 0u64;
+        let mut speed_sum = 0u64;
+        for (&g, &v) in ring.gaps.iter().zip(&ring.speeds) {
+            if v == 0 {
+                match first {
+                    None => first = Some(x),
+                    Some(_) => self.jam.add(x - last - 1),
+                }
+                last = x;
+                jammed += 1;
+            }
+            speed_sum += v as u64;
+            x += g as u64 + 1;
+        }
+        if let Some(f) = first {
+            // Around the ring back to the first jammed vehicle (L − 1 for a lone one).
+            self.jam.add(f + ring.length - last - 1);
+        }
+        self.jammed += jammed as u128;
+        self.displacement += displacement.unwrap_or(speed_sum) as u128;
+    }
+}

@@ -1,0 +1,108 @@
+//! Plain run parameters and their validation.
+
+use crate::Model;
+use std::fmt;
+
+/// Largest ring length: gaps are stored as `u32`, so `L − 1` must fit in one.
+pub const MAX_LENGTH: u64 = u32::MAX as u64;
+/// Largest `vmax`: speeds are stored as `u8`.
+pub const MAX_VMAX: u32 = 255;
+
+/// Everything that defines one unit of work: one ring, one random stream.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunParams {
+    pub model: Model,
+    /// Number of sites `L` of the ring.
+    pub length: u64,
+    /// Number of vehicles `N`, `0 < N ≤ L`.
+    pub vehicles: u64,
+    /// Steps (time units for the ASEP) discarded before measuring.
+    pub warmup: u64,
+    /// Steps measured after the warm-up.
+    pub steps: u64,
+    /// Observables are sampled after every `sample_every`-th measured step.
+    pub sample_every: u64,
+    /// Seed of the run; with `stream` it names the ChaCha8 stream ([`crate::unit_rng`]).
+    pub seed: u64,
+    /// Stream index, one per independent unit of work (series × replica).
+    pub stream: u64,
+}
+
+/// A parameter outside the engine's domain; the message says what is allowed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamError {
+    /// The parameter's name, as in [`RunParams`] (`"length"`, `"p"`, …).
+    pub field: &'static str,
+    pub message: String,
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.field, self.message)
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+fn err(field: &'static str, message: String) -> Result<(), ParamError> {
+    Err(ParamError { field, message })
+}
+
+impl RunParams {
+    /// Checks every parameter; the engine runs only on parameters that pass.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        if self.length == 0 || self.length > MAX_LENGTH {
+            return err(
+                "length",
+                format!(
+                    "ring length must be between 1 and {MAX_LENGTH}, got {}",
+                    self.length
+                ),
+            );
+        }
+        if self.vehicles == 0 || self.vehicles > self.length {
+            return err(
+                "vehicles",
+                format!(
+                    "number of vehicles must be between 1 and the ring length {}, got {}",
+                    self.length, self.vehicles
+                ),
+            );
+        }
+        if let Model::Nasch { vmax, p } = self.model {
+            if vmax == 0 || vmax > MAX_VMAX {
+                return err(
+                    "vmax",
+                    format!("vmax must be between 1 and {MAX_VMAX}, got {vmax}"),
+                );
+            }
+            if !(0.0..=1.0).contains(&p) {
+                return err(
+                    "p",
+                    format!("braking probability p must be in [0, 1], got {p}"),
+                );
+            }
+        }
+        if self.sample_every == 0 {
+            return err("sample_every", "must be at least 1".into());
+        }
+        if self.steps < self.sample_every {
+            return err(
+                "steps",
+                format!(
+                    "at least one sample is needed: steps ({}) must be >= sample_every ({})",
+                    self.steps, self.sample_every
+                ),
+            );
+        }
+        if self.warmup.checked_add(self.steps).is_none() {
+            return err("warmup", "warmup + steps overflows a 64-bit counter".into());
+        }
+        Ok(())
+    }
+
+    /// Vehicle updates this run performs (warm-up included).
+    pub fn car_updates(&self) -> u128 {
+        (self.warmup as u128 + self.steps as u128) * self.vehicles as u128
+    }
+}

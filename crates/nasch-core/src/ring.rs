@@ -1,0 +1,105 @@
+//! The state of a ring: vehicles in cyclic order, each with its gap and speed.
+//!
+//! The engine is car-oriented: vehicle `n` (in cyclic order, vehicle 0 being the one on the
+//! lowest-numbered site at the start) stores `gap[n]`, the number of empty sites in front of it,
+//! and `speed[n]`. Positions are never stored: the lattice is translation invariant and every
+//! observable of §2.3 is a function of gaps and speeds. Memory is 5 bytes per vehicle.
+
+use rand::Rng;
+
+/// `N` vehicles on a ring of `L` sites.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Ring {
+    pub(crate) length: u64,
+    pub(crate) gaps: Vec<u32>,
+    pub(crate) speeds: Vec<u8>,
+}
+
+impl Ring {
+    /// `N` vehicles on `N` distinct sites chosen uniformly among all `C(L, N)` configurations
+    /// (Knuth's selection sampling, one exact integer draw per site), all at speed 0.
+    /// Callers guarantee `0 < vehicles ≤ length ≤ MAX_LENGTH`.
+    pub fn random(length: u64, vehicles: u64, rng: &mut impl Rng) -> Ring {
+        let mut positions = Vec::with_capacity(vehicles as usize);
+        let mut needed = vehicles;
+        for site in 0..length {
+            if needed == 0 {
+                break;
+            }
+            // Select this site with probability needed / (sites left).
+            if rng.random_range(0..length - site) < needed {
+                positions.push(site);
+                needed -= 1;
+            }
+        }
+        Ring::from_positions(length, &positions)
+    }
+
+    /// A ring from sorted, distinct site indices in `0..length`; speeds 0.
+    pub fn from_positions(length: u64, positions: &[u64]) -> Ring {
+        let n = positions.len();
+        let gaps = (0..n)
+            .map(|i| {
+                let next = if i + 1 < n {
+                    positions[i + 1]
+                } else {
+                    positions[0] + length
+                };
+                (next - positions[i] - 1) as u32
+            })
+            .collect();
+        Ring {
+            length,
+            gaps,
+            speeds: vec![0; n],
+        }
+    }
+
+    pub fn length(&self) -> u64 {
+        self.length
+    }
+
+    pub fn vehicles(&self) -> usize {
+        self.gaps.len()
+    }
+
+    /// Empty sites in front of each vehicle, in cyclic order.
+    pub fn gaps(&self) -> &[u32] {
+        &self.gaps
+    }
+
+    /// The speed each vehicle used in the last move.
+    pub fn speeds(&self) -> &[u8] {
+        &self.speeds
+    }
+
+    /// Site of each vehicle relative to vehicle 0 (which is put at site 0).
+    pub fn relative_positions(&self) -> Vec<u64> {
+        let mut x = 0u64;
+        self.gaps
+            .iter()
+            .map(|&g| {
+                let here = x;
+                x += g as u64 + 1;
+                here
+            })
+            .collect()
+    }
+}
+
+impl Ring {
+    /// One NaSch time step (steps 1-2-3-4 of §2.2), brake bits drawn from `rng` by `brake`.
+    pub fn step_nasch(
+        &mut self,
+        vmax: u8,
+        brake: &crate::BrakeMasks,
+        rng: &mut impl rand::RngCore,
+    ) {
+        crate::dynamics::nasch_step(self, vmax, brake, rng)
+    }
+
+    /// One ASEP time unit (`N` random-sequential picks); returns the number of hops.
+    pub fn step_asep(&mut self, rng: &mut impl Rng) -> u64 {
+        crate::dynamics::asep_time_unit(self, rng)
+    }
+}

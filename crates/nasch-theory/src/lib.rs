@@ -1,0 +1,1 @@
+//! nasch-theory
