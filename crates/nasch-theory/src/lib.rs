@@ -1,1 +1,116 @@
-//! nasch-theory
+//! The analytic results of Chowdhury, Ghosh, Majumdar, Sinha & Stinchcombe (1997), §3.2 and §4.1.
+//!
+//! Every function is a pure function of the density `c`, the braking probability `p` (`q = 1 − p`)
+//! and the gap `j` or jam distance `k`; each states its domain and returns a [`DomainError`]
+//! outside it. No I/O, no global state.
+//!
+//! | module | what | paper |
+//! |---|---|---|
+//! | [`mean_field`] | gap distribution `c(1−c)^j`; exact for the ASEP as `L → ∞` | Eq. (2) |
+//! | [`two_cluster`] | `y = P2(+1,−1)`, the 2-cluster probabilities, gap distribution, flux, jammed fraction, NaSch `vmax = 1` | Eqs. (6)–(12) |
+//! | [`jams`] | distance-between-jams distribution, closed form and transfer-matrix product | Eqs. (14)–(50) |
+//! | [`asep`] | exact gap distribution of the ASEP on a finite ring of `L` sites (not in the paper) | — |
+//!
+//! # Conventions
+//!
+//! * A *gap* `j` is the number of empty sites in front of a vehicle (`j = 0` for a vehicle right
+//!   behind another). The paper's prose speaks of a peak "at unit lattice spacing" and of a δ
+//!   "at unity" as `c → 1`; in its own formulas (Eq. 12) that peak is at `j = 0`.
+//! * The gap results use the update order 2-3-4-1 (states after step 1, every vehicle at speed 1
+//!   for `vmax = 1`); the positions are those after step 4 of the usual order 1-2-3-4, so they are
+//!   what the engine measures.
+//! * The jam results use the order 4-1-2-3 (states after step 3): a *jammed* vehicle has speed 0
+//!   in the coming move. Jammed vehicles do not move, so distances between them are the same after
+//!   step 4.
+//! * All results are for an infinite ring. A ring of `L` sites differs by `O(1/L)`.
+//!
+//! # Where the paper's text and its mathematics part
+//!
+//! The code follows the mathematics; these are the statements that do not hold as written.
+//!
+//! 1. **`P̃(k = 0)` is not the jammed fraction.** §4.1 says that Eq. (15) "clearly shows that
+//!    `P̃2c(k=0)` is the total fraction of the vehicles which are simultaneously in the jammed
+//!    state". Eq. (15) is `p2(0|0) = 1 − y/c`: the probability that the site in front of a jammed
+//!    vehicle holds another jammed vehicle. It equals the probability `P2c(0)` of a zero gap
+//!    (Eq. 12), not the fraction of vehicles with speed 0, which is
+//!    `p2(0)/c = 1 − qy/c = 1 − J/c` ([`two_cluster::jammed_fraction`]); the two differ by
+//!    `py/c` (at `c = 0.5, p = 0.5`: 0.4142 against 0.7071). The Monte Carlo confirms the
+//!    mathematics (tests in `tests/against_engine.rs`).
+//! 2. **Eqs. (4) and (5) overlap at `j = 1`.** Eq. (4) gives `P2c(1)` and Eq. (5) is stated for
+//!    `j ≥ 1`; at `j = 1` Eq. (5) reduces to Eq. (4) because `{P2(−1|−1)}^0 = 1`, so they agree
+//!    and Eq. (12) is consistent. Eq. (5) could read `j ≥ 2`, or Eq. (4) could be dropped.
+//! 3. **Eq. (1) versus Eq. (2).** §3.2 says "the right hand side of equation (1) is the exact
+//!    analytical expression for gap distribution between the particles in the ASEP"; the exact
+//!    expression meant is the right-hand side of Eq. (2), `c(1−c)^j`, which holds as `L → ∞`.
+//!    On a finite ring the exact result is [`asep::gap_finite_ring`].
+//! 4. **Step 2 of §2.2** reads "if `d ≤ V_n` … `V_n → d − 1`" and calls `d` the gap. That is
+//!    right when `d` is the front-to-front distance (empty sites + 1); with `d` the number of
+//!    empty sites, as §2.3 defines the gap, the same rule reads `V_n → min(V_n, d)`, which is
+//!    what the engine does.
+//! 5. **Eq. (47)** writes the eigenvalues with `4{y/(c(1−c)) − 1}`; that equals
+//!    `4 T[2,1] = 4qy²/(c(1−c))` because `y` solves `qy² − y + c(1−c) = 0`. The code uses the
+//!    second form, which does not cancel for small `c`.
+//! 6. **Exactness of Eqs. (49)–(50).** §4.1 presents them "within the 2-cluster approximation".
+//!    Given that the 2-cluster measure is exact for the states after step 1 (`vmax = 1`), the
+//!    states after step 3 form an exact Markov chain in space: a site's state `s ∈ {−1, 0, +1}`
+//!    fixes the occupation of that site, and the next site's occupation depends on the past only
+//!    through it. So Eqs. (49)–(50) are exact for `L → ∞`, which the Monte Carlo confirms to
+//!    within its error bars.
+
+mod error;
+
+pub mod asep;
+pub mod jams;
+pub mod mean_field;
+pub mod two_cluster;
+
+pub use error::{check_two_cluster_vmax, DomainError};
+
+/// A theory curve a figure can draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Theory {
+    /// Eq. (2), any `vmax`; gaps only.
+    MeanField,
+    /// Eq. (12) for gaps, Eqs. (49)–(50) for jam distances; NaSch `vmax = 1` only.
+    TwoCluster,
+}
+
+/// What a distribution is of.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Observable {
+    /// Empty sites in front of a vehicle.
+    Gap,
+    /// Sites between a jammed vehicle and the next jammed vehicle ahead.
+    JamDistance,
+}
+
+/// `P(x)` for `x = 0..=x_max` of `theory` at density `c`, braking probability `p` and `vmax`,
+/// or the reason it is not defined there.
+pub fn distribution(
+    theory: Theory,
+    observable: Observable,
+    vmax: u32,
+    c: f64,
+    p: f64,
+    x_max: u64,
+) -> Result<Vec<f64>, DomainError> {
+    match (theory, observable) {
+        (Theory::MeanField, Observable::Gap) => {
+            (0..=x_max).map(|j| mean_field::gap(c, j)).collect()
+        }
+        (Theory::MeanField, Observable::JamDistance) => Err(DomainError {
+            parameter: "observable",
+            value: f64::NAN,
+            allowed: "the mean-field result (Eq. 2) is a gap distribution only",
+        }),
+        (Theory::TwoCluster, Observable::Gap) => {
+            check_two_cluster_vmax(vmax)?;
+            (0..=x_max).map(|j| two_cluster::gap(c, p, j)).collect()
+        }
+        (Theory::TwoCluster, Observable::JamDistance) => {
+            check_two_cluster_vmax(vmax)?;
+            let d = jams::JamDistance::new(c, p)?;
+            Ok((0..=x_max).map(|k| d.probability(k)).collect())
+        }
+    }
+}
