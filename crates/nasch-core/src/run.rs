@@ -88,7 +88,7 @@ pub(crate) fn drive(
     let mut unreported = 0;
     for t in 0..params.warmup + params.steps {
         let displacement = step(&mut ring, &mut rng);
-        if t >= params.warmup && (t - params.warmup + 1) % params.sample_every == 0 {
+        if t >= params.warmup && (t - params.warmup + 1).is_multiple_of(params.sample_every) {
             acc.sample(&ring, displacement);
         }
         unreported += 1;
