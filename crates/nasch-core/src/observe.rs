@@ -13,6 +13,11 @@ pub(crate) struct Accumulator {
     pub displacement: u128,
     /// Σ over samples of the number of vehicles with speed 0.
     pub jammed: u128,
+    /// Samples that make up the first half of the measurement.
+    pub half: u64,
+    /// `displacement` over the first `half` samples only: comparing the two halves shows whether
+    /// the warm-up removed the initial state.
+    pub displacement_first_half: u128,
 }
 
 impl Accumulator {
@@ -47,6 +52,10 @@ impl Accumulator {
             self.jam.add(f + ring.length - last - 1);
         }
         self.jammed += jammed as u128;
-        self.displacement += displacement.unwrap_or(speed_sum) as u128;
+        let moved = displacement.unwrap_or(speed_sum) as u128;
+        self.displacement += moved;
+        if self.samples <= self.half {
+            self.displacement_first_half += moved;
+        }
     }
 }

@@ -20,6 +20,8 @@ pub struct RunResult {
     pub displacement: u128,
     /// Σ over samples of the number of speed-0 vehicles.
     pub jammed: u128,
+    /// Like `displacement`, over the first `samples / 2` samples only.
+    pub displacement_first_half: u128,
     /// The braking probability actually simulated (see [`crate::P_RESOLUTION_BITS`]); 0 for the ASEP.
     pub effective_p: f64,
 }
@@ -33,6 +35,17 @@ impl RunResult {
     /// Mean speed `Σ v / N`, averaged over samples.
     pub fn mean_speed(&self) -> f64 {
         self.displacement as f64 / (self.vehicles as f64 * self.samples as f64)
+    }
+
+    /// Flux over the first and over the second half of the samples. A difference larger than
+    /// the error bars means the warm-up was too short.
+    pub fn flux_halves(&self) -> (f64, f64) {
+        let half = self.samples / 2;
+        let l = self.length as f64;
+        let first = self.displacement_first_half as f64 / (l * half.max(1) as f64);
+        let second = (self.displacement - self.displacement_first_half) as f64
+            / (l * (self.samples - half).max(1) as f64);
+        (first, second)
     }
 
     /// Fraction of vehicles with speed 0, averaged over samples.
@@ -83,7 +96,10 @@ pub(crate) fn drive(
 ) -> RunResult {
     let mut rng = unit_rng(params.seed, params.stream);
     let mut ring = Ring::random(params.length, params.vehicles, &mut rng);
-    let mut acc = Accumulator::default();
+    let mut acc = Accumulator {
+        half: params.steps / params.sample_every / 2,
+        ..Accumulator::default()
+    };
     let report_every = (1u64 << 20).div_ceil(params.vehicles).max(1);
     let mut unreported = 0;
     for t in 0..params.warmup + params.steps {
@@ -108,6 +124,7 @@ pub(crate) fn drive(
         jam: acc.jam,
         displacement: acc.displacement,
         jammed: acc.jammed,
+        displacement_first_half: acc.displacement_first_half,
         effective_p: 0.0,
     }
 }

@@ -1,1 +1,24 @@
-//! nasch-figs
+//! Figures of Chowdhury et al. (1997) from TOML configs: run, write, plot, check.
+//!
+//! Data flow, one way only: a config file ([`config`]) is validated into a [`config::Panel`];
+//! [`runner`] runs its Monte Carlo series on `nasch-core` and tabulates its theory series from
+//! `nasch-theory`; [`output`] writes the CSV and JSON, [`plot`] the PNG and SVG; [`checks`]
+//! evaluates the panel's `[[expect]]` claims on the same data. [`cli`] is the command line
+//! (`cargo xtask figures | check | bench`) and the only place that prints.
+//!
+//! ```no_run
+//! use nasch_figs::{config::Panel, runner};
+//! let panel = Panel::load("configs/fig5a.toml".as_ref()).unwrap().quick();
+//! let data = runner::run_panel(&panel, false).unwrap();
+//! for (e, outcome) in nasch_figs::checks::evaluate_panel(&data) {
+//!     println!("{}", nasch_figs::checks::report_line(&data, &e, &outcome));
+//! }
+//! ```
+
+pub mod bench;
+pub mod checks;
+pub mod cli;
+pub mod config;
+pub mod output;
+pub mod plot;
+pub mod runner;

@@ -1,0 +1,244 @@
+//! Drawing a panel with plotters, as PNG and SVG, in the paper's manner: one symbol per density
+//! (+, □, ◇, ×, △), points joined by thin lines, theory as solid / dashed / dash-dotted lines,
+//! error bars on the Monte Carlo points.
+//!
+//! Text is rendered with the embedded DejaVu Sans (see `fonts/DejaVuSans-LICENSE.txt`), so a
+//! machine without system fonts draws the same picture. Every drawing `Result` is checked; the
+//! bitmap is drawn in memory and encoded here, so nothing is written before drawing succeeded.
+
+use crate::config::{Marker, ObservableName, YScale};
+use crate::runner::{PanelResult, SeriesResult};
+use plotters::coord::ranged1d::{Ranged, ValueFormatter};
+use plotters::coord::combinators::LogCoord;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::sync::Once;
+
+/// Picture size in pixels.
+pub const SIZE: (u32, u32) = (900, 640);
+
+static FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+fn register_font() -> Result<(), String> {
+    let mut result = Ok(());
+    REGISTER.call_once(|| {
+        result = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+            .map_err(|_| "the embedded DejaVu Sans font could not be loaded".to_string());
+    });
+    result
+}
+
+const COLORS: [RGBColor; 6] = [
+    RGBColor(0, 0, 0),
+    RGBColor(200, 30, 30),
+    RGBColor(30, 80, 200),
+    RGBColor(20, 140, 60),
+    RGBColor(150, 50, 170),
+    RGBColor(200, 120, 0),
+];
+
+/// The marker's strokes, in pixels around the point (two strokes, the second possibly empty).
+fn marker_strokes(m: Marker, s: i32) -> [Vec<(i32, i32)>; 2] {
+    match m {
+        Marker::Plus => [vec![(-s, 0), (s, 0)], vec![(0, -s), (0, s)]],
+        Marker::Cross => [vec![(-s, -s), (s, s)], vec![(-s, s), (s, -s)]],
+        Marker::Square => [vec![(-s, -s), (s, -s), (s, s), (-s, s), (-s, -s)], vec![]],
+        Marker::Diamond => [vec![(0, -s), (s, 0), (0, s), (-s, 0), (0, -s)], vec![]],
+        Marker::Triangle => [vec![(0, -s), (s, s * 4 / 5), (-s, s * 4 / 5), (0, -s)], vec![]],
+    }
+}
+
+/// Renders the panel to PNG bytes and an SVG document.
+pub fn render(r: &PanelResult) -> Result<(Vec<u8>, String), String> {
+    register_font()?;
+    let (w, h) = SIZE;
+    let mut rgb = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
+        draw(&root, r)?;
+        root.present().map_err(|e| format!("drawing the PNG: {e}"))?;
+    }
+    let img = image::RgbImage::from_raw(w, h, rgb).ok_or("bitmap buffer has the wrong size")?;
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .map_err(|e| format!("encoding the PNG: {e}"))?;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        draw(&root, r)?;
+        root.present().map_err(|e| format!("drawing the SVG: {e}"))?;
+    }
+    Ok((png, svg))
+}
+
+fn y_top(r: &PanelResult) -> f64 {
+    r.series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|e| e.mean + e.stderr))
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max)
+        .max(1e-12)
+}
+
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, r: &PanelResult) -> Result<(), String> {
+    let e = |what: &str| {
+        let what = what.to_string();
+        move |err: DrawingAreaErrorKind<DB::ErrorType>| format!("{what}: {err}")
+    };
+    root.fill(&WHITE).map_err(e("background"))?;
+    let x_range: RangedCoordf64 = (-0.5..r.panel.x_max as f64 + 0.5).into();
+    let top = y_top(r);
+    match r.panel.y_scale {
+        YScale::Linear => {
+            let y: RangedCoordf64 = (0.0..top * 1.08).into();
+            draw_chart(root, r, x_range, y)
+        }
+        YScale::Log => {
+            let lo = r.panel.y_min;
+            let y: LogCoord<f64> = (lo..(top * 2.0).max(lo * 10.0)).log_scale().into();
+            draw_chart(root, r, x_range, y)
+        }
+    }
+}
+
+fn draw_chart<DB: DrawingBackend, Y>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    r: &PanelResult,
+    x_range: RangedCoordf64,
+    y_range: Y,
+) -> Result<(), String>
+where
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let err = |what: &'static str| move |e: DrawingAreaErrorKind<DB::ErrorType>| format!("{what}: {e}");
+    let (x_label, y_label) = match r.panel.observable {
+        ObservableName::Gap => ("gap j (empty sites in front of a vehicle)", "P(j)"),
+        ObservableName::JamDistance => ("distance k between successive jams (sites)", "P(k)"),
+    };
+    let mut chart = ChartBuilder::on(root)
+        .caption(&r.panel.title, ("sans-serif", 22))
+        .margin(14)
+        .x_label_area_size(48)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x_range, y_range)
+        .map_err(err("axes"))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(x_label)
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_desc(y_label)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()
+        .map_err(err("mesh"))?;
+    let log = r.panel.y_scale == YScale::Log;
+    let floor = if log { r.panel.y_min } else { f64::NEG_INFINITY };
+    let (mut mc_i, mut th_i) = (0usize, 0usize);
+    for s in &r.series {
+        let is_mc = s.series.is_mc();
+        let k = if is_mc { mc_i } else { th_i };
+        if is_mc {
+            mc_i += 1;
+        } else {
+            th_i += 1;
+        }
+        let color = COLORS[k % COLORS.len()];
+        let pts: Vec<(f64, f64)> = points(s).filter(|&(_, y)| y > floor && !(log && y <= 0.0)).collect();
+        if is_mc {
+            // Points joined by thin lines, markers, error bars.
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(1)))
+                .map_err(err("lines"))?;
+            for (x, e) in s.points.iter().enumerate() {
+                if e.stderr > 0.0 && e.mean > floor {
+                    let lo = (e.mean - e.stderr).max(if log { floor } else { 0.0 });
+                    chart
+                        .draw_series(std::iter::once(PathElement::new(
+                            vec![(x as f64, lo), (x as f64, e.mean + e.stderr)],
+                            color.stroke_width(1),
+                        )))
+                        .map_err(err("error bars"))?;
+                }
+            }
+            let strokes = marker_strokes(s.series.marker, 5);
+            for stroke in strokes.iter().filter(|st| !st.is_empty()) {
+                chart
+                    .draw_series(pts.iter().map(|&p| EmptyElement::at(p) + PathElement::new(stroke.clone(), color.stroke_width(2))))
+                    .map_err(err("markers"))?;
+            }
+            let legend_strokes = marker_strokes(s.series.marker, 5);
+            chart
+                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+                .map_err(err("legend"))?
+                .label(&s.series.label)
+                .legend(move |(x, y)| {
+                    EmptyElement::at((x + 10, y))
+                        + PathElement::new(vec![(-10, 0), (10, 0)], color.stroke_width(1))
+                        + PathElement::new(legend_strokes[0].clone(), color.stroke_width(2))
+                        + PathElement::new(legend_strokes[1].clone(), color.stroke_width(2))
+                });
+        } else {
+            // Theory: dots joined by solid, dashed or dash-dotted lines.
+            let style = color.stroke_width(2);
+            match k % 3 {
+                0 => {
+                    chart.draw_series(LineSeries::new(pts.iter().copied(), style)).map_err(err("theory"))?;
+                }
+                1 => {
+                    chart
+                        .draw_series(DashedLineSeries::new(pts.iter().copied(), 9, 6, style))
+                        .map_err(err("theory"))?;
+                }
+                _ => {
+                    chart
+                        .draw_series(DashedLineSeries::new(pts.iter().copied(), 12, 8, style))
+                        .map_err(err("theory"))?;
+                    chart
+                        .draw_series(DottedLineSeries::new(pts.iter().copied(), 16, 20, move |c| {
+                            Circle::new(c, 1, style.filled())
+                        }))
+                        .map_err(err("theory"))?;
+                }
+            }
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 2, color.filled())))
+                .map_err(err("theory dots"))?;
+            let dash = k % 3;
+            chart
+                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+                .map_err(err("legend"))?
+                .label(&s.series.label)
+                .legend(move |(x, y)| {
+                    let segs: Vec<(i32, i32)> = match dash {
+                        0 => vec![(0, 0), (20, 0)],
+                        1 => vec![(0, 0), (8, 0)],
+                        _ => vec![(0, 0), (9, 0)],
+                    };
+                    let second: Vec<(i32, i32)> = match dash {
+                        0 => vec![],
+                        1 => vec![(12, 0), (20, 0)],
+                        _ => vec![(13, 0), (14, 0)],
+                    };
+                    EmptyElement::at((x, y))
+                        + PathElement::new(segs, color.stroke_width(2))
+                        + PathElement::new(second, color.stroke_width(2))
+                });
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 15))
+        .draw()
+        .map_err(err("legend"))?;
+    Ok(())
+}
+
+fn points(s: &SeriesResult) -> impl Iterator<Item = (f64, f64)> + '_ {
+    s.points.iter().enumerate().map(|(x, e)| (x as f64, e.mean))
+}
