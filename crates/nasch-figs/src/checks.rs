@@ -11,6 +11,7 @@
 //! | `mass_below = { x, max, min }` | `Σ_{x' < x} P(x')` within the bounds given |
 //! | `mass_at = { x, max, min }` | `P(x)` within the bounds given |
 //! | `agrees_with = "two_cluster"` | every bin of a Monte Carlo series agrees with the theory at its density |
+//! | `stationary = true` | the flux of the second half of the measurement equals that of the first half within the error bars: the warm-up removed the initial state |
 //!
 //! and about the selected series taken together, in increasing density:
 //!
@@ -18,10 +19,10 @@
 //! |---|---|
 //! | `increasing_at = x` | `P(x)` grows with the density, each step significant |
 //! | `outer_peak_decreasing = true` | the largest-x significant peak moves to smaller x (never up, strictly down overall) |
-//! | `differs_more_at_lower_density = "two_cluster"` | the total-variation distance to the `vmax = 1` theory at the same `c` and `p` shrinks as `c` grows, each step significant |
+//! | `differs_more_at_lower_density = "two_cluster"` | the total-variation distance to the `vmax = 1` theory at the same `c` and `p` (mass beyond `x_max` lumped into one bin) shrinks as `c` grows, each step significant |
 //!
 //! `series` selects by density (`series = 0.08`), by label (`series = "c = 0.08"`) or a list of
-//! either; without it, every series (the Monte Carlo ones for `agrees_with` and
+//! either; without it, every series (the Monte Carlo ones for `agrees_with`, `stationary` and
 //! `differs_more_at_lower_density`). A density picks the Monte Carlo series at that density if
 //! there is one, else the theory curve. `sigmas = k` overrides the significance threshold.
 //!
@@ -73,6 +74,7 @@ pub(crate) struct RawExpect {
     increasing_at: Option<u64>,
     outer_peak_decreasing: Option<bool>,
     differs_more_at_lower_density: Option<SourceName>,
+    stationary: Option<bool>,
     sigmas: Option<f64>,
 }
 
@@ -107,6 +109,7 @@ pub enum Claim {
     IncreasingAt(u64),
     OuterPeakDecreasing,
     DiffersMoreAtLowerDensity(String),
+    Stationary,
 }
 
 /// A claim about one series (or, for the orderings, a list of series), with where it came from.
@@ -259,6 +262,11 @@ pub(crate) fn parse_expectations(
             Some(false) => return Err(src.error(Some(start), field("outer_peak_decreasing"), "only `true` is meaningful; remove the key otherwise")),
             None => {}
         }
+        match r.stationary {
+            Some(true) => claims.push((Claim::Stationary, "stationary")),
+            Some(false) => return Err(src.error(Some(start), field("stationary"), "only `true` is meaningful; remove the key otherwise")),
+            None => {}
+        }
         if let Some(t) = r.differs_more_at_lower_density {
             claims.push((
                 Claim::DiffersMoreAtLowerDensity(theory_name(t, "differs_more_at_lower_density")?),
@@ -269,7 +277,7 @@ pub(crate) fn parse_expectations(
             return Err(src.error(
                 Some(start),
                 format!("expect[{i}]"),
-                "no claim: give one of peaks, peak_at, mode_at, mode_at_least, mode_at_most, mass_below, mass_at, agrees_with, increasing_at, outer_peak_decreasing, differs_more_at_lower_density",
+                "no claim: give one of peaks, peak_at, mode_at, mode_at_least, mode_at_most, mass_below, mass_at, agrees_with, stationary, increasing_at, outer_peak_decreasing, differs_more_at_lower_density",
             ));
         }
         for (claim, name) in claims {
@@ -282,7 +290,10 @@ pub(crate) fn parse_expectations(
                     return Err(src.error(Some(start), field(name), format!("x = {x} is beyond figure.x_max = {}", panel.x_max)));
                 }
             }
-            let mc_only = matches!(claim, Claim::AgreesWith(_) | Claim::DiffersMoreAtLowerDensity(_));
+            let mc_only = matches!(
+                claim,
+                Claim::AgreesWith(_) | Claim::DiffersMoreAtLowerDensity(_) | Claim::Stationary
+            );
             let series: Vec<usize> = match &selected {
                 Some(s) => s.clone(),
                 None => (0..panel.series.len()).filter(|&j| !mc_only || panel.series[j].is_mc()).collect(),
@@ -564,6 +575,15 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
                 ),
             )
         }
+        Claim::Stationary => {
+            let d = one.mc.as_ref().map(|m| m.flux_drift).expect("Monte Carlo series");
+            let z = if d.stderr > 0.0 { d.mean.abs() / d.stderr } else { 0.0 };
+            let _ = write!(details, "flux(second half) − flux(first half) = {:.3e} ± {:.3e}: the warm-up is too short", d.mean, d.stderr);
+            (
+                z <= e.sigmas,
+                format!("{}: stationary: flux drift between the halves of the run {:.2e} ± {:.2e} ({z:.1}σ)", name(one), d.mean, d.stderr),
+            )
+        }
         Claim::IncreasingAt(x) => {
             let xs = *x as usize;
             let vals: Vec<_> = e.series.iter().map(|&j| (&r.series[j], r.series[j].points[xs])).collect();
@@ -609,11 +629,7 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
             for &j in &e.series {
                 let s = &r.series[j];
                 let th = theory_curve(panel, s, t, 1);
-                let per: Vec<f64> = s
-                    .per_replica
-                    .iter()
-                    .map(|v| 0.5 * v.iter().zip(&th).map(|(a, b)| (a - b).abs()).sum::<f64>())
-                    .collect();
+                let per: Vec<f64> = s.per_replica.iter().map(|v| total_variation(v, &th)).collect();
                 tv.push(nasch_core::Estimate::from_replicas(&per));
             }
             let mut ok = true;
@@ -645,6 +661,14 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
         }
     };
     Outcome { passed, summary, details }
+}
+
+/// Total-variation distance between two distributions tabulated on `0..=x_max`, the mass beyond
+/// `x_max` lumped into one overflow bin (a lower bound on the distance over all `x`).
+pub fn total_variation(a: &[f64], b: &[f64]) -> f64 {
+    let inside: f64 = a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum();
+    let overflow = (a.iter().sum::<f64>() - b.iter().sum::<f64>()).abs();
+    0.5 * (inside + overflow)
 }
 
 fn densities(r: &PanelResult, idx: &[usize]) -> String {
