@@ -32,11 +32,20 @@ impl Histogram {
 
     #[cold]
     fn add_slow(&mut self, x: u64) {
+        self.total -= 1;
+        self.add_count(x, 1);
+    }
+
+    /// Counts `n` observations of `x` at once.
+    pub fn add_count(&mut self, x: u64, n: u64) {
+        self.total += n;
         if x < DENSE_LIMIT {
-            self.dense.resize(x as usize + 1, 0);
-            self.dense[x as usize] += 1;
+            if self.dense.len() <= x as usize {
+                self.dense.resize(x as usize + 1, 0);
+            }
+            self.dense[x as usize] += n;
         } else {
-            *self.sparse.entry(x).or_insert(0) += 1;
+            *self.sparse.entry(x).or_insert(0) += n;
         }
     }
 
@@ -129,6 +138,24 @@ mod tests {
         assert_eq!(ab.max_value(), Some(1 << 40));
         let sum: u64 = ab.iter().map(|(_, c)| c).sum();
         assert_eq!(sum, ab.total());
+    }
+
+    #[test]
+    fn counts_beyond_2_pow_53_stay_exact() {
+        // 10^10 car-updates give counts near 10^10; far larger ones must not overflow or round.
+        let mut h = Histogram::new();
+        h.add_count(0, 3_000_000_000_000_000_000);
+        h.add_count(1 << 20, 7);
+        h.add(1);
+        assert_eq!(h.total(), 3_000_000_000_000_000_008);
+        assert_eq!(h.count(1 << 20), 7);
+        let p = h.probability(1 << 20);
+        assert!((p - 7.0 / 3e18).abs() < 1e-15 * p);
+        let mut twice = h.clone();
+        twice.merge(&h);
+        assert_eq!(twice.total(), 6_000_000_000_000_000_016);
+        // The mean sums x · count in u128.
+        assert!((h.mean() - (7.0 * (1u64 << 20) as f64 + 1.0) / 3e18).abs() < 1e-25);
     }
 
     #[test]

@@ -55,7 +55,9 @@ pub fn run_bench(length: u64, steps: u64, threads: usize) -> Result<Vec<BenchRow
             car_updates: p.car_updates(),
             seconds: t.elapsed().as_secs_f64(),
         });
-        let units: Vec<RunParams> = (0..threads as u64).map(|s| params(vmax, c, length, steps, s)).collect();
+        let units: Vec<RunParams> = (0..threads as u64)
+            .map(|s| params(vmax, c, length, steps, s))
+            .collect();
         let t = Instant::now();
         units
             .par_iter()

@@ -147,9 +147,19 @@ fn select(
             .join(", ")
     };
     match value {
-        toml::Value::String(l) => panel.series.iter().position(|s| &s.label == l).ok_or_else(|| {
-            src.error(Some(at), field, format!("no series is labelled \"{l}\"; the labels are {}", labels()))
-        }),
+        toml::Value::String(l) => {
+            panel
+                .series
+                .iter()
+                .position(|s| &s.label == l)
+                .ok_or_else(|| {
+                    src.error(
+                        Some(at),
+                        field,
+                        format!("no series is labelled \"{l}\"; the labels are {}", labels()),
+                    )
+                })
+        }
         toml::Value::Float(_) | toml::Value::Integer(_) => {
             let c = match value {
                 toml::Value::Float(f) => *f,
@@ -159,22 +169,36 @@ fn select(
             let matching: Vec<usize> = (0..panel.series.len())
                 .filter(|&i| (panel.series[i].density_requested - c).abs() < 1e-12)
                 .collect();
-            let mc: Vec<usize> = matching.iter().copied().filter(|&i| panel.series[i].is_mc()).collect();
+            let mc: Vec<usize> = matching
+                .iter()
+                .copied()
+                .filter(|&i| panel.series[i].is_mc())
+                .collect();
             let pick = if mc.is_empty() { matching } else { mc };
             match pick.as_slice() {
                 [i] => Ok(*i),
-                [] => Err(src.error(Some(at), field, format!("no series has density {c}; the series are {}", labels()))),
+                [] => Err(src.error(
+                    Some(at),
+                    field,
+                    format!("no series has density {c}; the series are {}", labels()),
+                )),
                 _ => Err(src.error(
                     Some(at),
                     field,
-                    format!("several series have density {c}; select one by its label: {}", labels()),
+                    format!(
+                        "several series have density {c}; select one by its label: {}",
+                        labels()
+                    ),
                 )),
             }
         }
         other => Err(src.error(
             Some(at),
             field,
-            format!("expected a density, a label or a list of them, got {}", other.type_str()),
+            format!(
+                "expected a density, a label or a list of them, got {}",
+                other.type_str()
+            ),
         )),
     }
 }
@@ -192,7 +216,13 @@ pub(crate) fn parse_expectations(
         let r = e.get_ref();
         let sigmas = match r.sigmas {
             Some(k) if k.is_finite() && k > 0.0 => Some(k),
-            Some(k) => return Err(src.error(Some(start), field("sigmas"), format!("sigmas must be a positive number, got {k}"))),
+            Some(k) => {
+                return Err(src.error(
+                    Some(start),
+                    field("sigmas"),
+                    format!("sigmas must be a positive number, got {k}"),
+                ))
+            }
             None => None,
         };
         let selected: Option<Vec<usize>> = match &r.series {
@@ -208,27 +238,49 @@ pub(crate) fn parse_expectations(
                 })
             }
         };
-        let bound = |b: &Spanned<RawBound>, name: &str| -> Result<Bound, crate::config::ConfigError> {
-            let rb = b.get_ref();
-            let (min, max) = (rb.min.unwrap_or(0.0), rb.max.unwrap_or(1.0));
-            if rb.min.is_none() && rb.max.is_none() {
-                return Err(src.error(Some(b.span().start), field(name), "give `max`, `min` or both"));
-            }
-            if !(min.is_finite() && max.is_finite() && min <= max) {
-                return Err(src.error(Some(b.span().start), field(name), format!("need finite min <= max, got min = {min}, max = {max}")));
-            }
-            if rb.x > panel.x_max + 1 {
-                return Err(src.error(Some(b.span().start), field(name), format!("x = {} is beyond figure.x_max + 1 = {}", rb.x, panel.x_max + 1)));
-            }
-            Ok(Bound { x: rb.x, min, max })
-        };
-        let theory_name = |s: SourceName, name: &str| -> Result<String, crate::config::ConfigError> {
-            if s == SourceName::Mc {
-                Err(src.error(Some(start), field(name), "name a theory: \"mean_field\" or \"two_cluster\""))
-            } else {
-                Ok(s.as_str().to_string())
-            }
-        };
+        let bound =
+            |b: &Spanned<RawBound>, name: &str| -> Result<Bound, crate::config::ConfigError> {
+                let rb = b.get_ref();
+                let (min, max) = (rb.min.unwrap_or(0.0), rb.max.unwrap_or(1.0));
+                if rb.min.is_none() && rb.max.is_none() {
+                    return Err(src.error(
+                        Some(b.span().start),
+                        field(name),
+                        "give `max`, `min` or both",
+                    ));
+                }
+                if !(min.is_finite() && max.is_finite() && min <= max) {
+                    return Err(src.error(
+                        Some(b.span().start),
+                        field(name),
+                        format!("need finite min <= max, got min = {min}, max = {max}"),
+                    ));
+                }
+                if rb.x > panel.x_max + 1 {
+                    return Err(src.error(
+                        Some(b.span().start),
+                        field(name),
+                        format!(
+                            "x = {} is beyond figure.x_max + 1 = {}",
+                            rb.x,
+                            panel.x_max + 1
+                        ),
+                    ));
+                }
+                Ok(Bound { x: rb.x, min, max })
+            };
+        let theory_name =
+            |s: SourceName, name: &str| -> Result<String, crate::config::ConfigError> {
+                if s == SourceName::Mc {
+                    Err(src.error(
+                        Some(start),
+                        field(name),
+                        "name a theory: \"mean_field\" or \"two_cluster\"",
+                    ))
+                } else {
+                    Ok(s.as_str().to_string())
+                }
+            };
         let mut claims: Vec<(Claim, &str)> = Vec::new();
         if let Some(n) = r.peaks {
             claims.push((Claim::Peaks(n as usize), "peaks"));
@@ -252,19 +304,34 @@ pub(crate) fn parse_expectations(
             claims.push((Claim::MassAt(bound(b, "mass_at")?), "mass_at"));
         }
         if let Some(t) = r.agrees_with {
-            claims.push((Claim::AgreesWith(theory_name(t, "agrees_with")?), "agrees_with"));
+            claims.push((
+                Claim::AgreesWith(theory_name(t, "agrees_with")?),
+                "agrees_with",
+            ));
         }
         if let Some(x) = r.increasing_at {
             claims.push((Claim::IncreasingAt(x), "increasing_at"));
         }
         match r.outer_peak_decreasing {
             Some(true) => claims.push((Claim::OuterPeakDecreasing, "outer_peak_decreasing")),
-            Some(false) => return Err(src.error(Some(start), field("outer_peak_decreasing"), "only `true` is meaningful; remove the key otherwise")),
+            Some(false) => {
+                return Err(src.error(
+                    Some(start),
+                    field("outer_peak_decreasing"),
+                    "only `true` is meaningful; remove the key otherwise",
+                ))
+            }
             None => {}
         }
         match r.stationary {
             Some(true) => claims.push((Claim::Stationary, "stationary")),
-            Some(false) => return Err(src.error(Some(start), field("stationary"), "only `true` is meaningful; remove the key otherwise")),
+            Some(false) => {
+                return Err(src.error(
+                    Some(start),
+                    field("stationary"),
+                    "only `true` is meaningful; remove the key otherwise",
+                ))
+            }
             None => {}
         }
         if let Some(t) = r.differs_more_at_lower_density {
@@ -282,12 +349,20 @@ pub(crate) fn parse_expectations(
         }
         for (claim, name) in claims {
             let x_limit = match claim {
-                Claim::PeakAt(x) | Claim::ModeAt(x) | Claim::ModeAtLeast(x) | Claim::ModeAtMost(x) | Claim::IncreasingAt(x) => Some(x),
+                Claim::PeakAt(x)
+                | Claim::ModeAt(x)
+                | Claim::ModeAtLeast(x)
+                | Claim::ModeAtMost(x)
+                | Claim::IncreasingAt(x) => Some(x),
                 _ => None,
             };
             if let Some(x) = x_limit {
                 if x > panel.x_max {
-                    return Err(src.error(Some(start), field(name), format!("x = {x} is beyond figure.x_max = {}", panel.x_max)));
+                    return Err(src.error(
+                        Some(start),
+                        field(name),
+                        format!("x = {x} is beyond figure.x_max = {}", panel.x_max),
+                    ));
                 }
             }
             let mc_only = matches!(
@@ -296,35 +371,78 @@ pub(crate) fn parse_expectations(
             );
             let series: Vec<usize> = match &selected {
                 Some(s) => s.clone(),
-                None => (0..panel.series.len()).filter(|&j| !mc_only || panel.series[j].is_mc()).collect(),
+                None => (0..panel.series.len())
+                    .filter(|&j| !mc_only || panel.series[j].is_mc())
+                    .collect(),
             };
             if mc_only {
                 if let Some(&j) = series.iter().find(|&&j| !panel.series[j].is_mc()) {
-                    return Err(src.error(Some(start), field(name), format!("series \"{}\" is a theory curve; this claim is about Monte Carlo data", panel.series[j].label)));
+                    return Err(src.error(
+                        Some(start),
+                        field(name),
+                        format!(
+                            "series \"{}\" is a theory curve; this claim is about Monte Carlo data",
+                            panel.series[j].label
+                        ),
+                    ));
                 }
             }
             if series.is_empty() {
                 return Err(src.error(Some(start), field(name), "no series to check"));
             }
             if let Claim::AgreesWith(t) = &claim {
-                let theory = SourceName::parse_name(t).and_then(|s| s.theory()).expect("validated above");
+                let theory = SourceName::parse_name(t)
+                    .and_then(|s| s.theory())
+                    .expect("validated above");
                 for &j in &series {
                     let s = &panel.series[j];
-                    nasch_theory::distribution(theory, panel.observable.theory(), s.vmax, s.density, s.p.unwrap_or(0.0), 0)
-                        .map_err(|e| src.error(Some(start), field(name), format!("series \"{}\": {e}", s.label)))?;
+                    nasch_theory::distribution(
+                        theory,
+                        panel.observable.theory(),
+                        s.vmax,
+                        s.density,
+                        s.p.unwrap_or(0.0),
+                        0,
+                    )
+                    .map_err(|e| {
+                        src.error(
+                            Some(start),
+                            field(name),
+                            format!("series \"{}\": {e}", s.label),
+                        )
+                    })?;
                 }
             }
-            let sigmas = sigmas.unwrap_or(if matches!(claim, Claim::AgreesWith(_)) { AGREE_SIGMAS } else { PEAK_SIGMAS });
+            let sigmas = sigmas.unwrap_or(if matches!(claim, Claim::AgreesWith(_)) {
+                AGREE_SIGMAS
+            } else {
+                PEAK_SIGMAS
+            });
             if is_ordering(&claim) {
                 if series.len() < 2 {
-                    return Err(src.error(Some(start), field(name), "an ordering needs at least two series"));
+                    return Err(src.error(
+                        Some(start),
+                        field(name),
+                        "an ordering needs at least two series",
+                    ));
                 }
                 let mut sorted = series.clone();
-                sorted.sort_by(|&a, &b| panel.series[a].density.total_cmp(&panel.series[b].density));
-                out.push(Expectation { claim, series: sorted, sigmas, line });
+                sorted
+                    .sort_by(|&a, &b| panel.series[a].density.total_cmp(&panel.series[b].density));
+                out.push(Expectation {
+                    claim,
+                    series: sorted,
+                    sigmas,
+                    line,
+                });
             } else {
                 for j in series {
-                    out.push(Expectation { claim: claim.clone(), series: vec![j], sigmas, line });
+                    out.push(Expectation {
+                        claim: claim.clone(),
+                        series: vec![j],
+                        sigmas,
+                        line,
+                    });
                 }
             }
         }
@@ -463,7 +581,11 @@ fn fmt_peaks(ps: &[Peak]) -> String {
                 k.prominence,
                 k.prominence_err,
                 k.base,
-                if k.significant { "" } else { " (not significant)" }
+                if k.significant {
+                    ""
+                } else {
+                    " (not significant)"
+                }
             )
         })
         .collect::<Vec<_>>()
@@ -486,12 +608,18 @@ fn mass(s: &SeriesResult, range: std::ops::Range<usize>) -> (f64, f64) {
     if s.per_replica.len() < 2 {
         return (m, 0.0);
     }
-    let per: Vec<f64> = s.per_replica.iter().map(|v| v[range.clone()].iter().sum()).collect();
+    let per: Vec<f64> = s
+        .per_replica
+        .iter()
+        .map(|v| v[range.clone()].iter().sum())
+        .collect();
     (m, nasch_core::Estimate::from_replicas(&per).stderr)
 }
 
 fn theory_curve(panel: &Panel, s: &SeriesResult, t: &str, vmax: u32) -> Vec<f64> {
-    let theory = SourceName::parse_name(t).and_then(|x| x.theory()).unwrap_or(Theory::TwoCluster);
+    let theory = SourceName::parse_name(t)
+        .and_then(|x| x.theory())
+        .unwrap_or(Theory::TwoCluster);
     nasch_theory::distribution(
         theory,
         panel.observable.theory(),
@@ -514,13 +642,26 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
             let ps = peaks(one, e.sigmas);
             let sig: Vec<u64> = ps.iter().filter(|k| k.significant).map(|k| k.x).collect();
             let _ = write!(details, "maxima: {}", fmt_peaks(&ps));
-            (sig.len() == *n, format!("{}: peaks = {n}: found {} at x = {sig:?}", name(one), sig.len()))
+            (
+                sig.len() == *n,
+                format!(
+                    "{}: peaks = {n}: found {} at x = {sig:?}",
+                    name(one),
+                    sig.len()
+                ),
+            )
         }
         Claim::PeakAt(x) => {
             let ps = peaks(one, e.sigmas);
             let sig: Vec<u64> = ps.iter().filter(|k| k.significant).map(|k| k.x).collect();
             let _ = write!(details, "maxima: {}", fmt_peaks(&ps));
-            (sig.contains(x), format!("{}: peak_at = {x}: significant peaks at x = {sig:?}", name(one)))
+            (
+                sig.contains(x),
+                format!(
+                    "{}: peak_at = {x}: significant peaks at x = {sig:?}",
+                    name(one)
+                ),
+            )
         }
         Claim::ModeAt(x) | Claim::ModeAtLeast(x) | Claim::ModeAtMost(x) => {
             let m = mode(one);
@@ -535,16 +676,43 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
                 _ => "mode_at_most",
             };
             let pm = one.points[m as usize];
-            let _ = write!(details, "largest P at x = {m}: {:.5} ± {:.5}", pm.mean, pm.stderr);
-            (ok, format!("{}: {what} = {x}: most probable x = {m}", name(one)))
+            let _ = write!(
+                details,
+                "largest P at x = {m}: {:.5} ± {:.5}",
+                pm.mean, pm.stderr
+            );
+            (
+                ok,
+                format!("{}: {what} = {x}: most probable x = {m}", name(one)),
+            )
         }
         Claim::MassBelow(b) | Claim::MassAt(b) => {
             let below = matches!(e.claim, Claim::MassBelow(_));
-            let range = if below { 0..b.x as usize } else { b.x as usize..b.x as usize + 1 };
+            let range = if below {
+                0..b.x as usize
+            } else {
+                b.x as usize..b.x as usize + 1
+            };
             let (m, err) = mass(one, range);
-            let what = if below { format!("P(x < {})", b.x) } else { format!("P({})", b.x) };
-            let _ = write!(details, "{what} = {m:.6} ± {err:.6}, allowed [{}, {}]", b.min, b.max);
-            (m >= b.min && m <= b.max, format!("{}: {what} = {m:.5} ± {err:.5} in [{}, {}]", name(one), b.min, b.max))
+            let what = if below {
+                format!("P(x < {})", b.x)
+            } else {
+                format!("P({})", b.x)
+            };
+            let _ = write!(
+                details,
+                "{what} = {m:.6} ± {err:.6}, allowed [{}, {}]",
+                b.min, b.max
+            );
+            (
+                m >= b.min && m <= b.max,
+                format!(
+                    "{}: {what} = {m:.5} ± {err:.5} in [{}, {}]",
+                    name(one),
+                    b.min,
+                    b.max
+                ),
+            )
         }
         Claim::AgreesWith(t) => {
             let th = theory_curve(panel, one, t, one.series.vmax);
@@ -559,7 +727,10 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
                     worst = (x, z);
                 }
                 if d > tol || !tv.is_finite() {
-                    bad.push(format!("x={x}: MC {:.6} ± {:.6}, theory {tv:.6}, |diff| {d:.2e} > {tol:.2e}", pt.mean, pt.stderr));
+                    bad.push(format!(
+                        "x={x}: MC {:.6} ± {:.6}, theory {tv:.6}, |diff| {d:.2e} > {tol:.2e}",
+                        pt.mean, pt.stderr
+                    ));
                 }
             }
             let _ = write!(details, "{}", bad.join("; "));
@@ -576,9 +747,21 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
             )
         }
         Claim::Stationary => {
-            let d = one.mc.as_ref().map(|m| m.flux_drift).expect("Monte Carlo series");
-            let z = if d.stderr > 0.0 { d.mean.abs() / d.stderr } else { 0.0 };
-            let _ = write!(details, "flux(second half) − flux(first half) = {:.3e} ± {:.3e}: the warm-up is too short", d.mean, d.stderr);
+            let d = one
+                .mc
+                .as_ref()
+                .map(|m| m.flux_drift)
+                .expect("Monte Carlo series");
+            let z = if d.stderr > 0.0 {
+                d.mean.abs() / d.stderr
+            } else {
+                0.0
+            };
+            let _ = write!(
+                details,
+                "flux(second half) − flux(first half) = {:.3e} ± {:.3e}: the warm-up is too short",
+                d.mean, d.stderr
+            );
             (
                 z <= e.sigmas,
                 format!("{}: stationary: flux drift between the halves of the run {:.2e} ± {:.2e} ({z:.1}σ)", name(one), d.mean, d.stderr),
@@ -586,7 +769,11 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
         }
         Claim::IncreasingAt(x) => {
             let xs = *x as usize;
-            let vals: Vec<_> = e.series.iter().map(|&j| (&r.series[j], r.series[j].points[xs])).collect();
+            let vals: Vec<_> = e
+                .series
+                .iter()
+                .map(|&j| (&r.series[j], r.series[j].points[xs]))
+                .collect();
             let mut ok = true;
             let mut parts = Vec::new();
             for w in vals.windows(2) {
@@ -607,29 +794,57 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
             }
             let _ = write!(details, "{}", parts.join("; "));
             let seq: Vec<String> = vals.iter().map(|(_, v)| format!("{:.4}", v.mean)).collect();
-            (ok, format!("increasing_at = {x}: P({x}) = {} for c = {}", seq.join(" < "), densities(r, &e.series)))
+            (
+                ok,
+                format!(
+                    "increasing_at = {x}: P({x}) = {} for c = {}",
+                    seq.join(" < "),
+                    densities(r, &e.series)
+                ),
+            )
         }
         Claim::OuterPeakDecreasing => {
             let pos: Vec<Option<u64>> = e
                 .series
                 .iter()
-                .map(|&j| peaks(&r.series[j], e.sigmas).iter().filter(|k| k.significant).map(|k| k.x).max())
+                .map(|&j| {
+                    peaks(&r.series[j], e.sigmas)
+                        .iter()
+                        .filter(|k| k.significant)
+                        .map(|k| k.x)
+                        .max()
+                })
                 .collect();
             let known: Vec<u64> = pos.iter().flatten().copied().collect();
             let ok = known.len() == pos.len()
                 && known.windows(2).all(|w| w[1] <= w[0])
                 && known.first() > known.last();
             for &j in &e.series {
-                let _ = write!(details, "{}: {}. ", name(&r.series[j]), fmt_peaks(&peaks(&r.series[j], e.sigmas)));
+                let _ = write!(
+                    details,
+                    "{}: {}. ",
+                    name(&r.series[j]),
+                    fmt_peaks(&peaks(&r.series[j], e.sigmas))
+                );
             }
-            (ok, format!("outer_peak_decreasing: outermost peak at x = {pos:?} for c = {}", densities(r, &e.series)))
+            (
+                ok,
+                format!(
+                    "outer_peak_decreasing: outermost peak at x = {pos:?} for c = {}",
+                    densities(r, &e.series)
+                ),
+            )
         }
         Claim::DiffersMoreAtLowerDensity(t) => {
             let mut tv = Vec::new();
             for &j in &e.series {
                 let s = &r.series[j];
                 let th = theory_curve(panel, s, t, 1);
-                let per: Vec<f64> = s.per_replica.iter().map(|v| total_variation(v, &th)).collect();
+                let per: Vec<f64> = s
+                    .per_replica
+                    .iter()
+                    .map(|v| total_variation(v, &th))
+                    .collect();
                 tv.push(nasch_core::Estimate::from_replicas(&per));
             }
             let mut ok = true;
@@ -645,7 +860,11 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
                     w[0].mean,
                     w[1].mean,
                     err,
-                    if step_ok { "" } else { " not significantly smaller" }
+                    if step_ok {
+                        ""
+                    } else {
+                        " not significantly smaller"
+                    }
                 ));
             }
             let _ = write!(details, "{}", parts.join("; "));
@@ -660,7 +879,11 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
             )
         }
     };
-    Outcome { passed, summary, details }
+    Outcome {
+        passed,
+        summary,
+        details,
+    }
 }
 
 /// Total-variation distance between two distributions tabulated on `0..=x_max`, the mass beyond
@@ -672,12 +895,19 @@ pub fn total_variation(a: &[f64], b: &[f64]) -> f64 {
 }
 
 fn densities(r: &PanelResult, idx: &[usize]) -> String {
-    idx.iter().map(|&j| format!("{}", r.series[j].series.density)).collect::<Vec<_>>().join(", ")
+    idx.iter()
+        .map(|&j| format!("{}", r.series[j].series.density))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Evaluates every expectation of a panel, in config order.
 pub fn evaluate_panel(r: &PanelResult) -> Vec<(Expectation, Outcome)> {
-    r.panel.expect.iter().map(|e| (e.clone(), evaluate(e, r))).collect()
+    r.panel
+        .expect
+        .iter()
+        .map(|e| (e.clone(), evaluate(e, r)))
+        .collect()
 }
 
 /// The line printed for an outcome: `PASS fig1a (configs/fig1a.toml:40) …`, with the

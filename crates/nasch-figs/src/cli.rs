@@ -58,7 +58,8 @@ fn usage_error(msg: &str) -> ExitCode {
 
 fn parse_number<T: std::str::FromStr>(flag: &str, v: Option<String>) -> Result<T, String> {
     let v = v.ok_or_else(|| format!("{flag} needs a value"))?;
-    v.parse().map_err(|_| format!("{flag} needs a whole number, got \"{v}\""))
+    v.parse()
+        .map_err(|_| format!("{flag} needs a whole number, got \"{v}\""))
 }
 
 /// Parses the options after the command name.
@@ -69,9 +70,23 @@ pub fn parse_options(command: &str, args: &[String]) -> Result<Options, String> 
     };
     let mut it = args.iter().cloned();
     let allowed: &[&str] = match command {
-        "figures" => &["--only", "--config", "--out", "--quick", "--threads", "--update-readme"],
+        "figures" => &[
+            "--only",
+            "--config",
+            "--out",
+            "--quick",
+            "--threads",
+            "--update-readme",
+        ],
         "check" => &[
-            "--only", "--config", "--out", "--quick", "--threads", "--update-readme", "--seed", "--seeds",
+            "--only",
+            "--config",
+            "--out",
+            "--quick",
+            "--threads",
+            "--update-readme",
+            "--seed",
+            "--seeds",
             "--render",
         ],
         "bench" => &["--length", "--steps", "--threads", "--update-readme"],
@@ -92,7 +107,9 @@ pub fn parse_options(command: &str, args: &[String]) -> Result<Options, String> 
         let mut value = || inline.clone().or_else(|| it.next());
         match flag.as_str() {
             "--only" => o.only.push(value().ok_or("--only needs a figure id")?),
-            "--config" => o.configs.push(value().ok_or("--config needs a file")?.into()),
+            "--config" => o
+                .configs
+                .push(value().ok_or("--config needs a file")?.into()),
             "--out" => o.out = Some(value().ok_or("--out needs a directory")?.into()),
             "--quick" => o.quick = true,
             "--render" => o.render = true,
@@ -182,14 +199,22 @@ fn load_panels(opts: &Options, root: &Path) -> Result<(Vec<Panel>, usize), ExitC
             Err(e) => errors.push((p.clone(), e)),
         }
     }
-    let stem = |p: &Path| p.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+    let stem = |p: &Path| {
+        p.file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_default()
+    };
     if !opts.only.is_empty() {
         errors.retain(|(p, _)| opts.only.contains(&stem(p)));
         for id in &opts.only {
-            let known = panels.iter().any(|p| &p.id == id) || errors.iter().any(|(p, _)| &stem(p) == id);
+            let known =
+                panels.iter().any(|p| &p.id == id) || errors.iter().any(|(p, _)| &stem(p) == id);
             if !known {
                 let ids: Vec<&str> = panels.iter().map(|p| p.id.as_str()).collect();
-                eprintln!("error: --only {id}: no panel has this figure.id; the panels are: {}", ids.join(", "));
+                eprintln!(
+                    "error: --only {id}: no panel has this figure.id; the panels are: {}",
+                    ids.join(", ")
+                );
                 return Err(ExitCode::from(2));
             }
         }
@@ -216,7 +241,10 @@ fn load_panels(opts: &Options, root: &Path) -> Result<(Vec<Panel>, usize), ExitC
             let p = if opts.quick { p.quick() } else { p };
             match opts.seed {
                 Some(s) => Panel {
-                    run: crate::config::RunConfig { seed: s, ..p.run.clone() },
+                    run: crate::config::RunConfig {
+                        seed: s,
+                        ..p.run.clone()
+                    },
                     ..p
                 },
                 None => p,
@@ -229,9 +257,11 @@ fn load_panels(opts: &Options, root: &Path) -> Result<(Vec<Panel>, usize), ExitC
 /// Creates `--out` (or `figures/`) and proves it writable.
 fn out_dir(opts: &Options, root: &Path) -> Result<PathBuf, String> {
     let dir = opts.out.clone().unwrap_or_else(|| root.join("figures"));
-    std::fs::create_dir_all(&dir).map_err(|e| format!("--out {}: cannot create the directory: {e}", dir.display()))?;
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| format!("--out {}: cannot create the directory: {e}", dir.display()))?;
     let probe = dir.join(format!(".write-probe.{}", std::process::id()));
-    std::fs::write(&probe, b"").map_err(|e| format!("--out {}: cannot write there: {e}", dir.display()))?;
+    std::fs::write(&probe, b"")
+        .map_err(|e| format!("--out {}: cannot write there: {e}", dir.display()))?;
     let _ = std::fs::remove_file(&probe);
     // Temporary files left by an interrupted earlier run.
     if let Ok(entries) = std::fs::read_dir(&dir) {
@@ -248,7 +278,8 @@ fn out_dir(opts: &Options, root: &Path) -> Result<PathBuf, String> {
 /// Renders and writes one panel's four files; nothing is renamed into place unless all four
 /// were produced.
 pub fn write_panel(r: &PanelResult, dir: &Path) -> Result<Vec<PathBuf>, String> {
-    let (png, svg) = crate::plot::render(r).map_err(|e| format!("{}: plotting failed: {e}", r.panel.id))?;
+    let (png, svg) =
+        crate::plot::render(r).map_err(|e| format!("{}: plotting failed: {e}", r.panel.id))?;
     let commit = git_commit();
     let files = [
         ("csv", csv(r).into_bytes()),
@@ -268,7 +299,10 @@ pub fn write_panel(r: &PanelResult, dir: &Path) -> Result<Vec<PathBuf>, String> 
 fn summary_line(r: &PanelResult, dir: &Path) -> String {
     let mc: Vec<_> = r.series.iter().filter_map(|s| s.mc.as_ref()).collect();
     let updates: u128 = mc.iter().map(|m| m.car_updates).sum();
-    let samples: u64 = mc.iter().map(|m| m.samples_per_replica * r.panel.run.replicas).sum();
+    let samples: u64 = mc
+        .iter()
+        .map(|m| m.samples_per_replica * r.panel.run.replicas)
+        .sum();
     let worst = mc
         .iter()
         .filter_map(|m| m.max_rel_stderr)
@@ -285,7 +319,10 @@ fn summary_line(r: &PanelResult, dir: &Path) -> String {
         r.panel.id
     );
     if !mc.is_empty() {
-        line += &format!("; largest relative stderr {:.2} % (bins with P >= 1e-3)", 100.0 * worst);
+        line += &format!(
+            "; largest relative stderr {:.2} % (bins with P >= 1e-3)",
+            100.0 * worst
+        );
     }
     line
 }
@@ -368,13 +405,17 @@ fn check(opts: &Options, root: &Path) -> ExitCode {
     let mut total = 0usize;
     let mut table = String::from("| panel | claim | status |\n|---|---|---|\n");
     for panel in &panels {
-        // outcomes[k] collects expectation k over all seeds.
-        let mut per_claim: Vec<(crate::checks::Expectation, Vec<(u64, crate::checks::Outcome)>, Option<PanelResult>)> =
-            panel.expect.iter().map(|e| (e.clone(), Vec::new(), None)).collect();
+        // outcomes[k] collects expectation k over all seeds; `first` is the first seed's data.
+        let mut outcomes: Vec<Vec<(u64, crate::checks::Outcome)>> =
+            vec![Vec::new(); panel.expect.len()];
+        let mut first: Option<PanelResult> = None;
         for k in 0..opts.seeds {
             let seed = panel.run.seed + k;
             let p = Panel {
-                run: crate::config::RunConfig { seed, ..panel.run.clone() },
+                run: crate::config::RunConfig {
+                    seed,
+                    ..panel.run.clone()
+                },
                 ..panel.clone()
             };
             let r = match run_panel(&p, true) {
@@ -392,21 +433,25 @@ fn check(opts: &Options, root: &Path) -> ExitCode {
                 }
             }
             for (i, (_, o)) in evaluate_panel(&r).into_iter().enumerate() {
-                per_claim[i].1.push((seed, o));
-                if per_claim[i].2.is_none() {
-                    per_claim[i].2 = Some(r.clone());
-                }
+                outcomes[i].push((seed, o));
             }
+            first.get_or_insert(r);
         }
-        for (e, outcomes, r) in &per_claim {
-            let Some(r) = r else { continue };
+        let Some(r) = &first else { continue };
+        for (e, outcomes) in panel.expect.iter().zip(&outcomes) {
             total += 1;
-            let bad: Vec<&(u64, crate::checks::Outcome)> = outcomes.iter().filter(|(_, o)| !o.passed).collect();
+            let bad: Vec<&(u64, crate::checks::Outcome)> =
+                outcomes.iter().filter(|(_, o)| !o.passed).collect();
             let first = &outcomes[0].1;
             if opts.seeds == 1 {
                 println!("{}", report_line(r, e, first));
             } else if bad.is_empty() {
-                println!("{} [{}/{} seeds]", report_line(r, e, first), outcomes.len(), outcomes.len());
+                println!(
+                    "{} [{}/{} seeds]",
+                    report_line(r, e, first),
+                    outcomes.len(),
+                    outcomes.len()
+                );
             } else {
                 for (seed, o) in &bad {
                     println!("{} [seed {seed}]", report_line(r, e, o));
@@ -428,13 +473,21 @@ fn check(opts: &Options, root: &Path) -> ExitCode {
         "{} of {total} expectations hold{}{}",
         total - failed.min(total),
         if opts.quick { " (--quick)" } else { "" },
-        if opts.seeds > 1 { format!(", {} seeds each", opts.seeds) } else { String::new() }
+        if opts.seeds > 1 {
+            format!(", {} seeds each", opts.seeds)
+        } else {
+            String::new()
+        }
     );
     if opts.update_readme && config_errors == 0 {
         let header = format!(
             "Generated by `cargo xtask check{}{} --update-readme`.\n\n",
             if opts.quick { " --quick" } else { "" },
-            if opts.seeds > 1 { format!(" --seeds {}", opts.seeds) } else { String::new() }
+            if opts.seeds > 1 {
+                format!(" --seeds {}", opts.seeds)
+            } else {
+                String::new()
+            }
         );
         if let Err(e) = update_readme(root, "claims", &(header + &table)) {
             eprintln!("error: {e}");
@@ -481,9 +534,15 @@ fn bench(opts: &Options, root: &Path) -> ExitCode {
 fn update_readme(root: &Path, name: &str, body: &str) -> Result<(), String> {
     let path = root.join("README.md");
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let (start, end) = (format!("<!-- {name}:start -->"), format!("<!-- {name}:end -->"));
+    let (start, end) = (
+        format!("<!-- {name}:start -->"),
+        format!("<!-- {name}:end -->"),
+    );
     let (Some(a), Some(b)) = (text.find(&start), text.find(&end)) else {
-        return Err(format!("{}: no {start} … {end} block to update", path.display()));
+        return Err(format!(
+            "{}: no {start} … {end} block to update",
+            path.display()
+        ));
     };
     let new = format!("{}{start}\n{body}{}", &text[..a], &text[b..]);
     write_atomic(&path, new.as_bytes())

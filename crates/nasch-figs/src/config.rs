@@ -88,7 +88,12 @@ impl Source<'_> {
         }
     }
 
-    fn at<T>(&self, v: &Spanned<T>, field: impl Into<String>, msg: impl Into<String>) -> ConfigError {
+    fn at<T>(
+        &self,
+        v: &Spanned<T>,
+        field: impl Into<String>,
+        msg: impl Into<String>,
+    ) -> ConfigError {
         self.error(Some(v.span().start), field, msg)
     }
 }
@@ -104,10 +109,15 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
 /// The field at byte `offset` as a path like `series[2].density`, read off the text: the
 /// innermost table header above it and the key on its line.
 fn field_at(text: &str, offset: usize) -> String {
-    let before = &text[..offset.min(text.len())];
+    let offset = offset.min(text.len());
+    // Every line up to and including the one holding `offset`.
+    let line_end = text[offset..].find('\n').map_or(text.len(), |i| offset + i);
+    let upto = &text[..line_end];
     let mut table = String::new();
     let mut counts: Vec<(String, usize)> = Vec::new();
-    for line in before.lines() {
+    let mut current = "";
+    for line in upto.lines() {
+        current = line;
         let t = line.trim();
         if let Some(name) = t.strip_prefix("[[").and_then(|r| r.split("]]").next()) {
             let name = name.trim().to_string();
@@ -126,11 +136,7 @@ fn field_at(text: &str, offset: usize) -> String {
             table = name.trim().to_string();
         }
     }
-    let line = text[before.rfind('\n').map_or(0, |i| i + 1)..]
-        .lines()
-        .next()
-        .unwrap_or("");
-    let key = line
+    let key = current
         .split_once('=')
         .map(|(k, _)| k.trim().trim_matches('"').to_string())
         .filter(|k| !k.is_empty() && !k.starts_with('['))
@@ -140,6 +146,13 @@ fn field_at(text: &str, offset: usize) -> String {
         (false, true) => table,
         (false, false) => format!("{table}.{key}"),
     }
+}
+
+/// serde's type names in plain words.
+fn plain_types(message: &str) -> String {
+    message
+        .replace("expected u64", "expected a whole number >= 0")
+        .replace("expected f64", "expected a number")
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -391,7 +404,7 @@ impl Panel {
         let raw: RawConfig = toml::from_str(text).map_err(|e| {
             let offset = e.span().map(|s| s.start);
             let field = offset.map(|o| field_at(text, o)).unwrap_or_default();
-            src.error(offset, field, e.message().trim().to_string())
+            src.error(offset, field, plain_types(e.message().trim()))
         })?;
         Panel::validate(&src, raw)
     }
@@ -414,13 +427,16 @@ impl Panel {
         let run_raw = raw.run.unwrap_or_default();
         let kind = model.kind.unwrap_or(Kind::Nasch);
 
-        let positive = |v: &Option<Spanned<u64>>, name: &str, default: u64| -> Result<u64, ConfigError> {
-            match v {
-                None => Ok(default),
-                Some(s) if *s.get_ref() == 0 => Err(src.at(s, format!("run.{name}"), "must be at least 1")),
-                Some(s) => Ok(*s.get_ref()),
-            }
-        };
+        let positive =
+            |v: &Option<Spanned<u64>>, name: &str, default: u64| -> Result<u64, ConfigError> {
+                match v {
+                    None => Ok(default),
+                    Some(s) if *s.get_ref() == 0 => {
+                        Err(src.at(s, format!("run.{name}"), "must be at least 1"))
+                    }
+                    Some(s) => Ok(*s.get_ref()),
+                }
+            };
         let run = RunConfig {
             length: positive(&run_raw.length, "length", 10_000)?,
             warmup: run_raw.warmup.as_ref().map_or(10_000, |s| *s.get_ref()),
@@ -464,7 +480,11 @@ impl Panel {
         let check_vmax = |v: &Spanned<u64>, field: &str| -> Result<u32, ConfigError> {
             let x = *v.get_ref();
             if x == 0 || x > MAX_VMAX as u64 {
-                Err(src.at(v, field, format!("vmax must be between 1 and {MAX_VMAX}, got {x}")))
+                Err(src.at(
+                    v,
+                    field,
+                    format!("vmax must be between 1 and {MAX_VMAX}, got {x}"),
+                ))
             } else {
                 Ok(x as u32)
             }
@@ -495,14 +515,30 @@ impl Panel {
         if let Some(l) = &run_raw.length {
             check_length(l, "run.length")?;
         }
-        let model_vmax = model.vmax.as_ref().map(|v| check_vmax(v, "model.vmax")).transpose()?;
-        let model_p = model.p.as_ref().map(|v| check_p(v, "model.p")).transpose()?;
+        let model_vmax = model
+            .vmax
+            .as_ref()
+            .map(|v| check_vmax(v, "model.vmax"))
+            .transpose()?;
+        let model_p = model
+            .p
+            .as_ref()
+            .map(|v| check_p(v, "model.p"))
+            .transpose()?;
         if kind == Kind::Asep {
             if let Some(v) = &model.vmax {
-                return Err(src.at(v, "model.vmax", "the ASEP has no vmax (its speeds are 0 or 1); remove the key"));
+                return Err(src.at(
+                    v,
+                    "model.vmax",
+                    "the ASEP has no vmax (its speeds are 0 or 1); remove the key",
+                ));
             }
             if let Some(v) = &model.p {
-                return Err(src.at(v, "model.p", "the ASEP has no braking probability; remove the key"));
+                return Err(src.at(
+                    v,
+                    "model.p",
+                    "the ASEP has no braking probability; remove the key",
+                ));
             }
         }
 
@@ -533,7 +569,11 @@ impl Panel {
                 } else {
                     "0 < c < 1 for a theory curve"
                 };
-                return Err(src.at(&s_ref.density, field("density"), format!("density must be in {allowed}, got {c}")));
+                return Err(src.at(
+                    &s_ref.density,
+                    field("density"),
+                    format!("density must be in {allowed}, got {c}"),
+                ));
             }
             let vmax = match (&s_ref.vmax, kind) {
                 (Some(v), Kind::Asep) => {
@@ -545,13 +585,21 @@ impl Panel {
                     Some(v) => v,
                     None if source == SourceName::MeanField => 1,
                     None => {
-                        return Err(src.at(s, field("vmax"), "no vmax: set model.vmax or series.vmax (1 to 255)"))
+                        return Err(src.at(
+                            s,
+                            field("vmax"),
+                            "no vmax: set model.vmax or series.vmax (1 to 255)",
+                        ))
                     }
                 },
             };
             let p = match (&s_ref.p, kind) {
                 (Some(v), Kind::Asep) => {
-                    return Err(src.at(v, field("p"), "the ASEP has no braking probability; remove the key"))
+                    return Err(src.at(
+                        v,
+                        field("p"),
+                        "the ASEP has no braking probability; remove the key",
+                    ))
                 }
                 (Some(v), Kind::Nasch) => Some(check_p(v, &field("p"))?),
                 (None, Kind::Asep) => None,
@@ -559,7 +607,11 @@ impl Panel {
                     Some(p) => Some(p),
                     None if source == SourceName::MeanField => None,
                     None => {
-                        return Err(src.at(s, field("p"), "no braking probability: set model.p or series.p (0 to 1)"))
+                        return Err(src.at(
+                            s,
+                            field("p"),
+                            "no braking probability: set model.p or series.p (0 to 1)",
+                        ))
                     }
                 },
             };
@@ -591,7 +643,11 @@ impl Panel {
                 (Some(l), Some(n), n as f64 / l as f64)
             } else {
                 if let Some(v) = &s_ref.length {
-                    return Err(src.at(v, field("length"), "a theory curve is for an infinite ring; remove the key"));
+                    return Err(src.at(
+                        v,
+                        field("length"),
+                        "a theory curve is for an infinite ring; remove the key",
+                    ));
                 }
                 (None, None, c)
             };
@@ -614,7 +670,11 @@ impl Panel {
                 })?;
             }
             let marker = s_ref.marker.unwrap_or_else(|| {
-                let k = if source == SourceName::Mc { &mut mc_markers } else { &mut theory_markers };
+                let k = if source == SourceName::Mc {
+                    &mut mc_markers
+                } else {
+                    &mut theory_markers
+                };
                 *k += 1;
                 MARKERS[(*k - 1) % MARKERS.len()]
             });
@@ -624,7 +684,14 @@ impl Panel {
                     let mut label = format!("c = {}", number(c));
                     let mut extra = Vec::new();
                     match source {
-                        SourceName::Mc if kind == Kind::Asep && raw.series.iter().any(|t| t.get_ref().source.unwrap_or(SourceName::Mc) != SourceName::Mc) => extra.push("ASEP MC".to_string()),
+                        SourceName::Mc
+                            if kind == Kind::Asep
+                                && raw.series.iter().any(|t| {
+                                    t.get_ref().source.unwrap_or(SourceName::Mc) != SourceName::Mc
+                                }) =>
+                        {
+                            extra.push("ASEP MC".to_string())
+                        }
                         SourceName::Mc => {}
                         SourceName::MeanField => extra.push("mean field".into()),
                         SourceName::TwoCluster => extra.push("2-cluster".into()),
@@ -648,7 +715,10 @@ impl Panel {
                 }
             };
             if let Some(j) = series.iter().position(|t: &Series| t.label == label) {
-                let at = s_ref.label.as_ref().map_or(s.span().start, |l| l.span().start);
+                let at = s_ref
+                    .label
+                    .as_ref()
+                    .map_or(s.span().start, |l| l.span().start);
                 return Err(src.error(
                     Some(at),
                     field("label"),
@@ -674,9 +744,18 @@ impl Panel {
         let y_min = match &f.y_min {
             None => 1e-5,
             Some(v) if *v.get_ref() > 0.0 && *v.get_ref() < 1.0 => *v.get_ref(),
-            Some(v) => return Err(src.at(v, "figure.y_min", format!("y_min must be in (0, 1), got {}", v.get_ref()))),
+            Some(v) => {
+                return Err(src.at(
+                    v,
+                    "figure.y_min",
+                    format!("y_min must be in (0, 1), got {}", v.get_ref()),
+                ))
+            }
         };
-        let title = f.title.clone().unwrap_or_else(|| default_title(f.observable, kind, model_vmax, model_p));
+        let title = f
+            .title
+            .clone()
+            .unwrap_or_else(|| default_title(f.observable, kind, model_vmax, model_p));
         let mut panel = Panel {
             id,
             title,
@@ -743,5 +822,7 @@ mod tests {
         assert_eq!(field_at(t, o), "series[1].density");
         assert_eq!(line_col(t, o), (6, 11));
         assert_eq!(field_at(t, t.find("\"a\"").unwrap()), "figure.id");
+        assert_eq!(field_at(t, 0), "figure");
+        assert_eq!(field_at(t, t.rfind("[[").unwrap()), "series[1]");
     }
 }

@@ -8,8 +8,8 @@
 
 use crate::config::{Marker, ObservableName, YScale};
 use crate::runner::{PanelResult, SeriesResult};
-use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::coord::combinators::LogCoord;
+use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
@@ -46,7 +46,10 @@ fn marker_strokes(m: Marker, s: i32) -> [Vec<(i32, i32)>; 2] {
         Marker::Cross => [vec![(-s, -s), (s, s)], vec![(-s, s), (s, -s)]],
         Marker::Square => [vec![(-s, -s), (s, -s), (s, s), (-s, s), (-s, -s)], vec![]],
         Marker::Diamond => [vec![(0, -s), (s, 0), (0, s), (-s, 0), (0, -s)], vec![]],
-        Marker::Triangle => [vec![(0, -s), (s, s * 4 / 5), (-s, s * 4 / 5), (0, -s)], vec![]],
+        Marker::Triangle => [
+            vec![(0, -s), (s, s * 4 / 5), (-s, s * 4 / 5), (0, -s)],
+            vec![],
+        ],
     }
 }
 
@@ -58,7 +61,8 @@ pub fn render(r: &PanelResult) -> Result<(Vec<u8>, String), String> {
     {
         let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
         draw(&root, r)?;
-        root.present().map_err(|e| format!("drawing the PNG: {e}"))?;
+        root.present()
+            .map_err(|e| format!("drawing the PNG: {e}"))?;
     }
     let img = image::RgbImage::from_raw(w, h, rgb).ok_or("bitmap buffer has the wrong size")?;
     let mut png = Vec::new();
@@ -68,7 +72,8 @@ pub fn render(r: &PanelResult) -> Result<(Vec<u8>, String), String> {
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
         draw(&root, r)?;
-        root.present().map_err(|e| format!("drawing the SVG: {e}"))?;
+        root.present()
+            .map_err(|e| format!("drawing the SVG: {e}"))?;
     }
     Ok((png, svg))
 }
@@ -82,7 +87,10 @@ fn y_top(r: &PanelResult) -> f64 {
         .max(1e-12)
 }
 
-fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, r: &PanelResult) -> Result<(), String> {
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    r: &PanelResult,
+) -> Result<(), String> {
     let e = |what: &str| {
         let what = what.to_string();
         move |err: DrawingAreaErrorKind<DB::ErrorType>| format!("{what}: {err}")
@@ -112,7 +120,8 @@ fn draw_chart<DB: DrawingBackend, Y>(
 where
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
-    let err = |what: &'static str| move |e: DrawingAreaErrorKind<DB::ErrorType>| format!("{what}: {e}");
+    let err =
+        |what: &'static str| move |e: DrawingAreaErrorKind<DB::ErrorType>| format!("{what}: {e}");
     let (x_label, y_label) = match r.panel.observable {
         ObservableName::Gap => ("gap j (empty sites in front of a vehicle)", "P(j)"),
         ObservableName::JamDistance => ("distance k between successive jams (sites)", "P(k)"),
@@ -135,7 +144,11 @@ where
         .draw()
         .map_err(err("mesh"))?;
     let log = r.panel.y_scale == YScale::Log;
-    let floor = if log { r.panel.y_min } else { f64::NEG_INFINITY };
+    let floor = if log {
+        r.panel.y_min
+    } else {
+        f64::NEG_INFINITY
+    };
     let (mut mc_i, mut th_i) = (0usize, 0usize);
     for s in &r.series {
         let is_mc = s.series.is_mc();
@@ -146,7 +159,9 @@ where
             th_i += 1;
         }
         let color = COLORS[k % COLORS.len()];
-        let pts: Vec<(f64, f64)> = points(s).filter(|&(_, y)| y > floor && !(log && y <= 0.0)).collect();
+        let pts: Vec<(f64, f64)> = points(s)
+            .filter(|&(_, y)| y > floor && !(log && y <= 0.0))
+            .collect();
         if is_mc {
             // Points joined by thin lines, markers, error bars.
             chart
@@ -166,7 +181,10 @@ where
             let strokes = marker_strokes(s.series.marker, 5);
             for stroke in strokes.iter().filter(|st| !st.is_empty()) {
                 chart
-                    .draw_series(pts.iter().map(|&p| EmptyElement::at(p) + PathElement::new(stroke.clone(), color.stroke_width(2))))
+                    .draw_series(pts.iter().map(|&p| {
+                        EmptyElement::at(p)
+                            + PathElement::new(stroke.clone(), color.stroke_width(2))
+                    }))
                     .map_err(err("markers"))?;
             }
             let legend_strokes = marker_strokes(s.series.marker, 5);
@@ -185,7 +203,9 @@ where
             let style = color.stroke_width(2);
             match k % 3 {
                 0 => {
-                    chart.draw_series(LineSeries::new(pts.iter().copied(), style)).map_err(err("theory"))?;
+                    chart
+                        .draw_series(LineSeries::new(pts.iter().copied(), style))
+                        .map_err(err("theory"))?;
                 }
                 1 => {
                     chart
@@ -197,9 +217,12 @@ where
                         .draw_series(DashedLineSeries::new(pts.iter().copied(), 12, 8, style))
                         .map_err(err("theory"))?;
                     chart
-                        .draw_series(DottedLineSeries::new(pts.iter().copied(), 16, 20, move |c| {
-                            Circle::new(c, 1, style.filled())
-                        }))
+                        .draw_series(DottedLineSeries::new(
+                            pts.iter().copied(),
+                            16,
+                            20,
+                            move |c| Circle::new(c, 1, style.filled()),
+                        ))
                         .map_err(err("theory"))?;
                 }
             }

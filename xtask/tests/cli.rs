@@ -1,0 +1,542 @@
+//! The command line as a user meets it: bad input, interrupted runs, reproducibility.
+//!
+//! Each test runs the real `xtask` binary on small configs in a scratch directory.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn xtask(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(args)
+        .output()
+        .expect("xtask runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("nasch-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// A small panel: two Monte Carlo series and a theory curve, well under a second.
+const GOOD: &str = r#"[figure]
+id = "small"
+title = "small test panel"
+observable = "gap"
+x_max = 15
+
+[model]
+vmax = 1
+p = 0.5
+
+[run]
+length = 500
+warmup = 200
+steps = 2000
+sample_every = 10
+replicas = 4
+seed = 7
+
+[[series]]
+density = 0.2
+[[series]]
+density = 0.5
+[[series]]
+density = 0.2
+source = "two_cluster"
+"#;
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .map(|r| {
+            r.flatten()
+                .map(|e| e.file_name().to_string_lossy().to_string())
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+/// (what, edit of GOOD, field named in the message, words of what is allowed)
+fn bad_cases() -> Vec<(&'static str, String, &'static str, &'static str)> {
+    let g = GOOD.to_string();
+    vec![
+        (
+            "syntax",
+            g.replace("[model]", "[model"),
+            "",
+            "unclosed table, expected `]`",
+        ),
+        (
+            "unknown key",
+            g.replace("x_max = 15", "x_max = 15\ncolour = \"red\""),
+            "figure.colour",
+            "expected one of",
+        ),
+        (
+            "wrong type",
+            g.replace("x_max = 15", "x_max = \"fifteen\""),
+            "figure.x_max",
+            "invalid type",
+        ),
+        (
+            "missing key",
+            g.replace("x_max = 15\n", ""),
+            "figure",
+            "missing field `x_max`",
+        ),
+        (
+            "no series",
+            g.split("[[series]]").next().unwrap().to_string(),
+            "series",
+            "at least one curve",
+        ),
+        (
+            "same label",
+            g.replace("density = 0.5", "density = 0.2"),
+            "series[1].label",
+            "two series have the label",
+        ),
+        (
+            "density 0",
+            g.replace("density = 0.5", "density = 0.0"),
+            "series[1].density",
+            "0 < c <= 1",
+        ),
+        (
+            "density > 1",
+            g.replace("density = 0.5", "density = 1.5"),
+            "series[1].density",
+            "0 < c <= 1",
+        ),
+        (
+            "no vehicles",
+            g.replace("density = 0.5", "density = 0.0001"),
+            "series[1].density",
+            "smallest density is 1/L",
+        ),
+        (
+            "length 0",
+            g.replace("length = 500", "length = 0"),
+            "run.length",
+            "at least 1",
+        ),
+        (
+            "length huge",
+            g.replace("length = 500", "length = 100000000000"),
+            "run.length",
+            "between 1 and 1000000000",
+        ),
+        (
+            "vmax 0",
+            g.replace("vmax = 1", "vmax = 0"),
+            "model.vmax",
+            "between 1 and 255",
+        ),
+        (
+            "vmax huge",
+            g.replace("vmax = 1", "vmax = 100000"),
+            "model.vmax",
+            "between 1 and 255",
+        ),
+        (
+            "p < 0",
+            g.replace("p = 0.5", "p = -0.1"),
+            "model.p",
+            "in [0, 1]",
+        ),
+        (
+            "p > 1",
+            g.replace("p = 0.5", "p = 1.5"),
+            "model.p",
+            "in [0, 1]",
+        ),
+        (
+            "p nan",
+            g.replace("p = 0.5", "p = nan"),
+            "model.p",
+            "in [0, 1]",
+        ),
+        (
+            "steps 0",
+            g.replace("steps = 2000", "steps = 0"),
+            "run.steps",
+            "at least 1",
+        ),
+        (
+            "replicas 0",
+            g.replace("replicas = 4", "replicas = 0"),
+            "run.replicas",
+            "at least 1",
+        ),
+        (
+            "replicas 1",
+            g.replace("replicas = 4", "replicas = 1"),
+            "run.replicas",
+            "at least 2 replicas",
+        ),
+        (
+            "sample_every 0",
+            g.replace("sample_every = 10", "sample_every = 0"),
+            "run.sample_every",
+            "at least 1",
+        ),
+        (
+            "x_max > ring",
+            g.replace("x_max = 15", "x_max = 600"),
+            "figure.x_max",
+            "at most L − 1 = 499",
+        ),
+        (
+            "two_cluster vmax",
+            g.replace("vmax = 1", "vmax = 5"),
+            "series[2].source",
+            "needs vmax = 1",
+        ),
+        (
+            "theory c = 1",
+            g.replace("density = 0.2\nsource", "density = 1.0\nsource"),
+            "series[2].density",
+            "0 < c < 1 for a theory curve",
+        ),
+        (
+            "negative",
+            g.replace("warmup = 200", "warmup = -5"),
+            "run.warmup",
+            "expected a whole number >= 0",
+        ),
+    ]
+}
+
+#[test]
+fn bad_configs_are_refused_with_file_line_field_and_nothing_is_written() {
+    let dir = scratch("bad");
+    let out = dir.join("out");
+    for (what, text, field, allowed) in bad_cases() {
+        let cfg = write(&dir, "small.toml", &text);
+        let o = xtask(&[
+            "figures",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let err = stderr(&o);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{what}: exit code; stderr:\n{err}"
+        );
+        let located = format!("{}:", cfg.display());
+        assert!(err.contains(&located), "{what}: no file in\n{err}");
+        let after = &err[err.find(&located).unwrap() + located.len()..];
+        // Every problem has a line, except a missing [[series]], which has no place in the file.
+        let has_line = after.chars().next().is_some_and(|c| c.is_ascii_digit());
+        assert!(has_line || what == "no series", "{what}: no line in\n{err}");
+        assert!(err.contains(field), "{what}: no field `{field}` in\n{err}");
+        assert!(err.contains(allowed), "{what}: no `{allowed}` in\n{err}");
+        assert!(!err.contains("panicked"), "{what}: {err}");
+        assert!(
+            files_in(&out).iter().all(|f| !f.starts_with("small")),
+            "{what}: wrote {:?}",
+            files_in(&out)
+        );
+    }
+}
+
+#[test]
+fn bad_config_leaves_existing_outputs_untouched_and_other_panels_run() {
+    let dir = scratch("keep");
+    let out = dir.join("out");
+    let cfg = write(&dir, "small.toml", GOOD);
+    assert!(xtask(&[
+        "figures",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap()
+    ])
+    .status
+    .success());
+    let before: Vec<Vec<u8>> = ["csv", "json", "png", "svg"]
+        .iter()
+        .map(|e| std::fs::read(out.join(format!("small.{e}"))).unwrap())
+        .collect();
+    write(&dir, "small.toml", &GOOD.replace("p = 0.5", "p = 2"));
+    let other = write(
+        &dir,
+        "other.toml",
+        &GOOD.replace("id = \"small\"", "id = \"other\""),
+    );
+    let o = xtask(&[
+        "figures",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--config",
+        other.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    for (e, b) in ["csv", "json", "png", "svg"].iter().zip(&before) {
+        assert_eq!(
+            &std::fs::read(out.join(format!("small.{e}"))).unwrap(),
+            b,
+            "small.{e} changed"
+        );
+    }
+    assert!(out.join("other.csv").exists(), "the valid panel still ran");
+    assert!(String::from_utf8_lossy(&o.stdout).contains("other:"));
+}
+
+#[test]
+fn bad_command_lines_exit_2_with_a_message() {
+    let dir = scratch("args");
+    let good = write(&dir, "small.toml", GOOD);
+    let not_utf8 = dir.join("binary.toml");
+    std::fs::write(&not_utf8, [0x5b, 0xff, 0xfe, 0x5d]).unwrap();
+    let file = write(&dir, "plain-file", "x");
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec![
+                "figures".into(),
+                "--config".into(),
+                dir.join("missing.toml").display().to_string(),
+            ],
+            "cannot read",
+        ),
+        (
+            vec![
+                "figures".into(),
+                "--config".into(),
+                dir.display().to_string(),
+            ],
+            "is a directory",
+        ),
+        (
+            vec![
+                "figures".into(),
+                "--config".into(),
+                not_utf8.display().to_string(),
+            ],
+            "not UTF-8",
+        ),
+        (
+            vec![
+                "figures".into(),
+                "--config".into(),
+                good.display().to_string(),
+                "--out".into(),
+                file.join("sub").display().to_string(),
+            ],
+            "cannot create the directory",
+        ),
+        (
+            vec!["figures".into(), "--only".into(), "fig99".into()],
+            "no panel has this figure.id",
+        ),
+        (
+            vec!["figures".into(), "--frobnicate".into()],
+            "unknown option \"--frobnicate\"",
+        ),
+        (
+            vec!["figures".into(), "--threads".into(), "zero".into()],
+            "--threads needs a whole number",
+        ),
+        (
+            vec!["check".into(), "--seeds".into(), "0".into()],
+            "--seeds must be at least 1",
+        ),
+        (vec!["paint".into()], "unknown command"),
+        (vec![], "no command given"),
+    ];
+    for (args, want) in cases {
+        let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+        let o = xtask(&a);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: no `{want}` in\n{err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    // Usage errors show the usage line.
+    assert!(stderr(&xtask(&["figures", "--nope"])).contains("usage: cargo xtask"));
+}
+
+/// CSV, the JSON without its `run_info`, and the SVG of panel `id` in `dir`.
+fn data(dir: &Path, id: &str) -> (String, serde_json::Value, String) {
+    let csv = std::fs::read_to_string(dir.join(format!("{id}.csv"))).unwrap();
+    let mut json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join(format!("{id}.json"))).unwrap())
+            .unwrap();
+    json.as_object_mut().unwrap().remove("run_info");
+    let svg = std::fs::read_to_string(dir.join(format!("{id}.svg"))).unwrap();
+    (csv, json, svg)
+}
+
+#[test]
+fn same_config_and_seed_give_identical_files_whatever_the_threads_and_company() {
+    let dir = scratch("repro");
+    let cfg = write(&dir, "small.toml", GOOD);
+    let other = write(
+        &dir,
+        "other.toml",
+        &GOOD
+            .replace("id = \"small\"", "id = \"other\"")
+            .replace("seed = 7", "seed = 8"),
+    );
+    let mut runs = Vec::new();
+    for (i, threads) in ["1", "2", "8", "2"].iter().enumerate() {
+        let out = dir.join(format!("out{i}"));
+        let mut args = vec![
+            "figures",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            threads,
+        ];
+        if i == 3 {
+            // With another panel before it.
+            args.splice(1..1, ["--config", other.to_str().unwrap()]);
+        }
+        let o = xtask(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        runs.push(data(&out, "small"));
+    }
+    for r in &runs[1..] {
+        assert_eq!(r.0, runs[0].0, "CSV differs");
+        assert_eq!(r.1, runs[0].1, "JSON differs");
+        assert_eq!(r.2, runs[0].2, "SVG differs");
+    }
+    assert!(runs[0].0.starts_with(
+        "series,source,observable,model,vmax,p,density,length,x,probability,stderr\n"
+    ));
+    assert_eq!(
+        runs[0].0.lines().count(),
+        1 + 3 * 16,
+        "a row for every x of every series"
+    );
+
+    // Another seed: other Monte Carlo numbers, the same theory rows.
+    let out = dir.join("seed");
+    let reseeded = write(&dir, "small.toml", &GOOD.replace("seed = 7", "seed = 70"));
+    assert!(xtask(&[
+        "figures",
+        "--config",
+        reseeded.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap()
+    ])
+    .status
+    .success());
+    let (csv, _, _) = data(&out, "small");
+    let rows = |s: &str, src: &str| -> Vec<String> {
+        s.lines()
+            .filter(|l| l.contains(src))
+            .map(String::from)
+            .collect()
+    };
+    assert_ne!(rows(&csv, ",mc,"), rows(&runs[0].0, ",mc,"));
+    assert_eq!(
+        rows(&csv, ",two_cluster,"),
+        rows(&runs[0].0, ",two_cluster,")
+    );
+}
+
+#[test]
+fn killed_run_leaves_previous_outputs_intact_and_a_rerun_completes() {
+    let dir = scratch("kill");
+    let out = dir.join("out");
+    let cfg = write(&dir, "small.toml", GOOD);
+    assert!(xtask(&[
+        "figures",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap()
+    ])
+    .status
+    .success());
+    let before: Vec<Vec<u8>> = ["csv", "json", "png", "svg"]
+        .iter()
+        .map(|e| std::fs::read(out.join(format!("small.{e}"))).unwrap())
+        .collect();
+    // The same panel with ~10^11 car-updates: it is still running when killed.
+    let long = write(
+        &dir,
+        "small.toml",
+        &GOOD
+            .replace("length = 500", "length = 1000000")
+            .replace("steps = 2000", "steps = 1000000"),
+    );
+    let mut child = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args([
+            "figures",
+            "--config",
+            long.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the long run ended too early to test"
+    );
+    child.kill().unwrap();
+    child.wait().unwrap();
+    for (e, b) in ["csv", "json", "png", "svg"].iter().zip(&before) {
+        assert_eq!(
+            &std::fs::read(out.join(format!("small.{e}"))).unwrap(),
+            b,
+            "small.{e} changed"
+        );
+    }
+    write(&dir, "small.toml", GOOD);
+    let o = xtask(&[
+        "figures",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        files_in(&out).iter().all(|f| !f.ends_with(".tmp")),
+        "{:?}",
+        files_in(&out)
+    );
+}
+
+#[test]
+fn check_reports_and_exits_nonzero_on_a_false_claim() {
+    let dir = scratch("check");
+    let cfg = write(
+        &dir,
+        "small.toml",
+        &format!(
+            "{GOOD}\n[[expect]]\nseries = 0.5\npeaks = 3\n[[expect]]\nseries = 0.5\npeaks = 1\n"
+        ),
+    );
+    let o = xtask(&["check", "--config", cfg.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("FAIL small"), "{out}");
+    assert!(out.contains("peaks = 3: found 1"), "{out}");
+    assert!(out.contains("PASS small"), "{out}");
+    assert!(out.contains("1 of 2 expectations hold"), "{out}");
+}
