@@ -20,12 +20,21 @@ const EXPAND: [u64; 256] = {
 
 /// One NaSch time step, steps 1-2-3-4 of §2.2 for all vehicles in parallel.
 ///
-/// Brake bits are drawn as one [`BrakeMasks::mask`] per block of 64 vehicles, in vehicle order;
-/// [`crate::reference`] draws the same words in the same order, so both give the same trajectory.
-pub(crate) fn nasch_step(ring: &mut Ring, vmax: u8, brake: &BrakeMasks, rng: &mut impl RngCore) {
+/// Brake bits are drawn first, as one [`BrakeMasks::mask`] per block of 64 vehicles in vehicle
+/// order, into `masks` (kept by the caller between steps); [`crate::reference`] draws the same
+/// words in the same order, so both give the same trajectory. Drawing them apart from the update
+/// keeps the branchy drawing out of the vectorised loop.
+pub(crate) fn nasch_step(
+    ring: &mut Ring,
+    vmax: u8,
+    brake: &BrakeMasks,
+    rng: &mut impl RngCore,
+    masks: &mut Vec<u64>,
+) {
     let n = ring.gaps.len();
-    for (g, v) in ring.gaps.chunks(64).zip(ring.speeds.chunks_mut(64)) {
-        let m = brake.mask(rng);
+    masks.resize(n.div_ceil(64), 0);
+    brake.fill(rng, masks);
+    for ((g, v), &m) in ring.gaps.chunks(64).zip(ring.speeds.chunks_mut(64)).zip(masks.iter()) {
         let mut bits = [0u8; 64];
         for (k, b) in bits.chunks_exact_mut(8).enumerate() {
             b.copy_from_slice(&EXPAND[((m >> (8 * k)) & 0xff) as usize].to_le_bytes());

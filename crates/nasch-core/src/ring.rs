@@ -89,13 +89,15 @@ impl Ring {
 
 impl Ring {
     /// One NaSch time step (steps 1-2-3-4 of §2.2), brake bits drawn from `rng` by `brake`.
+    /// `masks` is scratch space for the brake bits, reused between steps.
     pub fn step_nasch(
         &mut self,
         vmax: u8,
         brake: &crate::BrakeMasks,
         rng: &mut impl rand::RngCore,
+        masks: &mut Vec<u64>,
     ) {
-        crate::dynamics::nasch_step(self, vmax, brake, rng)
+        crate::dynamics::nasch_step(self, vmax, brake, rng, masks)
     }
 
     /// One ASEP time unit (`N` random-sequential picks); returns the number of hops.

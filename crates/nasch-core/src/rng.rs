@@ -16,63 +16,104 @@ pub fn unit_rng(seed: u64, stream: u64) -> ChaCha8Rng {
     rng
 }
 
-/// Binary digits kept of the braking probability: `p` is realised as `round(p · 2^32) / 2^32`,
-/// so the `p` the engine simulates differs from the requested one by at most `2^-33`.
-pub const P_RESOLUTION_BITS: u32 = 32;
+/// Binary digits kept of the braking probability: `p` is realised as `round(p · 2^64) / 2^64`,
+/// which is `p` itself for every `p ≥ 2^-11` (an `f64` has 53 significant bits) and within
+/// `2^-65` of it otherwise.
+pub const P_RESOLUTION_BITS: u32 = 64;
+
+/// A `p` with at most this many binary digits is drawn digit by digit from the last one up (one
+/// word per digit); any other `p` by the early-stopping comparison (about 7.3 words).
+const SHORT_P_DIGITS: u32 = 6;
 
 /// Draws, for 64 vehicles at a time, independent Bernoulli(`p`) bits.
 ///
-/// A bit of `U < p` for a uniform `U = 0.u1 u2 …` is decided by comparing binary digits from the
-/// last set digit of `p` upwards, which works on 64 lanes at once with one random word per digit:
-/// `p = 0.5` costs one `u64` for 64 vehicles, a general `p` at most [`P_RESOLUTION_BITS`].
+/// A lane's bit is `U < p` for a uniform `U = 0.u1 u2 …`, decided by comparing binary digits,
+/// one random word per digit for 64 lanes at once:
+///
+/// * `p` with few digits (`p = 0.5`: one; `0.75`: two): all digits, from the last set digit of
+///   `p` upwards, `m = u_i | m` where `p`'s digit is 1 and `m = u_i & m` where it is 0;
+/// * any other `p`: from the first digit down, stopping when every lane has found a digit where
+///   `U` and `p` differ; on average `log2(64) + 1.3 ≈ 7.3` words for 64 vehicles, whatever `p`.
+///
+/// Both are exact for the `p` realised ([`P_RESOLUTION_BITS`]).
 #[derive(Clone, Debug)]
 pub struct BrakeMasks {
-    /// `p · 2^32`, rounded.
+    /// `p · 2^64`, rounded; meaningful when `kind` is `Digits`.
     fixed: u64,
+    kind: Kind,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    Never,
+    Always,
+    /// Few digits: all of them, last first.
+    Short,
+    /// Many digits: first first, stopping early.
+    Long,
 }
 
 impl BrakeMasks {
     pub fn new(p: f64) -> Self {
-        let scale = (1u64 << P_RESOLUTION_BITS) as f64;
-        let fixed = (p.clamp(0.0, 1.0) * scale).round() as u64;
-        BrakeMasks { fixed }
+        let scaled = (p.clamp(0.0, 1.0) * 2f64.powi(64)).round();
+        let (fixed, kind) = if scaled <= 0.0 {
+            (0, Kind::Never)
+        } else if scaled >= 2f64.powi(64) {
+            (u64::MAX, Kind::Always)
+        } else {
+            let fixed = scaled as u64;
+            let digits = 64 - fixed.trailing_zeros();
+            (fixed, if digits <= SHORT_P_DIGITS { Kind::Short } else { Kind::Long })
+        };
+        BrakeMasks { fixed, kind }
     }
 
     /// The probability actually simulated.
     pub fn effective_p(&self) -> f64 {
-        self.fixed as f64 / (1u64 << P_RESOLUTION_BITS) as f64
-    }
-
-    /// Random words consumed per mask (0 for `p = 0` or `p = 1`).
-    pub fn words_per_mask(&self) -> u32 {
-        if self.fixed == 0 || self.fixed >> P_RESOLUTION_BITS != 0 {
-            0
-        } else {
-            P_RESOLUTION_BITS - self.fixed.trailing_zeros()
+        match self.kind {
+            Kind::Never => 0.0,
+            Kind::Always => 1.0,
+            _ => self.fixed as f64 / 2f64.powi(64),
         }
     }
 
     /// One word whose bits are independently 1 with probability `p`.
     #[inline]
     pub fn mask(&self, rng: &mut impl RngCore) -> u64 {
-        if self.fixed == 0 {
-            return 0;
+        match self.kind {
+            Kind::Never => 0,
+            Kind::Always => u64::MAX,
+            Kind::Short => {
+                // Digit i (1-based from the binary point) of p is bit (64 − i) of `fixed`.
+                let low = self.fixed.trailing_zeros();
+                let mut m = rng.next_u64();
+                for bit in low + 1..64 {
+                    let u = rng.next_u64();
+                    m = if (self.fixed >> bit) & 1 == 1 { u | m } else { u & m };
+                }
+                m
+            }
+            Kind::Long => {
+                let mut undecided = u64::MAX;
+                let mut result = 0;
+                for bit in (0..64).rev() {
+                    let u = rng.next_u64();
+                    if (self.fixed >> bit) & 1 == 1 {
+                        // Digit of p is 1: a 0 digit of U decides U < p.
+                        result |= undecided & !u;
+                        undecided &= u;
+                    } else {
+                        // Digit of p is 0: a 1 digit of U decides U > p.
+                        undecided &= !u;
+                    }
+                    if undecided == 0 {
+                        break;
+                    }
+                }
+                // Lanes still undecided after 64 digits have U ≥ p: no brake.
+                result
+            }
         }
-        if self.fixed >> P_RESOLUTION_BITS != 0 {
-            return u64::MAX;
-        }
-        // Digit i (1-based from the binary point) of p is bit (32 − i) of `fixed`.
-        let low = self.fixed.trailing_zeros();
-        let mut m = rng.next_u64();
-        for bit in low + 1..P_RESOLUTION_BITS {
-            let u = rng.next_u64();
-            m = if (self.fixed >> bit) & 1 == 1 {
-                u | m
-            } else {
-                u & m
-            };
-        }
-        m
     }
 
     /// Fills `out` with masks, one per 64 vehicles, in vehicle order.
@@ -90,7 +131,7 @@ mod tests {
     #[test]
     fn mask_bits_have_probability_p() {
         // 2^20 bits per p: the binomial standard error of the fraction is at most 2^-11 ≈ 5e-4.
-        for &p in &[0.0, 0.1, 0.25, 0.5, 0.7, 0.9, 1.0] {
+        for &p in &[0.0, 0.1, 0.25, 0.5, 0.7, 0.9, 1.0, 1e-3, 0.999] {
             let b = BrakeMasks::new(p);
             let mut rng = unit_rng(7, 3);
             let ones: u64 = (0..1 << 14)
@@ -102,30 +143,63 @@ mod tests {
         }
     }
 
+    /// Counts the words drawn.
+    struct Counting<R>(R, u64);
+    impl<R: RngCore> RngCore for Counting<R> {
+        fn next_u32(&mut self) -> u32 {
+            self.1 += 1;
+            self.0.next_u32()
+        }
+        fn next_u64(&mut self) -> u64 {
+            self.1 += 1;
+            self.0.next_u64()
+        }
+        fn fill_bytes(&mut self, d: &mut [u8]) {
+            self.0.fill_bytes(d)
+        }
+    }
+
+    fn words_per_mask(p: f64) -> f64 {
+        let b = BrakeMasks::new(p);
+        let mut rng = Counting(unit_rng(2, 2), 0);
+        for _ in 0..1000 {
+            b.mask(&mut rng);
+        }
+        rng.1 as f64 / 1000.0
+    }
+
     #[test]
-    fn half_costs_one_word_and_extremes_cost_none() {
-        assert_eq!(BrakeMasks::new(0.5).words_per_mask(), 1);
-        assert_eq!(BrakeMasks::new(0.25).words_per_mask(), 2);
-        assert_eq!(BrakeMasks::new(0.75).words_per_mask(), 2);
-        assert_eq!(BrakeMasks::new(0.0).words_per_mask(), 0);
-        assert_eq!(BrakeMasks::new(1.0).words_per_mask(), 0);
-        assert!((BrakeMasks::new(0.9).effective_p() - 0.9).abs() <= 2f64.powi(-33));
+    fn cost_in_random_words() {
+        assert_eq!(words_per_mask(0.5), 1.0);
+        assert_eq!(words_per_mask(0.25), 2.0);
+        assert_eq!(words_per_mask(0.75), 2.0);
+        assert_eq!(words_per_mask(0.0), 0.0);
+        assert_eq!(words_per_mask(1.0), 0.0);
+        for p in [0.1, 0.3, 0.9, 0.123456789] {
+            let w = words_per_mask(p);
+            assert!((6.0..9.0).contains(&w), "p = {p}: {w} words");
+        }
+        assert_eq!(BrakeMasks::new(0.9).effective_p(), 0.9);
+        assert_eq!(BrakeMasks::new(0.123456789).effective_p(), 0.123456789);
     }
 
     #[test]
     fn bits_of_one_mask_are_uncorrelated() {
-        // Neighbouring bits both set with probability p^2 (p = 0.75: 0.5625).
-        let b = BrakeMasks::new(0.75);
-        let mut rng = unit_rng(1, 1);
-        let n = 1 << 14;
-        let pairs: u64 = (0..n)
-            .map(|_| {
-                let m = b.mask(&mut rng);
-                (m & (m >> 1) & 0x5555_5555_5555_5555).count_ones() as u64
-            })
-            .sum();
-        let frac = pairs as f64 / (n as f64 * 32.0);
-        let se = (0.5625f64 * 0.4375 / (n as f64 * 32.0)).sqrt();
-        assert!((frac - 0.5625).abs() < 5.0 * se, "{frac}");
+        // Neighbouring bits both set with probability p^2, for both drawing methods.
+        for p in [0.75f64, 0.3] {
+            let b = BrakeMasks::new(p);
+            let mut rng = unit_rng(1, 1);
+            let n = 1 << 14;
+            let pairs: u64 = (0..n)
+                .map(|_| {
+                    let m = b.mask(&mut rng);
+                    (m & (m >> 1) & 0x5555_5555_5555_5555).count_ones() as u64
+                })
+                .sum();
+            let frac = pairs as f64 / (n as f64 * 32.0);
+            let pp = p * p;
+            let se = (pp * (1.0 - pp) / (n as f64 * 32.0)).sqrt();
+            assert!((frac - pp).abs() < 5.0 * se, "p = {p}: {frac}");
+        }
     }
 }

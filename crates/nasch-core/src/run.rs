@@ -72,8 +72,9 @@ pub fn run_with_progress(
         Model::Nasch { vmax, p } => {
             let brake = BrakeMasks::new(p);
             let vmax = vmax as u8;
+            let mut masks = Vec::new();
             let r = drive(params, progress, |ring, rng| {
-                nasch_step(ring, vmax, &brake, rng);
+                nasch_step(ring, vmax, &brake, rng, &mut masks);
                 None
             });
             Ok(RunResult {

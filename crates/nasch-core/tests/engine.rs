@@ -27,7 +27,7 @@ fn lockstep(vmax: u32, p: f64, length: u64, vehicles: u64, steps: usize, seed: u
     for t in 0..steps {
         let before = ring.gaps().to_vec();
         let positions_before = reference.positions().to_vec();
-        ring.step_nasch(vmax as u8, &brake, &mut rng);
+        ring.step_nasch(vmax as u8, &brake, &mut rng, &mut Vec::new());
         reference.step(vmax, &brake, &mut ref_rng);
         assert_eq!(ring, reference.to_ring(), "trajectories differ at step {t}");
         // Conservation and exclusion: N gaps whose sites add up to the ring.
@@ -330,7 +330,7 @@ fn jam_distances_of_a_hand_made_ring() {
     let mut ring = Ring::from_positions(10, &[0, 1, 5]);
     assert_eq!(ring.gaps(), &[0, 3, 4]);
     let mut rng = unit_rng(0, 0);
-    ring.step_nasch(2, &BrakeMasks::new(1.0), &mut rng);
+    ring.step_nasch(2, &BrakeMasks::new(1.0), &mut rng, &mut Vec::new());
     assert_eq!(ring.speeds(), &[0, 0, 0]);
     let p = RunParams {
         model: Model::Nasch { vmax: 1, p: 1.0 },

@@ -32,7 +32,7 @@ options (check):
   --render          also write the figures
 options (bench):
   --length L        ring length (default 1000000)
-  --steps T         steps per ring (default 2000)
+  --steps T         steps per ring (default 10000)
   --threads N       threads for the all-threads rows (default: all cores)";
 
 /// Parsed options.
@@ -505,7 +505,7 @@ fn check(opts: &Options, root: &Path) -> ExitCode {
 
 fn bench(opts: &Options, root: &Path) -> ExitCode {
     let length = opts.length.unwrap_or(1_000_000);
-    let steps = opts.steps.unwrap_or(2_000);
+    let steps = opts.steps.unwrap_or(10_000);
     let threads = rayon::current_num_threads();
     match crate::bench::run_bench(length, steps, threads) {
         Ok(rows) => {

@@ -21,7 +21,7 @@
 //! | `run.seed` | 1997 |
 //! | `series.source` | `"mc"` |
 //! | `series.label` | `c = <density>`, plus the source and any overrides |
-//! | `series.vmax`, `.p`, `.length`, `.kind` | the `[model]` / `[run]` values |
+//! | `series.vmax`, `.p`, `.length`, `.kind`, `.warmup` | the `[model]` / `[run]` values |
 //! | `series.marker` | +, □, ◇, ×, △ in series order (per source: MC and theory cycle apart) |
 
 use nasch_core::{Model, MAX_VMAX};
@@ -210,6 +210,7 @@ struct RawSeries {
     vmax: Option<Spanned<u64>>,
     p: Option<Spanned<f64>>,
     length: Option<Spanned<u64>>,
+    warmup: Option<u64>,
     marker: Option<Marker>,
 }
 
@@ -329,6 +330,8 @@ pub struct Series {
     /// Ring length `L` and vehicles `N`; `None` for theory (infinite ring).
     pub length: Option<u64>,
     pub vehicles: Option<u64>,
+    /// Warm-up steps of this series (Monte Carlo only; `run.warmup` unless overridden).
+    pub warmup: u64,
     pub marker: Marker,
     /// 1-based line of the `[[series]]` header, for messages.
     #[serde(skip)]
@@ -470,12 +473,16 @@ impl Panel {
                 ),
             ));
         }
-        if run.warmup.checked_add(run.steps).is_none() {
+        let too_long = |w: u64| w.checked_add(run.steps).is_none();
+        if too_long(run.warmup) {
             return Err(src.error(
                 run_raw.warmup.as_ref().map(|s| s.span().start),
                 "run.warmup",
                 "warmup + steps must fit in 64 bits",
             ));
+        }
+        if let Some((i, s)) = raw.series.iter().enumerate().find(|(_, s)| s.get_ref().warmup.is_some_and(too_long)) {
+            return Err(src.at(s, format!("series[{i}].warmup"), "warmup + steps must fit in 64 bits"));
         }
         let check_vmax = |v: &Spanned<u64>, field: &str| -> Result<u32, ConfigError> {
             let x = *v.get_ref();
@@ -735,6 +742,7 @@ impl Panel {
                 density,
                 length,
                 vehicles,
+                warmup: s_ref.warmup.unwrap_or(run.warmup),
                 marker,
                 line,
             });

@@ -60,7 +60,7 @@ pub fn unit_params(panel: &Panel, index: usize, replica: u64) -> RunParams {
         model: s.model(),
         length: s.length.unwrap_or(1),
         vehicles: s.vehicles.unwrap_or(1),
-        warmup: panel.run.warmup,
+        warmup: s.warmup,
         steps: panel.run.steps,
         sample_every: panel.run.sample_every,
         seed: panel.run.seed,
@@ -111,11 +111,11 @@ pub fn run_panel(panel: &Panel, progress: bool) -> Result<PanelResult, String> {
 
     let mut series = Vec::new();
     let mut next = 0;
-    for s in &panel.series {
+    for (i, s) in panel.series.iter().enumerate() {
         if s.is_mc() {
             let runs = &results[next..next + panel.run.replicas as usize];
             next += panel.run.replicas as usize;
-            series.push(summarise_mc(panel, s, runs));
+            series.push(summarise_mc(panel, i, runs));
         } else {
             let theory = s.source.theory().expect("not mc");
             let p = nasch_theory::distribution(
@@ -150,7 +150,8 @@ pub fn run_panel(panel: &Panel, progress: bool) -> Result<PanelResult, String> {
     })
 }
 
-fn summarise_mc(panel: &Panel, s: &Series, runs: &[RunResult]) -> SeriesResult {
+fn summarise_mc(panel: &Panel, index: usize, runs: &[RunResult]) -> SeriesResult {
+    let s = &panel.series[index];
     let hists: Vec<&Histogram> = runs
         .iter()
         .map(|r| match panel.observable {
@@ -172,13 +173,7 @@ fn summarise_mc(panel: &Panel, s: &Series, runs: &[RunResult]) -> SeriesResult {
         .filter(|(_, e)| e.mean >= PRECISION_FLOOR)
         .map(|(x, e)| (e.stderr / e.mean, x as u64))
         .max_by(|a, b| a.0.total_cmp(&b.0));
-    let params = unit_params(panel, 0, 0);
-    let car_updates = RunParams {
-        vehicles: s.vehicles.unwrap_or(0),
-        ..params
-    }
-    .car_updates()
-        * runs.len() as u128;
+    let car_updates = unit_params(panel, index, 0).car_updates() * runs.len() as u128;
     SeriesResult {
         series: s.clone(),
         points,
