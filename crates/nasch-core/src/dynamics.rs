@@ -34,7 +34,12 @@ pub(crate) fn nasch_step(
     let n = ring.gaps.len();
     masks.resize(n.div_ceil(64), 0);
     brake.fill(rng, masks);
-    for ((g, v), &m) in ring.gaps.chunks(64).zip(ring.speeds.chunks_mut(64)).zip(masks.iter()) {
+    for ((g, v), &m) in ring
+        .gaps
+        .chunks(64)
+        .zip(ring.speeds.chunks_mut(64))
+        .zip(masks.iter())
+    {
         let mut bits = [0u8; 64];
         for (k, b) in bits.chunks_exact_mut(8).enumerate() {
             b.copy_from_slice(&EXPAND[((m >> (8 * k)) & 0xff) as usize].to_le_bytes());

@@ -63,7 +63,14 @@ impl BrakeMasks {
         } else {
             let fixed = scaled as u64;
             let digits = 64 - fixed.trailing_zeros();
-            (fixed, if digits <= SHORT_P_DIGITS { Kind::Short } else { Kind::Long })
+            (
+                fixed,
+                if digits <= SHORT_P_DIGITS {
+                    Kind::Short
+                } else {
+                    Kind::Long
+                },
+            )
         };
         BrakeMasks { fixed, kind }
     }
@@ -89,7 +96,11 @@ impl BrakeMasks {
                 let mut m = rng.next_u64();
                 for bit in low + 1..64 {
                     let u = rng.next_u64();
-                    m = if (self.fixed >> bit) & 1 == 1 { u | m } else { u & m };
+                    m = if (self.fixed >> bit) & 1 == 1 {
+                        u | m
+                    } else {
+                        u & m
+                    };
                 }
                 m
             }

@@ -133,6 +133,12 @@ pub fn parse_options(command: &str, args: &[String]) -> Result<Options, String> 
             _ => unreachable!("filtered above"),
         }
     }
+    if o.update_readme && (!o.only.is_empty() || !o.configs.is_empty()) {
+        return Err(
+            "--update-readme rewrites the README's table for all panels: drop --only and --config"
+                .into(),
+        );
+    }
     Ok(o)
 }
 
@@ -461,11 +467,15 @@ fn check(opts: &Options, root: &Path) -> ExitCode {
             if !bad.is_empty() {
                 failed += 1;
             }
+            let status = match (bad.len(), outcomes.len()) {
+                (0, 1) => "holds".to_string(),
+                (0, n) => format!("holds ({n}/{n} seeds)"),
+                (b, n) => format!("FAILS ({b}/{n} seeds)"),
+            };
             table += &format!(
-                "| {} | {} | {} |\n",
+                "| {} | {} | {status} |\n",
                 panel.id,
-                first.summary.replace('|', "\\|"),
-                if bad.is_empty() { "holds" } else { "FAILS" }
+                first.summary.replace('|', "\\|")
             );
         }
     }
@@ -489,7 +499,16 @@ fn check(opts: &Options, root: &Path) -> ExitCode {
                 String::new()
             }
         );
-        if let Err(e) = update_readme(root, "claims", &(header + &table)) {
+        let block = if opts.seeds > 1 {
+            "claims-seeds"
+        } else {
+            "claims"
+        };
+        table += &format!(
+            "\n{} of {total} expectations hold.\n",
+            total - failed.min(total)
+        );
+        if let Err(e) = update_readme(root, block, &(header + &table)) {
             eprintln!("error: {e}");
             return ExitCode::from(1);
         }

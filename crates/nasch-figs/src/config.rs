@@ -481,8 +481,17 @@ impl Panel {
                 "warmup + steps must fit in 64 bits",
             ));
         }
-        if let Some((i, s)) = raw.series.iter().enumerate().find(|(_, s)| s.get_ref().warmup.is_some_and(too_long)) {
-            return Err(src.at(s, format!("series[{i}].warmup"), "warmup + steps must fit in 64 bits"));
+        if let Some((i, s)) = raw
+            .series
+            .iter()
+            .enumerate()
+            .find(|(_, s)| s.get_ref().warmup.is_some_and(too_long))
+        {
+            return Err(src.at(
+                s,
+                format!("series[{i}].warmup"),
+                "warmup + steps must fit in 64 bits",
+            ));
         }
         let check_vmax = |v: &Spanned<u64>, field: &str| -> Result<u32, ConfigError> {
             let x = *v.get_ref();
