@@ -12,11 +12,49 @@ fn xtask(args: &[&str]) -> Output {
         .expect("xtask runs")
 }
 
-fn scratch(name: &str) -> PathBuf {
+/// A scratch directory, removed again when the test passes.
+struct Scratch(PathBuf);
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+fn scratch(name: &str) -> Scratch {
     let d = std::env::temp_dir().join(format!("nasch-cli-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    Scratch(d)
+}
+
+/// `xtask figures --config cfg --out out`, which must succeed.
+fn figures_ok(cfg: &Path, out: &Path) {
+    let o = xtask(&[
+        "figures",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// The bytes of panel `id`'s four files in `dir`.
+fn snapshot(dir: &Path, id: &str) -> Vec<Vec<u8>> {
+    ["csv", "json", "png", "svg"]
+        .iter()
+        .map(|e| std::fs::read(dir.join(format!("{id}.{e}"))).unwrap())
+        .collect()
 }
 
 fn stderr(o: &Output) -> String {
@@ -261,19 +299,8 @@ fn bad_config_leaves_existing_outputs_untouched_and_other_panels_run() {
     let dir = scratch("keep");
     let out = dir.join("out");
     let cfg = write(&dir, "small.toml", GOOD);
-    assert!(xtask(&[
-        "figures",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap()
-    ])
-    .status
-    .success());
-    let before: Vec<Vec<u8>> = ["csv", "json", "png", "svg"]
-        .iter()
-        .map(|e| std::fs::read(out.join(format!("small.{e}"))).unwrap())
-        .collect();
+    figures_ok(&cfg, &out);
+    let before = snapshot(&out, "small");
     write(&dir, "small.toml", &GOOD.replace("p = 0.5", "p = 2"));
     let other = write(
         &dir,
@@ -290,13 +317,11 @@ fn bad_config_leaves_existing_outputs_untouched_and_other_panels_run() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    for (e, b) in ["csv", "json", "png", "svg"].iter().zip(&before) {
-        assert_eq!(
-            &std::fs::read(out.join(format!("small.{e}"))).unwrap(),
-            b,
-            "small.{e} changed"
-        );
-    }
+    assert_eq!(
+        snapshot(&out, "small"),
+        before,
+        "the previous outputs changed"
+    );
     assert!(out.join("other.csv").exists(), "the valid panel still ran");
     assert!(String::from_utf8_lossy(&o.stdout).contains("other:"));
 }
@@ -433,15 +458,7 @@ fn same_config_and_seed_give_identical_files_whatever_the_threads_and_company() 
     // Another seed: other Monte Carlo numbers, the same theory rows.
     let out = dir.join("seed");
     let reseeded = write(&dir, "small.toml", &GOOD.replace("seed = 7", "seed = 70"));
-    assert!(xtask(&[
-        "figures",
-        "--config",
-        reseeded.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap()
-    ])
-    .status
-    .success());
+    figures_ok(&reseeded, &out);
     let (csv, _, _) = data(&out, "small");
     let rows = |s: &str, src: &str| -> Vec<String> {
         s.lines()
@@ -461,19 +478,8 @@ fn killed_run_leaves_previous_outputs_intact_and_a_rerun_completes() {
     let dir = scratch("kill");
     let out = dir.join("out");
     let cfg = write(&dir, "small.toml", GOOD);
-    assert!(xtask(&[
-        "figures",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap()
-    ])
-    .status
-    .success());
-    let before: Vec<Vec<u8>> = ["csv", "json", "png", "svg"]
-        .iter()
-        .map(|e| std::fs::read(out.join(format!("small.{e}"))).unwrap())
-        .collect();
+    figures_ok(&cfg, &out);
+    let before = snapshot(&out, "small");
     // The same panel with ~10^11 car-updates: it is still running when killed.
     let long = write(
         &dir,
@@ -499,13 +505,11 @@ fn killed_run_leaves_previous_outputs_intact_and_a_rerun_completes() {
     );
     child.kill().unwrap();
     child.wait().unwrap();
-    for (e, b) in ["csv", "json", "png", "svg"].iter().zip(&before) {
-        assert_eq!(
-            &std::fs::read(out.join(format!("small.{e}"))).unwrap(),
-            b,
-            "small.{e} changed"
-        );
-    }
+    assert_eq!(
+        snapshot(&out, "small"),
+        before,
+        "the previous outputs changed"
+    );
     write(&dir, "small.toml", GOOD);
     let o = xtask(&[
         "figures",

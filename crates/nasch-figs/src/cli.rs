@@ -382,13 +382,7 @@ fn figures(opts: &Options, root: &Path) -> ExitCode {
             return ExitCode::from(1);
         }
     }
-    if config_errors > 0 {
-        ExitCode::from(2)
-    } else if failures > 0 {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    }
+    exit_code(config_errors, failures)
 }
 
 fn check(opts: &Options, root: &Path) -> ExitCode {
@@ -513,13 +507,7 @@ fn check(opts: &Options, root: &Path) -> ExitCode {
             return ExitCode::from(1);
         }
     }
-    if config_errors > 0 {
-        ExitCode::from(2)
-    } else if failed > 0 {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    }
+    exit_code(config_errors, failed)
 }
 
 fn bench(opts: &Options, root: &Path) -> ExitCode {
@@ -546,6 +534,17 @@ fn bench(opts: &Options, root: &Path) -> ExitCode {
             eprintln!("error: {e}");
             ExitCode::from(2)
         }
+    }
+}
+
+/// 2 if any config was bad, else 1 if anything else failed, else 0.
+fn exit_code(config_errors: usize, failures: usize) -> ExitCode {
+    if config_errors > 0 {
+        ExitCode::from(2)
+    } else if failures > 0 {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
     }
 }
 
