@@ -511,14 +511,7 @@ fn killed_run_leaves_previous_outputs_intact_and_a_rerun_completes() {
         "the previous outputs changed"
     );
     write(&dir, "small.toml", GOOD);
-    let o = xtask(&[
-        "figures",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    figures_ok(&cfg, &out);
     assert!(
         files_in(&out).iter().all(|f| !f.ends_with(".tmp")),
         "{:?}",

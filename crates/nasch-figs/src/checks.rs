@@ -830,7 +830,11 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
             (
                 ok,
                 format!(
-                    "outer_peak_decreasing: outermost peak at x = {pos:?} for c = {}",
+                    "outer_peak_decreasing: outermost significant peak at x = {} for c = {}",
+                    pos.iter()
+                        .map(|p| p.map_or("none".into(), |x| x.to_string()))
+                        .collect::<Vec<String>>()
+                        .join(", "),
                     densities(r, &e.series)
                 ),
             )

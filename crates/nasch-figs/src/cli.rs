@@ -69,27 +69,18 @@ pub fn parse_options(command: &str, args: &[String]) -> Result<Options, String> 
         ..Options::default()
     };
     let mut it = args.iter().cloned();
-    let allowed: &[&str] = match command {
-        "figures" => &[
-            "--only",
-            "--config",
-            "--out",
-            "--quick",
-            "--threads",
-            "--update-readme",
-        ],
-        "check" => &[
-            "--only",
-            "--config",
-            "--out",
-            "--quick",
-            "--threads",
-            "--update-readme",
-            "--seed",
-            "--seeds",
-            "--render",
-        ],
-        "bench" => &["--length", "--steps", "--threads", "--update-readme"],
+    const SHARED: [&str; 6] = [
+        "--only",
+        "--config",
+        "--out",
+        "--quick",
+        "--threads",
+        "--update-readme",
+    ];
+    let allowed: Vec<&str> = match command {
+        "figures" => SHARED.to_vec(),
+        "check" => [&SHARED[..], &["--seed", "--seeds", "--render"]].concat(),
+        "bench" => vec!["--length", "--steps", "--threads", "--update-readme"],
         _ => return Err(format!("unknown command \"{command}\"")),
     };
     while let Some(a) = it.next() {

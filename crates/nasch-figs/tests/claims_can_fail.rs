@@ -140,7 +140,8 @@ fn a_peak_that_does_not_move_fails_outer_peak_decreasing() {
     );
     assert!(!o[0].0, "{}", o[0].1);
     assert!(
-        o[0].1.contains("outermost peak at x = [Some(0), Some(0)]"),
+        o[0].1
+            .contains("outermost significant peak at x = 0, 0 for"),
         "{}",
         o[0].1
     );
