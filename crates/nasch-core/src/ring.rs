@@ -20,19 +20,32 @@ impl Ring {
     /// (Knuth's selection sampling, one exact integer draw per site), all at speed 0.
     /// Callers guarantee `0 < vehicles ≤ length ≤ MAX_LENGTH`.
     pub fn random(length: u64, vehicles: u64, rng: &mut impl Rng) -> Ring {
-        let mut positions = Vec::with_capacity(vehicles as usize);
+        // Gaps are built as sites are chosen, so no position array is ever held: the ring costs
+        // its 5 bytes per vehicle from the start.
+        let mut gaps = Vec::with_capacity(vehicles as usize);
         let mut needed = vehicles;
+        let (mut first, mut last) = (None, 0u64);
         for site in 0..length {
             if needed == 0 {
                 break;
             }
             // Select this site with probability needed / (sites left).
             if rng.random_range(0..length - site) < needed {
-                positions.push(site);
+                if first.is_none() {
+                    first = Some(site);
+                } else {
+                    gaps.push((site - last - 1) as u32);
+                }
+                last = site;
                 needed -= 1;
             }
         }
-        Ring::from_positions(length, &positions)
+        gaps.push((first.unwrap_or(0) + length - last - 1) as u32);
+        Ring {
+            length,
+            speeds: vec![0; gaps.len()],
+            gaps,
+        }
     }
 
     /// A ring from sorted, distinct site indices in `0..length`; speeds 0.
