@@ -375,10 +375,6 @@ pub struct Panel {
     pub quick: bool,
 }
 
-fn number(x: f64) -> String {
-    format!("{x}")
-}
-
 impl Panel {
     /// Reads and validates a config file.
     pub fn load(path: &Path) -> Result<Panel, ConfigError> {
@@ -645,7 +641,7 @@ impl Panel {
                     ));
                 }
                 let n = n.min(l);
-                if panel_x_too_large(*f.x_max.get_ref(), l) {
+                if *f.x_max.get_ref() > l - 1 {
                     return Err(src.at(
                         &f.x_max,
                         "figure.x_max",
@@ -697,7 +693,7 @@ impl Panel {
             let label = match &s_ref.label {
                 Some(l) => l.get_ref().clone(),
                 None => {
-                    let mut label = format!("c = {}", number(c));
+                    let mut label = format!("c = {c}");
                     let mut extra = Vec::new();
                     match source {
                         SourceName::Mc
@@ -719,7 +715,7 @@ impl Panel {
                         extra.push(format!("vmax = {vmax}"));
                     }
                     if let (Some(_), Some(p)) = (&s_ref.p, p) {
-                        extra.push(format!("p = {}", number(p)));
+                        extra.push(format!("p = {p}"));
                     }
                     if let Some(l) = &s_ref.length {
                         extra.push(format!("L = {}", l.get_ref()));
@@ -804,10 +800,6 @@ impl Panel {
     }
 }
 
-fn panel_x_too_large(x_max: u64, length: u64) -> bool {
-    x_max > length - 1
-}
-
 fn default_title(obs: ObservableName, kind: Kind, vmax: Option<u32>, p: Option<f64>) -> String {
     let what = match obs {
         ObservableName::Gap => "Distance-headway distribution",
@@ -821,7 +813,7 @@ fn default_title(obs: ObservableName, kind: Kind, vmax: Option<u32>, p: Option<f
                 t += &format!(", vmax = {v}");
             }
             if let Some(p) = p {
-                t += &format!(", p = {}", number(p));
+                t += &format!(", p = {p}");
             }
             t
         }
