@@ -191,9 +191,20 @@ fn load_panels(opts: &Options, root: &Path) -> Result<(Vec<Panel>, usize), ExitC
     let mut panels = Vec::new();
     let mut errors: Vec<(PathBuf, ConfigError)> = Vec::new();
     for p in &paths {
+        // Files inside the repository are named relative to it, in messages and in the JSON.
+        let shown = p.strip_prefix(root).unwrap_or(p);
         match Panel::load(p) {
-            Ok(panel) => panels.push(panel),
-            Err(e) => errors.push((p.clone(), e)),
+            Ok(panel) => panels.push(Panel {
+                path: shown.to_path_buf(),
+                ..panel
+            }),
+            Err(e) => errors.push((
+                p.clone(),
+                ConfigError {
+                    file: shown.to_path_buf(),
+                    ..e
+                },
+            )),
         }
     }
     let stem = |p: &Path| {
