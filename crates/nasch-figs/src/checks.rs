@@ -312,27 +312,25 @@ pub(crate) fn parse_expectations(
         if let Some(x) = r.increasing_at {
             claims.push((Claim::IncreasingAt(x), "increasing_at"));
         }
-        match r.outer_peak_decreasing {
-            Some(true) => claims.push((Claim::OuterPeakDecreasing, "outer_peak_decreasing")),
-            Some(false) => {
-                return Err(src.error(
-                    Some(start),
-                    field("outer_peak_decreasing"),
-                    "only `true` is meaningful; remove the key otherwise",
-                ))
+        for (set, claim, name) in [
+            (
+                r.outer_peak_decreasing,
+                Claim::OuterPeakDecreasing,
+                "outer_peak_decreasing",
+            ),
+            (r.stationary, Claim::Stationary, "stationary"),
+        ] {
+            match set {
+                Some(true) => claims.push((claim, name)),
+                Some(false) => {
+                    return Err(src.error(
+                        Some(start),
+                        field(name),
+                        "only `true` is meaningful; remove the key otherwise",
+                    ))
+                }
+                None => {}
             }
-            None => {}
-        }
-        match r.stationary {
-            Some(true) => claims.push((Claim::Stationary, "stationary")),
-            Some(false) => {
-                return Err(src.error(
-                    Some(start),
-                    field("stationary"),
-                    "only `true` is meaningful; remove the key otherwise",
-                ))
-            }
-            None => {}
         }
         if let Some(t) = r.differs_more_at_lower_density {
             claims.push((
