@@ -71,14 +71,6 @@ impl Histogram {
         }
     }
 
-    /// Largest value observed, `None` if empty.
-    pub fn max_value(&self) -> Option<u64> {
-        if let Some((&x, _)) = self.sparse.iter().next_back() {
-            return Some(x);
-        }
-        self.dense.iter().rposition(|&c| c > 0).map(|i| i as u64)
-    }
-
     /// `(x, count)` for every `x` with a non-zero count, in increasing `x`.
     pub fn iter(&self) -> impl Iterator<Item = (u64, u64)> + '_ {
         self.dense
@@ -88,29 +80,6 @@ impl Histogram {
             .map(|(x, &c)| (x as u64, c))
             .chain(self.sparse.iter().map(|(&x, &c)| (x, c)))
     }
-
-    /// Mean of the observations (exact integer sums, one final division).
-    pub fn mean(&self) -> f64 {
-        if self.total == 0 {
-            return f64::NAN;
-        }
-        let sum: u128 = self.iter().map(|(x, c)| x as u128 * c as u128).sum();
-        sum as f64 / self.total as f64
-    }
-
-    /// Adds `other`'s counts to these.
-    pub fn merge(&mut self, other: &Histogram) {
-        if self.dense.len() < other.dense.len() {
-            self.dense.resize(other.dense.len(), 0);
-        }
-        for (a, b) in self.dense.iter_mut().zip(&other.dense) {
-            *a += b;
-        }
-        for (&x, &c) in &other.sparse {
-            *self.sparse.entry(x).or_insert(0) += c;
-        }
-        self.total += other.total;
-    }
 }
 
 #[cfg(test)]
@@ -118,26 +87,19 @@ mod tests {
     use super::*;
 
     #[test]
-    fn merge_is_exact_and_order_independent() {
-        let mut a = Histogram::new();
-        let mut b = Histogram::new();
-        for x in [0, 3, 3, 7, 1 << 20] {
-            a.add(x);
+    fn dense_and_sparse_counts_iterate_in_order() {
+        let mut h = Histogram::new();
+        for x in [0, 3, 3, 7, 1 << 20, 1, 3, 1 << 40] {
+            h.add(x);
         }
-        for x in [1, 3, 1 << 40] {
-            b.add(x);
-        }
-        let mut ab = a.clone();
-        ab.merge(&b);
-        let mut ba = b.clone();
-        ba.merge(&a);
-        assert_eq!(ab, ba);
-        assert_eq!(ab.total(), 8);
-        assert_eq!(ab.count(3), 3);
-        assert_eq!(ab.count(1 << 40), 1);
-        assert_eq!(ab.max_value(), Some(1 << 40));
-        let sum: u64 = ab.iter().map(|(_, c)| c).sum();
-        assert_eq!(sum, ab.total());
+        assert_eq!(h.total(), 8);
+        assert_eq!(h.count(3), 3);
+        assert_eq!(h.count(1 << 40), 1);
+        let seen: Vec<(u64, u64)> = h.iter().collect();
+        assert_eq!(
+            seen,
+            vec![(0, 1), (1, 1), (3, 3), (7, 1), (1 << 20, 1), (1 << 40, 1)]
+        );
     }
 
     #[test]
@@ -151,11 +113,6 @@ mod tests {
         assert_eq!(h.count(1 << 20), 7);
         let p = h.probability(1 << 20);
         assert!((p - 7.0 / 3e18).abs() < 1e-15 * p);
-        let mut twice = h.clone();
-        twice.merge(&h);
-        assert_eq!(twice.total(), 6_000_000_000_000_000_016);
-        // The mean sums x · count in u128.
-        assert!((h.mean() - (7.0 * (1u64 << 20) as f64 + 1.0) / 3e18).abs() < 1e-25);
     }
 
     #[test]
@@ -166,8 +123,5 @@ mod tests {
         }
         let s: f64 = (0..17).map(|x| h.probability(x)).sum();
         assert!((s - 1.0).abs() < 1e-12);
-        assert!(
-            (h.mean() - (0..1000u64).map(|x| x % 17).sum::<u64>() as f64 / 1000.0).abs() < 1e-12
-        );
     }
 }

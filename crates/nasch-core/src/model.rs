@@ -17,12 +17,4 @@ impl Model {
             Model::Asep => 1,
         }
     }
-
-    /// Short name used in tables and file names.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Model::Nasch { .. } => "nasch",
-            Model::Asep => "asep",
-        }
-    }
 }

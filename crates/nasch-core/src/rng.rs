@@ -38,13 +38,13 @@ const SHORT_P_DIGITS: u32 = 6;
 /// Both are exact for the `p` realised ([`P_RESOLUTION_BITS`]).
 #[derive(Clone, Debug)]
 pub struct BrakeMasks {
-    /// `p · 2^64`, rounded; meaningful when `kind` is `Digits`.
+    /// `p · 2^64`, rounded; meaningful when `draw` is `Digits`.
     fixed: u64,
-    kind: Kind,
+    draw: Draw,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Kind {
+enum Draw {
     Never,
     Always,
     /// Few digits: all of them, last first.
@@ -56,30 +56,30 @@ enum Kind {
 impl BrakeMasks {
     pub fn new(p: f64) -> Self {
         let scaled = (p.clamp(0.0, 1.0) * 2f64.powi(64)).round();
-        let (fixed, kind) = if scaled <= 0.0 {
-            (0, Kind::Never)
+        let (fixed, draw) = if scaled <= 0.0 {
+            (0, Draw::Never)
         } else if scaled >= 2f64.powi(64) {
-            (u64::MAX, Kind::Always)
+            (u64::MAX, Draw::Always)
         } else {
             let fixed = scaled as u64;
             let digits = 64 - fixed.trailing_zeros();
             (
                 fixed,
                 if digits <= SHORT_P_DIGITS {
-                    Kind::Short
+                    Draw::Short
                 } else {
-                    Kind::Long
+                    Draw::Long
                 },
             )
         };
-        BrakeMasks { fixed, kind }
+        BrakeMasks { fixed, draw }
     }
 
     /// The probability actually simulated.
     pub fn effective_p(&self) -> f64 {
-        match self.kind {
-            Kind::Never => 0.0,
-            Kind::Always => 1.0,
+        match self.draw {
+            Draw::Never => 0.0,
+            Draw::Always => 1.0,
             _ => self.fixed as f64 / 2f64.powi(64),
         }
     }
@@ -87,10 +87,10 @@ impl BrakeMasks {
     /// One word whose bits are independently 1 with probability `p`.
     #[inline]
     pub fn mask(&self, rng: &mut impl RngCore) -> u64 {
-        match self.kind {
-            Kind::Never => 0,
-            Kind::Always => u64::MAX,
-            Kind::Short => {
+        match self.draw {
+            Draw::Never => 0,
+            Draw::Always => u64::MAX,
+            Draw::Short => {
                 // Digit i (1-based from the binary point) of p is bit (64 − i) of `fixed`.
                 let low = self.fixed.trailing_zeros();
                 let mut m = rng.next_u64();
@@ -104,7 +104,7 @@ impl BrakeMasks {
                 }
                 m
             }
-            Kind::Long => {
+            Draw::Long => {
                 let mut undecided = u64::MAX;
                 let mut result = 0;
                 for bit in (0..64).rev() {

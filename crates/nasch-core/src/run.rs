@@ -1,6 +1,5 @@
 //! Running one unit of work: initial state, warm-up, measurement.
 
-use crate::dynamics::{asep_time_unit, nasch_step};
 use crate::observe::Accumulator;
 use crate::{unit_rng, BrakeMasks, Histogram, Model, ParamError, Ring, RunParams};
 use rand_chacha::ChaCha8Rng;
@@ -74,7 +73,7 @@ pub fn run_with_progress(
             let vmax = vmax as u8;
             let mut masks = Vec::new();
             let r = drive(params, progress, |ring, rng| {
-                nasch_step(ring, vmax, &brake, rng, &mut masks);
+                ring.step_nasch(vmax, &brake, rng, &mut masks);
                 None
             });
             Ok(RunResult {
@@ -83,7 +82,7 @@ pub fn run_with_progress(
             })
         }
         Model::Asep => Ok(drive(params, progress, |ring, rng| {
-            Some(asep_time_unit(ring, rng))
+            Some(ring.step_asep(rng))
         })),
     }
 }

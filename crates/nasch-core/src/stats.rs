@@ -7,8 +7,6 @@ use crate::Histogram;
 pub struct Estimate {
     pub mean: f64,
     pub stderr: f64,
-    /// Number of replicas behind the estimate.
-    pub replicas: usize,
 }
 
 impl Estimate {
@@ -21,7 +19,6 @@ impl Estimate {
             return Estimate {
                 mean: f64::NAN,
                 stderr: f64::NAN,
-                replicas: 0,
             };
         }
         let mean = values.iter().sum::<f64>() / r as f64;
@@ -31,11 +28,7 @@ impl Estimate {
             let ss: f64 = values.iter().map(|v| (v - mean) * (v - mean)).sum();
             (ss / ((r - 1) as f64 * r as f64)).sqrt()
         };
-        Estimate {
-            mean,
-            stderr,
-            replicas: r,
-        }
+        Estimate { mean, stderr }
     }
 }
 

@@ -5,6 +5,7 @@
 //! c = 0.5`. Each is timed on one thread (one ring), on all threads (one ring per thread, as the
 //! figure runner uses them), and for the reference implementation on one thread.
 
+use crate::Error;
 use nasch_core::{reference, run, Model, RunParams};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -39,15 +40,16 @@ fn params(vmax: u32, c: f64, length: u64, steps: u64, stream: u64) -> RunParams 
 }
 
 /// Runs the benchmark; `steps` per ring for the engine (the reference does `steps / 20`).
-pub fn run_bench(length: u64, steps: u64, threads: usize) -> Result<Vec<BenchRow>, String> {
+pub fn run_bench(length: u64, steps: u64, threads: usize) -> Result<Vec<BenchRow>, Error> {
+    let bad = |e: nasch_core::ParamError| Error::Input(format!("bench: {e}"));
     let mut rows = Vec::new();
     for (vmax, c) in [(5u32, 0.1), (1, 0.5)] {
         let case = format!("NaSch vmax = {vmax}, p = 0.5, c = {c}, L = {length}");
         let p = params(vmax, c, length, steps, 0);
         // Untimed warm-up of caches and page tables.
-        run(&params(vmax, c, length, 20, 99)).map_err(|e| e.to_string())?;
+        run(&params(vmax, c, length, 20, 99)).map_err(bad)?;
         let t = Instant::now();
-        run(&p).map_err(|e| e.to_string())?;
+        run(&p).map_err(bad)?;
         rows.push(BenchRow {
             case: case.clone(),
             engine: "engine",
@@ -63,7 +65,7 @@ pub fn run_bench(length: u64, steps: u64, threads: usize) -> Result<Vec<BenchRow
             .par_iter()
             .map(|u| run(u).map(|_| ()))
             .collect::<Result<Vec<()>, _>>()
-            .map_err(|e| e.to_string())?;
+            .map_err(bad)?;
         rows.push(BenchRow {
             case: case.clone(),
             engine: "engine",
@@ -73,7 +75,7 @@ pub fn run_bench(length: u64, steps: u64, threads: usize) -> Result<Vec<BenchRow
         });
         let rp = params(vmax, c, length, (steps / 20).max(10), 0);
         let t = Instant::now();
-        reference::run(&rp).map_err(|e| e.to_string())?;
+        reference::run(&rp).map_err(bad)?;
         rows.push(BenchRow {
             case,
             engine: "reference",

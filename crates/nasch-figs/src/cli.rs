@@ -1,13 +1,17 @@
-//! The command line behind `cargo xtask`: argument parsing, panel selection, progress, the
-//! summary lines, exit codes. All printing in the project happens here.
+//! The command line behind `cargo xtask`: argument parsing, panel selection, and one function
+//! per command. All printing in the project happens here; errors are rendered once, by
+//! [`Status::fail`].
 //!
 //! Exit codes: 0 success; 1 a run, a write or a check failed; 2 bad input (usage, configs,
 //! `--out`), with nothing written for the panels concerned.
 
-use crate::checks::{evaluate_panel, report_line};
-use crate::config::{ConfigError, Panel};
-use crate::output::{csv, git_commit, json, write_atomic};
+use crate::checks::evaluate_panel;
+use crate::checks::report::{self, Checked};
+use crate::config::Panel;
+use crate::output::{prepare_dir, write_panel};
+use crate::readme::{replace_block, update_readme};
 use crate::runner::{run_panel, PanelResult};
+use crate::Error;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -25,7 +29,8 @@ options (figures, check):
   --out DIR         output directory (default: figures/)
   --quick           statistics reduced: run.steps divided by 10
   --threads N       worker threads (default: all cores)
-  --update-readme   rewrite the README's generated table for this command
+  --update-readme   rewrite the README's generated block for this command
+                    (check: the tables go to docs/claims.md, a summary line to the README)
 options (check):
   --seed N          use seed N instead of each config's run.seed
   --seeds K         repeat with K seeds (seed, seed+1, ...); every claim must hold for all
@@ -51,24 +56,14 @@ pub struct Options {
     pub steps: Option<u64>,
 }
 
-fn usage_error(msg: &str) -> ExitCode {
-    eprintln!("error: {msg}\n\n{USAGE}");
-    ExitCode::from(2)
-}
-
 fn parse_number<T: std::str::FromStr>(flag: &str, v: Option<String>) -> Result<T, String> {
     let v = v.ok_or_else(|| format!("{flag} needs a value"))?;
     v.parse()
         .map_err(|_| format!("{flag} needs a whole number, got \"{v}\""))
 }
 
-/// Parses the options after the command name.
-pub fn parse_options(command: &str, args: &[String]) -> Result<Options, String> {
-    let mut o = Options {
-        seeds: 1,
-        ..Options::default()
-    };
-    let mut it = args.iter().cloned();
+/// The flags each command takes.
+fn flags(command: &str) -> Result<Vec<&'static str>, String> {
     const SHARED: [&str; 6] = [
         "--only",
         "--config",
@@ -77,12 +72,22 @@ pub fn parse_options(command: &str, args: &[String]) -> Result<Options, String> 
         "--threads",
         "--update-readme",
     ];
-    let allowed: Vec<&str> = match command {
+    Ok(match command {
         "figures" => SHARED.to_vec(),
         "check" => [&SHARED[..], &["--seed", "--seeds", "--render"]].concat(),
         "bench" => vec!["--length", "--steps", "--threads", "--update-readme"],
         _ => return Err(format!("unknown command \"{command}\"")),
+    })
+}
+
+/// Parses the options after the command name.
+pub fn parse_options(command: &str, args: &[String]) -> Result<Options, String> {
+    let allowed = flags(command)?;
+    let mut o = Options {
+        seeds: 1,
+        ..Options::default()
     };
+    let mut it = args.iter().cloned();
     while let Some(a) = it.next() {
         let (flag, inline) = match a.split_once('=') {
             Some((f, v)) if f.starts_with("--") => (f.to_string(), Some(v.to_string())),
@@ -133,10 +138,38 @@ pub fn parse_options(command: &str, args: &[String]) -> Result<Options, String> 
     Ok(o)
 }
 
+/// Errors met so far and the exit code they call for.
+#[derive(Default)]
+struct Status {
+    code: u8,
+}
+
+impl Status {
+    /// Renders `e` (the one place errors are printed) and remembers its exit code.
+    fn fail(&mut self, e: Error) {
+        eprintln!("error: {e}");
+        if matches!(e, Error::Usage(_)) {
+            eprintln!("\n{USAGE}");
+        }
+        self.code = self.code.max(e.exit_code());
+    }
+
+    /// Something failed that was already reported (a claim that does not hold).
+    fn failed(&mut self) {
+        self.code = self.code.max(1);
+    }
+
+    fn exit(self) -> ExitCode {
+        ExitCode::from(self.code)
+    }
+}
+
 /// Entry point: `args` are the words after `cargo xtask`, `root` the repository root.
 pub fn main(args: &[String], root: &Path) -> ExitCode {
+    let mut status = Status::default();
     let Some(command) = args.first() else {
-        return usage_error("no command given");
+        status.fail(Error::Usage("no command given".into()));
+        return status.exit();
     };
     if command == "--help" || command == "-h" || command == "help" {
         println!("{USAGE}");
@@ -144,34 +177,34 @@ pub fn main(args: &[String], root: &Path) -> ExitCode {
     }
     let opts = match parse_options(command, &args[1..]) {
         Ok(o) => o,
-        Err(e) => return usage_error(&e),
-    };
-    let pool = match rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads.unwrap_or(0))
-        .build()
-    {
-        Ok(p) => p,
         Err(e) => {
-            eprintln!("error: cannot start the worker threads: {e}");
-            return ExitCode::from(1);
+            status.fail(Error::Usage(e));
+            return status.exit();
         }
     };
-    pool.install(|| match command.as_str() {
-        "figures" => figures(&opts, root),
-        "check" => check(&opts, root),
-        "bench" => bench(&opts, root),
-        _ => unreachable!("parse_options knows the commands"),
-    })
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads.unwrap_or(0))
+        .build();
+    match pool {
+        Ok(pool) => pool.install(|| match command.as_str() {
+            "figures" => figures(&opts, root, &mut status),
+            "check" => check(&opts, root, &mut status),
+            "bench" => bench(&opts, root, &mut status),
+            _ => unreachable!("parse_options knows the commands"),
+        }),
+        Err(e) => status.fail(Error::Run(format!("cannot start the worker threads: {e}"))),
+    }
+    status.exit()
 }
 
 /// The config files to use: `--config` ones, else `configs/*.toml` in name order.
-fn config_paths(opts: &Options, root: &Path) -> Result<Vec<PathBuf>, String> {
+fn config_paths(opts: &Options, root: &Path) -> Result<Vec<PathBuf>, Error> {
     if !opts.configs.is_empty() {
         return Ok(opts.configs.clone());
     }
     let dir = root.join("configs");
     let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map_err(|e| format!("cannot list {}: {e}", dir.display()))?
+        .map_err(|e| Error::Input(format!("cannot list {}: {e}", dir.display())))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .collect();
@@ -179,129 +212,72 @@ fn config_paths(opts: &Options, root: &Path) -> Result<Vec<PathBuf>, String> {
     Ok(paths)
 }
 
-/// Loads the selected panels. Returns the panels and the config errors (already printed).
-fn load_panels(opts: &Options, root: &Path) -> Result<(Vec<Panel>, usize), ExitCode> {
-    let paths = match config_paths(opts, root) {
-        Ok(p) => p,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return Err(ExitCode::from(2));
-        }
-    };
-    let mut panels = Vec::new();
-    let mut errors: Vec<(PathBuf, ConfigError)> = Vec::new();
-    for p in &paths {
-        // Files inside the repository are named relative to it, in messages and in the JSON.
-        let shown = p.strip_prefix(root).unwrap_or(p);
-        match Panel::load(p) {
-            Ok(panel) => panels.push(Panel {
-                path: shown.to_path_buf(),
-                ..panel
-            }),
-            Err(e) => errors.push((
-                p.clone(),
-                ConfigError {
-                    file: shown.to_path_buf(),
-                    ..e
-                },
-            )),
-        }
-    }
+/// The selected panels, `--quick` and `--seed` applied. Config errors are reported (and the
+/// other panels still run); an unusable selection is an error.
+fn load_panels(opts: &Options, root: &Path, status: &mut Status) -> Result<Vec<Panel>, Error> {
     let stem = |p: &Path| {
         p.file_stem()
             .map(|s| s.to_string_lossy().to_string())
             .unwrap_or_default()
     };
+    let mut panels = Vec::new();
+    let mut bad: Vec<(PathBuf, Error)> = Vec::new();
+    for p in config_paths(opts, root)? {
+        // Files inside the repository are named relative to it, in messages and in the JSON.
+        let shown = p.strip_prefix(root).unwrap_or(&p).to_path_buf();
+        match Panel::load(&p) {
+            Ok(panel) => panels.push(Panel {
+                path: shown,
+                ..panel
+            }),
+            Err(mut e) => {
+                e.file = shown;
+                bad.push((p, e.into()));
+            }
+        }
+    }
     if !opts.only.is_empty() {
-        errors.retain(|(p, _)| opts.only.contains(&stem(p)));
+        bad.retain(|(p, _)| opts.only.contains(&stem(p)));
         for id in &opts.only {
-            let known =
-                panels.iter().any(|p| &p.id == id) || errors.iter().any(|(p, _)| &stem(p) == id);
-            if !known {
+            if !panels.iter().any(|p| &p.id == id) && !bad.iter().any(|(p, _)| &stem(p) == id) {
                 let ids: Vec<&str> = panels.iter().map(|p| p.id.as_str()).collect();
-                eprintln!(
-                    "error: --only {id}: no panel has this figure.id; the panels are: {}",
+                return Err(Error::Input(format!(
+                    "--only {id}: no panel has this figure.id; the panels are: {}",
                     ids.join(", ")
-                );
-                return Err(ExitCode::from(2));
+                )));
             }
         }
         panels.retain(|p| opts.only.contains(&p.id));
     }
-    for (_, e) in &errors {
-        eprintln!("error: {e}");
+    for (_, e) in bad {
+        status.fail(e);
     }
     let mut seen = std::collections::BTreeMap::new();
     for p in &panels {
         if let Some(first) = seen.insert(p.id.clone(), p.path.clone()) {
-            eprintln!(
-                "error: {}: figure.id \"{}\" is also used by {}; outputs would overwrite each other",
+            return Err(Error::Input(format!(
+                "{}: figure.id \"{}\" is also used by {}; outputs would overwrite each other",
                 p.path.display(),
                 p.id,
                 first.display()
-            );
-            return Err(ExitCode::from(2));
+            )));
         }
     }
-    let panels = panels
+    Ok(panels
         .into_iter()
-        .map(|p| {
-            let p = if opts.quick { p.quick() } else { p };
-            match opts.seed {
-                Some(s) => Panel {
-                    run: crate::config::RunConfig {
-                        seed: s,
-                        ..p.run.clone()
-                    },
-                    ..p
-                },
-                None => p,
-            }
+        .map(|p| if opts.quick { p.quick() } else { p })
+        .map(|p| match opts.seed {
+            Some(s) => p.with_seed(s),
+            None => p,
         })
-        .collect();
-    Ok((panels, errors.len()))
+        .collect())
 }
 
-/// Creates `--out` (or `figures/`) and proves it writable.
-fn out_dir(opts: &Options, root: &Path) -> Result<PathBuf, String> {
+/// `--out`, or `figures/`, ready for writing.
+fn out_dir(opts: &Options, root: &Path) -> Result<PathBuf, Error> {
     let dir = opts.out.clone().unwrap_or_else(|| root.join("figures"));
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| format!("--out {}: cannot create the directory: {e}", dir.display()))?;
-    let probe = dir.join(format!(".write-probe.{}", std::process::id()));
-    std::fs::write(&probe, b"")
-        .map_err(|e| format!("--out {}: cannot write there: {e}", dir.display()))?;
-    let _ = std::fs::remove_file(&probe);
-    // Temporary files left by an interrupted earlier run.
-    if let Ok(entries) = std::fs::read_dir(&dir) {
-        for e in entries.flatten() {
-            let name = e.file_name().to_string_lossy().to_string();
-            if name.starts_with('.') && name.ends_with(".tmp") {
-                let _ = std::fs::remove_file(e.path());
-            }
-        }
-    }
+    prepare_dir(&dir)?;
     Ok(dir)
-}
-
-/// Renders and writes one panel's four files; nothing is renamed into place unless all four
-/// were produced.
-pub fn write_panel(r: &PanelResult, dir: &Path) -> Result<Vec<PathBuf>, String> {
-    let (png, svg) =
-        crate::plot::render(r).map_err(|e| format!("{}: plotting failed: {e}", r.panel.id))?;
-    let commit = git_commit();
-    let files = [
-        ("csv", csv(r).into_bytes()),
-        ("json", json(r, commit.as_deref()).into_bytes()),
-        ("svg", svg.into_bytes()),
-        ("png", png),
-    ];
-    let mut written = Vec::new();
-    for (ext, bytes) in files {
-        let path = dir.join(format!("{}.{ext}", r.panel.id));
-        write_atomic(&path, &bytes)?;
-        written.push(path);
-    }
-    Ok(written)
 }
 
 fn summary_line(r: &PanelResult, dir: &Path) -> String {
@@ -335,20 +311,14 @@ fn summary_line(r: &PanelResult, dir: &Path) -> String {
     line
 }
 
-fn figures(opts: &Options, root: &Path) -> ExitCode {
-    let (panels, config_errors) = match load_panels(opts, root) {
-        Ok(p) => p,
-        Err(code) => return code,
-    };
-    let dir = match out_dir(opts, root) {
-        Ok(d) => d,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
+/// `figures`: run, write and summarise every selected panel.
+fn figures(opts: &Options, root: &Path, status: &mut Status) {
+    let setup = load_panels(opts, root, status).and_then(|p| Ok((p, out_dir(opts, root)?)));
+    let (panels, dir) = match setup {
+        Ok(x) => x,
+        Err(e) => return status.fail(e),
     };
     let start = std::time::Instant::now();
-    let mut failures = 0;
     let mut rows = Vec::new();
     for panel in &panels {
         match run_panel(panel, true).and_then(|r| write_panel(&r, &dir).map(|_| r)) {
@@ -356,214 +326,132 @@ fn figures(opts: &Options, root: &Path) -> ExitCode {
                 println!("{}", summary_line(&r, &dir));
                 rows.push((r.panel.id.clone(), r.wall_time_s));
             }
-            Err(e) => {
-                eprintln!("error: {}: {e}", panel.id);
-                failures += 1;
-            }
+            Err(e) => status.fail(e.in_panel(&panel.id)),
         }
     }
     let total = start.elapsed().as_secs_f64();
+    let threads = rayon::current_num_threads();
+    let quick = if opts.quick { " --quick" } else { "" };
     println!(
-        "{} panel(s) in {total:.1} s on {} thread(s){}",
+        "{} panel(s) in {total:.1} s on {threads} thread(s){}",
         rows.len(),
-        rayon::current_num_threads(),
         if opts.quick { " (--quick)" } else { "" }
     );
-    if opts.update_readme && failures == 0 && config_errors == 0 {
+    if opts.update_readme && status.code == 0 {
         let mut table = format!(
-            "Measured by `cargo xtask figures{}` on {} thread(s): {total:.1} s in all.\n\n| panel | wall time (s) |\n|---|---|\n",
-            if opts.quick { " --quick" } else { "" },
-            rayon::current_num_threads()
+            "Measured by `cargo xtask figures{quick}` on {threads} thread(s): {total:.1} s in all.\n\n| panel | wall time (s) |\n|---|---|\n"
         );
         for (id, t) in &rows {
             table += &format!("| {id} | {t:.2} |\n");
         }
-        let marker = if opts.quick { "timing-quick" } else { "timing" };
-        if let Err(e) = update_readme(root, marker, &table) {
-            eprintln!("error: {e}");
-            return ExitCode::from(1);
+        let block = if opts.quick { "timing-quick" } else { "timing" };
+        if let Err(e) = update_readme(root, block, &table) {
+            status.fail(e);
         }
     }
-    exit_code(config_errors, failures)
 }
 
-fn check(opts: &Options, root: &Path) -> ExitCode {
-    let (panels, config_errors) = match load_panels(opts, root) {
-        Ok(p) => p,
-        Err(code) => return code,
-    };
-    let dir = if opts.render {
-        match out_dir(opts, root) {
-            Ok(d) => Some(d),
+/// Runs `panel` once per seed and evaluates its claims on each run.
+fn check_panel(
+    opts: &Options,
+    panel: &Panel,
+    dir: Option<&Path>,
+    status: &mut Status,
+) -> Vec<Checked> {
+    let mut checked: Vec<Checked> = panel
+        .expect
+        .iter()
+        .map(|e| Checked {
+            panel: panel.id.clone(),
+            expectation: e.clone(),
+            outcomes: Vec::new(),
+        })
+        .collect();
+    for k in 0..opts.seeds {
+        let seed = panel.run.seed + k;
+        let r = match run_panel(&panel.clone().with_seed(seed), true) {
+            Ok(r) => r,
             Err(e) => {
-                eprintln!("error: {e}");
-                return ExitCode::from(2);
+                status.fail(e.in_panel(&panel.id));
+                continue;
+            }
+        };
+        if let (Some(d), 0) = (dir, k) {
+            if let Err(e) = write_panel(&r, d) {
+                status.fail(e.in_panel(&panel.id));
             }
         }
-    } else {
-        None
-    };
-    let mut failed = 0usize;
-    let mut total = 0usize;
-    let mut table = String::from("| panel | claim | status |\n|---|---|---|\n");
-    for panel in &panels {
-        // outcomes[k] collects expectation k over all seeds; `first` is the first seed's data.
-        let mut outcomes: Vec<Vec<(u64, crate::checks::Outcome)>> =
-            vec![Vec::new(); panel.expect.len()];
-        let mut first: Option<PanelResult> = None;
-        for k in 0..opts.seeds {
-            let seed = panel.run.seed + k;
-            let p = Panel {
-                run: crate::config::RunConfig {
-                    seed,
-                    ..panel.run.clone()
-                },
-                ..panel.clone()
-            };
-            let r = match run_panel(&p, true) {
-                Ok(r) => r,
-                Err(e) => {
-                    eprintln!("error: {}: {e}", panel.id);
-                    failed += 1;
-                    continue;
-                }
-            };
-            if let (Some(d), 0) = (&dir, k) {
-                if let Err(e) = write_panel(&r, d) {
-                    eprintln!("error: {e}");
-                    failed += 1;
-                }
-            }
-            for (i, (_, o)) in evaluate_panel(&r).into_iter().enumerate() {
-                outcomes[i].push((seed, o));
-            }
-            first.get_or_insert(r);
-        }
-        let Some(r) = &first else { continue };
-        for (e, outcomes) in panel.expect.iter().zip(&outcomes) {
-            total += 1;
-            let bad: Vec<&(u64, crate::checks::Outcome)> =
-                outcomes.iter().filter(|(_, o)| !o.passed).collect();
-            let first = &outcomes[0].1;
-            if opts.seeds == 1 {
-                println!("{}", report_line(r, e, first));
-            } else if bad.is_empty() {
-                println!(
-                    "{} [{}/{} seeds]",
-                    report_line(r, e, first),
-                    outcomes.len(),
-                    outcomes.len()
-                );
-            } else {
-                for (seed, o) in &bad {
-                    println!("{} [seed {seed}]", report_line(r, e, o));
-                }
-                println!("    failed for {} of {} seeds", bad.len(), outcomes.len());
-            }
-            if !bad.is_empty() {
-                failed += 1;
-            }
-            let status = match (bad.len(), outcomes.len()) {
-                (0, 1) => "holds".to_string(),
-                (0, n) => format!("holds ({n}/{n} seeds)"),
-                (b, n) => format!("FAILS ({b}/{n} seeds)"),
-            };
-            table += &format!(
-                "| {} | {} | {status} |\n",
-                panel.id,
-                first.summary.replace('|', "\\|")
-            );
+        for (c, (_, o)) in checked.iter_mut().zip(evaluate_panel(&r)) {
+            c.outcomes.push((seed, o));
         }
     }
-    println!(
-        "{} of {total} expectations hold{}{}",
-        total - failed.min(total),
-        if opts.quick { " (--quick)" } else { "" },
-        if opts.seeds > 1 {
-            format!(", {} seeds each", opts.seeds)
-        } else {
-            String::new()
-        }
-    );
-    if opts.update_readme && config_errors == 0 {
-        let header = format!(
-            "Generated by `cargo xtask check{}{} --update-readme`.\n\n",
-            if opts.quick { " --quick" } else { "" },
-            if opts.seeds > 1 {
-                format!(" --seeds {}", opts.seeds)
-            } else {
-                String::new()
+    checked.retain(|c| !c.outcomes.is_empty());
+    checked
+}
+
+/// `check`: every selected panel's claims, for one or more seeds.
+fn check(opts: &Options, root: &Path, status: &mut Status) {
+    let panels = match load_panels(opts, root, status) {
+        Ok(p) => p,
+        Err(e) => return status.fail(e),
+    };
+    let dir = match opts.render.then(|| out_dir(opts, root)).transpose() {
+        Ok(d) => d,
+        Err(e) => return status.fail(e),
+    };
+    let mut all = Vec::new();
+    for panel in &panels {
+        for c in check_panel(opts, panel, dir.as_deref(), status) {
+            println!("{}", c.report(&panel.path));
+            if !c.holds() {
+                status.failed();
             }
+            all.push(c);
+        }
+    }
+    let summary = report::summary(&all, opts.quick, opts.seeds);
+    println!("{summary}");
+    if opts.update_readme && status.code <= 1 {
+        let seeds = (opts.seeds > 1).then(|| format!(" --seeds {}", opts.seeds));
+        let command = format!(
+            "cargo xtask check{}{} --update-readme",
+            if opts.quick { " --quick" } else { "" },
+            seeds.as_deref().unwrap_or("")
         );
         let block = if opts.seeds > 1 {
             "claims-seeds"
         } else {
             "claims"
         };
-        table += &format!(
-            "\n{} of {total} expectations hold.\n",
-            total - failed.min(total)
-        );
-        if let Err(e) = update_readme(root, block, &(header + &table)) {
-            eprintln!("error: {e}");
-            return ExitCode::from(1);
+        let line = format!("{summary}: `{command}` ([table](docs/claims.md)).\n");
+        let written = replace_block(
+            &root.join("docs/claims.md"),
+            block,
+            &report::table(&all, &command),
+        )
+        .and_then(|_| update_readme(root, block, &line));
+        if let Err(e) = written {
+            status.fail(e);
         }
     }
-    exit_code(config_errors, failed)
 }
 
-fn bench(opts: &Options, root: &Path) -> ExitCode {
+/// `bench`: engine throughput.
+fn bench(opts: &Options, root: &Path, status: &mut Status) {
     let length = opts.length.unwrap_or(1_000_000);
     let steps = opts.steps.unwrap_or(10_000);
-    let threads = rayon::current_num_threads();
-    match crate::bench::run_bench(length, steps, threads) {
-        Ok(rows) => {
-            let table = crate::bench::markdown(&rows);
-            print!("{table}");
-            if opts.update_readme {
-                let text = format!(
-                    "Measured by `cargo xtask bench --update-readme` ({} steps per ring, sample every 10 steps, portable release build):\n\n{table}",
-                    steps
-                );
-                if let Err(e) = update_readme(root, "bench", &text) {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(1);
-                }
-            }
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(2)
-        }
-    }
-}
-
-/// 2 if any config was bad, else 1 if anything else failed, else 0.
-fn exit_code(config_errors: usize, failures: usize) -> ExitCode {
-    if config_errors > 0 {
-        ExitCode::from(2)
-    } else if failures > 0 {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    }
-}
-
-/// Replaces the text between `<!-- NAME:start -->` and `<!-- NAME:end -->` in README.md.
-fn update_readme(root: &Path, name: &str, body: &str) -> Result<(), String> {
-    let path = root.join("README.md");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let (start, end) = (
-        format!("<!-- {name}:start -->"),
-        format!("<!-- {name}:end -->"),
-    );
-    let (Some(a), Some(b)) = (text.find(&start), text.find(&end)) else {
-        return Err(format!(
-            "{}: no {start} … {end} block to update",
-            path.display()
-        ));
+    let rows = match crate::bench::run_bench(length, steps, rayon::current_num_threads()) {
+        Ok(rows) => rows,
+        Err(e) => return status.fail(e),
     };
-    let new = format!("{}{start}\n{body}{}", &text[..a], &text[b..]);
-    write_atomic(&path, new.as_bytes())
+    let table = crate::bench::markdown(&rows);
+    print!("{table}");
+    if opts.update_readme {
+        let text = format!(
+            "Measured by `cargo xtask bench --update-readme` ({steps} steps per ring, sample every 10 steps, portable release build):\n\n{table}"
+        );
+        if let Err(e) = update_readme(root, "bench", &text) {
+            status.fail(e);
+        }
+    }
 }

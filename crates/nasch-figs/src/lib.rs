@@ -3,8 +3,9 @@
 //! Data flow, one way only: a config file ([`config`]) is validated into a [`config::Panel`];
 //! [`runner`] runs its Monte Carlo series on `nasch-core` and tabulates its theory series from
 //! `nasch-theory`; [`output`] writes the CSV and JSON, [`plot`] the PNG and SVG; [`checks`]
-//! evaluates the panel's `[[expect]]` claims on the same data. [`cli`] is the command line
-//! (`cargo xtask figures | check | bench`) and the only place that prints.
+//! evaluates the panel's `[[expect]]` claims on the same data; [`readme`] rewrites generated
+//! Markdown blocks. [`cli`] is the command line (`cargo xtask figures | check | bench`) and the
+//! only place that prints. Every fallible function returns the one [`Error`] type.
 //!
 //! ```no_run
 //! use nasch_figs::{config::Panel, runner};
@@ -19,6 +20,10 @@ pub mod bench;
 pub mod checks;
 pub mod cli;
 pub mod config;
+mod error;
 pub mod output;
 pub mod plot;
+pub mod readme;
 pub mod runner;
+
+pub use error::{exit_code, Error};

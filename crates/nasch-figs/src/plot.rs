@@ -8,6 +8,7 @@
 
 use crate::config::{Marker, ObservableName, YScale};
 use crate::runner::{PanelResult, SeriesResult};
+use crate::Error;
 use plotters::coord::combinators::LogCoord;
 use plotters::coord::ranged1d::{Ranged, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
@@ -21,11 +22,13 @@ pub const SIZE: (u32, u32) = (900, 640);
 static FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-fn register_font() -> Result<(), String> {
+fn register_font() -> Result<(), Error> {
     let mut result = Ok(());
     REGISTER.call_once(|| {
-        result = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-            .map_err(|_| "the embedded DejaVu Sans font could not be loaded".to_string());
+        result =
+            plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| {
+                Error::Plot("the embedded DejaVu Sans font could not be loaded".to_string())
+            });
     });
     result
 }
@@ -54,7 +57,7 @@ fn marker_strokes(m: Marker, s: i32) -> [Vec<(i32, i32)>; 2] {
 }
 
 /// Renders the panel to PNG bytes and an SVG document.
-pub fn render(r: &PanelResult) -> Result<(Vec<u8>, String), String> {
+pub fn render(r: &PanelResult) -> Result<(Vec<u8>, String), Error> {
     register_font()?;
     let (w, h) = SIZE;
     let mut rgb = vec![255u8; (w * h * 3) as usize];
@@ -62,18 +65,19 @@ pub fn render(r: &PanelResult) -> Result<(Vec<u8>, String), String> {
         let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
         draw(&root, r)?;
         root.present()
-            .map_err(|e| format!("drawing the PNG: {e}"))?;
+            .map_err(|e| Error::Plot(format!("drawing the PNG: {e}")))?;
     }
-    let img = image::RgbImage::from_raw(w, h, rgb).ok_or("bitmap buffer has the wrong size")?;
+    let img = image::RgbImage::from_raw(w, h, rgb)
+        .ok_or_else(|| Error::Plot("bitmap buffer has the wrong size".into()))?;
     let mut png = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .map_err(|e| format!("encoding the PNG: {e}"))?;
+        .map_err(|e| Error::Plot(format!("encoding the PNG: {e}")))?;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
         draw(&root, r)?;
         root.present()
-            .map_err(|e| format!("drawing the SVG: {e}"))?;
+            .map_err(|e| Error::Plot(format!("drawing the SVG: {e}")))?;
     }
     Ok((png, svg))
 }
@@ -87,15 +91,18 @@ fn y_top(r: &PanelResult) -> f64 {
         .max(1e-12)
 }
 
+/// Turns a drawing error into an [`Error::Plot`] saying what was being drawn.
+fn err<E: std::error::Error + Send + Sync>(
+    what: &'static str,
+) -> impl Fn(DrawingAreaErrorKind<E>) -> Error {
+    move |e| Error::Plot(format!("{what}: {e}"))
+}
+
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
     r: &PanelResult,
-) -> Result<(), String> {
-    let e = |what: &str| {
-        let what = what.to_string();
-        move |err: DrawingAreaErrorKind<DB::ErrorType>| format!("{what}: {err}")
-    };
-    root.fill(&WHITE).map_err(e("background"))?;
+) -> Result<(), Error> {
+    root.fill(&WHITE).map_err(err("background"))?;
     let x_range: RangedCoordf64 = (-0.5..r.panel.x_max as f64 + 0.5).into();
     let top = y_top(r);
     match r.panel.y_scale {
@@ -111,17 +118,20 @@ fn draw<DB: DrawingBackend>(
     }
 }
 
+/// A polyline in pixels, relative to a legend entry.
+type Stroke = Vec<(i32, i32)>;
+
+type Chart<'a, DB, Y> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>;
+
 fn draw_chart<DB: DrawingBackend, Y>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
     r: &PanelResult,
     x_range: RangedCoordf64,
     y_range: Y,
-) -> Result<(), String>
+) -> Result<(), Error>
 where
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
-    let err =
-        |what: &'static str| move |e: DrawingAreaErrorKind<DB::ErrorType>| format!("{what}: {e}");
     let (x_label, y_label) = match r.panel.observable {
         ObservableName::Gap => ("gap j (empty sites in front of a vehicle)", "P(j)"),
         ObservableName::JamDistance => ("distance k between successive jams (sites)", "P(k)"),
@@ -149,106 +159,24 @@ where
     } else {
         f64::NEG_INFINITY
     };
+    // Monte Carlo and theory series each cycle through the colours from the first.
     let (mut mc_i, mut th_i) = (0usize, 0usize);
     for s in &r.series {
-        let is_mc = s.series.is_mc();
-        let k = if is_mc { mc_i } else { th_i };
-        if is_mc {
-            mc_i += 1;
+        let counter = if s.series.is_mc() {
+            &mut mc_i
         } else {
-            th_i += 1;
-        }
+            &mut th_i
+        };
+        let k = *counter;
+        *counter += 1;
         let color = COLORS[k % COLORS.len()];
         let pts: Vec<(f64, f64)> = points(s)
             .filter(|&(_, y)| y > floor && !(log && y <= 0.0))
             .collect();
-        if is_mc {
-            // Points joined by thin lines, markers, error bars.
-            chart
-                .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(1)))
-                .map_err(err("lines"))?;
-            for (x, e) in s.points.iter().enumerate() {
-                if e.stderr > 0.0 && e.mean > floor {
-                    let lo = (e.mean - e.stderr).max(if log { floor } else { 0.0 });
-                    chart
-                        .draw_series(std::iter::once(PathElement::new(
-                            vec![(x as f64, lo), (x as f64, e.mean + e.stderr)],
-                            color.stroke_width(1),
-                        )))
-                        .map_err(err("error bars"))?;
-                }
-            }
-            let strokes = marker_strokes(s.series.marker, 5);
-            for stroke in strokes.iter().filter(|st| !st.is_empty()) {
-                chart
-                    .draw_series(pts.iter().map(|&p| {
-                        EmptyElement::at(p)
-                            + PathElement::new(stroke.clone(), color.stroke_width(2))
-                    }))
-                    .map_err(err("markers"))?;
-            }
-            let legend_strokes = marker_strokes(s.series.marker, 5);
-            chart
-                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
-                .map_err(err("legend"))?
-                .label(&s.series.label)
-                .legend(move |(x, y)| {
-                    EmptyElement::at((x + 10, y))
-                        + PathElement::new(vec![(-10, 0), (10, 0)], color.stroke_width(1))
-                        + PathElement::new(legend_strokes[0].clone(), color.stroke_width(2))
-                        + PathElement::new(legend_strokes[1].clone(), color.stroke_width(2))
-                });
+        if s.series.is_mc() {
+            draw_mc(&mut chart, s, &pts, color, log.then_some(floor))?;
         } else {
-            // Theory: dots joined by solid, dashed or dash-dotted lines.
-            let style = color.stroke_width(2);
-            match k % 3 {
-                0 => {
-                    chart
-                        .draw_series(LineSeries::new(pts.iter().copied(), style))
-                        .map_err(err("theory"))?;
-                }
-                1 => {
-                    chart
-                        .draw_series(DashedLineSeries::new(pts.iter().copied(), 9, 6, style))
-                        .map_err(err("theory"))?;
-                }
-                _ => {
-                    chart
-                        .draw_series(DashedLineSeries::new(pts.iter().copied(), 12, 8, style))
-                        .map_err(err("theory"))?;
-                    chart
-                        .draw_series(DottedLineSeries::new(
-                            pts.iter().copied(),
-                            16,
-                            20,
-                            move |c| Circle::new(c, 1, style.filled()),
-                        ))
-                        .map_err(err("theory"))?;
-                }
-            }
-            chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 2, color.filled())))
-                .map_err(err("theory dots"))?;
-            let dash = k % 3;
-            chart
-                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
-                .map_err(err("legend"))?
-                .label(&s.series.label)
-                .legend(move |(x, y)| {
-                    let segs: Vec<(i32, i32)> = match dash {
-                        0 => vec![(0, 0), (20, 0)],
-                        1 => vec![(0, 0), (8, 0)],
-                        _ => vec![(0, 0), (9, 0)],
-                    };
-                    let second: Vec<(i32, i32)> = match dash {
-                        0 => vec![],
-                        1 => vec![(12, 0), (20, 0)],
-                        _ => vec![(13, 0), (14, 0)],
-                    };
-                    EmptyElement::at((x, y))
-                        + PathElement::new(segs, color.stroke_width(2))
-                        + PathElement::new(second, color.stroke_width(2))
-                });
+            draw_theory(&mut chart, s, &pts, color, k % 3)?;
         }
     }
     chart
@@ -259,6 +187,109 @@ where
         .label_font(("sans-serif", 15))
         .draw()
         .map_err(err("legend"))?;
+    Ok(())
+}
+
+/// Monte Carlo: points joined by thin lines, error bars, markers. `log_floor` is the lower end
+/// of a log axis.
+fn draw_mc<'a, DB: DrawingBackend + 'a, Y>(
+    chart: &mut Chart<'a, DB, Y>,
+    s: &SeriesResult,
+    pts: &[(f64, f64)],
+    color: RGBColor,
+    log_floor: Option<f64>,
+) -> Result<(), Error>
+where
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    chart
+        .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(1)))
+        .map_err(err("lines"))?;
+    let floor = log_floor.unwrap_or(f64::NEG_INFINITY);
+    for (x, e) in s.points.iter().enumerate() {
+        if e.stderr > 0.0 && e.mean > floor {
+            let lo = (e.mean - e.stderr).max(log_floor.unwrap_or(0.0));
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(x as f64, lo), (x as f64, e.mean + e.stderr)],
+                    color.stroke_width(1),
+                )))
+                .map_err(err("error bars"))?;
+        }
+    }
+    let strokes = marker_strokes(s.series.marker, 5);
+    for stroke in strokes.iter().filter(|st| !st.is_empty()) {
+        chart
+            .draw_series(pts.iter().map(|&p| {
+                EmptyElement::at(p) + PathElement::new(stroke.clone(), color.stroke_width(2))
+            }))
+            .map_err(err("markers"))?;
+    }
+    chart
+        .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+        .map_err(err("legend"))?
+        .label(&s.series.label)
+        .legend(move |(x, y)| {
+            EmptyElement::at((x + 10, y))
+                + PathElement::new(vec![(-10, 0), (10, 0)], color.stroke_width(1))
+                + PathElement::new(strokes[0].clone(), color.stroke_width(2))
+                + PathElement::new(strokes[1].clone(), color.stroke_width(2))
+        });
+    Ok(())
+}
+
+/// Theory: dots joined by solid (`dash` 0), dashed (1) or dash-dotted (2) lines.
+fn draw_theory<'a, DB: DrawingBackend + 'a, Y>(
+    chart: &mut Chart<'a, DB, Y>,
+    s: &SeriesResult,
+    pts: &[(f64, f64)],
+    color: RGBColor,
+    dash: usize,
+) -> Result<(), Error>
+where
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let style = color.stroke_width(2);
+    let line = pts.iter().copied();
+    match dash {
+        0 => {
+            chart
+                .draw_series(LineSeries::new(line, style))
+                .map_err(err("theory"))?;
+        }
+        1 => {
+            chart
+                .draw_series(DashedLineSeries::new(line, 9, 6, style))
+                .map_err(err("theory"))?;
+        }
+        _ => {
+            chart
+                .draw_series(DashedLineSeries::new(line.clone(), 12, 8, style))
+                .map_err(err("theory"))?;
+            chart
+                .draw_series(DottedLineSeries::new(line, 16, 20, move |c| {
+                    Circle::new(c, 1, style.filled())
+                }))
+                .map_err(err("theory"))?;
+        }
+    }
+    chart
+        .draw_series(pts.iter().map(|&p| Circle::new(p, 2, color.filled())))
+        .map_err(err("theory dots"))?;
+    let (first, second): (Stroke, Stroke) = match dash {
+        0 => (vec![(0, 0), (20, 0)], vec![]),
+        1 => (vec![(0, 0), (8, 0)], vec![(12, 0), (20, 0)]),
+        _ => (vec![(0, 0), (9, 0)], vec![(13, 0), (14, 0)]),
+    };
+    chart
+        .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+        .map_err(err("legend"))?
+        .label(&s.series.label)
+        .legend(move |(x, y)| {
+            EmptyElement::at((x, y))
+                + PathElement::new(first.clone(), color.stroke_width(2))
+                + PathElement::new(second.clone(), color.stroke_width(2))
+        });
     Ok(())
 }
 

@@ -1,12 +1,13 @@
 //! Runs a validated [`Panel`]: Monte Carlo series on the engine, theory series from
 //! `nasch-theory`, into per-bin estimates with error bars.
 //!
-//! Each Monte Carlo series × replica is one unit of work with its own random stream,
+//! Each Monte Carlo series × replica is one [`Unit`] of work with its own random stream,
 //! `stream = series_index · 2^32 + replica` under the panel's `seed`. Units run in parallel on the
 //! current rayon pool; their results are collected in unit order and combined in that order, so
 //! the data are bit-identical whatever the number of threads and whichever panels run.
 
-use crate::config::{Panel, Series};
+use crate::config::{McRun, ObservableName, Panel, Series, SeriesSource};
+use crate::Error;
 use indicatif::{ProgressBar, ProgressStyle};
 use nasch_core::{histogram_estimates, Estimate, Histogram, RunParams, RunResult};
 use rayon::prelude::*;
@@ -53,110 +54,147 @@ pub struct PanelResult {
     pub threads: usize,
 }
 
-/// The engine parameters of replica `replica` of series `index`.
-pub fn unit_params(panel: &Panel, index: usize, replica: u64) -> RunParams {
-    let s = &panel.series[index];
-    RunParams {
-        model: s.model(),
-        length: s.length.unwrap_or(1),
-        vehicles: s.vehicles.unwrap_or(1),
-        warmup: s.warmup,
-        steps: panel.run.steps,
-        sample_every: panel.run.sample_every,
-        seed: panel.run.seed,
-        stream: ((index as u64) << 32) | replica,
+/// One unit of work: replica `replica` of Monte Carlo series `series`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Unit {
+    pub series: usize,
+    pub replica: u64,
+}
+
+impl Unit {
+    /// The unit's random stream under the panel's seed.
+    pub fn stream(self) -> u64 {
+        ((self.series as u64) << 32) | self.replica
     }
 }
 
-/// Car-updates a panel's Monte Carlo series take.
-pub fn panel_work(panel: &Panel) -> u128 {
+/// Every unit of a panel, in the order results are combined.
+pub fn units(panel: &Panel) -> Vec<Unit> {
+    let replicas = panel.run.replicas;
     (0..panel.series.len())
         .filter(|&i| panel.series[i].is_mc())
-        .map(|i| unit_params(panel, i, 0).car_updates() * panel.run.replicas as u128)
+        .flat_map(|series| (0..replicas).map(move |replica| Unit { series, replica }))
+        .collect()
+}
+
+/// The engine parameters of a unit of Monte Carlo series `mc`.
+pub fn unit_params(panel: &Panel, mc: &McRun, unit: Unit) -> RunParams {
+    RunParams {
+        model: mc.model.engine(),
+        length: mc.length,
+        vehicles: mc.vehicles,
+        warmup: mc.warmup,
+        steps: panel.run.steps,
+        sample_every: panel.run.sample_every,
+        seed: panel.run.seed,
+        stream: unit.stream(),
+    }
+}
+
+fn params_of(panel: &Panel, unit: Unit) -> Option<RunParams> {
+    let mc = panel.series.get(unit.series)?.mc()?;
+    Some(unit_params(panel, mc, unit))
+}
+
+/// Car-updates the given units take.
+pub fn work(panel: &Panel, units: &[Unit]) -> u128 {
+    units
+        .iter()
+        .filter_map(|&u| params_of(panel, u))
+        .map(|p| p.car_updates())
         .sum()
 }
 
-/// Runs every series of `panel`. `progress` shows car-updates done with an ETA (it hides itself
-/// when stderr is not a terminal).
-pub fn run_panel(panel: &Panel, progress: bool) -> Result<PanelResult, String> {
-    let start = Instant::now();
-    let bar = if progress {
-        let b = ProgressBar::new(panel_work(panel).min(u64::MAX as u128) as u64);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{prefix:>8} [{bar:30}] {percent:>3}% {human_pos}/{human_len} car-updates, ETA {eta}",
-            )
-            .expect("constant template")
-            .progress_chars("=> "),
-        );
-        b.set_prefix(panel.id.clone());
-        b
-    } else {
-        ProgressBar::hidden()
-    };
-    let units: Vec<(usize, u64)> = (0..panel.series.len())
-        .filter(|&i| panel.series[i].is_mc())
-        .flat_map(|i| (0..panel.run.replicas).map(move |r| (i, r)))
-        .collect();
-    let results: Vec<RunResult> = units
+/// A progress bar over car-updates with an ETA (hidden when stderr is not a terminal).
+pub fn progress_bar(panel: &Panel, units: &[Unit], show: bool) -> ProgressBar {
+    if !show {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::new(work(panel, units).min(u64::MAX as u128) as u64);
+    b.set_style(
+        ProgressStyle::with_template(
+            "{prefix:>8} [{bar:30}] {percent:>3}% {human_pos}/{human_len} car-updates, ETA {eta}",
+        )
+        .expect("constant template")
+        .progress_chars("=> "),
+    );
+    b.set_prefix(panel.id.clone());
+    b
+}
+
+/// Runs `units` of `panel` in parallel; results in the order of `units`.
+pub fn run_units(
+    panel: &Panel,
+    units: &[Unit],
+    bar: &ProgressBar,
+) -> Result<Vec<RunResult>, Error> {
+    let results = units
         .par_iter()
-        .map(|&(i, r)| {
-            let params = unit_params(panel, i, r);
+        .map(|&u| {
+            let s = &panel.series[u.series];
+            let params = params_of(panel, u)
+                .ok_or_else(|| Error::Run(format!("series \"{}\" is not Monte Carlo", s.label)))?;
             let n = params.vehicles;
             nasch_core::run_with_progress(&params, &mut |steps| bar.inc(steps * n))
-                .map_err(|e| format!("series \"{}\": {e}", panel.series[i].label))
+                .map_err(|e| Error::Run(format!("series \"{}\": {e}", s.label)))
         })
-        .collect::<Result<_, _>>()?;
+        .collect();
     bar.finish_and_clear();
+    results
+}
 
+/// Runs every series of `panel`. `progress` shows car-updates done with an ETA.
+pub fn run_panel(panel: &Panel, progress: bool) -> Result<PanelResult, Error> {
+    let start = Instant::now();
+    let all = units(panel);
+    let results = run_units(panel, &all, &progress_bar(panel, &all, progress))?;
+    let mut r = assemble(panel, results)?;
+    r.wall_time_s = start.elapsed().as_secs_f64();
+    Ok(r)
+}
+
+/// The panel's data from the results of all its units, given in the order of [`units`];
+/// theory series are tabulated here.
+pub fn assemble(panel: &Panel, results: Vec<RunResult>) -> Result<PanelResult, Error> {
+    let replicas = panel.run.replicas as usize;
+    let mut runs = results.chunks(replicas.max(1));
     let mut series = Vec::new();
-    let mut next = 0;
-    for (i, s) in panel.series.iter().enumerate() {
-        if s.is_mc() {
-            let runs = &results[next..next + panel.run.replicas as usize];
-            next += panel.run.replicas as usize;
-            series.push(summarise_mc(panel, i, runs));
-        } else {
-            let theory = s.source.theory().expect("not mc");
-            let p = nasch_theory::distribution(
-                theory,
-                panel.observable.theory(),
-                s.vmax,
-                s.density,
-                s.p.unwrap_or(0.0),
-                panel.x_max,
-            )
-            .map_err(|e| format!("series \"{}\": {e}", s.label))?;
-            series.push(SeriesResult {
+    for s in &panel.series {
+        let data = match &s.source {
+            SeriesSource::MonteCarlo(mc) => {
+                let chunk = runs.next().filter(|c| c.len() == replicas).ok_or_else(|| {
+                    Error::Run(format!("series \"{}\": results missing", s.label))
+                })?;
+                summarise_mc(panel, s, mc, chunk)
+            }
+            SeriesSource::Theory(t) => SeriesResult {
                 series: s.clone(),
-                points: p
+                points: t
+                    .tabulate(panel.observable, panel.x_max)
+                    .map_err(|e| Error::Run(format!("series \"{}\": {e}", s.label)))?
                     .into_iter()
-                    .map(|mean| Estimate {
-                        mean,
-                        stderr: 0.0,
-                        replicas: 0,
-                    })
+                    .map(|mean| Estimate { mean, stderr: 0.0 })
                     .collect(),
                 per_replica: Vec::new(),
                 mc: None,
-            });
-        }
+            },
+        };
+        series.push(data);
     }
     Ok(PanelResult {
         panel: panel.clone(),
         series,
-        wall_time_s: start.elapsed().as_secs_f64(),
+        wall_time_s: 0.0,
         threads: rayon::current_num_threads(),
     })
 }
 
-fn summarise_mc(panel: &Panel, index: usize, runs: &[RunResult]) -> SeriesResult {
-    let s = &panel.series[index];
+fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> SeriesResult {
     let hists: Vec<&Histogram> = runs
         .iter()
         .map(|r| match panel.observable {
-            crate::config::ObservableName::Gap => &r.gap,
-            crate::config::ObservableName::JamDistance => &r.jam,
+            ObservableName::Gap => &r.gap,
+            ObservableName::JamDistance => &r.jam,
         })
         .collect();
     let points = histogram_estimates(&hists, panel.x_max);
@@ -173,7 +211,11 @@ fn summarise_mc(panel: &Panel, index: usize, runs: &[RunResult]) -> SeriesResult
         .filter(|(_, e)| e.mean >= PRECISION_FLOOR)
         .map(|(x, e)| (e.stderr / e.mean, x as u64))
         .max_by(|a, b| a.0.total_cmp(&b.0));
-    let car_updates = unit_params(panel, index, 0).car_updates() * runs.len() as u128;
+    let one = Unit {
+        series: 0,
+        replica: 0,
+    };
+    let car_updates = unit_params(panel, mc, one).car_updates() * runs.len() as u128;
     SeriesResult {
         series: s.clone(),
         points,
@@ -189,7 +231,7 @@ fn summarise_mc(panel: &Panel, index: usize, runs: &[RunResult]) -> SeriesResult
             samples_per_replica: runs[0].samples,
             observations: hists.iter().map(|h| h.total()).sum(),
             car_updates,
-            effective_p: s.p.map(|_| runs[0].effective_p),
+            effective_p: mc.model.p().map(|_| runs[0].effective_p),
             max_rel_stderr,
         }),
     }

@@ -66,13 +66,14 @@ pub mod two_cluster;
 
 pub use error::{check_two_cluster_vmax, DomainError};
 
-/// A theory curve a figure can draw.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// A theory curve a figure can draw, with the parameters it depends on.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Theory {
-    /// Eq. (2), any `vmax`; gaps only.
+    /// Eq. (2), any `vmax`, no dependence on `p`; gaps only.
     MeanField,
-    /// Eq. (12) for gaps, Eqs. (49)–(50) for jam distances; NaSch `vmax = 1` only.
-    TwoCluster,
+    /// Eq. (12) for gaps, Eqs. (49)–(50) for jam distances; NaSch `vmax = 1` with braking
+    /// probability `p`.
+    TwoCluster { p: f64 },
 }
 
 /// What a distribution is of.
@@ -84,14 +85,13 @@ pub enum Observable {
     JamDistance,
 }
 
-/// `P(x)` for `x = 0..=x_max` of `theory` at density `c`, braking probability `p` and `vmax`,
-/// or the reason it is not defined there.
+/// `P(x)` for `x = 0..=x_max` of `theory` at density `c` for a model with `vmax`, or the reason
+/// it is not defined there.
 pub fn distribution(
     theory: Theory,
     observable: Observable,
     vmax: u32,
     c: f64,
-    p: f64,
     x_max: u64,
 ) -> Result<Vec<f64>, DomainError> {
     match (theory, observable) {
@@ -103,11 +103,11 @@ pub fn distribution(
             value: f64::NAN,
             allowed: "the mean-field result (Eq. 2) is a gap distribution only",
         }),
-        (Theory::TwoCluster, Observable::Gap) => {
+        (Theory::TwoCluster { p }, Observable::Gap) => {
             check_two_cluster_vmax(vmax)?;
             (0..=x_max).map(|j| two_cluster::gap(c, p, j)).collect()
         }
-        (Theory::TwoCluster, Observable::JamDistance) => {
+        (Theory::TwoCluster { p }, Observable::JamDistance) => {
             check_two_cluster_vmax(vmax)?;
             let d = jams::JamDistance::new(c, p)?;
             Ok((0..=x_max).map(|k| d.probability(k)).collect())

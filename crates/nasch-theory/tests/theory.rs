@@ -198,12 +198,12 @@ fn outside_the_domain_is_an_error() {
         assert_eq!(two_cluster::gap(0.3, p, 0).unwrap_err().parameter, "p");
     }
     assert_eq!(JamDistance::new(0.3, 0.0).unwrap_err().parameter, "p");
-    let e = distribution(Theory::TwoCluster, Observable::Gap, 5, 0.1, 0.5, 10).unwrap_err();
+    let e = distribution(Theory::TwoCluster { p: 0.5 }, Observable::Gap, 5, 0.1, 10).unwrap_err();
     assert_eq!(e.parameter, "vmax");
     assert!(e.to_string().contains("vmax = 1"));
-    assert!(distribution(Theory::MeanField, Observable::JamDistance, 1, 0.1, 0.5, 10).is_err());
+    assert!(distribution(Theory::MeanField, Observable::JamDistance, 1, 0.1, 10).is_err());
     assert_eq!(
-        distribution(Theory::MeanField, Observable::Gap, 5, 0.1, 0.5, 10)
+        distribution(Theory::MeanField, Observable::Gap, 5, 0.1, 10)
             .unwrap()
             .len(),
         11

@@ -1,0 +1,158 @@
+//! What a series is: a Monte Carlo run of a fully specified model, or a theory curve whose
+//! domain was checked when it was built. [`TheoryCurve::tabulate`] is the one place a theory
+//! curve is computed, for series and claims alike.
+
+use super::names::{ModelKind, ObservableName, TheoryName};
+use nasch_theory::Theory;
+use serde::Serialize;
+
+/// A model with every parameter it needs.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ModelSpec {
+    Nasch { vmax: u32, p: f64 },
+    Asep,
+}
+
+impl ModelSpec {
+    /// The engine's model.
+    pub fn engine(self) -> nasch_core::Model {
+        match self {
+            ModelSpec::Nasch { vmax, p } => nasch_core::Model::Nasch { vmax, p },
+            ModelSpec::Asep => nasch_core::Model::Asep,
+        }
+    }
+
+    pub fn kind(self) -> ModelKind {
+        match self {
+            ModelSpec::Nasch { .. } => ModelKind::Nasch,
+            ModelSpec::Asep => ModelKind::Asep,
+        }
+    }
+
+    /// Largest speed (1 for the ASEP).
+    pub fn vmax(self) -> u32 {
+        self.engine().vmax()
+    }
+
+    /// Braking probability; the ASEP has none.
+    pub fn p(self) -> Option<f64> {
+        match self {
+            ModelSpec::Nasch { p, .. } => Some(p),
+            ModelSpec::Asep => None,
+        }
+    }
+}
+
+/// A Monte Carlo series: one ring of `length` sites with `vehicles` vehicles per replica.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct McRun {
+    pub model: ModelSpec,
+    pub length: u64,
+    pub vehicles: u64,
+    /// Steps discarded before measuring (`run.warmup` unless the series overrides it).
+    pub warmup: u64,
+}
+
+impl McRun {
+    /// The realised density `N/L`.
+    pub fn density(&self) -> f64 {
+        self.vehicles as f64 / self.length as f64
+    }
+}
+
+/// A theory curve at one density, checked to be defined there.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TheoryCurve {
+    pub theory: TheoryName,
+    pub density: f64,
+    /// The model the curve stands for in its panel (the CSV's `model`, `vmax`, `p`): for the
+    /// 2-cluster results NaSch with `vmax = 1`; for the mean-field curve the panel's model.
+    pub model: ModelKind,
+    pub vmax: u32,
+    pub p: Option<f64>,
+    #[serde(skip)]
+    computed: Theory,
+}
+
+impl TheoryCurve {
+    /// The curve of `theory` for a model `(model, vmax, p)` at density `c`, or why it is not
+    /// defined there (a sentence for the user, naming the config keys).
+    pub fn new(
+        theory: TheoryName,
+        observable: ObservableName,
+        model: ModelKind,
+        vmax: u32,
+        p: Option<f64>,
+        c: f64,
+    ) -> Result<TheoryCurve, String> {
+        let computed = match (theory, model, p) {
+            (TheoryName::MeanField, _, _) => Theory::MeanField,
+            (TheoryName::TwoCluster, ModelKind::Nasch, Some(p)) => Theory::TwoCluster { p },
+            (TheoryName::TwoCluster, _, _) => {
+                return Err(
+                    "the 2-cluster results are for the NaSch model (kind = \"nasch\") \
+                            with vmax = 1"
+                        .into(),
+                )
+            }
+        };
+        let curve = TheoryCurve {
+            theory,
+            density: c,
+            model,
+            vmax,
+            p,
+            computed,
+        };
+        curve
+            .tabulate(observable, 0)
+            .map_err(|e| match (theory, e.parameter) {
+                (TheoryName::TwoCluster, "vmax") => format!(
+                    "source = \"two_cluster\" needs vmax = 1, but this series has vmax = {vmax}: \
+                 the 2-cluster results (Eqs. 12, 49-50) hold for vmax = 1 only"
+                ),
+                (TheoryName::MeanField, "observable") => "source = \"mean_field\" is a gap \
+                 distribution (Eq. 2); it needs figure.observable = \"gap\""
+                    .to_string(),
+                _ => e.to_string(),
+            })?;
+        Ok(curve)
+    }
+
+    /// The curve for comparison with a Monte Carlo run at its realised density.
+    pub fn for_run(
+        theory: TheoryName,
+        observable: ObservableName,
+        run: &McRun,
+    ) -> Result<TheoryCurve, String> {
+        let m = run.model;
+        TheoryCurve::new(theory, observable, m.kind(), m.vmax(), m.p(), run.density())
+    }
+
+    /// The `vmax = 1` curve at a run's density and `p`, which `differs_more_at_lower_density`
+    /// measures the run's distance to.
+    pub fn at_vmax_1(
+        theory: TheoryName,
+        observable: ObservableName,
+        run: &McRun,
+    ) -> Result<TheoryCurve, String> {
+        let p = run.model.p();
+        TheoryCurve::new(theory, observable, ModelKind::Nasch, 1, p, run.density())
+    }
+
+    /// `P(x)` for `x = 0..=x_max`.
+    pub fn tabulate(
+        &self,
+        observable: ObservableName,
+        x_max: u64,
+    ) -> Result<Vec<f64>, nasch_theory::DomainError> {
+        nasch_theory::distribution(
+            self.computed,
+            observable.theory(),
+            self.vmax,
+            self.density,
+            x_max,
+        )
+    }
+}

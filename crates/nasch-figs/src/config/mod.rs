@@ -1,0 +1,207 @@
+//! Figure configs: the TOML schema, its defaults, and validation into a [`Panel`].
+//!
+//! A config is read in two stages. `serde` + `toml` turn the text into the raw schema
+//! ([`raw`]: syntax errors, unknown keys, wrong types, missing required keys), then validation,
+//! one module per section ([`run`] for `[model]` and `[run]`, [`series`], [`title`], [`expect`]),
+//! checks every value against the engine's and the theory's domains. Either stage's error is a
+//! [`ConfigError`] naming the file, line, column and field and saying what is allowed.
+//!
+//! Defaults (every key not listed here is required):
+//!
+//! | key | default |
+//! |---|---|
+//! | `figure.title` | built from the observable, model, `vmax` and `p` (see [`title`]) |
+//! | `figure.y_scale` | `"linear"` |
+//! | `figure.y_min` | `1e-5` (lower end of a log axis) |
+//! | `model.kind` | `"nasch"` |
+//! | `run.length` | 10000 |
+//! | `run.warmup` | 10000 |
+//! | `run.steps` | 100000 |
+//! | `run.sample_every` | 10 |
+//! | `run.replicas` | 8 |
+//! | `run.seed` | 1997 |
+//! | `series.source` | `"mc"` |
+//! | `series.label` | `c = <density>`, plus the overrides and the source (see [`title`]) |
+//! | `series.vmax`, `.p`, `.length`, `.kind`, `.warmup` | the `[model]` / `[run]` values |
+//! | `series.marker` | +, □, ◇, ×, △ in series order (per source: MC and theory cycle apart) |
+
+mod curve;
+mod expect;
+mod names;
+mod raw;
+mod run;
+mod series;
+mod span;
+pub mod title;
+
+pub use curve::{McRun, ModelSpec, TheoryCurve};
+pub use expect::{Bound, Claim, Expectation, AGREE_SIGMAS, PEAK_SIGMAS};
+pub use names::{Marker, ModelKind, ObservableName, SourceName, TheoryName, YScale};
+pub use span::{ConfigError, Source};
+
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// Largest ring a config may ask for: 5 bytes per vehicle, so a full ring of 10^9 sites takes
+/// 5 GB, and one ring per thread is in memory at a time.
+pub const MAX_CONFIG_LENGTH: u64 = 1_000_000_000;
+
+/// `--quick` divides `run.steps` by this (warm-up and replicas are kept, so the data stay
+/// stationary and keep their error bars; the error bars grow by about sqrt(10)).
+pub const QUICK_FACTOR: u64 = 10;
+
+/// `[run]`, defaults filled in.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunConfig {
+    pub length: u64,
+    pub warmup: u64,
+    pub steps: u64,
+    pub sample_every: u64,
+    pub replicas: u64,
+    pub seed: u64,
+}
+
+/// Where a series' numbers come from.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SeriesSource {
+    MonteCarlo(McRun),
+    Theory(TheoryCurve),
+}
+
+/// One curve of a panel, every parameter resolved.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Series {
+    pub label: String,
+    /// Density asked for in the config (the realised one is [`Series::density`]).
+    pub density_requested: f64,
+    pub source: SeriesSource,
+    pub marker: Marker,
+    /// 1-based line of the `[[series]]` header, for messages.
+    #[serde(skip)]
+    pub line: usize,
+}
+
+impl Series {
+    /// The Monte Carlo run, if this is a Monte Carlo series.
+    pub fn mc(&self) -> Option<&McRun> {
+        match &self.source {
+            SeriesSource::MonteCarlo(m) => Some(m),
+            SeriesSource::Theory(_) => None,
+        }
+    }
+
+    pub fn is_mc(&self) -> bool {
+        self.mc().is_some()
+    }
+
+    /// Density used: `N/L` for Monte Carlo (`N = round(c·L)`), the requested one for theory.
+    pub fn density(&self) -> f64 {
+        match &self.source {
+            SeriesSource::MonteCarlo(m) => m.density(),
+            SeriesSource::Theory(t) => t.density,
+        }
+    }
+
+    /// `(model, vmax, p)` the series is for, as written in the CSV.
+    pub fn model_columns(&self) -> (ModelKind, u32, Option<f64>) {
+        match &self.source {
+            SeriesSource::MonteCarlo(m) => (m.model.kind(), m.model.vmax(), m.model.p()),
+            SeriesSource::Theory(t) => (t.model, t.vmax, t.p),
+        }
+    }
+
+    /// `"mc"` or the theory's config name.
+    pub fn source_name(&self) -> &'static str {
+        match &self.source {
+            SeriesSource::MonteCarlo(_) => SourceName::Mc.as_str(),
+            SeriesSource::Theory(t) => t.theory.as_str(),
+        }
+    }
+}
+
+/// A validated figure panel: everything needed to run, write, plot and check it.
+#[derive(Clone, Debug, Serialize)]
+pub struct Panel {
+    pub id: String,
+    pub title: String,
+    pub observable: ObservableName,
+    pub x_max: u64,
+    pub y_scale: YScale,
+    pub y_min: f64,
+    pub run: RunConfig,
+    pub series: Vec<Series>,
+    pub expect: Vec<Expectation>,
+    /// The config file.
+    #[serde(skip)]
+    pub path: PathBuf,
+    /// Whether `--quick` reduced `run.steps`.
+    pub quick: bool,
+}
+
+impl Panel {
+    /// Reads and validates a config file.
+    pub fn load(path: &Path) -> Result<Panel, ConfigError> {
+        let err = |message: String| ConfigError {
+            file: path.to_path_buf(),
+            line: None,
+            field: String::new(),
+            message,
+        };
+        if path.is_dir() {
+            return Err(err("is a directory, not a config file".into()));
+        }
+        let bytes = std::fs::read(path).map_err(|e| err(format!("cannot read: {e}")))?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            err(format!(
+                "not UTF-8 text (invalid byte at offset {}); TOML files must be UTF-8",
+                e.utf8_error().valid_up_to()
+            ))
+        })?;
+        Panel::from_toml(path, &text)
+    }
+
+    /// Parses and validates config text; `path` is used in messages only.
+    pub fn from_toml(path: &Path, text: &str) -> Result<Panel, ConfigError> {
+        let src = Source { path, text };
+        let raw: raw::RawConfig = toml::from_str(text).map_err(|e| src.parse_error(&e))?;
+        let f = &raw.figure;
+        let id = run::figure_id(&src, &f.id)?;
+        let (defaults, run) = run::model_and_run(&src, &raw)?;
+        let series = series::all(&src, &raw, &defaults)?;
+        let title = title::panel_title(&src, f.title.as_ref(), f.observable, &defaults, &series)?;
+        let mut panel = Panel {
+            id,
+            title,
+            observable: f.observable,
+            x_max: *f.x_max.get_ref(),
+            y_scale: f.y_scale.unwrap_or(YScale::Linear),
+            y_min: run::y_min(&src, f.y_min.as_ref())?,
+            run,
+            series,
+            expect: Vec::new(),
+            path: src.path.to_path_buf(),
+            quick: false,
+        };
+        panel.expect = expect::all(&src, &raw.expect, &panel)?;
+        Ok(panel)
+    }
+
+    /// The panel at `--quick` statistics: `steps / QUICK_FACTOR`, at least one sample.
+    pub fn quick(mut self) -> Panel {
+        self.run.steps = (self.run.steps / QUICK_FACTOR).max(self.run.sample_every);
+        self.quick = true;
+        self
+    }
+
+    /// The panel with another seed.
+    pub fn with_seed(mut self, seed: u64) -> Panel {
+        self.run.seed = seed;
+        self
+    }
+
+    /// Number of distinct x values written and plotted, `0..=x_max`.
+    pub fn bins(&self) -> usize {
+        self.x_max as usize + 1
+    }
+}

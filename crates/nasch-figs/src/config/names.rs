@@ -1,0 +1,146 @@
+//! The words a config may use for its enumerated keys, and what each one means downstream.
+
+use serde::{Deserialize, Serialize};
+
+/// `figure.observable`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObservableName {
+    Gap,
+    JamDistance,
+}
+
+impl ObservableName {
+    pub fn theory(self) -> nasch_theory::Observable {
+        match self {
+            ObservableName::Gap => nasch_theory::Observable::Gap,
+            ObservableName::JamDistance => nasch_theory::Observable::JamDistance,
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ObservableName::Gap => "gap",
+            ObservableName::JamDistance => "jam_distance",
+        }
+    }
+
+    /// What a title calls the distribution.
+    pub fn title(self) -> &'static str {
+        match self {
+            ObservableName::Gap => "Distance-headway distribution",
+            ObservableName::JamDistance => "Distance between jams",
+        }
+    }
+}
+
+/// `figure.y_scale`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum YScale {
+    Linear,
+    Log,
+}
+
+/// `model.kind` / `series.kind`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelKind {
+    Nasch,
+    Asep,
+}
+
+impl ModelKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ModelKind::Nasch => "nasch",
+            ModelKind::Asep => "asep",
+        }
+    }
+
+    /// What a title or legend calls the model.
+    pub fn title(self) -> &'static str {
+        match self {
+            ModelKind::Nasch => "NS model",
+            ModelKind::Asep => "ASEP",
+        }
+    }
+}
+
+/// `series.source`, and the theory named by `agrees_with` and
+/// `differs_more_at_lower_density`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SourceName {
+    Mc,
+    MeanField,
+    TwoCluster,
+}
+
+impl SourceName {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SourceName::Mc => "mc",
+            SourceName::MeanField => "mean_field",
+            SourceName::TwoCluster => "two_cluster",
+        }
+    }
+
+    /// The theory this source names; `None` for Monte Carlo.
+    pub fn theory(self) -> Option<TheoryName> {
+        match self {
+            SourceName::Mc => None,
+            SourceName::MeanField => Some(TheoryName::MeanField),
+            SourceName::TwoCluster => Some(TheoryName::TwoCluster),
+        }
+    }
+}
+
+/// A theory a series or a claim can name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TheoryName {
+    /// Eq. (2).
+    MeanField,
+    /// Eqs. (12) and (49)–(50), NaSch `vmax = 1`.
+    TwoCluster,
+}
+
+impl TheoryName {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TheoryName::MeanField => "mean_field",
+            TheoryName::TwoCluster => "two_cluster",
+        }
+    }
+
+    /// What a legend calls it.
+    pub fn label(self) -> &'static str {
+        match self {
+            TheoryName::MeanField => "mean field",
+            TheoryName::TwoCluster => "2-cluster",
+        }
+    }
+}
+
+/// `series.marker`: the symbols of the paper's captions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Marker {
+    Plus,
+    Square,
+    Diamond,
+    Cross,
+    Triangle,
+}
+
+impl Marker {
+    /// The default markers, in series order.
+    pub const CYCLE: [Marker; 5] = [
+        Marker::Plus,
+        Marker::Square,
+        Marker::Diamond,
+        Marker::Cross,
+        Marker::Triangle,
+    ];
+}

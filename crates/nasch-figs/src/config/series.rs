@@ -1,0 +1,257 @@
+//! Validation of `[[series]]`: each becomes a [`Series`] whose source is either a Monte Carlo
+//! run of a fully specified model or a theory curve checked to be defined at its parameters.
+
+use super::curve::{McRun, ModelSpec, TheoryCurve};
+use super::names::{Marker, ModelKind, SourceName};
+use super::raw::{RawConfig, RawSeries};
+use super::run::{check_length, check_p, check_vmax, Defaults};
+use super::span::{ConfigError, Source};
+use super::{Series, SeriesSource};
+use toml::Spanned;
+
+/// Every series of the config, in order.
+pub(super) fn all(
+    src: &Source,
+    raw: &RawConfig,
+    defaults: &Defaults,
+) -> Result<Vec<Series>, ConfigError> {
+    if raw.series.is_empty() {
+        return Err(src.error(
+            None,
+            "series",
+            "no [[series]]: a panel needs at least one curve (a [[series]] table with a density)",
+        ));
+    }
+    let any_theory = raw
+        .series
+        .iter()
+        .any(|s| s.get_ref().source.is_some_and(|x| x != SourceName::Mc));
+    let mut markers = MarkerCycle::default();
+    let mut out: Vec<Series> = Vec::new();
+    for (i, s) in raw.series.iter().enumerate() {
+        let ctx = Ctx {
+            src,
+            raw,
+            defaults,
+            i,
+            s,
+        };
+        let resolved = ctx.resolve()?;
+        let source = ctx.source(&resolved)?;
+        let r = s.get_ref();
+        let marker = r
+            .marker
+            .unwrap_or_else(|| markers.next(matches!(source, SeriesSource::MonteCarlo(_))));
+        let label = match &r.label {
+            Some(l) => l.get_ref().clone(),
+            None => super::title::default_label(r, &source, resolved.kind, any_theory),
+        };
+        if let Some(j) = out.iter().position(|t| t.label == label) {
+            let at = r.label.as_ref().map_or(s.span().start, |l| l.span().start);
+            return Err(src.error(
+                Some(at),
+                ctx.field("label"),
+                format!(
+                    "two series have the label \"{label}\" (series[{j}] and series[{i}]); \
+                     give one a different `label`"
+                ),
+            ));
+        }
+        out.push(Series {
+            label,
+            density_requested: resolved.c,
+            source,
+            marker,
+            line: src.line(s.span().start),
+        });
+    }
+    Ok(out)
+}
+
+/// Default markers: Monte Carlo and theory series cycle through the symbols separately.
+#[derive(Default)]
+struct MarkerCycle {
+    mc: usize,
+    theory: usize,
+}
+
+impl MarkerCycle {
+    fn next(&mut self, mc: bool) -> Marker {
+        let k = if mc { &mut self.mc } else { &mut self.theory };
+        *k += 1;
+        Marker::CYCLE[(*k - 1) % Marker::CYCLE.len()]
+    }
+}
+
+/// One `[[series]]` table and what it inherits.
+struct Ctx<'a> {
+    src: &'a Source<'a>,
+    raw: &'a RawConfig,
+    defaults: &'a Defaults,
+    i: usize,
+    s: &'a Spanned<RawSeries>,
+}
+
+/// The model parameters of a series, before its source is built.
+struct Resolved {
+    source: SourceName,
+    kind: ModelKind,
+    c: f64,
+    vmax: u32,
+    p: Option<f64>,
+}
+
+impl Ctx<'_> {
+    fn field(&self, key: &str) -> String {
+        format!("series[{}].{key}", self.i)
+    }
+
+    fn resolve(&self) -> Result<Resolved, ConfigError> {
+        let r = self.s.get_ref();
+        let source = r.source.unwrap_or(SourceName::Mc);
+        let kind = r.kind.unwrap_or(self.defaults.kind);
+        let c = *r.density.get_ref();
+        let (density_ok, allowed) = if source == SourceName::Mc {
+            (c > 0.0 && c <= 1.0, "0 < c <= 1")
+        } else {
+            (c > 0.0 && c < 1.0, "0 < c < 1 for a theory curve")
+        };
+        if !density_ok {
+            return Err(self.src.at(
+                &r.density,
+                self.field("density"),
+                format!("density must be in {allowed}, got {c}"),
+            ));
+        }
+        if let Some(w) = r.warmup {
+            if w.checked_add(self.defaults.steps).is_none() {
+                return Err(self.src.at(
+                    self.s,
+                    self.field("warmup"),
+                    "warmup + steps must fit in 64 bits",
+                ));
+            }
+        }
+        Ok(Resolved {
+            source,
+            kind,
+            c,
+            vmax: self.vmax(source, kind)?,
+            p: self.p(source, kind)?,
+        })
+    }
+
+    fn vmax(&self, source: SourceName, kind: ModelKind) -> Result<u32, ConfigError> {
+        match (&self.s.get_ref().vmax, kind) {
+            (Some(v), ModelKind::Asep) => Err(self.src.at(
+                v,
+                self.field("vmax"),
+                "the ASEP has no vmax; remove the key",
+            )),
+            (Some(v), ModelKind::Nasch) => check_vmax(self.src, v, &self.field("vmax")),
+            (None, ModelKind::Asep) => Ok(1),
+            (None, ModelKind::Nasch) => match self.defaults.vmax {
+                Some(v) => Ok(v),
+                // Eq. (2) does not depend on vmax; the CSV records it as 1.
+                None if source == SourceName::MeanField => Ok(1),
+                None => Err(self.src.at(
+                    self.s,
+                    self.field("vmax"),
+                    "no vmax: set model.vmax or series.vmax (1 to 255)",
+                )),
+            },
+        }
+    }
+
+    fn p(&self, source: SourceName, kind: ModelKind) -> Result<Option<f64>, ConfigError> {
+        match (&self.s.get_ref().p, kind) {
+            (Some(v), ModelKind::Asep) => Err(self.src.at(
+                v,
+                self.field("p"),
+                "the ASEP has no braking probability; remove the key",
+            )),
+            (Some(v), ModelKind::Nasch) => check_p(self.src, v, &self.field("p")).map(Some),
+            (None, ModelKind::Asep) => Ok(None),
+            (None, ModelKind::Nasch) => match self.defaults.p {
+                Some(p) => Ok(Some(p)),
+                None if source == SourceName::MeanField => Ok(None),
+                None => Err(self.src.at(
+                    self.s,
+                    self.field("p"),
+                    "no braking probability: set model.p or series.p (0 to 1)",
+                )),
+            },
+        }
+    }
+
+    fn source(&self, m: &Resolved) -> Result<SeriesSource, ConfigError> {
+        let r = self.s.get_ref();
+        let Some(theory) = m.source.theory() else {
+            return self.mc_run(m).map(SeriesSource::MonteCarlo);
+        };
+        if let Some(v) = &r.length {
+            return Err(self.src.at(
+                v,
+                self.field("length"),
+                "a theory curve is for an infinite ring; remove the key",
+            ));
+        }
+        let observable = self.raw.figure.observable;
+        TheoryCurve::new(theory, observable, m.kind, m.vmax, m.p, m.c)
+            .map(SeriesSource::Theory)
+            .map_err(|why| self.src.at(self.s, self.field("source"), why))
+    }
+
+    fn mc_run(&self, m: &Resolved) -> Result<McRun, ConfigError> {
+        let r = self.s.get_ref();
+        let l = match &r.length {
+            Some(v) => check_length(self.src, v, &self.field("length"))?,
+            None => self.defaults.length,
+        };
+        let n = (m.c * l as f64).round() as u64;
+        if n == 0 {
+            return Err(self.src.at(
+                &r.density,
+                self.field("density"),
+                format!(
+                    "c = {} puts N = round(c·L) = 0 vehicles on a ring of L = {l} sites; \
+                     the smallest density is 1/L = {}",
+                    m.c,
+                    1.0 / l as f64
+                ),
+            ));
+        }
+        let x_max = &self.raw.figure.x_max;
+        if *x_max.get_ref() > l - 1 {
+            return Err(self.src.at(
+                x_max,
+                "figure.x_max",
+                format!(
+                    "x_max = {} is larger than any gap or distance on series[{}]'s ring of \
+                     L = {l} sites (at most L − 1 = {})",
+                    x_max.get_ref(),
+                    self.i,
+                    l - 1
+                ),
+            ));
+        }
+        let model = match (m.kind, m.p) {
+            (ModelKind::Nasch, Some(p)) => ModelSpec::Nasch { vmax: m.vmax, p },
+            // `p` resolves to None for NaSch only for mean-field curves, never for Monte Carlo.
+            (ModelKind::Nasch, None) => {
+                return Err(self.src.at(
+                    self.s,
+                    self.field("p"),
+                    "no braking probability: set model.p or series.p (0 to 1)",
+                ))
+            }
+            (ModelKind::Asep, _) => ModelSpec::Asep,
+        };
+        Ok(McRun {
+            model,
+            length: l,
+            vehicles: n.min(l),
+            warmup: r.warmup.unwrap_or(self.defaults.warmup),
+        })
+    }
+}

@@ -1,0 +1,214 @@
+//! Titles and legend labels that follow the model: generated from the parameters a panel runs
+//! with, so that a copied and edited config never states parameters it was not run with.
+//!
+//! A `figure.title` may use these placeholders:
+//!
+//! | placeholder | value |
+//! |---|---|
+//! | `{observable}` | `Distance-headway distribution` or `Distance between jams` |
+//! | `{model}` | `NS model` or `ASEP` (`model.kind`) |
+//! | `{vmax}` | `model.vmax`; without it, the distinct `vmax` of the series (`2, 3`) |
+//! | `{p}` | `model.p`; without it, the distinct `p` of the series |
+//!
+//! `{{` and `}}` stand for literal braces. A placeholder with no value (`{p}` for the ASEP) or an
+//! unknown one is a config error. Without `figure.title` the title is
+//! `{observable}, {model}, vmax = {vmax}, p = {p}` (the parts that have a value).
+//!
+//! A series without `label` is labelled `c = <density>`, followed in brackets by what it sets
+//! differently from `[model]`/`[run]` (kind, `vmax`, `p`, `L`) and its source (`mean field`,
+//! `2-cluster`; `ASEP MC` for ASEP Monte Carlo beside theory curves).
+
+use super::names::{ModelKind, ObservableName};
+use super::raw::RawSeries;
+use super::run::Defaults;
+use super::span::{ConfigError, Source};
+use super::{Series, SeriesSource};
+use toml::Spanned;
+
+/// The placeholders a title may use.
+pub const PLACEHOLDERS: [&str; 4] = ["observable", "model", "vmax", "p"];
+
+/// The panel's title: `figure.title` with its placeholders filled in, or the generated one.
+pub(super) fn panel_title(
+    src: &Source,
+    given: Option<&Spanned<String>>,
+    observable: ObservableName,
+    defaults: &Defaults,
+    series: &[Series],
+) -> Result<String, ConfigError> {
+    let values = Values::of(observable, defaults, series);
+    let Some(t) = given else {
+        return Ok(values.default_title());
+    };
+    fill(t.get_ref(), &|name| values.get(name)).map_err(|why| src.at(t, "figure.title", why))
+}
+
+/// What each placeholder stands for in one panel (`None`: no value).
+struct Values {
+    observable: &'static str,
+    kind: ModelKind,
+    vmax: Option<String>,
+    p: Option<String>,
+}
+
+impl Values {
+    fn of(observable: ObservableName, d: &Defaults, series: &[Series]) -> Values {
+        // Series whose vmax and p the numbers depend on: Monte Carlo NaSch runs and 2-cluster
+        // curves (Eq. 2 depends on neither).
+        let relevant: Vec<(u32, Option<f64>)> = series
+            .iter()
+            .filter(|s| match &s.source {
+                SeriesSource::MonteCarlo(m) => m.model.kind() == ModelKind::Nasch,
+                SeriesSource::Theory(t) => t.theory != super::TheoryName::MeanField,
+            })
+            .map(|s| {
+                let (_, vmax, p) = s.model_columns();
+                (vmax, p)
+            })
+            .collect();
+        let distinct = |xs: Vec<String>| {
+            let mut seen: Vec<String> = Vec::new();
+            for x in xs {
+                if !seen.contains(&x) {
+                    seen.push(x);
+                }
+            }
+            (!seen.is_empty()).then(|| seen.join(", "))
+        };
+        let nasch = d.kind == ModelKind::Nasch;
+        let vmax = d
+            .vmax
+            .map(|v| v.to_string())
+            .or_else(|| distinct(relevant.iter().map(|(v, _)| v.to_string()).collect()));
+        let p = d.p.map(|p| p.to_string()).or_else(|| {
+            distinct(
+                relevant
+                    .iter()
+                    .filter_map(|(_, p)| p.map(|p| p.to_string()))
+                    .collect(),
+            )
+        });
+        Values {
+            observable: observable.title(),
+            kind: d.kind,
+            vmax: vmax.filter(|_| nasch),
+            p: p.filter(|_| nasch),
+        }
+    }
+
+    fn get(&self, name: &str) -> Result<String, String> {
+        let missing = |what: &str| match self.kind {
+            ModelKind::Asep => format!("{{{name}}} has no value: the ASEP has no {what}"),
+            ModelKind::Nasch => {
+                format!("{{{name}}} has no value: set model.{name} (or {name} in every series)")
+            }
+        };
+        match name {
+            "observable" => Ok(self.observable.to_string()),
+            "model" => Ok(self.kind.title().to_string()),
+            "vmax" => self.vmax.clone().ok_or_else(|| missing("vmax")),
+            "p" => self.p.clone().ok_or_else(|| missing("braking probability")),
+            _ => Err(format!(
+                "unknown placeholder {{{name}}}: a title may use {}; write {{{{ and }}}} for \
+                 literal braces",
+                PLACEHOLDERS.map(|p| format!("{{{p}}}")).join(", ")
+            )),
+        }
+    }
+
+    fn default_title(&self) -> String {
+        let mut t = format!("{}, {}", self.observable, self.kind.title());
+        if let Some(v) = &self.vmax {
+            t += &format!(", vmax = {v}");
+        }
+        if let Some(p) = &self.p {
+            t += &format!(", p = {p}");
+        }
+        t
+    }
+}
+
+/// `template` with every `{name}` replaced by `value(name)`; `{{` and `}}` are literal braces.
+pub fn fill(
+    template: &str,
+    value: &dyn Fn(&str) -> Result<String, String>,
+) -> Result<String, String> {
+    let mut out = String::new();
+    let mut rest = template;
+    while let Some(i) = rest.find(['{', '}']) {
+        out += &rest[..i];
+        let tail = &rest[i..];
+        if tail.starts_with("{{") || tail.starts_with("}}") {
+            out.push(tail.as_bytes()[0] as char);
+            rest = &tail[2..];
+        } else if tail.starts_with('}') {
+            return Err("a lone `}`: write `}}` for a literal brace".into());
+        } else {
+            let end = tail
+                .find('}')
+                .ok_or("a `{` without its `}`: write `{{` for a literal brace")?;
+            out += &value(&tail[1..end])?;
+            rest = &tail[end + 1..];
+        }
+    }
+    out += rest;
+    Ok(out)
+}
+
+/// The label of a series without `label`.
+pub(super) fn default_label(
+    r: &RawSeries,
+    source: &SeriesSource,
+    kind: ModelKind,
+    panel_has_theory: bool,
+) -> String {
+    let mut tags = Vec::new();
+    let (_, vmax, p) = match source {
+        SeriesSource::MonteCarlo(m) => (m.model.kind(), m.model.vmax(), m.model.p()),
+        SeriesSource::Theory(t) => (t.model, t.vmax, t.p),
+    };
+    let source_tag = match source {
+        SeriesSource::MonteCarlo(_) if kind == ModelKind::Asep && panel_has_theory => {
+            Some("ASEP MC")
+        }
+        SeriesSource::MonteCarlo(_) => None,
+        SeriesSource::Theory(t) => Some(t.theory.label()),
+    };
+    if r.kind.is_some() && source_tag != Some("ASEP MC") {
+        tags.push(kind.title().to_string());
+    }
+    if r.vmax.is_some() {
+        tags.push(format!("vmax = {vmax}"));
+    }
+    if let (Some(_), Some(p)) = (&r.p, p) {
+        tags.push(format!("p = {p}"));
+    }
+    if let Some(l) = &r.length {
+        tags.push(format!("L = {}", l.get_ref()));
+    }
+    tags.extend(source_tag.map(str::to_string));
+    let c = r.density.get_ref();
+    if tags.is_empty() {
+        format!("c = {c}")
+    } else {
+        format!("c = {c} ({})", tags.join(", "))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fill;
+
+    #[test]
+    fn placeholders_fill_and_braces_escape() {
+        let v = |n: &str| match n {
+            "p" => Ok("0.25".to_string()),
+            _ => Err(format!("unknown {n}")),
+        };
+        assert_eq!(fill("p = {p}, {{set}}", &v).unwrap(), "p = 0.25, {set}");
+        assert_eq!(fill("no placeholders", &v).unwrap(), "no placeholders");
+        assert!(fill("{q}", &v).unwrap_err().contains("unknown q"));
+        assert!(fill("open {p", &v).is_err());
+        assert!(fill("close }", &v).is_err());
+    }
+}
