@@ -11,6 +11,8 @@ use crate::config::Panel;
 use crate::output::{prepare_dir, write_panel};
 use crate::readme::{replace_block, update_readme};
 use crate::runner::{run_panel, PanelResult};
+use crate::shard::ShardSpec;
+use crate::slurm::{check_partition, check_time, SlurmJob};
 use crate::Error;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -22,6 +24,8 @@ commands:
   figures   run every panel and write figures/<id>.{png,svg,csv,json}
   check     evaluate the [[expect]] claims of every panel on fresh data
   bench     engine throughput in car-updates per second
+  merge     merge shard files (or directories of them) into the panels' four files
+  slurm     write (and with --submit, submit) a Slurm job array of shards and a merge job
 
 options (figures, check):
   --only ID         only the panel with this figure.id (repeatable)
@@ -31,6 +35,18 @@ options (figures, check):
   --threads N       worker threads (default: all cores)
   --update-readme   rewrite the README's generated block for this command
                     (check: the tables go to docs/claims.md, a summary line to the README)
+options (figures):
+  --shard I/N       run only shard I of N (unit k goes to shard k mod N) and write
+                    <id>.shard-I-of-N.json to --out (required); no plots
+options (merge):  cargo xtask merge [--out DIR] PATH...
+  --out DIR         where the merged panels go (default: figures/)
+options (slurm):  --shards N --out DIR [--config FILE | --only ID] [--quick]
+  --shards N        number of array tasks (shards)
+  --partition P     Slurm partition
+  --time T          time limit per task (HH:MM:SS)
+  --cpus-per-task K threads per task (default 1)
+  --submit          submit the array and the merge job (default: only write the scripts)
+  --wait            with --submit: block until the merge ends; non-zero if anything failed
 options (check):
   --seed N          use seed N instead of each config's run.seed
   --seeds K         repeat with K seeds (seed, seed+1, ...); every claim must hold for all
@@ -54,6 +70,15 @@ pub struct Options {
     pub update_readme: bool,
     pub length: Option<u64>,
     pub steps: Option<u64>,
+    pub shard: Option<ShardSpec>,
+    /// `merge`'s shard files and directories.
+    pub paths: Vec<PathBuf>,
+    pub shards: Option<u64>,
+    pub partition: Option<String>,
+    pub time: Option<String>,
+    pub cpus_per_task: Option<u64>,
+    pub submit: bool,
+    pub wait: bool,
 }
 
 fn parse_number<T: std::str::FromStr>(flag: &str, v: Option<String>) -> Result<T, String> {
@@ -73,9 +98,22 @@ fn flags(command: &str) -> Result<Vec<&'static str>, String> {
         "--update-readme",
     ];
     Ok(match command {
-        "figures" => SHARED.to_vec(),
+        "figures" => [&SHARED[..], &["--shard"]].concat(),
         "check" => [&SHARED[..], &["--seed", "--seeds", "--render"]].concat(),
         "bench" => vec!["--length", "--steps", "--threads", "--update-readme"],
+        "merge" => vec!["--out", "--threads"],
+        "slurm" => vec![
+            "--shards",
+            "--out",
+            "--config",
+            "--only",
+            "--quick",
+            "--partition",
+            "--time",
+            "--cpus-per-task",
+            "--submit",
+            "--wait",
+        ],
         _ => return Err(format!("unknown command \"{command}\"")),
     })
 }
@@ -93,6 +131,10 @@ pub fn parse_options(command: &str, args: &[String]) -> Result<Options, String> 
             Some((f, v)) if f.starts_with("--") => (f.to_string(), Some(v.to_string())),
             _ => (a.clone(), None),
         };
+        if command == "merge" && !flag.starts_with('-') {
+            o.paths.push(a.into());
+            continue;
+        }
         if !allowed.contains(&flag.as_str()) {
             return Err(if flag.starts_with('-') {
                 format!("unknown option \"{flag}\" for `{command}`")
@@ -126,16 +168,60 @@ pub fn parse_options(command: &str, args: &[String]) -> Result<Options, String> 
             }
             "--length" => o.length = Some(parse_number("--length", value())?),
             "--steps" => o.steps = Some(parse_number("--steps", value())?),
+            "--shard" => o.shard = Some(ShardSpec::parse(&value().unwrap_or_default())?),
+            "--shards" => o.shards = Some(parse_number("--shards", value())?),
+            "--cpus-per-task" => o.cpus_per_task = Some(parse_number("--cpus-per-task", value())?),
+            "--partition" => {
+                let p = value().unwrap_or_default();
+                check_partition(&p)?;
+                o.partition = Some(p);
+            }
+            "--time" => {
+                let t = value().unwrap_or_default();
+                check_time(&t)?;
+                o.time = Some(t);
+            }
+            "--submit" => o.submit = true,
+            "--wait" => o.wait = true,
             _ => unreachable!("filtered above"),
         }
     }
+    check_combinations(command, &o)?;
+    Ok(o)
+}
+
+/// Options that only make sense together, or not at all together.
+fn check_combinations(command: &str, o: &Options) -> Result<(), String> {
     if o.update_readme && (!o.only.is_empty() || !o.configs.is_empty()) {
         return Err(
             "--update-readme rewrites the README's table for all panels: drop --only and --config"
                 .into(),
         );
     }
-    Ok(o)
+    if o.shard.is_some() && o.out.is_none() {
+        return Err("--shard needs --out DIR: shard files do not belong in figures/".into());
+    }
+    if o.shard.is_some() && o.update_readme {
+        return Err("--shard writes shard files only: drop --update-readme".into());
+    }
+    if command == "merge" && o.paths.is_empty() {
+        return Err("merge needs shard files or directories of them".into());
+    }
+    if command == "slurm" {
+        if o.shards.is_none_or(|n| n == 0) {
+            return Err("slurm needs --shards N with N >= 1".into());
+        }
+        if o.out.is_none() {
+            return Err("slurm needs --out DIR for the scripts, shards, logs and figures".into());
+        }
+        if o.cpus_per_task == Some(0) {
+            return Err("--cpus-per-task must be at least 1".into());
+        }
+        if o.wait && !o.submit {
+            return Err("--wait waits for submitted jobs: add --submit".into());
+        }
+    }
+    Ok(())
 }
 
 /// Errors met so far and the exit code they call for.
@@ -190,6 +276,8 @@ pub fn main(args: &[String], root: &Path) -> ExitCode {
             "figures" => figures(&opts, root, &mut status),
             "check" => check(&opts, root, &mut status),
             "bench" => bench(&opts, root, &mut status),
+            "merge" => merge(&opts, root, &mut status),
+            "slurm" => slurm(&opts, root, &mut status),
             _ => unreachable!("parse_options knows the commands"),
         }),
         Err(e) => status.fail(Error::Run(format!("cannot start the worker threads: {e}"))),
@@ -318,6 +406,9 @@ fn figures(opts: &Options, root: &Path, status: &mut Status) {
         Ok(x) => x,
         Err(e) => return status.fail(e),
     };
+    if let Some(spec) = opts.shard {
+        return run_shards(&panels, spec, &dir, status);
+    }
     let start = std::time::Instant::now();
     let mut rows = Vec::new();
     for panel in &panels {
@@ -423,7 +514,8 @@ fn check(opts: &Options, root: &Path, status: &mut Status) {
         } else {
             "claims"
         };
-        let line = format!("{summary}: `{command}` ([table](docs/claims.md)).\n");
+        let line =
+            format!("{summary} (`{command}`; every claim: [docs/claims.md](docs/claims.md)).\n");
         let written = replace_block(
             &root.join("docs/claims.md"),
             block,
@@ -452,6 +544,122 @@ fn bench(opts: &Options, root: &Path, status: &mut Status) {
         );
         if let Err(e) = update_readme(root, "bench", &text) {
             status.fail(e);
+        }
+    }
+}
+
+/// `figures --shard I/N`: this shard's units of every selected panel, one shard file each.
+fn run_shards(panels: &[Panel], spec: ShardSpec, dir: &Path, status: &mut Status) {
+    let commit = crate::output::git_commit();
+    for panel in panels {
+        let units = spec.units(panel);
+        let bar = crate::runner::progress_bar(panel, &units, true);
+        let start = std::time::Instant::now();
+        let written = crate::runner::run_units(panel, &units, &bar).and_then(|results| {
+            let run = (start.elapsed().as_secs_f64(), rayon::current_num_threads());
+            let text =
+                crate::shard::shard_file(panel, spec, &units, &results, run, commit.as_deref());
+            let path = dir.join(spec.file_name(&panel.id));
+            crate::output::write_atomic(&path, text.as_bytes()).map(|_| path)
+        });
+        match written {
+            Ok(path) => println!(
+                "{}: shard {}/{}: {} of {} units -> {}",
+                panel.id,
+                spec.index,
+                spec.count,
+                units.len(),
+                crate::runner::units(panel).len(),
+                path.display()
+            ),
+            Err(e) => status.fail(e.in_panel(&panel.id)),
+        }
+    }
+}
+
+/// `merge`: shard files back into panels, written like a one-machine run.
+fn merge(opts: &Options, root: &Path, status: &mut Status) {
+    let merged = crate::shard::merge(&opts.paths).and_then(|r| Ok((r, out_dir(opts, root)?)));
+    let (results, dir) = match merged {
+        Ok(x) => x,
+        Err(e) => return status.fail(e),
+    };
+    for r in &results {
+        match write_panel(r, &dir) {
+            Ok(_) => println!("{} (merged)", summary_line(r, &dir)),
+            Err(e) => status.fail(e.in_panel(&r.panel.id)),
+        }
+    }
+}
+
+fn absolute(p: &Path) -> PathBuf {
+    std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
+}
+
+/// `slurm`: the job-array and merge scripts; submitted (and waited for) on request.
+fn slurm(opts: &Options, root: &Path, status: &mut Status) {
+    // The selection must name panels that exist and validate before anything is submitted.
+    if let Err(e) = load_panels(opts, root, status) {
+        return status.fail(e);
+    }
+    if status.code != 0 {
+        return;
+    }
+    let mut selection: Vec<String> = Vec::new();
+    for c in &opts.configs {
+        selection.extend(["--config".to_string(), absolute(c).display().to_string()]);
+    }
+    for id in &opts.only {
+        selection.extend(["--only".to_string(), id.clone()]);
+    }
+    if opts.quick {
+        selection.push("--quick".into());
+    }
+    let job = SlurmJob {
+        shards: opts.shards.unwrap_or(1),
+        out: absolute(opts.out.as_deref().unwrap_or(Path::new("."))),
+        selection,
+        partition: opts.partition.clone(),
+        time: opts.time.clone(),
+        cpus_per_task: opts.cpus_per_task.unwrap_or(1),
+        exe: std::env::current_exe().unwrap_or_else(|_| PathBuf::from("xtask")),
+    };
+    let (shards, merge) = match job.write() {
+        Ok(p) => p,
+        Err(e) => return status.fail(e),
+    };
+    println!(
+        "# {}
+{}",
+        shards.display(),
+        job.shards_script()
+    );
+    println!(
+        "# {}
+{}",
+        merge.display(),
+        job.merge_script()
+    );
+    if !opts.submit {
+        println!(
+            "# dry run; submit with:
+{}",
+            SlurmJob::submit_commands(&shards, &merge)
+        );
+        return;
+    }
+    let (array, merge_id) = match crate::slurm::submit(&shards, &merge) {
+        Ok(ids) => ids,
+        Err(e) => return status.fail(e),
+    };
+    println!("submitted: shards array job {array}, merge job {merge_id} (afterok:{array})");
+    if opts.wait {
+        match crate::slurm::wait(&array, &merge_id, &job.out.join("logs")) {
+            Ok(()) => println!(
+                "merge job {merge_id} completed: {}",
+                job.out.join("figures").display()
+            ),
+            Err(e) => status.fail(e),
         }
     }
 }

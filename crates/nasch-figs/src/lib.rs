@@ -25,5 +25,7 @@ pub mod output;
 pub mod plot;
 pub mod readme;
 pub mod runner;
+pub mod shard;
+pub mod slurm;
 
 pub use error::{exit_code, Error};

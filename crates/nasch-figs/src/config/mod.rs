@@ -132,9 +132,11 @@ pub struct Panel {
     pub run: RunConfig,
     pub series: Vec<Series>,
     pub expect: Vec<Expectation>,
-    /// The config file.
+    /// The config file, and its text (shard files carry it, so that a merge rebuilds the panel).
     #[serde(skip)]
     pub path: PathBuf,
+    #[serde(skip)]
+    pub text: String,
     /// Whether `--quick` reduced `run.steps`.
     pub quick: bool,
 }
@@ -181,6 +183,7 @@ impl Panel {
             series,
             expect: Vec::new(),
             path: src.path.to_path_buf(),
+            text: text.to_string(),
             quick: false,
         };
         panel.expect = expect::all(&src, &raw.expect, &panel)?;

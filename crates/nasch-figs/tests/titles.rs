@@ -1,0 +1,137 @@
+//! Titles and legends follow the model: every shipped config, copied with other `[model]`
+//! values, renders a title and legend that state the new values and none of the old ones.
+
+use nasch_figs::config::{Panel, SeriesSource};
+use nasch_figs::{plot, runner};
+use std::path::{Path, PathBuf};
+
+fn configs() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    v.sort();
+    v
+}
+
+/// The config text with `key = …` in `[model]` replaced (or added) by `key = value`.
+fn set_model_key(text: &str, key: &str, value: &str) -> String {
+    let mut out = Vec::new();
+    let (mut in_model, mut done) = (false, false);
+    for line in text.lines() {
+        let t = line.trim_start();
+        if t.starts_with('[') {
+            if in_model && !done {
+                out.push(format!("{key} = {value}"));
+                done = true;
+            }
+            in_model = t.starts_with("[model]");
+        }
+        if in_model && t.split('=').next().is_some_and(|k| k.trim() == key) {
+            out.push(format!("{key} = {value}"));
+            done = true;
+        } else {
+            out.push(line.to_string());
+        }
+    }
+    out.join("\n") + "\n"
+}
+
+/// The panel at the smallest statistics that still render: two replicas, no warm-up, one
+/// sample.
+fn tiny(mut p: Panel) -> Panel {
+    p.run.replicas = 2;
+    p.run.steps = p.run.sample_every;
+    for s in &mut p.series {
+        if let SeriesSource::MonteCarlo(m) = &mut s.source {
+            m.warmup = 0;
+        }
+    }
+    p
+}
+
+/// `vmax = 1` 2-cluster curves that inherit `model.vmax` pin it to 1.
+fn theory_pins_vmax(text: &str) -> bool {
+    text.split("[[series]]").skip(1).any(|s| {
+        let s = s.split("[[expect]]").next().unwrap_or("");
+        s.contains("\"two_cluster\"") && !s.lines().any(|l| l.trim_start().starts_with("vmax"))
+    })
+}
+
+#[test]
+fn copied_configs_with_new_model_values_say_so_in_title_and_legend() {
+    for path in configs() {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let original = Panel::from_toml(&path, &text).unwrap();
+        let asep = text.contains("kind = \"asep\"");
+        let vmax = if theory_pins_vmax(&text) { "1" } else { "4" };
+        let edited = if asep {
+            // The ASEP has no vmax or p: turn the panel into a NaSch one.
+            let t = set_model_key(&text, "kind", "\"nasch\"");
+            set_model_key(&set_model_key(&t, "vmax", "4"), "p", "0.25")
+        } else {
+            set_model_key(&set_model_key(&text, "vmax", vmax), "p", "0.25")
+        };
+        let panel = Panel::from_toml(&path, &edited).unwrap_or_else(|e| panic!("{e}"));
+        let r = runner::run_panel(&tiny(panel), false).unwrap();
+        let (_, svg) = plot::render(&r).unwrap();
+        let title = &r.panel.title;
+        let name = path.display();
+        assert!(svg.contains(title.as_str()), "{name}: title not drawn");
+        assert_ne!(title, &original.title, "{name}: title did not change");
+        assert!(
+            title.contains("NS model") || title.contains("p = 0.25"),
+            "{name}: {title}"
+        );
+        if title.contains("vmax") {
+            assert!(title.contains(&format!("vmax = {}", if asep { "4" } else { vmax })));
+        }
+        if title.contains("p = ") {
+            assert!(title.contains("p = 0.25"), "{name}: {title}");
+            assert!(!title.contains("p = 0.5"), "{name}: {title}");
+        }
+        for (s, o) in r.series.iter().zip(&original.series) {
+            let label = &s.series.label;
+            assert!(svg.contains(label.as_str()), "{name}: legend lacks {label}");
+            // A label states vmax or p only when the series sets them itself.
+            if o.label.contains("vmax = ") {
+                assert_eq!(label, &o.label);
+            } else {
+                assert!(
+                    !label.contains("vmax = ") && !label.contains("p = "),
+                    "{label}"
+                );
+            }
+            assert!(!(asep && label.contains("ASEP")), "{name}: {label}");
+        }
+    }
+}
+
+#[test]
+fn bad_placeholders_are_config_errors_naming_the_title() {
+    let base = "[figure]\nid = \"t\"\nobservable = \"gap\"\nx_max = 5\ntitle = \"TITLE\"\n\
+                [model]\nkind = \"asep\"\n[run]\nlength = 100\n[[series]]\ndensity = 0.1\n";
+    for (title, want) in [
+        ("{q}", "unknown placeholder {q}"),
+        ("{p}", "the ASEP has no braking probability"),
+        ("{vmax}", "the ASEP has no vmax"),
+        ("open {model", "without its `}`"),
+    ] {
+        let e = Panel::from_toml(Path::new("t.toml"), &base.replace("TITLE", title)).unwrap_err();
+        assert_eq!(e.field, "figure.title", "{e}");
+        assert!(e.to_string().contains(want), "{e}");
+        assert_eq!(e.line.map(|l| l.0), Some(5), "{e}");
+    }
+    let ok = Panel::from_toml(
+        Path::new("t.toml"),
+        &base.replace("TITLE", "{observable} of the {model} {{L = 100}}"),
+    )
+    .unwrap();
+    assert_eq!(
+        ok.title,
+        "Distance-headway distribution of the ASEP {L = 100}"
+    );
+}

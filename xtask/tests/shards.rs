@@ -1,0 +1,273 @@
+//! Sharded runs: `figures --shard I/N` and `merge` give the bytes of a one-machine run, for any
+//! `N` and any order of the shard files, and every way shard files can fail to belong together
+//! is refused with exit 2 and nothing written.
+
+mod common;
+
+use common::*;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Runs every shard of `cfg` for `n` shards into `dir`; the shard files in shard order.
+fn shards(cfg: &Path, n: u64, dir: &Path) -> Vec<PathBuf> {
+    (0..n)
+        .map(|i| {
+            let spec = format!("{i}/{n}");
+            let o = xtask(&[
+                "figures",
+                "--config",
+                cfg.to_str().unwrap(),
+                "--shard",
+                &spec,
+                "--out",
+                dir.to_str().unwrap(),
+            ]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            dir.join(format!("small.shard-{i}-of-{n}.json"))
+        })
+        .collect()
+}
+
+fn merge(paths: &[&Path], out: &Path) -> std::process::Output {
+    let mut args = vec!["merge", "--out", out.to_str().unwrap()];
+    args.extend(paths.iter().map(|p| p.to_str().unwrap()));
+    xtask(&args)
+}
+
+/// CSV, PNG and SVG of panel `small` in `dir` (the JSON differs in `run_info` only).
+fn pictures_and_data(dir: &Path) -> Vec<Vec<u8>> {
+    ["csv", "png", "svg"]
+        .iter()
+        .map(|e| std::fs::read(dir.join(format!("small.{e}"))).unwrap())
+        .collect()
+}
+
+#[test]
+fn shards_merge_to_the_bytes_of_a_single_run_for_any_count_and_order() {
+    let dir = scratch("shards");
+    let cfg = write(&dir, "small.toml", GOOD);
+    figures_ok(&cfg, &dir.join("single"));
+    let single = pictures_and_data(&dir.join("single"));
+    // GOOD has 2 Monte Carlo series x 4 replicas = 8 units: 11 shards leave 3 empty.
+    for n in [1u64, 2, 3, 7, 11] {
+        let sdir = dir.join(format!("s{n}"));
+        let mut files = shards(&cfg, n, &sdir);
+        let out = dir.join(format!("merged{n}"));
+        let o = if n == 2 {
+            merge(&[&sdir], &out) // a directory of shards
+        } else {
+            files.reverse();
+            files.swap(0, (n as usize) / 2);
+            let refs: Vec<&Path> = files.iter().map(|p| p.as_path()).collect();
+            merge(&refs, &out)
+        };
+        assert!(o.status.success(), "N = {n}: {}", stderr(&o));
+        assert_eq!(
+            pictures_and_data(&out),
+            single,
+            "N = {n}: merged files differ"
+        );
+    }
+    let empty = std::fs::read_to_string(dir.join("s11/small.shard-10-of-11.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&empty).unwrap();
+    assert_eq!(v["units"].as_array().unwrap().len(), 0);
+    for key in [
+        "fingerprint",
+        "config_text",
+        "nasch_version",
+        "git_commit",
+        "format_version",
+    ] {
+        assert!(v.get(key).is_some(), "shard file lacks {key}");
+    }
+}
+
+/// `merge` of `paths` is refused with exit 2, a message containing `want`, and no output.
+fn refused(paths: &[&Path], out: &Path, want: &str) {
+    let o = merge(paths, out);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{want}: {err}");
+    assert!(err.contains(want), "no `{want}` in\n{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        files_in(out).is_empty(),
+        "{want}: wrote {:?}",
+        files_in(out)
+    );
+}
+
+/// A copy of shard file `from` at `to`, its JSON changed by `edit`.
+fn edited(from: &Path, to: &Path, edit: impl Fn(&mut serde_json::Value)) -> PathBuf {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(from).unwrap()).unwrap();
+    edit(&mut v);
+    std::fs::write(to, v.to_string()).unwrap();
+    to.to_path_buf()
+}
+
+#[test]
+fn shards_that_do_not_belong_together_are_refused() {
+    let dir = scratch("refuse");
+    let out = dir.join("out");
+    let cfg = write(&dir, "small.toml", GOOD);
+    let s = shards(&cfg, 3, &dir.join("a"));
+    let (s0, s1, s2) = (s[0].as_path(), s[1].as_path(), s[2].as_path());
+    refused(&[s0, s2], &out, "the shards 1/3 are absent");
+    let twice = dir.join("again.shard-1-of-3.json");
+    std::fs::copy(s1, &twice).unwrap();
+    refused(&[s0, s1, s2, &twice], &out, "is in two shard files");
+
+    let other = write(
+        &dir,
+        "other.toml",
+        &GOOD.replace("density = 0.5", "density = 0.4"),
+    );
+    let b = shards(&other, 3, &dir.join("b"));
+    refused(&[s0, &b[1], s2], &out, "config fingerprint");
+    let seeded = write(&dir, "seeded.toml", &GOOD.replace("seed = 7", "seed = 8"));
+    let c = shards(&seeded, 3, &dir.join("c"));
+    refused(&[s0, &c[1], s2], &out, "seed 7 against 8");
+    let d = dir.join("d");
+    std::fs::create_dir_all(&d).unwrap();
+    let v = edited(s1, &d.join("v.json"), |v| {
+        v["nasch_version"] = "9.9.9".into()
+    });
+    refused(&[s0, &v, s2], &out, "nasch version");
+    let f = edited(s1, &d.join("f.json"), |v| v["format_version"] = 99.into());
+    refused(&[s0, &f, s2], &out, "unknown shard format version 99");
+    let g = edited(s1, &d.join("g.json"), |v| {
+        v["units"][0]["result"]["gap"] = "x".into()
+    });
+    refused(&[s0, &g, s2], &out, "corrupt shard file");
+    let n = edited(s1, &d.join("n.json"), |v| v["format"] = "something".into());
+    refused(&[s0, &n, s2], &out, "not a nasch shard file");
+    let text = std::fs::read(s1).unwrap();
+    let t = d.join("t.json");
+    std::fs::write(&t, &text[..text.len() / 2]).unwrap();
+    refused(&[s0, &t, s2], &out, "truncated or corrupt");
+    refused(&[&dir.join("nothing-here")], &out, "cannot read");
+}
+
+#[test]
+fn bad_shard_command_lines_exit_2() {
+    let dir = scratch("shardargs");
+    let cfg = write(&dir, "small.toml", GOOD);
+    let c = cfg.to_str().unwrap();
+    for (args, want) in [
+        (
+            vec!["figures", "--config", c, "--shard", "0/2"],
+            "--shard needs --out",
+        ),
+        (
+            vec!["figures", "--config", c, "--shard", "2/2", "--out", "x"],
+            "0 <= I < N",
+        ),
+        (
+            vec!["figures", "--config", c, "--shard", "a/b", "--out", "x"],
+            "--shard needs I/N",
+        ),
+        (vec!["merge"], "merge needs shard files"),
+        (vec!["slurm", "--out", "x"], "--shards N"),
+        (
+            vec!["slurm", "--shards", "2", "--out", "x", "--wait"],
+            "add --submit",
+        ),
+        (
+            vec!["slurm", "--shards", "2", "--out", "x", "--time", "soon"],
+            "--time needs",
+        ),
+        (
+            vec!["slurm", "--shards", "2", "--out", "x", "--partition", "a b"],
+            "--partition",
+        ),
+    ] {
+        let o = xtask(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains(want),
+            "{args:?}: no `{want}` in {}",
+            stderr(&o)
+        );
+    }
+}
+
+#[test]
+fn a_killed_shard_leaves_no_shard_file() {
+    let dir = scratch("killshard");
+    let out = dir.join("out");
+    let long = write(
+        &dir,
+        "small.toml",
+        &GOOD
+            .replace("length = 500", "length = 1000000")
+            .replace("steps = 2000", "steps = 1000000"),
+    );
+    let mut child = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args([
+            "figures",
+            "--config",
+            long.to_str().unwrap(),
+            "--shard",
+            "0/2",
+        ])
+        .args(["--out", out.to_str().unwrap()])
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the shard ended too early to test"
+    );
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(files_in(&out).is_empty(), "{:?}", files_in(&out));
+}
+
+#[test]
+fn slurm_dry_run_writes_an_array_script_and_a_merge_script() {
+    let dir = scratch("slurmdry");
+    let cfg = write(&dir, "small.toml", GOOD);
+    let out = dir.join("job");
+    let o = xtask(&[
+        "slurm",
+        "--shards",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+        "--config",
+        cfg.to_str().unwrap(),
+        "--partition",
+        "short",
+        "--time",
+        "00:10:00",
+        "--cpus-per-task",
+        "2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("dry run"), "{stdout}");
+    assert!(stdout.contains("--dependency=afterok:$ARRAY"), "{stdout}");
+    let s = std::fs::read_to_string(out.join("slurm/shards.sbatch")).unwrap();
+    for want in [
+        "#SBATCH --array=0-3",
+        "#SBATCH --cpus-per-task=2",
+        "#SBATCH --partition=short",
+        "#SBATCH --time=00:10:00",
+        "--shard \"$SLURM_ARRAY_TASK_ID/4\"",
+        "--threads \"${SLURM_CPUS_PER_TASK:-1}\"",
+        "shard-%a.out",
+    ] {
+        assert!(s.contains(want), "no `{want}` in\n{s}");
+    }
+    let m = std::fs::read_to_string(out.join("slurm/merge.sbatch")).unwrap();
+    assert!(m.contains(" merge --out "), "{m}");
+    // The scripts are valid shell.
+    for f in ["shards.sbatch", "merge.sbatch"] {
+        let ok = Command::new("bash")
+            .arg("-n")
+            .arg(out.join("slurm").join(f))
+            .status()
+            .unwrap();
+        assert!(ok.success(), "{f} is not valid bash");
+    }
+}
