@@ -84,7 +84,7 @@ pub fn unit_params(panel: &Panel, mc: &McRun, unit: Unit) -> RunParams {
         length: mc.length,
         vehicles: mc.vehicles,
         warmup: mc.warmup,
-        steps: panel.run.steps,
+        steps: mc.steps,
         sample_every: panel.run.sample_every,
         seed: panel.run.seed,
         stream: unit.stream(),

@@ -48,6 +48,7 @@ fn tiny(mut p: Panel) -> Panel {
     for s in &mut p.series {
         if let SeriesSource::MonteCarlo(m) = &mut s.source {
             m.warmup = 0;
+            m.steps = p.run.sample_every;
         }
     }
     p

@@ -52,6 +52,8 @@ pub struct McRun {
     pub vehicles: u64,
     /// Steps discarded before measuring (`run.warmup` unless the series overrides it).
     pub warmup: u64,
+    /// Steps measured (`run.steps` unless the series overrides it).
+    pub steps: u64,
 }
 
 impl McRun {

@@ -22,7 +22,7 @@
 //! | `run.seed` | 1997 |
 //! | `series.source` | `"mc"` |
 //! | `series.label` | `c = <density>`, plus the overrides and the source (see [`title`]) |
-//! | `series.vmax`, `.p`, `.length`, `.kind`, `.warmup` | the `[model]` / `[run]` values |
+//! | `series.vmax`, `.p`, `.length`, `.kind`, `.warmup`, `.steps` | the `[model]` / `[run]` values |
 //! | `series.marker` | +, □, ◇, ×, △ in series order (per source: MC and theory cycle apart) |
 
 mod curve;
@@ -192,7 +192,14 @@ impl Panel {
 
     /// The panel at `--quick` statistics: `steps / QUICK_FACTOR`, at least one sample.
     pub fn quick(mut self) -> Panel {
-        self.run.steps = (self.run.steps / QUICK_FACTOR).max(self.run.sample_every);
+        let every = self.run.sample_every;
+        let reduce = |steps: u64| (steps / QUICK_FACTOR).max(every);
+        self.run.steps = reduce(self.run.steps);
+        for s in &mut self.series {
+            if let SeriesSource::MonteCarlo(m) = &mut s.source {
+                m.steps = reduce(m.steps);
+            }
+        }
         self.quick = true;
         self
     }

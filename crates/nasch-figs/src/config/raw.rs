@@ -58,6 +58,7 @@ pub(super) struct RawSeries {
     pub p: Option<Spanned<f64>>,
     pub length: Option<Spanned<u64>>,
     pub warmup: Option<u64>,
+    pub steps: Option<Spanned<u64>>,
     pub marker: Option<Marker>,
 }
 

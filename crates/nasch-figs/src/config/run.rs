@@ -16,6 +16,7 @@ pub(super) struct Defaults {
     pub length: u64,
     pub warmup: u64,
     pub steps: u64,
+    pub sample_every: u64,
 }
 
 /// `figure.id`, which names the output files.
@@ -108,6 +109,7 @@ pub(super) fn model_and_run(
         length: run.length,
         warmup: run.warmup,
         steps: run.steps,
+        sample_every: run.sample_every,
     };
     if kind == ModelKind::Asep {
         if let Some(v) = vmax {

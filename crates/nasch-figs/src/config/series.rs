@@ -123,14 +123,17 @@ impl Ctx<'_> {
                 format!("density must be in {allowed}, got {c}"),
             ));
         }
-        if let Some(w) = r.warmup {
-            if w.checked_add(self.defaults.steps).is_none() {
-                return Err(self.src.at(
-                    self.s,
-                    self.field("warmup"),
-                    "warmup + steps must fit in 64 bits",
-                ));
-            }
+        let steps = self.steps()?;
+        if r.warmup
+            .unwrap_or(self.defaults.warmup)
+            .checked_add(steps)
+            .is_none()
+        {
+            return Err(self.src.at(
+                self.s,
+                self.field("warmup"),
+                "warmup + steps must fit in 64 bits",
+            ));
         }
         Ok(Resolved {
             source,
@@ -139,6 +142,25 @@ impl Ctx<'_> {
             vmax: self.vmax(source, kind)?,
             p: self.p(source, kind)?,
         })
+    }
+
+    /// Measured steps: `series.steps` (a rare-event series may need more) or `run.steps`.
+    fn steps(&self) -> Result<u64, ConfigError> {
+        let Some(v) = &self.s.get_ref().steps else {
+            return Ok(self.defaults.steps);
+        };
+        let every = self.defaults.sample_every;
+        if *v.get_ref() < every {
+            return Err(self.src.at(
+                v,
+                self.field("steps"),
+                format!(
+                    "steps ({}) must be at least run.sample_every ({every}) so that there is a sample",
+                    v.get_ref()
+                ),
+            ));
+        }
+        Ok(*v.get_ref())
     }
 
     fn vmax(&self, source: SourceName, kind: ModelKind) -> Result<u32, ConfigError> {
@@ -189,12 +211,16 @@ impl Ctx<'_> {
         let Some(theory) = m.source.theory() else {
             return self.mc_run(m).map(SeriesSource::MonteCarlo);
         };
-        if let Some(v) = &r.length {
-            return Err(self.src.at(
-                v,
-                self.field("length"),
-                "a theory curve is for an infinite ring; remove the key",
-            ));
+        for (v, key) in [(&r.length, "length"), (&r.steps, "steps")] {
+            if let Some(v) = v {
+                return Err(self.src.at(
+                    v,
+                    self.field(key),
+                    format!(
+                        "a theory curve is for an infinite ring and has no {key}; remove the key"
+                    ),
+                ));
+            }
         }
         let observable = self.raw.figure.observable;
         TheoryCurve::new(theory, observable, m.kind, m.vmax, m.p, m.c)
@@ -252,6 +278,7 @@ impl Ctx<'_> {
             length: l,
             vehicles: n.min(l),
             warmup: r.warmup.unwrap_or(self.defaults.warmup),
+            steps: self.steps()?,
         })
     }
 }
