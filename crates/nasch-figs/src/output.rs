@@ -96,7 +96,7 @@ pub fn csv(r: &PanelResult) -> String {
         let d = &s.series;
         let (model, vmax, p) = d.model_columns();
         let p = p.map(|p| p.to_string()).unwrap_or_default();
-        let length = d.mc().map(|m| m.length.to_string()).unwrap_or_default();
+        let length = d.length().map(|l| l.to_string()).unwrap_or_default();
         for (x, e) in s.points.iter().enumerate() {
             let _ = writeln!(
                 out,
@@ -137,7 +137,6 @@ pub fn git_commit() -> Option<String> {
 
 fn series_json(i: usize, s: &crate::runner::SeriesResult) -> Value {
     let (model, vmax, p) = s.series.model_columns();
-    let mc = s.series.mc();
     let mut v = json!({
         "index": i,
         "label": s.series.label,
@@ -145,8 +144,8 @@ fn series_json(i: usize, s: &crate::runner::SeriesResult) -> Value {
         "model": model.as_str(),
         "density": s.series.density(),
         "density_requested": s.series.density_requested,
-        "length": mc.map(|m| m.length),
-        "vehicles": mc.map(|m| m.vehicles),
+        "length": s.series.length(),
+        "vehicles": s.series.vehicles(),
         "vmax": vmax,
         "p": p,
     });

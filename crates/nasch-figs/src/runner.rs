@@ -11,6 +11,8 @@ use crate::Error;
 use indicatif::{ProgressBar, ProgressStyle};
 use nasch_core::{histogram_estimates, Estimate, Histogram, RunParams, RunResult};
 use rayon::prelude::*;
+use std::io::IsTerminal;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 /// Bins with at least this probability are the ones whose relative error the configs control.
@@ -105,28 +107,91 @@ pub fn work(panel: &Panel, units: &[Unit]) -> u128 {
         .sum()
 }
 
-/// A progress bar over car-updates with an ETA (hidden when stderr is not a terminal).
-pub fn progress_bar(panel: &Panel, units: &[Unit], show: bool) -> ProgressBar {
-    if !show {
-        return ProgressBar::hidden();
+/// Progress of a run in car-updates: a bar with an ETA on a terminal; on a log file (a cluster
+/// task's stderr) a line every 10 % once the run has taken 10 s (short runs stay quiet); or
+/// nothing.
+pub struct Progress {
+    bar: ProgressBar,
+    log: Option<LineLog>,
+}
+
+struct LineLog {
+    id: String,
+    total: u64,
+    done: AtomicU64,
+    /// The next multiple of 10 % to report.
+    next: AtomicU64,
+    start: Instant,
+}
+
+impl Progress {
+    pub fn new(panel: &Panel, units: &[Unit], show: bool) -> Progress {
+        let total = work(panel, units).min(u64::MAX as u128) as u64;
+        let hidden = Progress {
+            bar: ProgressBar::hidden(),
+            log: None,
+        };
+        if !show {
+            return hidden;
+        }
+        if !std::io::stderr().is_terminal() {
+            let log = LineLog {
+                id: panel.id.clone(),
+                total: total.max(1),
+                done: AtomicU64::new(0),
+                next: AtomicU64::new(1),
+                start: Instant::now(),
+            };
+            return Progress {
+                log: Some(log),
+                ..hidden
+            };
+        }
+        let bar = ProgressBar::new(total);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{prefix:>8} [{bar:30}] {percent:>3}% {human_pos}/{human_len} car-updates, ETA {eta}",
+            )
+            .expect("constant template")
+            .progress_chars("=> "),
+        );
+        bar.set_prefix(panel.id.clone());
+        Progress { bar, log: None }
     }
-    let b = ProgressBar::new(work(panel, units).min(u64::MAX as u128) as u64);
-    b.set_style(
-        ProgressStyle::with_template(
-            "{prefix:>8} [{bar:30}] {percent:>3}% {human_pos}/{human_len} car-updates, ETA {eta}",
-        )
-        .expect("constant template")
-        .progress_chars("=> "),
-    );
-    b.set_prefix(panel.id.clone());
-    b
+
+    fn inc(&self, n: u64) {
+        self.bar.inc(n);
+        let Some(l) = &self.log else { return };
+        let done = l.done.fetch_add(n, Ordering::Relaxed) + n;
+        let tenth = (done as u128 * 10 / l.total as u128) as u64;
+        let next = l.next.load(Ordering::Relaxed);
+        if tenth >= next
+            && l.start.elapsed().as_secs() >= 10
+            && l.next
+                .compare_exchange(next, tenth + 1, Ordering::Relaxed, Ordering::Relaxed)
+                .is_ok()
+        {
+            let t = l.start.elapsed().as_secs_f64();
+            let eta = t * (l.total as f64 / done as f64 - 1.0);
+            eprintln!(
+                "{}: {}0 % of {:.3e} car-updates after {t:.0} s, ETA {eta:.0} s",
+                l.id,
+                tenth.min(10),
+                l.total as f64
+            );
+        }
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
 }
 
 /// Runs `units` of `panel` in parallel; results in the order of `units`.
 pub fn run_units(
     panel: &Panel,
     units: &[Unit],
-    bar: &ProgressBar,
+    progress: &Progress,
 ) -> Result<Vec<RunResult>, Error> {
     let results = units
         .par_iter()
@@ -135,11 +200,11 @@ pub fn run_units(
             let params = params_of(panel, u)
                 .ok_or_else(|| Error::Run(format!("series \"{}\" is not Monte Carlo", s.label)))?;
             let n = params.vehicles;
-            nasch_core::run_with_progress(&params, &mut |steps| bar.inc(steps * n))
+            nasch_core::run_with_progress(&params, &mut |steps| progress.inc(steps * n))
                 .map_err(|e| Error::Run(format!("series \"{}\": {e}", s.label)))
         })
         .collect();
-    bar.finish_and_clear();
+    progress.finish();
     results
 }
 
@@ -147,7 +212,7 @@ pub fn run_units(
 pub fn run_panel(panel: &Panel, progress: bool) -> Result<PanelResult, Error> {
     let start = Instant::now();
     let all = units(panel);
-    let results = run_units(panel, &all, &progress_bar(panel, &all, progress))?;
+    let results = run_units(panel, &all, &Progress::new(panel, &all, progress))?;
     let mut r = assemble(panel, results)?;
     r.wall_time_s = start.elapsed().as_secs_f64();
     Ok(r)

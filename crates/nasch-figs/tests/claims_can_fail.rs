@@ -149,6 +149,26 @@ fn a_peak_that_does_not_move_fails_outer_peak_decreasing() {
 }
 
 #[test]
+fn the_exact_ring_tells_a_state_that_has_not_relaxed() {
+    // Strict agreement: the run's own ring, within the standard errors alone.
+    let good = outcomes(&format!(
+        "{VMAX1}\n[[expect]]\nagrees_with = \"exact_ring\""
+    ));
+    assert!(good.iter().all(|(ok, _)| *ok), "{good:?}");
+    assert!(good[0].1.contains("within 5σ (largest"), "{}", good[0].1);
+    // Sampled right after the uniformly random start, the gaps are not yet stationary.
+    let early = VMAX1
+        .replace("warmup = 2000", "warmup = 0")
+        .replace("steps = 4000", "steps = 3")
+        .replace("sample_every = 10", "sample_every = 1")
+        .replace("jam_distance", "gap");
+    let o = outcomes(&format!(
+        "{early}\n[[expect]]\nagrees_with = \"exact_ring\""
+    ));
+    assert!(o.iter().any(|(ok, _)| !ok), "{o:?}");
+}
+
+#[test]
 fn a_run_without_warmup_is_not_stationary() {
     // From speeds 0, the first steps are spent accelerating: without warm-up the flux of the
     // first half of a short run is lower than that of the second.

@@ -10,6 +10,7 @@
 //! | [`two_cluster`] | `y = P2(+1,−1)`, the 2-cluster probabilities, gap distribution, flux, jammed fraction, NaSch `vmax = 1` | Eqs. (6)–(12) |
 //! | [`jams`] | distance-between-jams distribution, closed form and transfer-matrix product | Eqs. (14)–(50) |
 //! | [`asep`] | exact gap distribution of the ASEP on a finite ring of `L` sites (not in the paper) | — |
+//! | [`finite_ring`] | NaSch `vmax = 1` on a ring of `L` sites, exactly: stationary measure, gaps, jam distances, flux, jammed fraction (not in the paper) | — |
 //!
 //! # Conventions
 //!
@@ -60,6 +61,7 @@
 mod error;
 
 pub mod asep;
+pub mod finite_ring;
 pub mod jams;
 pub mod mean_field;
 pub mod two_cluster;
@@ -74,6 +76,9 @@ pub enum Theory {
     /// Eq. (12) for gaps, Eqs. (49)–(50) for jam distances; NaSch `vmax = 1` with braking
     /// probability `p`.
     TwoCluster { p: f64 },
+    /// NaSch `vmax = 1` on a ring of `length` sites with `vehicles` vehicles, exactly
+    /// ([`finite_ring`]); `c` is then `vehicles / length`.
+    ExactRing { length: u64, vehicles: u64, p: f64 },
 }
 
 /// What a distribution is of.
@@ -85,8 +90,8 @@ pub enum Observable {
     JamDistance,
 }
 
-/// `P(x)` for `x = 0..=x_max` of `theory` at density `c` for a model with `vmax`, or the reason
-/// it is not defined there.
+/// `P(x)` for `x = 0..=x_max` of `theory` at density `c` (unused by [`Theory::ExactRing`], whose
+/// ring fixes it) for a model with `vmax`, or the reason it is not defined there.
 pub fn distribution(
     theory: Theory,
     observable: Observable,
@@ -111,6 +116,21 @@ pub fn distribution(
             check_two_cluster_vmax(vmax)?;
             let d = jams::JamDistance::new(c, p)?;
             Ok((0..=x_max).map(|k| d.probability(k)).collect())
+        }
+        (
+            Theory::ExactRing {
+                length,
+                vehicles,
+                p,
+            },
+            observable,
+        ) => {
+            check_two_cluster_vmax(vmax)?;
+            let ring = finite_ring::FiniteRing::new(length, vehicles, p)?;
+            Ok(match observable {
+                Observable::Gap => ring.gap_distribution(x_max),
+                Observable::JamDistance => ring.jam_distance_distribution(x_max),
+            })
         }
     }
 }

@@ -1,12 +1,14 @@
 //! The theory against the `nasch-core` engine, NaSch `vmax = 1`, `p = 0.5`.
 //!
-//! Tolerance: `5 σ + 1/L`. σ is the standard error over 16 independent replicas. `1/L` allows
-//! for the finite-ring difference: the example `finite_size` measures `L × (MC − theory)` at
-//! L = 50…400 and finds it constant (an O(1/L) difference), at most 0.56 in size for the flux,
-//! P(j = 0) and P̃(k = 1) at c = 0.1, 0.5, 0.9.
+//! The vmax = 1 results are compared with the exact result for the engine's own ring
+//! ([`nasch_theory::finite_ring`]) within `5 σ` alone, σ being the standard error over 16
+//! independent replicas, floored at the counting error `sqrt(P/n)` of `n` observations for bins
+//! the replicas (almost) never saw. The infinite-ring results (Eqs. 12, 49–50) are checked
+//! against the finite ring in `tests/finite_ring.rs`. The ASEP is compared with `c(1 − c)^j`
+//! within `5 σ + 1/L` (its finite-ring difference is O(1/L)).
 
 use nasch_core::{histogram_estimates, run, Estimate, Histogram, Model, RunParams, RunResult};
-use nasch_theory::{jams::JamDistance, two_cluster};
+use nasch_theory::finite_ring::FiniteRing;
 use rayon::prelude::*;
 
 const L: u64 = 10_000;
@@ -34,14 +36,19 @@ fn replicas(c: f64) -> (f64, Vec<RunResult>) {
     (n as f64 / L as f64, runs)
 }
 
-fn assert_agrees(what: &str, mc: Estimate, theory: f64) {
-    let tol = 5.0 * mc.stderr + 1.0 / L as f64;
+/// `|MC − exact| ≤ 5 σ`, σ the replicas' standard error floored at the counting error of
+/// `observations` independent observations.
+fn assert_agrees(what: &str, mc: Estimate, exact: f64, observations: u64) {
+    let sigma = mc
+        .stderr
+        .max((exact.max(0.0) / observations.max(1) as f64).sqrt());
+    let tol = 5.0 * sigma;
     assert!(
-        (mc.mean - theory).abs() <= tol,
-        "{what}: MC {:.6} ± {:.6}, theory {theory:.6}, |diff| {:.2e} > tolerance {tol:.2e}",
+        (mc.mean - exact).abs() <= tol,
+        "{what}: MC {:.6} ± {:.6}, exact {exact:.6}, |diff| {:.2e} > tolerance {tol:.2e}",
         mc.mean,
         mc.stderr,
-        (mc.mean - theory).abs()
+        (mc.mean - exact).abs()
     );
 }
 
@@ -50,31 +57,34 @@ fn scalar(runs: &[RunResult], f: impl Fn(&RunResult) -> f64) -> Estimate {
 }
 
 #[test]
-fn vmax1_gap_jam_flux_and_jammed_fraction_agree_with_two_cluster_theory() {
+fn vmax1_gap_jam_flux_and_jammed_fraction_agree_with_the_exact_finite_ring() {
     for c in [0.1, 0.3, 0.5, 0.7, 0.9] {
         let (c, runs) = replicas(c);
+        let n = (c * L as f64).round() as u64;
+        let exact = FiniteRing::new(L, n, P).unwrap();
+        // Scalars are means over all samples: their replica spread is the error.
         assert_agrees(
             &format!("flux c={c}"),
             scalar(&runs, |r| r.flux()),
-            two_cluster::flux(c, P).unwrap(),
+            exact.flux(),
+            1,
         );
         assert_agrees(
             &format!("jammed fraction c={c}"),
             scalar(&runs, |r| r.jammed_fraction()),
-            two_cluster::jammed_fraction(c, P).unwrap(),
+            exact.jammed_fraction(),
+            1,
         );
         let gaps: Vec<&Histogram> = runs.iter().map(|r| &r.gap).collect();
+        let n_gaps = gaps.iter().map(|h| h.total()).sum();
         for (j, e) in histogram_estimates(&gaps, 40).into_iter().enumerate() {
-            assert_agrees(
-                &format!("P(gap={j}) c={c}"),
-                e,
-                two_cluster::gap(c, P, j as u64).unwrap(),
-            );
+            assert_agrees(&format!("P(gap={j}) c={c}"), e, exact.gap(j as u64), n_gaps);
         }
         let jams: Vec<&Histogram> = runs.iter().map(|r| &r.jam).collect();
-        let d = JamDistance::new(c, P).unwrap();
+        let n_jams = jams.iter().map(|h| h.total()).sum();
         for (k, e) in histogram_estimates(&jams, 40).into_iter().enumerate() {
-            assert_agrees(&format!("P~(k={k}) c={c}"), e, d.probability(k as u64));
+            let want = exact.jam_distance(k as u64);
+            assert_agrees(&format!("P~(k={k}) c={c}"), e, want, n_jams);
         }
         // §4.1's claim, tested: the jammed fraction is not P̃(0).
         let p0 = histogram_estimates(&jams, 0)[0];
@@ -123,5 +133,5 @@ fn asep_gap_distribution_is_geometric() {
     // ASEP flux on a ring: c(1−c) L/(L−1) per time unit.
     let f = scalar(&runs, |r| r.flux());
     let c = 0.3;
-    assert_agrees("ASEP flux", f, c * (1.0 - c));
+    assert_agrees("ASEP flux", f, c * (1.0 - c), 1);
 }

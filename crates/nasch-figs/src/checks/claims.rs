@@ -158,13 +158,23 @@ pub fn agrees_with(r: &PanelResult, s: &SeriesResult, t: TheoryName, sigmas: f64
         Ok(th) => th,
         Err(e) => return Outcome::failed(e),
     };
-    let allowance = 1.0 / run.length as f64;
+    // An infinite-ring theory differs from a ring of L sites by O(1/L) (measured: at most
+    // 0.56/L); the exact finite-ring result does not.
+    let allowance = if t.infinite_ring() {
+        1.0 / run.length as f64
+    } else {
+        0.0
+    };
+    // A bin that the replicas saw (almost) never has an estimated error near 0; the error of a
+    // count with expectation P·n is at least that of independent observations, sqrt(P/n).
+    let observations = s.mc.as_ref().map_or(1, |m| m.observations).max(1) as f64;
     let mut worst = (0usize, 0.0f64);
     let mut bad = Vec::new();
     for (x, (pt, &tv)) in s.points.iter().zip(&th).enumerate() {
-        let tol = sigmas * pt.stderr + allowance;
+        let sigma = pt.stderr.max((tv.max(0.0) / observations).sqrt());
+        let tol = sigmas * sigma + allowance;
         let d = (pt.mean - tv).abs();
-        let z = if pt.stderr > 0.0 { d / pt.stderr } else { 0.0 };
+        let z = if sigma > 0.0 { d / sigma } else { 0.0 };
         if z > worst.1 {
             worst = (x, z);
         }
@@ -175,11 +185,16 @@ pub fn agrees_with(r: &PanelResult, s: &SeriesResult, t: TheoryName, sigmas: f64
             ));
         }
     }
+    let within = if t.infinite_ring() {
+        format!("{sigmas}σ + 1/L")
+    } else {
+        format!("{sigmas}σ")
+    };
     Outcome {
         passed: bad.is_empty(),
         summary: format!(
-            "{}: agrees_with = {} in all {} bins within {sigmas}σ + 1/L (largest deviation \
-             {:.1}σ at x = {})",
+            "{}: agrees_with = {} in all {} bins within {within} (largest deviation {:.1}σ at \
+             x = {})",
             name(s),
             t.as_str(),
             th.len(),

@@ -73,24 +73,33 @@ pub struct TheoryCurve {
     pub model: ModelKind,
     pub vmax: u32,
     pub p: Option<f64>,
+    /// Ring length and vehicles of an `exact_ring` curve (`None`: an infinite ring).
+    pub length: Option<u64>,
+    pub vehicles: Option<u64>,
     #[serde(skip)]
     computed: Theory,
 }
 
 impl TheoryCurve {
-    /// The curve of `theory` for a model `(model, vmax, p)` at density `c`, or why it is not
-    /// defined there (a sentence for the user, naming the config keys).
+    /// The curve of `theory` for a model `(model, vmax, p)` at density `c` (for `exact_ring`: on
+    /// a ring of `length` sites with `round(c·L)` vehicles), or why it is not defined there (a
+    /// sentence for the user, naming the config keys).
     pub fn new(
         theory: TheoryName,
         observable: ObservableName,
-        model: ModelKind,
-        vmax: u32,
-        p: Option<f64>,
+        (model, vmax, p): (ModelKind, u32, Option<f64>),
         c: f64,
+        length: u64,
     ) -> Result<TheoryCurve, String> {
+        let vehicles = (c * length as f64).round() as u64;
         let computed = match (theory, model, p) {
             (TheoryName::MeanField, _, _) => Theory::MeanField,
             (TheoryName::TwoCluster, ModelKind::Nasch, Some(p)) => Theory::TwoCluster { p },
+            (TheoryName::ExactRing, ModelKind::Nasch, Some(p)) => Theory::ExactRing {
+                length,
+                vehicles,
+                p,
+            },
             (TheoryName::TwoCluster, _, _) => {
                 return Err(
                     "the 2-cluster results are for the NaSch model (kind = \"nasch\") \
@@ -98,13 +107,31 @@ impl TheoryCurve {
                         .into(),
                 )
             }
+            (TheoryName::ExactRing, _, _) => {
+                return Err("the exact finite-ring results are for the NaSch model \
+                            (kind = \"nasch\") with vmax = 1"
+                    .into())
+            }
         };
+        let ring = matches!(computed, Theory::ExactRing { .. });
+        if ring && (vehicles == 0 || vehicles > length) {
+            return Err(format!(
+                "c = {c} puts N = round(c·L) = {vehicles} vehicles on a ring of L = {length} \
+                 sites; exact_ring needs 1 <= N <= L"
+            ));
+        }
         let curve = TheoryCurve {
             theory,
-            density: c,
+            density: if ring {
+                vehicles as f64 / length as f64
+            } else {
+                c
+            },
             model,
             vmax,
             p,
+            length: ring.then_some(length),
+            vehicles: ring.then_some(vehicles),
             computed,
         };
         curve
@@ -112,10 +139,14 @@ impl TheoryCurve {
             .map_err(|e| match (theory, e.parameter) {
                 (TheoryName::TwoCluster, "vmax") => format!(
                     "source = \"two_cluster\" needs vmax = 1, but this series has vmax = {vmax}: \
-                 the 2-cluster results (Eqs. 12, 49-50) hold for vmax = 1 only"
+                     the 2-cluster results (Eqs. 12, 49-50) hold for vmax = 1 only"
+                ),
+                (TheoryName::ExactRing, "vmax") => format!(
+                    "source = \"exact_ring\" needs vmax = 1, but this series has vmax = {vmax}: \
+                     the finite-ring stationary state is known exactly for vmax = 1 only"
                 ),
                 (TheoryName::MeanField, "observable") => "source = \"mean_field\" is a gap \
-                 distribution (Eq. 2); it needs figure.observable = \"gap\""
+                     distribution (Eq. 2); it needs figure.observable = \"gap\""
                     .to_string(),
                 _ => e.to_string(),
             })?;
@@ -129,7 +160,8 @@ impl TheoryCurve {
         run: &McRun,
     ) -> Result<TheoryCurve, String> {
         let m = run.model;
-        TheoryCurve::new(theory, observable, m.kind(), m.vmax(), m.p(), run.density())
+        let model = (m.kind(), m.vmax(), m.p());
+        TheoryCurve::new(theory, observable, model, run.density(), run.length)
     }
 
     /// The `vmax = 1` curve at a run's density and `p`, which `differs_more_at_lower_density`
@@ -139,8 +171,8 @@ impl TheoryCurve {
         observable: ObservableName,
         run: &McRun,
     ) -> Result<TheoryCurve, String> {
-        let p = run.model.p();
-        TheoryCurve::new(theory, observable, ModelKind::Nasch, 1, p, run.density())
+        let model = (ModelKind::Nasch, 1, run.model.p());
+        TheoryCurve::new(theory, observable, model, run.density(), run.length)
     }
 
     /// `P(x)` for `x = 0..=x_max`.

@@ -175,8 +175,12 @@ impl Table<'_> {
     }
 
     fn theory(&self, s: SourceName, key: &str) -> Result<TheoryName, ConfigError> {
-        s.theory()
-            .ok_or_else(|| self.error(key, "name a theory: \"mean_field\" or \"two_cluster\""))
+        s.theory().ok_or_else(|| {
+            self.error(
+                key,
+                "name a theory: \"mean_field\", \"two_cluster\" or \"exact_ring\"",
+            )
+        })
     }
 
     /// The claims of the table with their keys, in a fixed order.

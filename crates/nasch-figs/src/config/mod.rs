@@ -103,6 +103,22 @@ impl Series {
         }
     }
 
+    /// Ring length: a Monte Carlo run's, or an `exact_ring` curve's (`None`: infinite ring).
+    pub fn length(&self) -> Option<u64> {
+        match &self.source {
+            SeriesSource::MonteCarlo(m) => Some(m.length),
+            SeriesSource::Theory(t) => t.length,
+        }
+    }
+
+    /// Vehicles on the ring (`None`: infinite ring).
+    pub fn vehicles(&self) -> Option<u64> {
+        match &self.source {
+            SeriesSource::MonteCarlo(m) => Some(m.vehicles),
+            SeriesSource::Theory(t) => t.vehicles,
+        }
+    }
+
     /// `(model, vmax, p)` the series is for, as written in the CSV.
     pub fn model_columns(&self) -> (ModelKind, u32, Option<f64>) {
         match &self.source {

@@ -75,6 +75,7 @@ pub enum SourceName {
     Mc,
     MeanField,
     TwoCluster,
+    ExactRing,
 }
 
 impl SourceName {
@@ -83,6 +84,7 @@ impl SourceName {
             SourceName::Mc => "mc",
             SourceName::MeanField => "mean_field",
             SourceName::TwoCluster => "two_cluster",
+            SourceName::ExactRing => "exact_ring",
         }
     }
 
@@ -92,6 +94,7 @@ impl SourceName {
             SourceName::Mc => None,
             SourceName::MeanField => Some(TheoryName::MeanField),
             SourceName::TwoCluster => Some(TheoryName::TwoCluster),
+            SourceName::ExactRing => Some(TheoryName::ExactRing),
         }
     }
 }
@@ -104,6 +107,8 @@ pub enum TheoryName {
     MeanField,
     /// Eqs. (12) and (49)–(50), NaSch `vmax = 1`.
     TwoCluster,
+    /// NaSch `vmax = 1` on the series' own finite ring, exactly.
+    ExactRing,
 }
 
 impl TheoryName {
@@ -111,7 +116,13 @@ impl TheoryName {
         match self {
             TheoryName::MeanField => "mean_field",
             TheoryName::TwoCluster => "two_cluster",
+            TheoryName::ExactRing => "exact_ring",
         }
+    }
+
+    /// Whether the result is for an infinite ring (a finite ring differs by `O(1/L)`).
+    pub fn infinite_ring(self) -> bool {
+        self != TheoryName::ExactRing
     }
 
     /// What a legend calls it.
@@ -119,6 +130,7 @@ impl TheoryName {
         match self {
             TheoryName::MeanField => "mean field",
             TheoryName::TwoCluster => "2-cluster",
+            TheoryName::ExactRing => "exact ring",
         }
     }
 }

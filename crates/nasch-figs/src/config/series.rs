@@ -211,19 +211,28 @@ impl Ctx<'_> {
         let Some(theory) = m.source.theory() else {
             return self.mc_run(m).map(SeriesSource::MonteCarlo);
         };
+        let finite = !theory.infinite_ring();
         for (v, key) in [(&r.length, "length"), (&r.steps, "steps")] {
-            if let Some(v) = v {
-                return Err(self.src.at(
-                    v,
-                    self.field(key),
-                    format!(
-                        "a theory curve is for an infinite ring and has no {key}; remove the key"
-                    ),
-                ));
+            match v {
+                Some(v) if key == "steps" || !finite => {
+                    return Err(self.src.at(
+                        v,
+                        self.field(key),
+                        format!(
+                            "a theory curve has no {key} (only exact_ring has a length); \
+                             remove the key"
+                        ),
+                    ))
+                }
+                _ => {}
             }
         }
+        let length = match &r.length {
+            Some(v) => check_length(self.src, v, &self.field("length"))?,
+            None => self.defaults.length,
+        };
         let observable = self.raw.figure.observable;
-        TheoryCurve::new(theory, observable, m.kind, m.vmax, m.p, m.c)
+        TheoryCurve::new(theory, observable, (m.kind, m.vmax, m.p), m.c, length)
             .map(SeriesSource::Theory)
             .map_err(|why| self.src.at(self.s, self.field("source"), why))
     }
