@@ -10,6 +10,7 @@
 //! | [`two_cluster`] | `y = P2(+1,−1)`, the 2-cluster probabilities, gap distribution, flux, jammed fraction, NaSch `vmax = 1` | Eqs. (6)–(12) |
 //! | [`jams`] | distance-between-jams distribution, closed form and transfer-matrix product | Eqs. (14)–(50) |
 //! | [`asep`] | exact gap distribution of the ASEP on a finite ring of `L` sites (not in the paper) | — |
+//! | [`comf`] | car-oriented mean field: (gap, speed) of a vehicle, the vehicle ahead moving by the stationary speed distribution; any `vmax`, equal to Eq. (12) for `vmax = 1` | — |
 //! | [`finite_ring`] | NaSch `vmax = 1` on a ring of `L` sites, exactly: stationary measure, gaps, jam distances, flux, jammed fraction (not in the paper) | — |
 //!
 //! # Conventions
@@ -61,6 +62,7 @@
 mod error;
 
 pub mod asep;
+pub mod comf;
 pub mod finite_ring;
 pub mod jams;
 pub mod mean_field;

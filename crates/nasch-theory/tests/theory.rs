@@ -229,3 +229,29 @@ fn asep_finite_ring_tends_to_mean_field() {
         assert!((a - b).abs() < tol, "j={j}: {a} vs {b}");
     }
 }
+
+#[test]
+fn comf_for_vmax_1_is_eq_12() {
+    use nasch_theory::comf::Comf;
+    // (Low density with small p converges slowly: c = 0.05, p = 0.1 takes 2·10^5 iterations.)
+    for c in [0.2, 0.5, 0.8] {
+        for p in [0.25, 0.5, 0.9] {
+            let m = Comf::solve(1, c, p).unwrap();
+            for j in 0..40 {
+                let eq12 = two_cluster::gap(c, p, j).unwrap();
+                assert!(
+                    (m.gap(j) - eq12).abs() < 1e-10,
+                    "c={c} p={p} j={j}: COMF {} vs Eq. 12 {eq12}",
+                    m.gap(j)
+                );
+            }
+            let j = two_cluster::flux(c, p).unwrap();
+            assert!(
+                (m.flux() - j).abs() < 1e-10,
+                "c={c} p={p}: {} vs {j}",
+                m.flux()
+            );
+            assert!(m.lost_mass().abs() < 1e-9, "{}", m.lost_mass());
+        }
+    }
+}

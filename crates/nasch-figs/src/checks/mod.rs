@@ -11,7 +11,7 @@
 //! | `mode_at = x`, `mode_at_least = x`, `mode_at_most = x` | position of the largest `P(x)` |
 //! | `mass_below = { x, max, min }` | `Σ_{x' < x} P(x')` within the bounds given |
 //! | `mass_at = { x, max, min }` | `P(x)` within the bounds given |
-//! | `agrees_with = "two_cluster"` | every bin of a Monte Carlo series agrees with the theory at its density |
+//! | `agrees_with = "exact_ring"` (or `"two_cluster"`, `"mean_field"`) | every bin of a Monte Carlo series agrees with the theory at its density (and ring, for `exact_ring`) |
 //! | `stationary = true` | the flux of the second half of the measurement equals that of the first half within the error bars: the warm-up removed the initial state |
 //!
 //! and about the selected series taken together, in increasing density:
@@ -43,8 +43,13 @@
 //! bin); `cargo xtask check --quick --seeds 20` shows that every claim holds for 20 seeds at
 //! quick statistics, and the full-statistics run agrees.
 //!
-//! Agreement with a theory allows `k σ + 1/L` per bin (`k = 5` by default), `1/L` being the
-//! finite-ring difference measured in `nasch-theory`'s `finite_size` example (at most `0.56/L`).
+//! Agreement with a theory allows `k σ` per bin (`k = 5` by default) for `exact_ring`, the exact
+//! result for the run's own ring, and `k σ + 1/L` for the infinite-ring theories (`two_cluster`,
+//! `mean_field`), `1/L` covering the finite-ring difference (measured by `nasch-theory`'s
+//! `finite_size` example: at most `0.56/L`). σ is the replicas' standard error of the bin,
+//! floored at the counting error `sqrt(P/n)` of `n` independent observations (the series'
+//! histogram entries): a bin the replicas never saw has an estimated error of 0, but a count with
+//! expectation `P·n` cannot be known better than that.
 
 pub mod claims;
 pub mod peaks;
