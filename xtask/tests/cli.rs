@@ -6,7 +6,6 @@ mod common;
 
 use common::*;
 use std::path::Path;
-use std::process::Command;
 
 /// (what, edit of GOOD, field named in the message, words of what is allowed)
 fn bad_cases() -> Vec<(&'static str, String, &'static str, &'static str)> {
@@ -382,30 +381,14 @@ fn killed_run_leaves_previous_outputs_intact_and_a_rerun_completes() {
     figures_ok(&cfg, &out);
     let before = snapshot(&out, "small");
     // The same panel with ~10^11 car-updates: it is still running when killed.
-    let long = write(
-        &dir,
-        "small.toml",
-        &GOOD
-            .replace("length = 500", "length = 1000000")
-            .replace("steps = 2000", "steps = 1000000"),
-    );
-    let mut child = Command::new(env!("CARGO_BIN_EXE_xtask"))
-        .args([
-            "figures",
-            "--config",
-            long.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "the long run ended too early to test"
-    );
-    child.kill().unwrap();
-    child.wait().unwrap();
+    let long = long_config(&dir, "small.toml");
+    start_and_kill(&[
+        "figures",
+        "--config",
+        long.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(
         snapshot(&out, "small"),
         before,

@@ -195,31 +195,9 @@ fn bad_shard_command_lines_exit_2() {
 fn a_killed_shard_leaves_no_shard_file() {
     let dir = scratch("killshard");
     let out = dir.join("out");
-    let long = write(
-        &dir,
-        "small.toml",
-        &GOOD
-            .replace("length = 500", "length = 1000000")
-            .replace("steps = 2000", "steps = 1000000"),
-    );
-    let mut child = Command::new(env!("CARGO_BIN_EXE_xtask"))
-        .args([
-            "figures",
-            "--config",
-            long.to_str().unwrap(),
-            "--shard",
-            "0/2",
-        ])
-        .args(["--out", out.to_str().unwrap()])
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "the shard ended too early to test"
-    );
-    child.kill().unwrap();
-    child.wait().unwrap();
+    let long = long_config(&dir, "small.toml");
+    let (cfg, o) = (long.to_str().unwrap(), out.to_str().unwrap());
+    start_and_kill(&["figures", "--config", cfg, "--shard", "0/2", "--out", o]);
     assert!(files_in(&out).is_empty(), "{:?}", files_in(&out));
 }
 

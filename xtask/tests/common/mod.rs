@@ -106,3 +106,30 @@ pub fn files_in(dir: &Path) -> Vec<String> {
     v.sort();
     v
 }
+
+/// A config like `GOOD` but of ~10^11 car-updates, at `dir/name`: still running seconds later.
+pub fn long_config(dir: &Path, name: &str) -> PathBuf {
+    write(
+        dir,
+        name,
+        &GOOD
+            .replace("length = 500", "length = 1000000")
+            .replace("steps = 2000", "steps = 1000000"),
+    )
+}
+
+/// Starts `xtask args`, lets it run 1.5 s, checks it is still running, and kills it (SIGKILL:
+/// no chance to clean up).
+pub fn start_and_kill(args: &[&str]) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(args)
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run ended too early to test"
+    );
+    child.kill().unwrap();
+    child.wait().unwrap();
+}
