@@ -38,8 +38,9 @@ options (figures, check):
 options (figures):
   --shard I/N       run only shard I of N (unit k goes to shard k mod N) and write
                     <id>.shard-I-of-N.json to --out (required); no plots
-options (merge):  cargo xtask merge [--out DIR] PATH...
+options (merge):  cargo xtask merge [--out DIR] [--check] PATH...
   --out DIR         where the merged panels go (default: figures/)
+  --check           also evaluate the merged panels' [[expect]] claims (exit 1 if one fails)
 options (slurm):  --shards N --out DIR [--config FILE | --only ID] [--quick]
   --shards N        number of array tasks (shards)
   --partition P     Slurm partition
@@ -80,6 +81,8 @@ pub struct Options {
     pub cpus_per_task: Option<u64>,
     pub submit: bool,
     pub wait: bool,
+    /// `merge --check`: evaluate the merged panels' claims.
+    pub check: bool,
     /// The words after the command name, for generated text that names its command.
     pub words: Vec<String>,
 }
@@ -104,7 +107,7 @@ fn flags(command: &str) -> Result<Vec<&'static str>, String> {
         "figures" => [&SHARED[..], &["--shard"]].concat(),
         "check" => [&SHARED[..], &["--seed", "--seeds", "--render"]].concat(),
         "bench" => vec!["--length", "--steps", "--threads", "--update-readme"],
-        "merge" => vec!["--out", "--threads"],
+        "merge" => vec!["--out", "--threads", "--check"],
         "slurm" => vec![
             "--shards",
             "--out",
@@ -187,6 +190,7 @@ pub fn parse_options(command: &str, args: &[String]) -> Result<Options, String> 
                 o.time = Some(t);
             }
             "--submit" => o.submit = true,
+            "--check" => o.check = true,
             "--wait" => o.wait = true,
             _ => unreachable!("filtered above"),
         }
@@ -598,6 +602,17 @@ fn merge(opts: &Options, root: &Path, status: &mut Status) {
         match write_panel(r, &dir) {
             Ok(_) => println!("{} (merged)", summary_line(r, &dir)),
             Err(e) => status.fail(e.in_panel(&r.panel.id)),
+        }
+        if opts.check {
+            let outcomes = evaluate_panel(r);
+            for (e, o) in &outcomes {
+                println!("{}", crate::checks::report_line(r, e, o));
+                if !o.passed {
+                    status.failed();
+                }
+            }
+            let holds = outcomes.iter().filter(|(_, o)| o.passed).count();
+            println!("{holds} of {} expectations hold", outcomes.len());
         }
     }
 }
