@@ -16,6 +16,7 @@
 //! }
 //! ```
 
+pub mod accuracy;
 pub mod bench;
 pub mod checks;
 pub mod cli;

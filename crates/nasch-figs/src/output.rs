@@ -149,6 +149,10 @@ fn series_json(i: usize, s: &crate::runner::SeriesResult) -> Value {
         "vmax": vmax,
         "p": p,
     });
+    if s.mc.is_none() {
+        v["flux"] = json!(s.theory_flux);
+        v["jammed_fraction"] = json!(s.theory_jammed_fraction);
+    }
     if let Some(m) = &s.mc {
         v["stream"] = json!(format!("{i} << 32 | replica"));
         v["samples_per_replica"] = json!(m.samples_per_replica);

@@ -45,6 +45,9 @@ pub struct SeriesResult {
     /// Each replica's normalised histogram over `0..=x_max` (empty for theory).
     pub per_replica: Vec<Vec<f64>>,
     pub mc: Option<McSummary>,
+    /// A theory series' flux and jammed fraction, where the theory gives them.
+    pub theory_flux: Option<f64>,
+    pub theory_jammed_fraction: Option<f64>,
 }
 
 /// A panel's data.
@@ -223,8 +226,18 @@ pub fn run_panel(panel: &Panel, progress: bool) -> Result<PanelResult, Error> {
 pub fn assemble(panel: &Panel, results: Vec<RunResult>) -> Result<PanelResult, Error> {
     let replicas = panel.run.replicas as usize;
     let mut runs = results.chunks(replicas.max(1));
+    // Theory curves are pure functions (COMF iterates for seconds): computed in parallel, used
+    // in series order.
+    let mut curves: Vec<Option<Result<nasch_theory::Curve, nasch_theory::DomainError>>> = panel
+        .series
+        .par_iter()
+        .map(|s| match &s.source {
+            SeriesSource::Theory(t) => Some(t.evaluate(panel.observable, panel.x_max)),
+            SeriesSource::MonteCarlo(_) => None,
+        })
+        .collect();
     let mut series = Vec::new();
-    for s in &panel.series {
+    for (s, curve) in panel.series.iter().zip(curves.iter_mut()) {
         let data = match &s.source {
             SeriesSource::MonteCarlo(mc) => {
                 let chunk = runs.next().filter(|c| c.len() == replicas).ok_or_else(|| {
@@ -232,17 +245,24 @@ pub fn assemble(panel: &Panel, results: Vec<RunResult>) -> Result<PanelResult, E
                 })?;
                 summarise_mc(panel, s, mc, chunk)
             }
-            SeriesSource::Theory(t) => SeriesResult {
-                series: s.clone(),
-                points: t
-                    .tabulate(panel.observable, panel.x_max)
-                    .map_err(|e| Error::Run(format!("series \"{}\": {e}", s.label)))?
-                    .into_iter()
-                    .map(|mean| Estimate { mean, stderr: 0.0 })
-                    .collect(),
-                per_replica: Vec::new(),
-                mc: None,
-            },
+            SeriesSource::Theory(_) => {
+                let curve = curve
+                    .take()
+                    .expect("evaluated above")
+                    .map_err(|e| Error::Run(format!("series \"{}\": {e}", s.label)))?;
+                SeriesResult {
+                    series: s.clone(),
+                    points: curve
+                        .p
+                        .into_iter()
+                        .map(|mean| Estimate { mean, stderr: 0.0 })
+                        .collect(),
+                    per_replica: Vec::new(),
+                    mc: None,
+                    theory_flux: curve.flux,
+                    theory_jammed_fraction: curve.jammed_fraction,
+                }
+            }
         };
         series.push(data);
     }
@@ -299,5 +319,7 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
             effective_p: mc.model.p().map(|_| runs[0].effective_p),
             max_rel_stderr,
         }),
+        theory_flux: None,
+        theory_jammed_fraction: None,
     }
 }

@@ -90,21 +90,27 @@ fn step(state: &[Vec<f64>], ahead: &[f64], vmax: usize, p: f64) -> Vec<Vec<f64>>
     next
 }
 
+/// Whether COMF is defined at `(vmax, c, p)`.
+pub fn check(vmax: u32, c: f64, p: f64) -> Result<(), DomainError> {
+    check_density(c)?;
+    check_p(p)?;
+    if vmax == 0 || vmax > MAX_VMAX {
+        return Err(domain("vmax", vmax as f64, "1 <= vmax <= 20 for COMF"));
+    }
+    if p == 0.0 || p == 1.0 {
+        return Err(domain(
+            "p",
+            p,
+            "0 < p < 1 for COMF (p = 0 is deterministic, at p = 1 nothing moves)",
+        ));
+    }
+    Ok(())
+}
+
 impl Comf {
     /// Solves COMF for NaSch with `vmax` at density `c` and braking probability `p`.
     pub fn solve(vmax: u32, c: f64, p: f64) -> Result<Comf, DomainError> {
-        check_density(c)?;
-        check_p(p)?;
-        if vmax == 0 || vmax > MAX_VMAX {
-            return Err(domain("vmax", vmax as f64, "1 <= vmax <= 20 for COMF"));
-        }
-        if p == 0.0 {
-            return Err(domain(
-                "p",
-                p,
-                "0 < p <= 1 for COMF (p = 0 is deterministic)",
-            ));
-        }
+        check(vmax, c, p)?;
         let vmax = vmax as usize;
         // Geometric start with the right mean: P(n) = c (1 − c)^n.
         let n_max = ((-16.0 * std::f64::consts::LN_10) / (1.0 - c).ln()).ceil() as usize + 4 * vmax;

@@ -81,6 +81,17 @@ pub enum Theory {
     /// NaSch `vmax = 1` on a ring of `length` sites with `vehicles` vehicles, exactly
     /// ([`finite_ring`]); `c` is then `vehicles / length`.
     ExactRing { length: u64, vehicles: u64, p: f64 },
+    /// Car-oriented mean field ([`comf`]), any `vmax ≤ 20`; gaps only.
+    Comf { p: f64 },
+}
+
+/// A theory's distribution and, where the theory gives them, its flux and jammed fraction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curve {
+    /// `P(x)`, `x = 0..=x_max`.
+    pub p: Vec<f64>,
+    pub flux: Option<f64>,
+    pub jammed_fraction: Option<f64>,
 }
 
 /// What a distribution is of.
@@ -90,6 +101,63 @@ pub enum Observable {
     Gap,
     /// Sites between a jammed vehicle and the next jammed vehicle ahead.
     JamDistance,
+}
+
+/// Whether `theory` is defined for `observable` at density `c` and `vmax`, without computing it
+/// (COMF is solved by iteration).
+pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Result<(), DomainError> {
+    match theory {
+        Theory::Comf { p } => {
+            if observable != Observable::Gap {
+                return Err(DomainError {
+                    parameter: "observable",
+                    value: f64::NAN,
+                    allowed: "COMF gives the gap distribution only",
+                });
+            }
+            comf::check(vmax, c, p)
+        }
+        _ => distribution(theory, observable, vmax, c, 0).map(|_| ()),
+    }
+}
+
+/// The distribution of `theory` for `x = 0..=x_max`, with its flux and jammed fraction.
+pub fn evaluate(
+    theory: Theory,
+    observable: Observable,
+    vmax: u32,
+    c: f64,
+    x_max: u64,
+) -> Result<Curve, DomainError> {
+    let scalars = match theory {
+        Theory::MeanField => None,
+        Theory::TwoCluster { p } => Some((
+            two_cluster::flux(c, p)?,
+            two_cluster::jammed_fraction(c, p)?,
+        )),
+        Theory::ExactRing {
+            length,
+            vehicles,
+            p,
+        } => {
+            let r = finite_ring::FiniteRing::new(length, vehicles, p)?;
+            Some((r.flux(), r.jammed_fraction()))
+        }
+        Theory::Comf { p } => {
+            check(theory, observable, vmax, c)?;
+            let m = comf::Comf::solve(vmax, c, p)?;
+            return Ok(Curve {
+                p: m.gap_distribution(x_max),
+                flux: Some(m.flux()),
+                jammed_fraction: Some(m.jammed_fraction()),
+            });
+        }
+    };
+    Ok(Curve {
+        p: distribution(theory, observable, vmax, c, x_max)?,
+        flux: scalars.map(|s| s.0),
+        jammed_fraction: scalars.map(|s| s.1),
+    })
 }
 
 /// `P(x)` for `x = 0..=x_max` of `theory` at density `c` (unused by [`Theory::ExactRing`], whose
@@ -134,5 +202,6 @@ pub fn distribution(
                 Observable::JamDistance => ring.jam_distance_distribution(x_max),
             })
         }
+        (Theory::Comf { .. }, _) => evaluate(theory, observable, vmax, c, x_max).map(|k| k.p),
     }
 }

@@ -107,6 +107,10 @@ impl TheoryCurve {
                         .into(),
                 )
             }
+            (TheoryName::Comf, ModelKind::Nasch, Some(p)) => Theory::Comf { p },
+            (TheoryName::Comf, _, _) => {
+                return Err("COMF is for the NaSch model (kind = \"nasch\")".into())
+            }
             (TheoryName::ExactRing, _, _) => {
                 return Err("the exact finite-ring results are for the NaSch model \
                             (kind = \"nasch\") with vmax = 1"
@@ -134,9 +138,8 @@ impl TheoryCurve {
             vehicles: ring.then_some(vehicles),
             computed,
         };
-        curve
-            .tabulate(observable, 0)
-            .map_err(|e| match (theory, e.parameter) {
+        nasch_theory::check(curve.computed, observable.theory(), vmax, curve.density).map_err(
+            |e| match (theory, e.parameter) {
                 (TheoryName::TwoCluster, "vmax") => format!(
                     "source = \"two_cluster\" needs vmax = 1, but this series has vmax = {vmax}: \
                      the 2-cluster results (Eqs. 12, 49-50) hold for vmax = 1 only"
@@ -145,11 +148,15 @@ impl TheoryCurve {
                     "source = \"exact_ring\" needs vmax = 1, but this series has vmax = {vmax}: \
                      the finite-ring stationary state is known exactly for vmax = 1 only"
                 ),
+                (TheoryName::Comf, "observable") => "source = \"comf\" is a gap distribution; \
+                     it needs figure.observable = \"gap\""
+                    .to_string(),
                 (TheoryName::MeanField, "observable") => "source = \"mean_field\" is a gap \
                      distribution (Eq. 2); it needs figure.observable = \"gap\""
                     .to_string(),
                 _ => e.to_string(),
-            })?;
+            },
+        )?;
         Ok(curve)
     }
 
@@ -181,7 +188,16 @@ impl TheoryCurve {
         observable: ObservableName,
         x_max: u64,
     ) -> Result<Vec<f64>, nasch_theory::DomainError> {
-        nasch_theory::distribution(
+        self.evaluate(observable, x_max).map(|c| c.p)
+    }
+
+    /// `P(x)` for `x = 0..=x_max`, with the flux and jammed fraction where the theory has them.
+    pub fn evaluate(
+        &self,
+        observable: ObservableName,
+        x_max: u64,
+    ) -> Result<nasch_theory::Curve, nasch_theory::DomainError> {
+        nasch_theory::evaluate(
             self.computed,
             observable.theory(),
             self.vmax,

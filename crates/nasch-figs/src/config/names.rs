@@ -76,6 +76,7 @@ pub enum SourceName {
     MeanField,
     TwoCluster,
     ExactRing,
+    Comf,
 }
 
 impl SourceName {
@@ -85,6 +86,7 @@ impl SourceName {
             SourceName::MeanField => "mean_field",
             SourceName::TwoCluster => "two_cluster",
             SourceName::ExactRing => "exact_ring",
+            SourceName::Comf => "comf",
         }
     }
 
@@ -95,6 +97,7 @@ impl SourceName {
             SourceName::MeanField => Some(TheoryName::MeanField),
             SourceName::TwoCluster => Some(TheoryName::TwoCluster),
             SourceName::ExactRing => Some(TheoryName::ExactRing),
+            SourceName::Comf => Some(TheoryName::Comf),
         }
     }
 }
@@ -109,6 +112,8 @@ pub enum TheoryName {
     TwoCluster,
     /// NaSch `vmax = 1` on the series' own finite ring, exactly.
     ExactRing,
+    /// Car-oriented mean field, NaSch with any `vmax`; gaps only.
+    Comf,
 }
 
 impl TheoryName {
@@ -117,6 +122,7 @@ impl TheoryName {
             TheoryName::MeanField => "mean_field",
             TheoryName::TwoCluster => "two_cluster",
             TheoryName::ExactRing => "exact_ring",
+            TheoryName::Comf => "comf",
         }
     }
 
@@ -131,6 +137,7 @@ impl TheoryName {
             TheoryName::MeanField => "mean field",
             TheoryName::TwoCluster => "2-cluster",
             TheoryName::ExactRing => "exact ring",
+            TheoryName::Comf => "COMF",
         }
     }
 }
