@@ -164,13 +164,7 @@ fn bad_configs_are_refused_with_file_line_field_and_nothing_is_written() {
     let out = dir.join("out");
     for (what, text, field, allowed) in bad_cases() {
         let cfg = write(&dir, "small.toml", &text);
-        let o = xtask(&[
-            "figures",
-            "--config",
-            cfg.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let o = figures(&cfg, &out);
         let err = stderr(&o);
         assert_eq!(
             o.status.code(),

@@ -37,15 +37,20 @@ pub fn scratch(name: &str) -> Scratch {
     Scratch(d)
 }
 
-/// `xtask figures --config cfg --out out`, which must succeed.
-pub fn figures_ok(cfg: &Path, out: &Path) {
-    let o = xtask(&[
+/// `xtask figures --config cfg --out out`.
+pub fn figures(cfg: &Path, out: &Path) -> Output {
+    xtask(&[
         "figures",
         "--config",
         cfg.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-    ]);
+    ])
+}
+
+/// `xtask figures --config cfg --out out`, which must succeed.
+pub fn figures_ok(cfg: &Path, out: &Path) {
+    let o = figures(cfg, out);
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
