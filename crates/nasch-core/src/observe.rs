@@ -8,6 +8,7 @@ use crate::{Histogram, Ring};
 pub(crate) struct Accumulator {
     pub gap: Histogram,
     pub jam: Histogram,
+    pub speed: Histogram,
     pub samples: u64,
     /// Σ over samples of the sites moved by all vehicles in the step before the sample.
     pub displacement: u128,
@@ -35,7 +36,10 @@ impl Accumulator {
         let mut last = 0u64;
         let mut jammed = 0u64;
         let mut speed_sum = 0u64;
+        // Speeds are u8: count them in a small array, then once into the histogram.
+        let mut speeds = [0u64; 256];
         for (&g, &v) in ring.gaps.iter().zip(&ring.speeds) {
+            speeds[v as usize] += 1;
             if v == 0 {
                 match first {
                     None => first = Some(x),
@@ -46,6 +50,9 @@ impl Accumulator {
             }
             speed_sum += v as u64;
             x += g as u64 + 1;
+        }
+        for (v, &n) in speeds.iter().enumerate().filter(|(_, &n)| n > 0) {
+            self.speed.add_count(v as u64, n);
         }
         if let Some(f) = first {
             // Around the ring back to the first jammed vehicle (L − 1 for a lone one).

@@ -15,6 +15,9 @@ pub struct RunResult {
     pub gap: Histogram,
     /// Distance-between-jams histogram: one count per speed-0 vehicle per sample.
     pub jam: Histogram,
+    /// Speed histogram: one count per vehicle per sample, the speed of its last move (for the
+    /// ASEP: 1 if it could hop, 0 if blocked).
+    pub speed: Histogram,
     /// Σ over samples of the sites moved by all vehicles in the sampled step.
     pub displacement: u128,
     /// Σ over samples of the number of speed-0 vehicles.
@@ -122,6 +125,7 @@ pub(crate) fn drive(
         samples: acc.samples,
         gap: acc.gap,
         jam: acc.jam,
+        speed: acc.speed,
         displacement: acc.displacement,
         jammed: acc.jammed,
         displacement_first_half: acc.displacement_first_half,

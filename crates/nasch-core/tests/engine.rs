@@ -346,3 +346,22 @@ fn jam_distances_of_a_hand_made_ring() {
     let r = run(&p).unwrap();
     assert_eq!(r.jam.count(9), 1);
 }
+
+#[test]
+fn speed_histogram_counts_every_vehicle_and_sums_to_the_displacement() {
+    for p in [
+        params(5, 0.5, 300, 40),
+        params(1, 0.3, 100, 50),
+        params(3, 0.0, 200, 150),
+    ] {
+        let r = run(&p).unwrap();
+        assert_eq!(r.speed.total(), r.samples * p.vehicles);
+        let moved: u128 = r.speed.iter().map(|(v, n)| v as u128 * n as u128).sum();
+        assert_eq!(
+            moved, r.displacement,
+            "the NaSch displacement is the sum of the speeds"
+        );
+        assert_eq!(r.speed.count(0) as u128, r.jammed, "speed 0 is jammed");
+        assert!(r.speed.iter().all(|(v, _)| v <= p.model.vmax() as u64));
+    }
+}

@@ -6,7 +6,7 @@
 //! machine without system fonts draws the same picture. Every drawing `Result` is checked; the
 //! bitmap is drawn in memory and encoded here, so nothing is written before drawing succeeded.
 
-use crate::config::{Marker, ObservableName, YScale};
+use crate::config::{LegendPosition, Marker, ObservableName, YScale};
 use crate::runner::{PanelResult, SeriesResult};
 use crate::Error;
 use plotters::coord::combinators::LogCoord;
@@ -135,6 +135,7 @@ where
     let (x_label, y_label) = match r.panel.observable {
         ObservableName::Gap => ("gap j (empty sites in front of a vehicle)", "P(j)"),
         ObservableName::JamDistance => ("distance k between successive jams (sites)", "P(k)"),
+        ObservableName::Speed => ("speed v (sites moved in the last step)", "P(v)"),
     };
     let mut chart = ChartBuilder::on(root)
         .caption(&r.panel.title, ("sans-serif", 22))
@@ -181,7 +182,7 @@ where
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(legend_position(r.panel.legend))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 15))
@@ -291,6 +292,19 @@ where
                 + PathElement::new(second.clone(), color.stroke_width(2))
         });
     Ok(())
+}
+
+fn legend_position(p: LegendPosition) -> SeriesLabelPosition {
+    match p {
+        LegendPosition::UpperLeft => SeriesLabelPosition::UpperLeft,
+        LegendPosition::UpperMiddle => SeriesLabelPosition::UpperMiddle,
+        LegendPosition::UpperRight => SeriesLabelPosition::UpperRight,
+        LegendPosition::MiddleLeft => SeriesLabelPosition::MiddleLeft,
+        LegendPosition::MiddleRight => SeriesLabelPosition::MiddleRight,
+        LegendPosition::LowerLeft => SeriesLabelPosition::LowerLeft,
+        LegendPosition::LowerMiddle => SeriesLabelPosition::LowerMiddle,
+        LegendPosition::LowerRight => SeriesLabelPosition::LowerRight,
+    }
 }
 
 fn points(s: &SeriesResult) -> impl Iterator<Item = (f64, f64)> + '_ {

@@ -280,6 +280,7 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
         .map(|r| match panel.observable {
             ObservableName::Gap => &r.gap,
             ObservableName::JamDistance => &r.jam,
+            ObservableName::Speed => &r.speed,
         })
         .collect();
     let points = histogram_estimates(&hists, panel.x_max);

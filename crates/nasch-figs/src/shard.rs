@@ -30,7 +30,8 @@ use std::path::{Path, PathBuf};
 /// The format a shard file declares.
 pub const FORMAT: &str = "nasch-shard";
 /// The version of the shard format this build writes and reads.
-pub const FORMAT_VERSION: u64 = 1;
+/// Version 2 added the speed histogram.
+pub const FORMAT_VERSION: u64 = 2;
 
 /// `I/N` of `--shard I/N`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -92,6 +93,7 @@ fn result_json(r: &RunResult) -> Value {
         "samples": r.samples,
         "gap": histogram_json(&r.gap),
         "jam": histogram_json(&r.jam),
+        "speed": histogram_json(&r.speed),
         "displacement": r.displacement.to_string(),
         "jammed": r.jammed.to_string(),
         "displacement_first_half": r.displacement_first_half.to_string(),
@@ -205,6 +207,7 @@ fn result_from(v: &Value) -> Result<RunResult, String> {
         samples: f.u64("samples")?,
         gap: f.histogram("gap")?,
         jam: f.histogram("jam")?,
+        speed: f.histogram("speed")?,
         displacement: f.u128("displacement")?,
         jammed: f.u128("jammed")?,
         displacement_first_half: f.u128("displacement_first_half")?,

@@ -101,6 +101,15 @@ pub enum Observable {
     Gap,
     /// Sites between a jammed vehicle and the next jammed vehicle ahead.
     JamDistance,
+    /// The speed of a vehicle's last move, `0..=vmax`.
+    Speed,
+}
+
+/// `values` on `0..=x_max`, zeros beyond their end.
+fn padded(values: &[f64], x_max: u64) -> Vec<f64> {
+    (0..=x_max as usize)
+        .map(|x| values.get(x).copied().unwrap_or(0.0))
+        .collect()
 }
 
 /// Whether `theory` is defined for `observable` at density `c` and `vmax`, without computing it
@@ -108,11 +117,11 @@ pub enum Observable {
 pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Result<(), DomainError> {
     match theory {
         Theory::Comf { p } => {
-            if observable != Observable::Gap {
+            if observable == Observable::JamDistance {
                 return Err(DomainError {
                     parameter: "observable",
                     value: f64::NAN,
-                    allowed: "COMF gives the gap distribution only",
+                    allowed: "COMF gives gap and speed distributions only",
                 });
             }
             comf::check(vmax, c, p)
@@ -146,8 +155,12 @@ pub fn evaluate(
         Theory::Comf { p } => {
             check(theory, observable, vmax, c)?;
             let m = comf::Comf::solve(vmax, c, p)?;
+            let p = match observable {
+                Observable::Speed => padded(m.speeds(), x_max),
+                _ => m.gap_distribution(x_max),
+            };
             return Ok(Curve {
-                p: m.gap_distribution(x_max),
+                p,
                 flux: Some(m.flux()),
                 jammed_fraction: Some(m.jammed_fraction()),
             });
@@ -173,11 +186,16 @@ pub fn distribution(
         (Theory::MeanField, Observable::Gap) => {
             (0..=x_max).map(|j| mean_field::gap(c, j)).collect()
         }
-        (Theory::MeanField, Observable::JamDistance) => Err(DomainError {
+        (Theory::MeanField, Observable::JamDistance | Observable::Speed) => Err(DomainError {
             parameter: "observable",
             value: f64::NAN,
             allowed: "the mean-field result (Eq. 2) is a gap distribution only",
         }),
+        (Theory::TwoCluster { p }, Observable::Speed) => {
+            check_two_cluster_vmax(vmax)?;
+            let jammed = two_cluster::jammed_fraction(c, p)?;
+            Ok(padded(&[jammed, 1.0 - jammed], x_max))
+        }
         (Theory::TwoCluster { p }, Observable::Gap) => {
             check_two_cluster_vmax(vmax)?;
             (0..=x_max).map(|j| two_cluster::gap(c, p, j)).collect()
@@ -200,6 +218,10 @@ pub fn distribution(
             Ok(match observable {
                 Observable::Gap => ring.gap_distribution(x_max),
                 Observable::JamDistance => ring.jam_distance_distribution(x_max),
+                Observable::Speed => {
+                    let jammed = ring.jammed_fraction();
+                    padded(&[jammed, 1.0 - jammed], x_max)
+                }
             })
         }
         (Theory::Comf { .. }, _) => evaluate(theory, observable, vmax, c, x_max).map(|k| k.p),

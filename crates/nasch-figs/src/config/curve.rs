@@ -148,8 +148,8 @@ impl TheoryCurve {
                     "source = \"exact_ring\" needs vmax = 1, but this series has vmax = {vmax}: \
                      the finite-ring stationary state is known exactly for vmax = 1 only"
                 ),
-                (TheoryName::Comf, "observable") => "source = \"comf\" is a gap distribution; \
-                     it needs figure.observable = \"gap\""
+                (TheoryName::Comf, "observable") => "source = \"comf\" gives gap and speed \
+                     distributions; it needs figure.observable = \"gap\" or \"speed\""
                     .to_string(),
                 (TheoryName::MeanField, "observable") => "source = \"mean_field\" is a gap \
                      distribution (Eq. 2); it needs figure.observable = \"gap\""

@@ -13,6 +13,7 @@
 //! | `figure.title` | built from the observable, model, `vmax` and `p` (see [`title`]) |
 //! | `figure.y_scale` | `"linear"` |
 //! | `figure.y_min` | `1e-5` (lower end of a log axis) |
+//! | `figure.legend` | `"upper_right"` (or `upper_left`, `upper_middle`, `middle_left`, `middle_right`, `lower_left`, `lower_middle`, `lower_right`) |
 //! | `model.kind` | `"nasch"` |
 //! | `run.length` | 10000 |
 //! | `run.warmup` | 10000 |
@@ -36,7 +37,9 @@ pub mod title;
 
 pub use curve::{McRun, ModelSpec, TheoryCurve};
 pub use expect::{Bound, Claim, Expectation, AGREE_SIGMAS, PEAK_SIGMAS};
-pub use names::{Marker, ModelKind, ObservableName, SourceName, TheoryName, YScale};
+pub use names::{
+    LegendPosition, Marker, ModelKind, ObservableName, SourceName, TheoryName, YScale,
+};
 pub use span::{ConfigError, Source};
 
 use serde::Serialize;
@@ -145,6 +148,7 @@ pub struct Panel {
     pub x_max: u64,
     pub y_scale: YScale,
     pub y_min: f64,
+    pub legend: LegendPosition,
     pub run: RunConfig,
     pub series: Vec<Series>,
     pub expect: Vec<Expectation>,
@@ -195,6 +199,7 @@ impl Panel {
             x_max: *f.x_max.get_ref(),
             y_scale: f.y_scale.unwrap_or(YScale::Linear),
             y_min: run::y_min(&src, f.y_min.as_ref())?,
+            legend: f.legend.unwrap_or(LegendPosition::UpperRight),
             run,
             series,
             expect: Vec::new(),

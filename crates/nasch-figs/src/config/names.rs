@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 pub enum ObservableName {
     Gap,
     JamDistance,
+    Speed,
 }
 
 impl ObservableName {
@@ -15,6 +16,7 @@ impl ObservableName {
         match self {
             ObservableName::Gap => nasch_theory::Observable::Gap,
             ObservableName::JamDistance => nasch_theory::Observable::JamDistance,
+            ObservableName::Speed => nasch_theory::Observable::Speed,
         }
     }
 
@@ -22,6 +24,7 @@ impl ObservableName {
         match self {
             ObservableName::Gap => "gap",
             ObservableName::JamDistance => "jam_distance",
+            ObservableName::Speed => "speed",
         }
     }
 
@@ -30,6 +33,7 @@ impl ObservableName {
         match self {
             ObservableName::Gap => "Distance-headway distribution",
             ObservableName::JamDistance => "Distance between jams",
+            ObservableName::Speed => "Speed distribution",
         }
     }
 }
@@ -40,6 +44,20 @@ impl ObservableName {
 pub enum YScale {
     Linear,
     Log,
+}
+
+/// `figure.legend`: where the legend box goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LegendPosition {
+    UpperLeft,
+    UpperMiddle,
+    UpperRight,
+    MiddleLeft,
+    MiddleRight,
+    LowerLeft,
+    LowerMiddle,
+    LowerRight,
 }
 
 /// `model.kind` / `series.kind`.

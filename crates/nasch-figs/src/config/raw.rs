@@ -1,7 +1,7 @@
 //! The config schema as serde reads it: syntax, unknown keys, types and required keys. Every
 //! value keeps its span so that validation can point at it.
 
-use super::names::{Marker, ModelKind, ObservableName, SourceName, YScale};
+use super::names::{LegendPosition, Marker, ModelKind, ObservableName, SourceName, YScale};
 use serde::Deserialize;
 use toml::Spanned;
 
@@ -26,6 +26,7 @@ pub(super) struct RawFigure {
     pub x_max: Spanned<u64>,
     pub y_scale: Option<YScale>,
     pub y_min: Option<Spanned<f64>>,
+    pub legend: Option<LegendPosition>,
 }
 
 #[derive(Deserialize, Default)]
