@@ -34,9 +34,8 @@ impl Accumulator {
         let mut x = 0u64;
         let mut first = None;
         let mut last = 0u64;
-        let mut jammed = 0u64;
-        let mut speed_sum = 0u64;
-        // Speeds are u8: count them in a small array, then once into the histogram.
+        // Speeds are u8: count them in a small array; the jammed count and the sum of the
+        // speeds follow from it.
         let mut speeds = [0u64; 256];
         for (&g, &v) in ring.gaps.iter().zip(&ring.speeds) {
             speeds[v as usize] += 1;
@@ -46,12 +45,13 @@ impl Accumulator {
                     Some(_) => self.jam.add(x - last - 1),
                 }
                 last = x;
-                jammed += 1;
             }
-            speed_sum += v as u64;
             x += g as u64 + 1;
         }
+        let jammed = speeds[0];
+        let mut speed_sum = 0u64;
         for (v, &n) in speeds.iter().enumerate().filter(|(_, &n)| n > 0) {
+            speed_sum += v as u64 * n;
             self.speed.add_count(v as u64, n);
         }
         if let Some(f) = first {

@@ -25,37 +25,35 @@ fn same_point(mc: &SeriesResult, th: &SeriesResult) -> bool {
         && mc.series.model_columns() == th.series.model_columns()
 }
 
-/// The rows of `results`, in panel and series order.
-pub fn rows(results: &[PanelResult]) -> Vec<Row> {
+/// The rows of one panel, in series order.
+pub fn rows(r: &PanelResult) -> Vec<Row> {
     let mut out = Vec::new();
-    for r in results {
-        for th in r.series.iter().filter(|s| !s.series.is_mc()) {
-            let Some(mc) = r
-                .series
-                .iter()
-                .find(|s| s.series.is_mc() && same_point(s, th))
-            else {
-                continue;
-            };
-            let Some(summary) = &mc.mc else { continue };
-            let curve: Vec<f64> = th.points.iter().map(|e| e.mean).collect();
-            let per: Vec<f64> = mc
-                .per_replica
-                .iter()
-                .map(|v| total_variation(v, &curve))
-                .collect();
-            let (_, vmax, p) = th.series.model_columns();
-            out.push(Row {
-                panel: r.panel.id.clone(),
-                theory: th.series.source_name(),
-                density: mc.series.density(),
-                vmax,
-                p,
-                flux_mc: summary.flux,
-                flux_theory: th.theory_flux,
-                tv: Estimate::from_replicas(&per),
-            });
-        }
+    for th in r.series.iter().filter(|s| !s.series.is_mc()) {
+        let Some(mc) = r
+            .series
+            .iter()
+            .find(|s| s.series.is_mc() && same_point(s, th))
+        else {
+            continue;
+        };
+        let Some(summary) = &mc.mc else { continue };
+        let curve: Vec<f64> = th.points.iter().map(|e| e.mean).collect();
+        let per: Vec<f64> = mc
+            .per_replica
+            .iter()
+            .map(|v| total_variation(v, &curve))
+            .collect();
+        let (_, vmax, p) = th.series.model_columns();
+        out.push(Row {
+            panel: r.panel.id.clone(),
+            theory: th.series.source_name(),
+            density: mc.series.density(),
+            vmax,
+            p,
+            flux_mc: summary.flux,
+            flux_theory: th.theory_flux,
+            tv: Estimate::from_replicas(&per),
+        });
     }
     out
 }

@@ -431,7 +431,7 @@ fn figures(opts: &Options, root: &Path, status: &mut Status) {
             Ok(r) => {
                 println!("{}", summary_line(&r, &dir));
                 rows.push((r.panel.id.clone(), r.wall_time_s));
-                accuracy.extend(crate::accuracy::rows(std::slice::from_ref(&r)));
+                accuracy.extend(crate::accuracy::rows(&r));
             }
             Err(e) => status.fail(e.in_panel(&panel.id)),
         }

@@ -149,8 +149,18 @@ pub fn evaluate(
             vehicles,
             p,
         } => {
+            check_two_cluster_vmax(vmax)?;
             let r = finite_ring::FiniteRing::new(length, vehicles, p)?;
-            Some((r.flux(), r.jammed_fraction()))
+            let jammed = r.jammed_fraction();
+            return Ok(Curve {
+                p: match observable {
+                    Observable::Gap => r.gap_distribution(x_max),
+                    Observable::JamDistance => r.jam_distance_distribution(x_max),
+                    Observable::Speed => padded(&[jammed, 1.0 - jammed], x_max),
+                },
+                flux: Some(r.flux()),
+                jammed_fraction: Some(jammed),
+            });
         }
         Theory::Comf { p } => {
             check(theory, observable, vmax, c)?;
@@ -205,25 +215,7 @@ pub fn distribution(
             let d = jams::JamDistance::new(c, p)?;
             Ok((0..=x_max).map(|k| d.probability(k)).collect())
         }
-        (
-            Theory::ExactRing {
-                length,
-                vehicles,
-                p,
-            },
-            observable,
-        ) => {
-            check_two_cluster_vmax(vmax)?;
-            let ring = finite_ring::FiniteRing::new(length, vehicles, p)?;
-            Ok(match observable {
-                Observable::Gap => ring.gap_distribution(x_max),
-                Observable::JamDistance => ring.jam_distance_distribution(x_max),
-                Observable::Speed => {
-                    let jammed = ring.jammed_fraction();
-                    padded(&[jammed, 1.0 - jammed], x_max)
-                }
-            })
-        }
+        (Theory::ExactRing { .. }, _) => evaluate(theory, observable, vmax, c, x_max).map(|k| k.p),
         (Theory::Comf { .. }, _) => evaluate(theory, observable, vmax, c, x_max).map(|k| k.p),
     }
 }

@@ -72,6 +72,16 @@ pub enum SeriesSource {
     Theory(TheoryCurve),
 }
 
+impl SeriesSource {
+    /// `(model, vmax, p)` of a run, or the model a theory curve stands for.
+    pub fn model_columns(&self) -> (ModelKind, u32, Option<f64>) {
+        match self {
+            SeriesSource::MonteCarlo(m) => (m.model.kind(), m.model.vmax(), m.model.p()),
+            SeriesSource::Theory(t) => (t.model, t.vmax, t.p),
+        }
+    }
+}
+
 /// One curve of a panel, every parameter resolved.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Series {
@@ -124,10 +134,7 @@ impl Series {
 
     /// `(model, vmax, p)` the series is for, as written in the CSV.
     pub fn model_columns(&self) -> (ModelKind, u32, Option<f64>) {
-        match &self.source {
-            SeriesSource::MonteCarlo(m) => (m.model.kind(), m.model.vmax(), m.model.p()),
-            SeriesSource::Theory(t) => (t.model, t.vmax, t.p),
-        }
+        self.source.model_columns()
     }
 
     /// `"mc"` or the theory's config name.

@@ -211,21 +211,20 @@ impl Ctx<'_> {
         let Some(theory) = m.source.theory() else {
             return self.mc_run(m).map(SeriesSource::MonteCarlo);
         };
-        let finite = !theory.infinite_ring();
-        for (v, key) in [(&r.length, "length"), (&r.steps, "steps")] {
-            match v {
-                Some(v) if key == "steps" || !finite => {
-                    return Err(self.src.at(
-                        v,
-                        self.field(key),
-                        format!(
-                            "a theory curve has no {key} (only exact_ring has a length); \
-                             remove the key"
-                        ),
-                    ))
-                }
-                _ => {}
-            }
+        // Only an exact finite-ring curve has a ring; no theory curve has measured steps.
+        let extra = [
+            (&r.steps, "steps", true),
+            (&r.length, "length", theory.infinite_ring()),
+        ];
+        if let Some((Some(v), key, _)) = extra.into_iter().find(|(v, _, bad)| v.is_some() && *bad) {
+            return Err(self.src.at(
+                v,
+                self.field(key),
+                format!(
+                    "a theory curve has no {key} (only exact_ring has a length); \
+                     remove the key"
+                ),
+            ));
         }
         let length = match &r.length {
             Some(v) => check_length(self.src, v, &self.field("length"))?,

@@ -163,10 +163,7 @@ pub(super) fn default_label(
     panel_has_theory: bool,
 ) -> String {
     let mut tags = Vec::new();
-    let (_, vmax, p) = match source {
-        SeriesSource::MonteCarlo(m) => (m.model.kind(), m.model.vmax(), m.model.p()),
-        SeriesSource::Theory(t) => (t.model, t.vmax, t.p),
-    };
+    let (_, vmax, p) = source.model_columns();
     let source_tag = match source {
         SeriesSource::MonteCarlo(_) if kind == ModelKind::Asep && panel_has_theory => {
             Some("ASEP MC")
