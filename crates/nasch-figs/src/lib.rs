@@ -2,7 +2,8 @@
 //!
 //! Data flow, one way only: a config file ([`config`]) is validated into a [`config::Panel`];
 //! [`runner`] runs its Monte Carlo series on `nasch-core` and tabulates its theory series from
-//! `nasch-theory`; [`output`] writes the CSV and JSON, [`plot`] the PNG and SVG; [`checks`]
+//! `nasch-theory`; for a sweep panel [`sweep`] reduces the grid points to flux maxima and peak
+//! counts; [`output`] writes the CSV and JSON, [`plot`] the PNG and SVG; [`checks`]
 //! evaluates the panel's `[[expect]]` claims on the same data; [`readme`] rewrites generated
 //! Markdown blocks. [`cli`] is the command line (`cargo xtask figures | check | bench`) and the
 //! only place that prints. Every fallible function returns the one [`Error`] type.
@@ -28,5 +29,6 @@ pub mod readme;
 pub mod runner;
 pub mod shard;
 pub mod slurm;
+pub mod sweep;
 
 pub use error::{exit_code, Error};

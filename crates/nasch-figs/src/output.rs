@@ -63,11 +63,21 @@ pub fn prepare_dir(dir: &Path) -> Result<(), Error> {
 /// Renders and writes one panel's four files; nothing is renamed into place unless all four
 /// were produced.
 pub fn write_panel(r: &PanelResult, dir: &Path) -> Result<Vec<PathBuf>, Error> {
-    let (png, svg) = crate::plot::render(r)?;
     let commit = git_commit();
+    let (png, svg, csv, json) = match crate::sweep::analyse(r) {
+        Some(sw) => {
+            let (png, svg) = crate::plot::sweep::render(r, &sw)?;
+            let json = sweep_json(r, &sw, commit.as_deref());
+            (png, svg, sweep_csv(r, &sw), json)
+        }
+        None => {
+            let (png, svg) = crate::plot::render(r)?;
+            (png, svg, csv(r), json(r, commit.as_deref()))
+        }
+    };
     let files = [
-        ("csv", csv(r).into_bytes()),
-        ("json", json(r, commit.as_deref()).into_bytes()),
+        ("csv", csv.into_bytes()),
+        ("json", json.into_bytes()),
         ("svg", svg.into_bytes()),
         ("png", png),
     ];
@@ -167,6 +177,125 @@ fn series_json(i: usize, s: &crate::runner::SeriesResult) -> Value {
             json!(m.max_rel_stderr.map(|(e, x)| json!({"value": e, "x": x})));
     }
     v
+}
+
+/// The CSV header of a sweep panel, in order.
+pub const SWEEP_CSV_HEADER: &str = "model,vmax,p,density,length,vehicles,flux,flux_stderr,\
+jammed_fraction,jammed_fraction_stderr,peaks,peak_positions,second_peak_x,\
+second_peak_prominence,second_peak_prominence_stderr,flux_drift,flux_drift_stderr,\
+exact_ring_flux";
+
+/// One row per grid point, in grid order. `peaks` counts the significant peaks of the gap
+/// distribution in `0..=x_max`; `peak_positions` lists them (`;`-separated). The second peak is
+/// the local maximum second in prominence, significant or not (empty if there is one maximum),
+/// its prominence the height above the dip that separates it from the higher peak: a continuous
+/// measure of how close the point is to having two peaks. `flux_drift` is the flux of the second
+/// half of the measurement minus the first (consistent with 0 if the warm-up sufficed).
+/// `exact_ring_flux` is the exact flux of the point's own ring for NaSch `vmax = 1`.
+pub fn sweep_csv(r: &PanelResult, sw: &crate::sweep::SweepResult) -> String {
+    let mut out = String::from(SWEEP_CSV_HEADER);
+    out.push('\n');
+    for pt in &sw.points {
+        let s = &r.series[pt.series].series;
+        let opt = |x: Option<String>| x.unwrap_or_default();
+        let second = pt.second.as_ref();
+        let exact = match (pt.kind, pt.vmax, pt.p, s.vehicles()) {
+            (crate::config::ModelKind::Nasch, 1, Some(p), Some(n)) => {
+                nasch_theory::finite_ring::FiniteRing::new(pt.length, n, p)
+                    .ok()
+                    .map(|f| f.flux().to_string())
+            }
+            _ => None,
+        };
+        let positions: Vec<String> = pt.peaks.iter().map(|x| x.to_string()).collect();
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            pt.kind.as_str(),
+            pt.vmax,
+            opt(pt.p.map(|p| p.to_string())),
+            pt.density,
+            pt.length,
+            opt(s.vehicles().map(|n| n.to_string())),
+            pt.flux.mean,
+            pt.flux.stderr,
+            pt.jammed_fraction.mean,
+            pt.jammed_fraction.stderr,
+            pt.peaks.len(),
+            positions.join(";"),
+            opt(second.map(|k| k.x.to_string())),
+            opt(second.map(|k| k.prominence.to_string())),
+            opt(second.map(|k| k.prominence_err.to_string())),
+            pt.flux_drift.mean,
+            pt.flux_drift.stderr,
+            opt(exact),
+        );
+    }
+    out
+}
+
+/// A sweep panel's JSON: the config (its grid, not one entry per point), each curve's flux
+/// maximum, and how the run went.
+pub fn sweep_json(r: &PanelResult, sw: &crate::sweep::SweepResult, commit: Option<&str>) -> String {
+    let mut config = serde_json::to_value(&r.panel).expect("the panel serialises");
+    if let Some(c) = config.as_object_mut() {
+        c.remove("series");
+    }
+    let curves: Vec<Value> = sw
+        .curves
+        .iter()
+        .map(|c| {
+            let mut v = json!({
+                "label": c.label(),
+                "model": c.kind.as_str(),
+                "vmax": c.vmax,
+                "p": c.p,
+                "grid_points": c.points.len(),
+            });
+            match &c.maximum {
+                Ok(m) => {
+                    v["c_m"] = estimate(&m.c_m);
+                    v["j_max"] = estimate(&m.j_max);
+                    v["fit_window"] = json!([m.window.0, m.window.1]);
+                    v["fit_chi2_per_dof"] = json!(m.chi2_per_dof);
+                }
+                Err(why) => v["no_maximum"] = json!(why),
+            }
+            let two: Vec<f64> = c
+                .points
+                .iter()
+                .map(|&i| &sw.points[i])
+                .filter(|pt| pt.coexists())
+                .map(|pt| pt.density)
+                .collect();
+            v["coexistence_densities"] = json!(two);
+            v
+        })
+        .collect();
+    let car_updates: u128 = r
+        .series
+        .iter()
+        .filter_map(|s| s.mc.as_ref())
+        .map(|m| m.car_updates)
+        .sum();
+    let doc = json!({
+        "config": config,
+        "config_file": r.panel.path.display().to_string(),
+        "random_streams": "ChaCha8Rng::seed_from_u64(run.seed) with set_stream(grid_point << 32 | replica); grid points in the CSV's row order",
+        "flux_maximum_estimator": "vertex of the weighted least-squares parabola through the largest flux and fit_half_width grid points either side; errors by the delta method from the fit covariance",
+        "grid_points": sw.points.len(),
+        "car_updates": car_updates.to_string(),
+        "curves": curves,
+        "nasch_version": env!("CARGO_PKG_VERSION"),
+        "run_info": {
+            "git_commit": commit,
+            "wall_time_s": r.wall_time_s,
+            "threads": r.threads,
+        },
+    });
+    let mut s = serde_json::to_string_pretty(&doc).expect("JSON values serialise");
+    s.push('\n');
+    s
 }
 
 /// The JSON metadata. Everything except `run_info` is a function of the config and seed.

@@ -367,3 +367,109 @@ pub fn differs_more_at_lower_density(r: &PanelResult, e: &Expectation, t: Theory
         details: parts.join("; "),
     }
 }
+
+/// Whether the significant peaks of a gap distribution show coexistence: one at `j = 0` (the
+/// jammed vehicles) and another at some `j > 0` (the free-flowing ones).
+pub fn coexists(significant: &[u64]) -> bool {
+    significant.contains(&0) && significant.len() >= 2
+}
+
+/// `coexistence = true | false`.
+pub fn coexistence(s: &SeriesResult, expected: bool, sigmas: f64) -> Outcome {
+    let ps = peaks(s, sigmas);
+    let sig = significant(&ps);
+    Outcome {
+        passed: coexists(&sig) == expected,
+        summary: format!(
+            "{}: coexistence = {expected} (significant peaks at 0 and j > 0): peaks at x = {:?}",
+            name(s),
+            sig
+        ),
+        details: fmt_peaks(&ps),
+    }
+}
+
+/// `coexistence_somewhere = true | false`, over the expectation's series.
+pub fn coexistence_somewhere(r: &PanelResult, e: &Expectation, expected: bool) -> Outcome {
+    let with: Vec<String> = e
+        .series
+        .iter()
+        .filter(|&&j| coexists(&significant(&peaks(&r.series[j], e.sigmas))))
+        .map(|&j| r.series[j].series.density().to_string())
+        .collect();
+    Outcome {
+        passed: with.is_empty() != expected,
+        summary: format!(
+            "{} series (c = {} … {}): coexistence_somewhere = {expected}: two-peak densities {}",
+            e.series.len(),
+            r.series[e.series[0]].series.density(),
+            r.series[e.series[e.series.len() - 1]].series.density(),
+            if with.is_empty() {
+                "none".to_string()
+            } else {
+                format!("c = {}", with.join(", "))
+            }
+        ),
+        details: String::new(),
+    }
+}
+
+/// Family-wise false-alarm probability of `flux_agrees_with` when `sigmas` is not given: each
+/// of `n` points is allowed the Student-t deviation with tail `FLUX_FAMILY_ALPHA / n`.
+pub const FLUX_FAMILY_ALPHA: f64 = 1e-4;
+
+/// `flux_agrees_with = theory`, over the expectation's series: each Monte Carlo flux equals the
+/// theory's at its density (and ring, for `exact_ring`).
+pub fn flux_agrees_with(r: &PanelResult, e: &Expectation, t: TheoryName) -> Outcome {
+    let n = e.series.len();
+    let mut worst = (f64::NAN, 0.0f64);
+    let mut bad = Vec::new();
+    let mut threshold = e.sigmas;
+    for &j in &e.series {
+        let s = &r.series[j];
+        let (Some(run), Some(mc)) = (s.series.mc(), s.mc.as_ref()) else {
+            return Outcome::failed(format!("{}: not a Monte Carlo series", name(s)));
+        };
+        let theory = TheoryCurve::for_run(t, r.panel.observable, run)
+            .and_then(|c| c.evaluate(r.panel.observable, 0).map_err(|e| e.to_string()))
+            .and_then(|c| c.flux.ok_or_else(|| format!("{} gives no flux", t.as_str())));
+        let tv = match theory {
+            Ok(v) => v,
+            Err(why) => return Outcome::failed(format!("{}: {why}", name(s))),
+        };
+        if e.sigmas == 0.0 {
+            let nu = r.panel.run.replicas as f64 - 1.0;
+            threshold = super::student::two_sided_quantile(FLUX_FAMILY_ALPHA / n as f64, nu);
+        }
+        let allowance = if t.infinite_ring() {
+            1.0 / run.length as f64
+        } else {
+            0.0
+        };
+        let d = (mc.flux.mean - tv).abs();
+        let z = d / mc.flux.stderr;
+        if !(z <= worst.1) {
+            worst = (s.series.density(), z);
+        }
+        if !(d <= threshold * mc.flux.stderr + allowance) {
+            bad.push(format!(
+                "c = {}: MC {:.6} ± {:.6}, theory {tv:.6} ({z:.1}σ)",
+                s.series.density(),
+                mc.flux.mean,
+                mc.flux.stderr
+            ));
+        }
+    }
+    let slack = if t.infinite_ring() { " + 1/L" } else { "" };
+    Outcome {
+        passed: bad.is_empty(),
+        summary: format!(
+            "{n} series: flux_agrees_with = {} within {threshold:.2}σ{slack} each (largest \
+             deviation {:.1}σ at c = {})",
+            t.as_str(),
+            worst.1,
+            worst.0
+        ),
+        details: bad.join("; "),
+    }
+}

@@ -54,6 +54,7 @@
 pub mod claims;
 pub mod peaks;
 pub mod report;
+pub mod student;
 
 pub use crate::config::{AGREE_SIGMAS, PEAK_SIGMAS};
 pub use claims::total_variation;
@@ -100,6 +101,9 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
         Claim::IncreasingAt(x) => claims::increasing_at(r, e, *x),
         Claim::OuterPeakDecreasing => claims::outer_peak_decreasing(r, e),
         Claim::DiffersMoreAtLowerDensity(t) => claims::differs_more_at_lower_density(r, e, *t),
+        Claim::Coexistence(b) => claims::coexistence(one, *b, e.sigmas),
+        Claim::CoexistenceSomewhere(b) => claims::coexistence_somewhere(r, e, *b),
+        Claim::FluxAgreesWith(t) => claims::flux_agrees_with(r, e, *t),
     }
 }
 

@@ -40,6 +40,9 @@ pub enum Claim {
     OuterPeakDecreasing,
     DiffersMoreAtLowerDensity(TheoryName),
     Stationary,
+    Coexistence(bool),
+    CoexistenceSomewhere(bool),
+    FluxAgreesWith(TheoryName),
 }
 
 impl Claim {
@@ -53,11 +56,20 @@ impl Claim {
         )
     }
 
+    /// A claim about the selected series taken together (orderings included): one expectation
+    /// for all of them.
+    pub fn is_together(&self) -> bool {
+        self.is_ordering() || matches!(self, Claim::CoexistenceSomewhere(_) | Claim::FluxAgreesWith(_))
+    }
+
     /// A claim that only Monte Carlo data can satisfy.
     fn mc_only(&self) -> bool {
         matches!(
             self,
-            Claim::AgreesWith(_) | Claim::DiffersMoreAtLowerDensity(_) | Claim::Stationary
+            Claim::AgreesWith(_)
+                | Claim::DiffersMoreAtLowerDensity(_)
+                | Claim::Stationary
+                | Claim::FluxAgreesWith(_)
         )
     }
 
@@ -138,13 +150,36 @@ impl Table<'_> {
         }
     }
 
-    /// `series = …` resolved to indices; `None` when the table selects nothing explicitly.
+    /// Whether series `j` has the `vmax` and `p` the table selects (every series if it names
+    /// neither).
+    fn in_filter(&self, j: usize) -> bool {
+        let (_, vmax, p) = self.panel.series[j].model_columns();
+        self.r.vmax.as_ref().is_none_or(|v| *v.get_ref() == vmax as u64)
+            && self.r.p.as_ref().is_none_or(|q| p == Some(*q.get_ref()))
+    }
+
+    /// `series = …`, `vmax = …` and `p = …` resolved to indices; `None` when the table selects
+    /// nothing explicitly.
     fn selection(&self) -> Result<Option<Vec<usize>>, ConfigError> {
+        let filtered = self.r.vmax.is_some() || self.r.p.is_some();
         let Some(v) = &self.r.series else {
-            return Ok(None);
+            if !filtered {
+                return Ok(None);
+            }
+            let all: Vec<usize> = (0..self.panel.series.len())
+                .filter(|&j| self.in_filter(j))
+                .collect();
+            if all.is_empty() {
+                let key = if self.r.vmax.is_some() { "vmax" } else { "p" };
+                return Err(self.error(key, "no series has the vmax and p selected"));
+            }
+            return Ok(Some(all));
         };
         let at = v.span().start;
-        let one = |x: &toml::Value| select(self.src, x, at, self.panel, &self.field("series"));
+        let keep = |j: usize| self.in_filter(j);
+        let one = |x: &toml::Value| {
+            select(self.src, x, at, self.panel, &keep, &self.field("series"))
+        };
         match v.get_ref() {
             toml::Value::Array(items) => items.iter().map(one).collect::<Result<_, _>>(),
             x => one(x).map(|j| vec![j]),
@@ -189,6 +224,20 @@ impl Table<'_> {
         let mut claims: Vec<(Claim, &'static str)> = Vec::new();
         let mut push = |c: Option<Claim>, key| claims.extend(c.map(|c| (c, key)));
         push(r.peaks.map(|n| Claim::Peaks(n as usize)), "peaks");
+        push(r.coexistence.map(Claim::Coexistence), "coexistence");
+        push(
+            r.coexistence_somewhere.map(Claim::CoexistenceSomewhere),
+            "coexistence_somewhere",
+        );
+        let flux = r.flux_agrees_with.map(|t| match t {
+            SourceName::MeanField => Err(self.error(
+                "flux_agrees_with",
+                "the mean-field result (Eq. 2) is a gap distribution with no flux; name \
+                 \"exact_ring\", \"two_cluster\" or \"comf\"",
+            )),
+            t => self.theory(t, "flux_agrees_with"),
+        });
+        push(flux.transpose()?.map(Claim::FluxAgreesWith), "flux_agrees_with");
         push(r.peak_at.map(Claim::PeakAt), "peak_at");
         push(r.mode_at.map(Claim::ModeAt), "mode_at");
         push(r.mode_at_least.map(Claim::ModeAtLeast), "mode_at_least");
@@ -229,8 +278,9 @@ impl Table<'_> {
                 Some(self.start),
                 format!("expect[{}]", self.i),
                 "no claim: give one of peaks, peak_at, mode_at, mode_at_least, mode_at_most, \
-                 mass_below, mass_at, agrees_with, stationary, increasing_at, \
-                 outer_peak_decreasing, differs_more_at_lower_density",
+                 mass_below, mass_at, agrees_with, flux_agrees_with, stationary, \
+                 increasing_at, outer_peak_decreasing, differs_more_at_lower_density, \
+                 coexistence, coexistence_somewhere",
             ));
         }
         Ok(claims)
@@ -274,13 +324,14 @@ impl Table<'_> {
             return Err(self.error(key, "no series to check"));
         }
         self.check_theory(&claim, key, &series)?;
-        let sigmas = sigmas.unwrap_or(if matches!(claim, Claim::AgreesWith(_)) {
-            AGREE_SIGMAS
-        } else {
-            PEAK_SIGMAS
+        let sigmas = sigmas.unwrap_or(match claim {
+            Claim::AgreesWith(_) => AGREE_SIGMAS,
+            // Set from the family-wise error rate and the replicas at evaluation (0: not given).
+            Claim::FluxAgreesWith(_) => 0.0,
+            _ => PEAK_SIGMAS,
         });
         let line = self.src.line(self.start);
-        if !claim.is_ordering() {
+        if !claim.is_together() {
             return Ok(series
                 .into_iter()
                 .map(|j| Expectation {
@@ -291,7 +342,7 @@ impl Table<'_> {
                 })
                 .collect());
         }
-        if series.len() < 2 {
+        if claim.is_ordering() && series.len() < 2 {
             return Err(self.error(key, "an ordering needs at least two series"));
         }
         let mut sorted = series;
@@ -315,6 +366,7 @@ impl Table<'_> {
             let Some(run) = s.mc() else { continue };
             let curve = match *claim {
                 Claim::AgreesWith(t) => TheoryCurve::for_run(t, self.panel.observable, run),
+                Claim::FluxAgreesWith(t) => TheoryCurve::for_run(t, self.panel.observable, run),
                 Claim::DiffersMoreAtLowerDensity(t) => {
                     TheoryCurve::at_vmax_1(t, self.panel.observable, run)
                 }
@@ -332,23 +384,26 @@ fn select(
     value: &toml::Value,
     at: usize,
     panel: &Panel,
+    keep: &dyn Fn(usize) -> bool,
     field: &str,
 ) -> Result<usize, ConfigError> {
     let labels = || {
-        panel
-            .series
-            .iter()
-            .map(|s| format!("\"{}\"", s.label))
-            .collect::<Vec<_>>()
-            .join(", ")
+        let all: Vec<String> = (0..panel.series.len())
+            .filter(|&j| keep(j))
+            .map(|j| format!("\"{}\"", panel.series[j].label))
+            .collect();
+        // A sweep has hundreds of points: name the first few.
+        if all.len() > 12 {
+            format!("{}, … ({} in all)", all[..12].join(", "), all.len())
+        } else {
+            all.join(", ")
+        }
     };
     let err = |m: String| src.error(Some(at), field, m);
     let c = match value {
         toml::Value::String(l) => {
-            return panel
-                .series
-                .iter()
-                .position(|s| &s.label == l)
+            return (0..panel.series.len())
+                .find(|&j| keep(j) && &panel.series[j].label == l)
                 .ok_or_else(|| {
                     err(format!(
                         "no series is labelled \"{l}\"; the labels are {}",
@@ -366,7 +421,7 @@ fn select(
         }
     };
     let matching: Vec<usize> = (0..panel.series.len())
-        .filter(|&i| (panel.series[i].density_requested - c).abs() < 1e-12)
+        .filter(|&i| keep(i) && (panel.series[i].density_requested - c).abs() < 1e-12)
         .collect();
     let mc: Vec<usize> = matching
         .iter()

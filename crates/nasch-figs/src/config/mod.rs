@@ -33,13 +33,15 @@ mod raw;
 mod run;
 mod series;
 mod span;
+pub mod sweep;
 pub mod title;
 
 pub use curve::{McRun, ModelSpec, TheoryCurve};
 pub use expect::{Bound, Claim, Expectation, AGREE_SIGMAS, PEAK_SIGMAS};
 pub use names::{
-    LegendPosition, Marker, ModelKind, ObservableName, SourceName, TheoryName, YScale,
+    LegendPosition, Marker, ModelKind, ObservableName, SourceName, SweepPlot, TheoryName, YScale,
 };
+pub use sweep::{Grid, Sweep};
 pub use span::{ConfigError, Source};
 
 use serde::Serialize;
@@ -158,6 +160,9 @@ pub struct Panel {
     pub legend: LegendPosition,
     pub run: RunConfig,
     pub series: Vec<Series>,
+    /// A sweep panel's plot and grids (its series are the grid points); `None` for a panel of
+    /// distributions.
+    pub sweep: Option<Sweep>,
     pub expect: Vec<Expectation>,
     /// The config file, and its text (shard files carry it, so that a merge rebuilds the panel).
     #[serde(skip)]
@@ -197,8 +202,10 @@ impl Panel {
         let f = &raw.figure;
         let id = run::figure_id(&src, &f.id)?;
         let (defaults, run) = run::model_and_run(&src, &raw)?;
-        let series = series::all(&src, &raw, &defaults)?;
-        let title = title::panel_title(&src, f.title.as_ref(), f.observable, &defaults, &series)?;
+        let (series, grids) = series::all(&src, &raw, &defaults)?;
+        let sweep = sweep::sweep_spec(&src, &raw, grids)?;
+        let what = sweep.as_ref().map_or(f.observable.title(), |s| s.plot.title());
+        let title = title::panel_title(&src, f.title.as_ref(), what, &defaults, &series)?;
         let mut panel = Panel {
             id,
             title,
@@ -209,6 +216,7 @@ impl Panel {
             legend: f.legend.unwrap_or(LegendPosition::UpperRight),
             run,
             series,
+            sweep,
             expect: Vec::new(),
             path: src.path.to_path_buf(),
             text: text.to_string(),

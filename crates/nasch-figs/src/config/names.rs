@@ -181,3 +181,30 @@ impl Marker {
         Marker::Triangle,
     ];
 }
+
+/// `figure.plot` of a sweep panel: what its grid points are drawn as.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SweepPlot {
+    /// Flux against density, one curve per `(vmax, p)`, its maximum marked.
+    FundamentalDiagram,
+    /// The `(c, p)` plane: where the gap distribution has two peaks, per `vmax`, and `c_m(p)`.
+    Coexistence,
+}
+
+impl SweepPlot {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SweepPlot::FundamentalDiagram => "fundamental_diagram",
+            SweepPlot::Coexistence => "coexistence",
+        }
+    }
+
+    /// What a title calls the panel.
+    pub fn title(self) -> &'static str {
+        match self {
+            SweepPlot::FundamentalDiagram => "Fundamental diagram",
+            SweepPlot::Coexistence => "Coexistence of free flow and jams",
+        }
+    }
+}

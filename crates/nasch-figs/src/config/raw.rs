@@ -1,7 +1,9 @@
 //! The config schema as serde reads it: syntax, unknown keys, types and required keys. Every
 //! value keeps its span so that validation can point at it.
 
-use super::names::{LegendPosition, Marker, ModelKind, ObservableName, SourceName, YScale};
+use super::names::{
+    LegendPosition, Marker, ModelKind, ObservableName, SourceName, SweepPlot, YScale,
+};
 use serde::Deserialize;
 use toml::Spanned;
 
@@ -13,6 +15,7 @@ pub(super) struct RawConfig {
     pub run: Option<RawRun>,
     #[serde(default)]
     pub series: Vec<Spanned<RawSeries>>,
+    pub sweep: Option<OneOrMany<RawSweep>>,
     #[serde(default)]
     pub expect: Vec<Spanned<RawExpect>>,
 }
@@ -27,6 +30,8 @@ pub(super) struct RawFigure {
     pub y_scale: Option<YScale>,
     pub y_min: Option<Spanned<f64>>,
     pub legend: Option<LegendPosition>,
+    pub plot: Option<Spanned<SweepPlot>>,
+    pub fit_half_width: Option<Spanned<u64>>,
 }
 
 #[derive(Deserialize, Default)]
@@ -48,6 +53,55 @@ pub(super) struct RawRun {
     pub seed: Option<u64>,
 }
 
+/// `[sweep]` (one table) or `[[sweep]]` (several, concatenated). Not `#[serde(untagged)]`:
+/// that buffers the input and loses the spans of the values inside.
+pub(super) enum OneOrMany<T> {
+    One(T),
+    Many(Vec<T>),
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for V<T> {
+            type Value = OneOrMany<T>;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a [sweep] table or [[sweep]] tables")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, a: A) -> Result<Self::Value, A::Error> {
+                T::deserialize(serde::de::value::MapAccessDeserializer::new(a)).map(OneOrMany::One)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, a: A) -> Result<Self::Value, A::Error> {
+                Vec::deserialize(serde::de::value::SeqAccessDeserializer::new(a)).map(OneOrMany::Many)
+            }
+        }
+        d.deserialize_any(V(std::marker::PhantomData))
+    }
+}
+
+impl<T> OneOrMany<T> {
+    pub fn as_slice(&self) -> &[T] {
+        match self {
+            OneOrMany::One(t) => std::slice::from_ref(t),
+            OneOrMany::Many(v) => v,
+        }
+    }
+}
+
+/// One grid of a sweep: each axis a number, a list or `{ from, to, step }`, read as a TOML
+/// value so that validation can say exactly what is wrong with it.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSweep {
+    pub density: Spanned<toml::Value>,
+    pub p: Option<Spanned<toml::Value>>,
+    pub vmax: Option<Spanned<toml::Value>>,
+    pub kind: Option<ModelKind>,
+    pub length: Option<Spanned<u64>>,
+    pub warmup: Option<u64>,
+    pub steps: Option<Spanned<u64>>,
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawSeries {
@@ -67,7 +121,12 @@ pub(super) struct RawSeries {
 #[serde(deny_unknown_fields)]
 pub(super) struct RawExpect {
     pub series: Option<Spanned<toml::Value>>,
+    pub vmax: Option<Spanned<u64>>,
+    pub p: Option<Spanned<f64>>,
     pub peaks: Option<u64>,
+    pub coexistence: Option<bool>,
+    pub coexistence_somewhere: Option<bool>,
+    pub flux_agrees_with: Option<SourceName>,
     pub peak_at: Option<u64>,
     pub mode_at: Option<u64>,
     pub mode_at_least: Option<u64>,

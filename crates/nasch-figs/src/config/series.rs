@@ -9,31 +9,61 @@ use super::span::{ConfigError, Source};
 use super::{Series, SeriesSource};
 use toml::Spanned;
 
-/// Every series of the config, in order.
+/// Every series of the config, in order: the `[[series]]` tables, or a sweep's grid points.
 pub(super) fn all(
     src: &Source,
     raw: &RawConfig,
     defaults: &Defaults,
-) -> Result<Vec<Series>, ConfigError> {
+) -> Result<(Vec<Series>, Vec<super::sweep::Grid>), ConfigError> {
+    if let Some(sweep) = &raw.sweep {
+        if let Some(s) = raw.series.first() {
+            return Err(src.at(
+                s,
+                "series",
+                "a panel has either [[series]] or a [sweep], not both; move the curves \
+                 into another config",
+            ));
+        }
+        let (points, grids) = super::sweep::grid(src, sweep.as_slice(), defaults)?;
+        let items: Vec<(String, &Spanned<RawSeries>)> =
+            points.iter().map(|(n, s)| (n.clone(), s)).collect();
+        return Ok((build(src, raw, defaults, &items)?, grids));
+    }
     if raw.series.is_empty() {
         return Err(src.error(
             None,
             "series",
-            "no [[series]]: a panel needs at least one curve (a [[series]] table with a density)",
+            "no [[series]]: a panel needs at least one curve (a [[series]] table with a density), \
+             or a [sweep]",
         ));
     }
-    let any_theory = raw
+    let items: Vec<(String, &Spanned<RawSeries>)> = raw
         .series
         .iter()
-        .any(|s| s.get_ref().source.is_some_and(|x| x != SourceName::Mc));
+        .enumerate()
+        .map(|(i, s)| (format!("series[{i}]"), s))
+        .collect();
+    Ok((build(src, raw, defaults, &items)?, Vec::new()))
+}
+
+/// Validates `items`, each named (`series[3]`, `sweep[0]`) for messages.
+fn build(
+    src: &Source,
+    raw: &RawConfig,
+    defaults: &Defaults,
+    items: &[(String, &Spanned<RawSeries>)],
+) -> Result<Vec<Series>, ConfigError> {
+    let any_theory = items
+        .iter()
+        .any(|(_, s)| s.get_ref().source.is_some_and(|x| x != SourceName::Mc));
     let mut markers = MarkerCycle::default();
     let mut out: Vec<Series> = Vec::new();
-    for (i, s) in raw.series.iter().enumerate() {
+    for (name, s) in items {
         let ctx = Ctx {
             src,
             raw,
             defaults,
-            i,
+            name,
             s,
         };
         let resolved = ctx.resolve()?;
@@ -52,8 +82,9 @@ pub(super) fn all(
                 Some(at),
                 ctx.field("label"),
                 format!(
-                    "two series have the label \"{label}\" (series[{j}] and series[{i}]); \
-                     give one a different `label`"
+                    "two series have the label \"{label}\" ({} and {name}); \
+                     give one a different `label`, or make the sweep grids not overlap",
+                    items[j].0
                 ),
             ));
         }
@@ -88,7 +119,7 @@ struct Ctx<'a> {
     src: &'a Source<'a>,
     raw: &'a RawConfig,
     defaults: &'a Defaults,
-    i: usize,
+    name: &'a str,
     s: &'a Spanned<RawSeries>,
 }
 
@@ -103,7 +134,7 @@ struct Resolved {
 
 impl Ctx<'_> {
     fn field(&self, key: &str) -> String {
-        format!("series[{}].{key}", self.i)
+        format!("{}.{key}", self.name)
     }
 
     fn resolve(&self) -> Result<Resolved, ConfigError> {
@@ -261,10 +292,10 @@ impl Ctx<'_> {
                 x_max,
                 "figure.x_max",
                 format!(
-                    "x_max = {} is larger than any gap or distance on series[{}]'s ring of \
+                    "x_max = {} is larger than any gap or distance on {}'s ring of \
                      L = {l} sites (at most L − 1 = {})",
                     x_max.get_ref(),
-                    self.i,
+                    self.name,
                     l - 1
                 ),
             ));

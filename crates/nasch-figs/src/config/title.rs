@@ -5,7 +5,7 @@
 //!
 //! | placeholder | value |
 //! |---|---|
-//! | `{observable}` | `Distance-headway distribution` or `Distance between jams` |
+//! | `{observable}` | `Distance-headway distribution`, `Distance between jams`, `Speed distribution`; for a sweep `Fundamental diagram` or `Coexistence of free flow and jams` |
 //! | `{model}` | `NS model` or `ASEP` (`model.kind`) |
 //! | `{vmax}` | `model.vmax`; without it, the distinct `vmax` of the series (`2, 3`) |
 //! | `{p}` | `model.p`; without it, the distinct `p` of the series |
@@ -18,7 +18,7 @@
 //! differently from `[model]`/`[run]` (kind, `vmax`, `p`, `L`) and its source (`mean field`,
 //! `2-cluster`; `ASEP MC` for ASEP Monte Carlo beside theory curves).
 
-use super::names::{ModelKind, ObservableName};
+use super::names::ModelKind;
 use super::raw::RawSeries;
 use super::run::Defaults;
 use super::span::{ConfigError, Source};
@@ -32,11 +32,11 @@ pub const PLACEHOLDERS: [&str; 4] = ["observable", "model", "vmax", "p"];
 pub(super) fn panel_title(
     src: &Source,
     given: Option<&Spanned<String>>,
-    observable: ObservableName,
+    what: &'static str,
     defaults: &Defaults,
     series: &[Series],
 ) -> Result<String, ConfigError> {
-    let values = Values::of(observable, defaults, series);
+    let values = Values::of(what, defaults, series);
     let Some(t) = given else {
         return Ok(values.default_title());
     };
@@ -52,7 +52,7 @@ struct Values {
 }
 
 impl Values {
-    fn of(observable: ObservableName, d: &Defaults, series: &[Series]) -> Values {
+    fn of(what: &'static str, d: &Defaults, series: &[Series]) -> Values {
         // Series whose vmax and p the numbers depend on: Monte Carlo NaSch runs and 2-cluster
         // curves (Eq. 2 depends on neither).
         let relevant: Vec<(u32, Option<f64>)> = series
@@ -89,7 +89,7 @@ impl Values {
             )
         });
         Values {
-            observable: observable.title(),
+            observable: what,
             kind: d.kind,
             vmax: vmax.filter(|_| nasch),
             p: p.filter(|_| nasch),

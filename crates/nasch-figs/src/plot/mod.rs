@@ -19,7 +19,7 @@ use std::sync::Once;
 /// Picture size in pixels.
 pub const SIZE: (u32, u32) = (900, 640);
 
-static FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
 fn register_font() -> Result<(), Error> {
@@ -33,7 +33,7 @@ fn register_font() -> Result<(), Error> {
     result
 }
 
-const COLORS: [RGBColor; 6] = [
+pub(crate) const COLORS: [RGBColor; 6] = [
     RGBColor(0, 0, 0),
     RGBColor(200, 30, 30),
     RGBColor(30, 80, 200),
@@ -43,7 +43,7 @@ const COLORS: [RGBColor; 6] = [
 ];
 
 /// The marker's strokes, in pixels around the point (two strokes, the second possibly empty).
-fn marker_strokes(m: Marker, s: i32) -> [Vec<(i32, i32)>; 2] {
+pub(crate) fn marker_strokes(m: Marker, s: i32) -> [Vec<(i32, i32)>; 2] {
     match m {
         Marker::Plus => [vec![(-s, 0), (s, 0)], vec![(0, -s), (0, s)]],
         Marker::Cross => [vec![(-s, -s), (s, s)], vec![(-s, s), (s, -s)]],
@@ -56,14 +56,42 @@ fn marker_strokes(m: Marker, s: i32) -> [Vec<(i32, i32)>; 2] {
     }
 }
 
+pub mod sweep;
+
+/// Something drawn on a drawing area of any backend (the bitmap and the SVG are drawn by the same
+/// code).
+pub(crate) trait Figure {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), Error>;
+}
+
+/// A panel of distributions.
+struct Distributions<'a>(&'a PanelResult);
+
+impl Figure for Distributions<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), Error> {
+        draw(root, self.0)
+    }
+}
+
 /// Renders the panel to PNG bytes and an SVG document.
 pub fn render(r: &PanelResult) -> Result<(Vec<u8>, String), Error> {
+    render_figure(&Distributions(r))
+}
+
+/// Renders `f` to PNG bytes and an SVG document of [`SIZE`].
+pub(crate) fn render_figure(f: &impl Figure) -> Result<(Vec<u8>, String), Error> {
     register_font()?;
     let (w, h) = SIZE;
     let mut rgb = vec![255u8; (w * h * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
-        draw(&root, r)?;
+        f.draw(&root)?;
         root.present()
             .map_err(|e| Error::Plot(format!("drawing the PNG: {e}")))?;
     }
@@ -75,7 +103,7 @@ pub fn render(r: &PanelResult) -> Result<(Vec<u8>, String), Error> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        draw(&root, r)?;
+        f.draw(&root)?;
         root.present()
             .map_err(|e| Error::Plot(format!("drawing the SVG: {e}")))?;
     }
@@ -92,7 +120,7 @@ fn y_top(r: &PanelResult) -> f64 {
 }
 
 /// Turns a drawing error into an [`Error::Plot`] saying what was being drawn.
-fn err<E: std::error::Error + Send + Sync>(
+pub(crate) fn err<E: std::error::Error + Send + Sync>(
     what: &'static str,
 ) -> impl Fn(DrawingAreaErrorKind<E>) -> Error {
     move |e| Error::Plot(format!("{what}: {e}"))
@@ -294,7 +322,7 @@ where
     Ok(())
 }
 
-fn legend_position(p: LegendPosition) -> SeriesLabelPosition {
+pub(crate) fn legend_position(p: LegendPosition) -> SeriesLabelPosition {
     match p {
         LegendPosition::UpperLeft => SeriesLabelPosition::UpperLeft,
         LegendPosition::UpperMiddle => SeriesLabelPosition::UpperMiddle,

@@ -1,0 +1,309 @@
+//! Validation of `[sweep]` / `[[sweep]]`: a grid over `(vmax, p, c)` expanded into one Monte
+//! Carlo series per grid point, so that a sweep runs, shards, merges and is checked exactly like
+//! any panel (one random stream per grid point × replica).
+//!
+//! Each axis is a number, a list, or `{ from, to, step }` (inclusive at both ends; `to − from`
+//! must be a multiple of `step`). A range is computed in integers scaled by `10^d`, `d` the
+//! decimals written in the config, so `{ from = 0.01, to = 0.6, step = 0.01 }` gives exactly the
+//! doubles `0.01, 0.02, …, 0.6` that typing them would, with no accumulated drift.
+//!
+//! Grid points are in table order, then `vmax`, then `p`, then `c`; the `k`-th point is series `k`
+//! (its stream). `length`, `warmup` and `steps` of a table override `[run]` for its points.
+
+use super::names::{ModelKind, SweepPlot};
+use super::raw::{RawConfig, RawSeries, RawSweep};
+use super::run::Defaults;
+use super::span::{ConfigError, Source};
+use serde::Serialize;
+use toml::Spanned;
+
+/// Most grid points one config may have (each is a series with its own replicas).
+pub const MAX_GRID_POINTS: usize = 100_000;
+
+/// Most decimals a range endpoint or step may have.
+const MAX_DECIMALS: usize = 12;
+
+/// Default `figure.fit_half_width`: the flux maximum is fitted on the largest grid value and this
+/// many points either side.
+pub const FIT_HALF_WIDTH: usize = 2;
+
+/// What a sweep panel draws and how its flux maxima are estimated.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Sweep {
+    pub plot: SweepPlot,
+    pub fit_half_width: usize,
+    /// The grids as resolved, one per `[[sweep]]` table.
+    pub grids: Vec<Grid>,
+}
+
+/// One `[[sweep]]` table's axes.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Grid {
+    pub kind: ModelKind,
+    pub vmax: Vec<u32>,
+    pub p: Vec<f64>,
+    pub density: Vec<f64>,
+}
+
+/// `figure.plot` and `figure.fit_half_width`, which only a sweep may set.
+pub(super) fn sweep_spec(
+    src: &Source,
+    raw: &RawConfig,
+    grids: Vec<Grid>,
+) -> Result<Option<Sweep>, ConfigError> {
+    let f = &raw.figure;
+    if raw.sweep.is_none() {
+        if let Some(v) = &f.plot {
+            return Err(src.at(v, "figure.plot", "only a [sweep] panel has a plot kind"));
+        }
+        if let Some(v) = &f.fit_half_width {
+            return Err(src.at(
+                v,
+                "figure.fit_half_width",
+                "only a [sweep] panel fits flux maxima",
+            ));
+        }
+        return Ok(None);
+    }
+    if f.observable != super::ObservableName::Gap {
+        return Err(src.error(
+            None,
+            "figure.observable",
+            "a sweep counts the peaks of the gap distribution at each grid point: \
+             observable must be \"gap\"",
+        ));
+    }
+    let fit_half_width = match &f.fit_half_width {
+        None => FIT_HALF_WIDTH,
+        Some(v) if (1..=20).contains(v.get_ref()) => *v.get_ref() as usize,
+        Some(v) => {
+            return Err(src.at(
+                v,
+                "figure.fit_half_width",
+                format!(
+                    "fit_half_width must be 1 to 20 grid points (a parabola needs 3), got {}",
+                    v.get_ref()
+                ),
+            ))
+        }
+    };
+    Ok(Some(Sweep {
+        plot: f
+            .plot
+            .as_ref()
+            .map_or(SweepPlot::FundamentalDiagram, |p| *p.get_ref()),
+        fit_half_width,
+        grids,
+    }))
+}
+
+/// The grid points of every table as `[[series]]`-like tables, each named for messages, and the
+/// resolved axes.
+pub(super) fn grid(
+    src: &Source,
+    tables: &[RawSweep],
+    defaults: &Defaults,
+) -> Result<(Vec<(String, Spanned<RawSeries>)>, Vec<Grid>), ConfigError> {
+    if tables.is_empty() {
+        return Err(src.error(None, "sweep", "[[sweep]] has no tables: give at least one"));
+    }
+    let mut out = Vec::new();
+    let mut grids = Vec::new();
+    for (i, t) in tables.iter().enumerate() {
+        let name = format!("sweep[{i}]");
+        let field = |k: &str| format!("{name}.{k}");
+        let density = axis(src, &t.density, &field("density"))?;
+        let p = match &t.p {
+            Some(v) => axis(src, v, &field("p"))?.into_iter().map(Some).collect(),
+            None => vec![None],
+        };
+        let vmax = match &t.vmax {
+            Some(v) => axis(src, v, &field("vmax"))?
+                .into_iter()
+                .map(|x| whole(src, v, &field("vmax"), x).map(Some))
+                .collect::<Result<Vec<_>, _>>()?,
+            None => vec![None],
+        };
+        let points = density.len() * p.len() * vmax.len();
+        if out.len() + points > MAX_GRID_POINTS {
+            return Err(src.at(
+                &t.density,
+                name.clone(),
+                format!(
+                    "the sweep has more than {MAX_GRID_POINTS} grid points ({} so far with this \
+                     table); split it into several configs or use a coarser step",
+                    out.len() + points
+                ),
+            ));
+        }
+        let kind = t.kind.unwrap_or(defaults.kind);
+        grids.push(Grid {
+            kind,
+            vmax: vmax
+                .iter()
+                .filter_map(|v| v.or(defaults.vmax.map(u64::from)))
+                .map(|v| v as u32)
+                .collect(),
+            p: p.iter().filter_map(|v| v.or(defaults.p)).collect(),
+            density: density.clone(),
+        });
+        for &v in &vmax {
+            for &q in &p {
+                for &c in &density {
+                    let label = point_label(kind, v.or(defaults.vmax.map(u64::from)), q.or(defaults.p), c);
+                    let span = t.density.span();
+                    let series = RawSeries {
+                        density: Spanned::new(span.clone(), c),
+                        source: None,
+                        label: Some(Spanned::new(span.clone(), label)),
+                        kind: t.kind,
+                        vmax: v.map(|v| {
+                            Spanned::new(t.vmax.as_ref().map_or(span.clone(), |a| a.span()), v)
+                        }),
+                        p: q.map(|q| Spanned::new(t.p.as_ref().map_or(span.clone(), |a| a.span()), q)),
+                        length: t.length.clone(),
+                        warmup: t.warmup,
+                        steps: t.steps.clone(),
+                        marker: None,
+                    };
+                    out.push((name.clone(), Spanned::new(span, series)));
+                }
+            }
+        }
+    }
+    Ok((out, grids))
+}
+
+/// The label of a grid point: unique within a sweep, so it names the point in claims and CSVs.
+pub fn point_label(kind: ModelKind, vmax: Option<u64>, p: Option<f64>, c: f64) -> String {
+    match kind {
+        ModelKind::Asep => format!("ASEP, c = {c}"),
+        ModelKind::Nasch => {
+            let mut l = String::new();
+            if let Some(v) = vmax {
+                l += &format!("vmax = {v}, ");
+            }
+            if let Some(p) = p {
+                l += &format!("p = {p}, ");
+            }
+            l + &format!("c = {c}")
+        }
+    }
+}
+
+fn whole(src: &Source, v: &Spanned<toml::Value>, field: &str, x: f64) -> Result<u64, ConfigError> {
+    if x.fract() == 0.0 && x >= 1.0 && x <= u64::MAX as f64 {
+        Ok(x as u64)
+    } else {
+        Err(src.at(v, field, format!("vmax must be a whole number of sites per step, got {x}")))
+    }
+}
+
+/// The values of one axis: a number, a list of numbers, or `{ from, to, step }`.
+fn axis(src: &Source, v: &Spanned<toml::Value>, field: &str) -> Result<Vec<f64>, ConfigError> {
+    let err = |m: String| src.at(v, field, m);
+    let number = |x: &toml::Value| match x {
+        toml::Value::Float(f) if f.is_finite() => Ok(*f),
+        toml::Value::Integer(i) => Ok(*i as f64),
+        toml::Value::Float(f) => Err(err(format!("{f} is not a usable value"))),
+        other => Err(err(format!(
+            "expected a number, got {}; an axis is a number, a list of numbers or \
+             {{ from, to, step }}",
+            other.type_str()
+        ))),
+    };
+    match v.get_ref() {
+        toml::Value::Array(items) if items.is_empty() => {
+            Err(err("the list is empty: the grid would have no points".into()))
+        }
+        toml::Value::Array(items) => items.iter().map(number).collect(),
+        toml::Value::Table(t) => {
+            let key = |k: &str| {
+                t.get(k).ok_or_else(|| {
+                    err(format!("a range needs `from`, `to` and `step`; `{k}` is missing"))
+                })
+            };
+            if let Some(k) = t.keys().find(|k| !["from", "to", "step"].contains(&k.as_str())) {
+                return Err(err(format!(
+                    "unknown key `{k}` in a range: use `from`, `to` and `step`"
+                )));
+            }
+            let (from, to, step) = (
+                number(key("from")?)?,
+                number(key("to")?)?,
+                number(key("step")?)?,
+            );
+            range(from, to, step).map_err(err)
+        }
+        x => number(x).map(|x| vec![x]),
+    }
+}
+
+/// Decimals in the shortest representation of `x` (Rust's `Display` never uses an exponent).
+fn decimals(x: f64) -> usize {
+    let s = format!("{x}");
+    s.split_once('.').map_or(0, |(_, f)| f.len())
+}
+
+/// `from, from + step, …, to`, exactly: computed as integers in units of `10^-d`.
+fn range(from: f64, to: f64, step: f64) -> Result<Vec<f64>, String> {
+    if step <= 0.0 {
+        return Err(format!("step must be positive, got {step}"));
+    }
+    if to < from {
+        return Err(format!("`to` ({to}) is below `from` ({from})"));
+    }
+    let d = decimals(from).max(decimals(to)).max(decimals(step));
+    if d > MAX_DECIMALS {
+        return Err(format!(
+            "from, to and step may have at most {MAX_DECIMALS} decimals (the grid is computed \
+             exactly in units of 10^-{MAX_DECIMALS})"
+        ));
+    }
+    let scale = 10f64.powi(d as i32);
+    let int = |x: f64| (x * scale).round() as i128;
+    let (a, b, s) = (int(from), int(to), int(step));
+    if (b - a) % s != 0 {
+        return Err(format!(
+            "to − from = {} is not a multiple of step = {step}; the range is inclusive at both \
+             ends, so `to` must be on the grid (e.g. to = {})",
+            (b - a) as f64 / scale,
+            (a + (b - a) / s * s) as f64 / scale
+        ));
+    }
+    let n = (b - a) / s + 1;
+    if n > MAX_GRID_POINTS as i128 {
+        return Err(format!(
+            "the range has {n} values; a sweep may have at most {MAX_GRID_POINTS} grid points"
+        ));
+    }
+    Ok((0..n).map(|k| (a + k * s) as f64 / scale).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_are_the_decimals_written() {
+        let r = range(0.01, 0.6, 0.01).unwrap();
+        assert_eq!(r.len(), 60);
+        for (k, x) in r.iter().enumerate() {
+            let typed: f64 = format!("0.{:02}", k + 1).parse().unwrap();
+            assert_eq!(*x, typed, "grid point {k}");
+        }
+        // Accumulating would drift: 0.01 added six times is not 0.07.
+        assert_ne!((0..7).fold(0.0, |s, _| s + 0.01), 0.07);
+        assert_eq!(range(1.0, 5.0, 2.0).unwrap(), vec![1.0, 3.0, 5.0]);
+        assert_eq!(range(0.5, 0.5, 0.1).unwrap(), vec![0.5]);
+    }
+
+    #[test]
+    fn bad_ranges_say_why() {
+        assert!(range(0.1, 0.5, 0.0).unwrap_err().contains("positive"));
+        assert!(range(0.5, 0.1, 0.1).unwrap_err().contains("below"));
+        assert!(range(0.1, 0.55, 0.1).unwrap_err().contains("multiple"));
+        assert!(range(0.0, 1.0, 1e-9).unwrap_err().contains("at most"));
+        assert!(range(0.0, 1.0, 1e-13).unwrap_err().contains("decimals"));
+    }
+}

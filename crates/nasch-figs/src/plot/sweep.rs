@@ -1,0 +1,309 @@
+//! Drawing a sweep panel: the fundamental diagram (flux against density per `(vmax, p)`, with
+//! error bars, the exact `vmax = 1` line and each curve's fitted maximum), or the coexistence map
+//! (the grid cells whose gap distribution has two significant peaks, one colour per `vmax`, with
+//! `c_m(p)` over them).
+
+use super::{err, legend_position, marker_strokes, Figure, COLORS};
+use crate::config::{Marker, ModelKind, SweepPlot};
+use crate::runner::PanelResult;
+use crate::sweep::{Curve, SweepResult};
+use crate::Error;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+
+/// Renders a sweep panel to PNG bytes and an SVG document.
+pub fn render(r: &PanelResult, sw: &SweepResult) -> Result<(Vec<u8>, String), Error> {
+    super::render_figure(&SweepFigure { r, sw })
+}
+
+struct SweepFigure<'a> {
+    r: &'a PanelResult,
+    sw: &'a SweepResult,
+}
+
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+impl Figure for SweepFigure<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), Error> {
+        root.fill(&WHITE).map_err(err("background"))?;
+        let plot = self.r.panel.sweep.as_ref().map(|s| s.plot);
+        match plot {
+            Some(SweepPlot::Coexistence) => self.coexistence(root),
+            _ => self.fundamental_diagram(root),
+        }
+    }
+}
+
+/// Largest density of the grid, for the x axis.
+fn c_top(sw: &SweepResult) -> f64 {
+    sw.points.iter().map(|p| p.density).fold(0.0, f64::max)
+}
+
+/// The smallest positive difference between sorted values (the grid step), or `default`.
+fn step(mut xs: Vec<f64>, default: f64) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    let d = xs
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .filter(|&d| d > 1e-12)
+        .fold(f64::INFINITY, f64::min);
+    if d.is_finite() {
+        d
+    } else {
+        default
+    }
+}
+
+impl SweepFigure<'_> {
+    fn chart<'a, DB: DrawingBackend>(
+        &self,
+        root: &'a DrawingArea<DB, plotters::coord::Shift>,
+        x: std::ops::Range<f64>,
+        y: std::ops::Range<f64>,
+        (x_desc, y_desc): (&str, &str),
+    ) -> Result<Chart<'a, DB>, Error> {
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.r.panel.title, ("sans-serif", 22))
+            .margin(14)
+            .x_label_area_size(48)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x, y)
+            .map_err(err("axes"))?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(x_desc)
+            .y_desc(y_desc)
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .draw()
+            .map_err(err("mesh"))?;
+        Ok(chart)
+    }
+
+    fn legend<'a, DB: DrawingBackend + 'a>(&self, chart: &mut Chart<'a, DB>) -> Result<(), Error> {
+        chart
+            .configure_series_labels()
+            .position(legend_position(self.r.panel.legend))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(err("legend"))
+    }
+
+    fn fundamental_diagram<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), Error> {
+        let sw = self.sw;
+        let top = sw
+            .points
+            .iter()
+            .map(|p| p.flux.mean + p.flux.stderr)
+            .fold(0.0, f64::max)
+            .max(1e-6);
+        let mut chart = self.chart(
+            root,
+            0.0..c_top(sw) * 1.02,
+            0.0..top * 1.12,
+            ("density c (vehicles per site)", "flux J (vehicles per site per step)"),
+        )?;
+        let mut exact_drawn: Vec<f64> = Vec::new();
+        for (k, curve) in sw.curves.iter().enumerate() {
+            let color = COLORS[(k + 1) % COLORS.len()];
+            if let (ModelKind::Nasch, 1, Some(p)) = (curve.kind, curve.vmax, curve.p) {
+                if !exact_drawn.contains(&p) {
+                    exact_drawn.push(p);
+                    draw_exact(&mut chart, p, c_top(sw))?;
+                }
+            }
+            let marker = Marker::CYCLE[k % Marker::CYCLE.len()];
+            draw_flux_curve(&mut chart, sw, curve, color, marker)?;
+        }
+        self.legend(&mut chart)
+    }
+
+    fn coexistence<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), Error> {
+        let sw = self.sw;
+        let ps: Vec<f64> = sw.points.iter().filter_map(|p| p.p).collect();
+        let dp = step(ps.clone(), 0.1);
+        let (p_lo, p_hi) = (
+            ps.iter().cloned().fold(f64::INFINITY, f64::min),
+            ps.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+        );
+        if !p_lo.is_finite() {
+            return Err(Error::Plot(
+                "a coexistence map needs NaSch grid points (with a braking probability p)".into(),
+            ));
+        }
+        let mut chart = self.chart(
+            root,
+            0.0..c_top(sw) * 1.02,
+            (p_lo - dp * 0.6)..(p_hi + dp * 0.6),
+            ("density c (vehicles per site)", "braking probability p"),
+        )?;
+        let mut vmaxes: Vec<u32> = sw.curves.iter().map(|c| c.vmax).collect();
+        vmaxes.dedup();
+        vmaxes.sort_unstable();
+        vmaxes.dedup();
+        for (k, &vmax) in vmaxes.iter().enumerate() {
+            let color = COLORS[(k + 1) % COLORS.len()];
+            let curves: Vec<&Curve> = sw.curves.iter().filter(|c| c.vmax == vmax).collect();
+            // Each p-row of cells is split into one band per vmax, so that regions of different
+            // vmax side by side stay visible where they overlap.
+            let band = dp / vmaxes.len() as f64;
+            let bottom = -dp / 2.0 + band * k as f64;
+            let cells: Vec<[(f64, f64); 2]> = curves
+                .iter()
+                .flat_map(|c| {
+                    let dc = step(c.points.iter().map(|&i| sw.points[i].density).collect(), 0.01);
+                    c.points
+                        .iter()
+                        .map(|&i| &sw.points[i])
+                        .filter(|pt| pt.coexists())
+                        .filter_map(move |pt| {
+                            let p = pt.p?;
+                            Some([
+                                (pt.density - dc / 2.0, p + bottom),
+                                (pt.density + dc / 2.0, p + bottom + band),
+                            ])
+                        })
+                        .collect::<Vec<_>>()
+                })
+                .collect();
+            let fill = color.mix(0.45).filled();
+            chart
+                .draw_series(cells.iter().map(|&c| Rectangle::new(c, fill)))
+                .map_err(err("cells"))?
+                .label(format!("vmax = {vmax}: two peaks"))
+                .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], fill));
+            let cm: Vec<(f64, f64, f64)> = curves
+                .iter()
+                .filter_map(|c| {
+                    let m = c.maximum.as_ref().ok()?;
+                    Some((m.c_m.mean, c.p?, m.c_m.stderr))
+                })
+                .collect();
+            let line = color.stroke_width(2);
+            chart
+                .draw_series(LineSeries::new(cm.iter().map(|&(c, p, _)| (c, p)), line))
+                .map_err(err("c_m"))?
+                .label(format!("vmax = {vmax}: flux maximum c_m(p)"))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], line));
+            for &(c, p, e) in &cm {
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(c - e, p), (c + e, p)],
+                        color.stroke_width(1),
+                    )))
+                    .map_err(err("c_m error bars"))?;
+            }
+            chart
+                .draw_series(cm.iter().map(|&(c, p, _)| Circle::new((c, p), 3, color.filled())))
+                .map_err(err("c_m points"))?;
+        }
+        self.legend(&mut chart)
+    }
+}
+
+/// The exact `vmax = 1` flux of the infinite ring (Eqs. 49–50), a solid black line.
+fn draw_exact<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>, p: f64, c_max: f64) -> Result<(), Error> {
+    let Some(line) = crate::sweep::exact_vmax1_flux(p) else {
+        return Ok(());
+    };
+    chart
+        .draw_series(LineSeries::new(
+            line.into_iter().filter(|&(c, _)| c <= c_max),
+            BLACK.stroke_width(2),
+        ))
+        .map_err(err("exact flux"))?
+        .label(format!("exact, vmax = 1, p = {p} (infinite ring)"))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+    Ok(())
+}
+
+/// One curve's points with error bars and markers, and its fitted maximum as a filled circle
+/// with error bars in both directions.
+fn draw_flux_curve<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    sw: &SweepResult,
+    curve: &Curve,
+    color: RGBColor,
+    marker: Marker,
+) -> Result<(), Error> {
+    let pts: Vec<(f64, f64)> = curve
+        .points
+        .iter()
+        .map(|&i| (sw.points[i].density, sw.points[i].flux.mean))
+        .collect();
+    chart
+        .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(1)))
+        .map_err(err("lines"))?;
+    for &i in &curve.points {
+        let pt = &sw.points[i];
+        let (c, e) = (pt.density, pt.flux);
+        if e.stderr > 0.0 {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(c, e.mean - e.stderr), (c, e.mean + e.stderr)],
+                    color.stroke_width(1),
+                )))
+                .map_err(err("error bars"))?;
+        }
+    }
+    let strokes = marker_strokes(marker, 4);
+    for stroke in strokes.iter().filter(|s| !s.is_empty()) {
+        chart
+            .draw_series(pts.iter().map(|&p| {
+                EmptyElement::at(p) + PathElement::new(stroke.clone(), color.stroke_width(1))
+            }))
+            .map_err(err("markers"))?;
+    }
+    let label = match &curve.maximum {
+        Ok(m) => format!(
+            "{}: c_m = {:.4} ± {:.4}, J_max = {:.4} ± {:.4}",
+            curve.label(),
+            m.c_m.mean,
+            m.c_m.stderr,
+            m.j_max.mean,
+            m.j_max.stderr
+        ),
+        Err(_) => format!("{}: no maximum in the grid", curve.label()),
+    };
+    chart
+        .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+        .map_err(err("legend"))?
+        .label(label)
+        .legend(move |(x, y)| {
+            EmptyElement::at((x + 10, y))
+                + PathElement::new(vec![(-10, 0), (10, 0)], color.stroke_width(1))
+                + PathElement::new(strokes[0].clone(), color.stroke_width(1))
+                + PathElement::new(strokes[1].clone(), color.stroke_width(1))
+        });
+    if let Ok(m) = &curve.maximum {
+        let (c, j) = (m.c_m, m.j_max);
+        let bars = [
+            vec![(c.mean - c.stderr, j.mean), (c.mean + c.stderr, j.mean)],
+            vec![(c.mean, j.mean - j.stderr), (c.mean, j.mean + j.stderr)],
+        ];
+        chart
+            .draw_series(bars.into_iter().map(|b| PathElement::new(b, color.stroke_width(2))))
+            .map_err(err("maximum"))?;
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (c.mean, j.mean),
+                5,
+                color.filled(),
+            )))
+            .map_err(err("maximum"))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,396 @@
+//! What a sweep panel's grid points say: per point the flux, jammed fraction and the peaks of
+//! its gap distribution (with a continuous measure of the second peak), per curve of equal
+//! `(model, vmax, p)` the flux maximum `J_max` at `c_m`.
+//!
+//! # The flux maximum
+//!
+//! `c_m` and `J_max` are the vertex of the weighted least-squares parabola through the grid
+//! point of largest measured flux and `fit_half_width` points either side (weights `1/σ²` from
+//! the replicas), with standard errors from the fit's covariance by the delta method. The grid
+//! points are independent (one stream each), so the covariance is exact for the fitted form;
+//! what it does not contain is the bias of a parabola on an asymmetric maximum, which the
+//! reduced `χ²` written beside it shows (≫ 1: narrow the window or refine the grid). No estimate
+//! is made when the largest flux is within `fit_half_width` points of the grid's edge or the
+//! parabola is not concave.
+
+use crate::checks::{find_peaks, Peak, PEAK_SIGMAS};
+use crate::config::{ModelKind, Sweep};
+use crate::runner::PanelResult;
+use nasch_core::Estimate;
+
+/// One grid point.
+#[derive(Clone, Debug)]
+pub struct Point {
+    /// Index of the point's series in the panel.
+    pub series: usize,
+    pub kind: ModelKind,
+    pub vmax: u32,
+    pub p: Option<f64>,
+    pub density: f64,
+    pub length: u64,
+    pub flux: Estimate,
+    pub jammed_fraction: Estimate,
+    /// Flux of the second half of the measurement minus the first: consistent with 0 when the
+    /// warm-up was long enough.
+    pub flux_drift: Estimate,
+    /// Positions of the significant peaks of the gap distribution (the project's peak rule).
+    pub peaks: Vec<u64>,
+    /// The local maximum second in prominence (significant or not), if there are two maxima.
+    pub second: Option<Peak>,
+}
+
+impl Point {
+    /// Free flow and jams coexist: significant peaks at `j = 0` and at some `j > 0`.
+    pub fn coexists(&self) -> bool {
+        crate::checks::claims::coexists(&self.peaks)
+    }
+}
+
+/// The points of one `(model, vmax, p)`, in increasing density, and their flux maximum.
+#[derive(Clone, Debug)]
+pub struct Curve {
+    pub kind: ModelKind,
+    pub vmax: u32,
+    pub p: Option<f64>,
+    /// Indices into [`SweepResult::points`].
+    pub points: Vec<usize>,
+    pub maximum: Result<FluxMax, String>,
+}
+
+impl Curve {
+    /// The legend's name for the curve.
+    pub fn label(&self) -> String {
+        match (self.kind, self.p) {
+            (ModelKind::Asep, _) => "ASEP".to_string(),
+            (ModelKind::Nasch, Some(p)) => format!("vmax = {}, p = {p}", self.vmax),
+            (ModelKind::Nasch, None) => format!("vmax = {}", self.vmax),
+        }
+    }
+}
+
+/// The flux maximum of a curve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FluxMax {
+    pub c_m: Estimate,
+    pub j_max: Estimate,
+    /// The densities of the fitted points.
+    pub window: (f64, f64),
+    pub chi2_per_dof: f64,
+}
+
+/// A sweep panel's grid points and curves.
+#[derive(Clone, Debug)]
+pub struct SweepResult {
+    pub points: Vec<Point>,
+    pub curves: Vec<Curve>,
+}
+
+/// The sweep of `r`, if its panel is one.
+pub fn analyse(r: &PanelResult) -> Option<SweepResult> {
+    let sweep = r.panel.sweep.as_ref()?;
+    let points: Vec<Point> = r
+        .series
+        .iter()
+        .enumerate()
+        .filter_map(|(i, s)| {
+            let mc = s.mc.as_ref()?;
+            let (kind, vmax, p) = s.series.model_columns();
+            let all = find_peaks(&s.points, &s.per_replica, PEAK_SIGMAS);
+            let mut by_prominence: Vec<&Peak> = all.iter().collect();
+            by_prominence.sort_by(|a, b| b.prominence.total_cmp(&a.prominence));
+            Some(Point {
+                series: i,
+                kind,
+                vmax,
+                p,
+                density: s.series.density(),
+                length: s.series.length().unwrap_or(0),
+                flux: mc.flux,
+                jammed_fraction: mc.jammed_fraction,
+                flux_drift: mc.flux_drift,
+                peaks: all.iter().filter(|k| k.significant).map(|k| k.x).collect(),
+                second: by_prominence.get(1).map(|&k| k.clone()),
+            })
+        })
+        .collect();
+    let curves = curves(&points, sweep);
+    Some(SweepResult { points, curves })
+}
+
+fn curves(points: &[Point], sweep: &Sweep) -> Vec<Curve> {
+    let mut out: Vec<Curve> = Vec::new();
+    for (i, pt) in points.iter().enumerate() {
+        let same = |c: &Curve| c.kind == pt.kind && c.vmax == pt.vmax && c.p == pt.p;
+        match out.iter_mut().find(|c| same(c)) {
+            Some(c) => c.points.push(i),
+            None => out.push(Curve {
+                kind: pt.kind,
+                vmax: pt.vmax,
+                p: pt.p,
+                points: vec![i],
+                maximum: Err(String::new()),
+            }),
+        }
+    }
+    for c in &mut out {
+        c.points
+            .sort_by(|&a, &b| points[a].density.total_cmp(&points[b].density));
+        let xy: Vec<(f64, Estimate)> = c
+            .points
+            .iter()
+            .map(|&i| (points[i].density, points[i].flux))
+            .collect();
+        c.maximum = flux_maximum(&xy, sweep.fit_half_width);
+    }
+    out
+}
+
+/// The vertex of the weighted parabola through the largest `y` and `h` points either side.
+pub fn flux_maximum(xy: &[(f64, Estimate)], h: usize) -> Result<FluxMax, String> {
+    let m = xy
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1 .1.mean.total_cmp(&b.1 .1.mean))
+        .map(|(i, _)| i)
+        .ok_or("no grid points")?;
+    if m < h || m + h >= xy.len() {
+        return Err(format!(
+            "the largest flux is at c = {}, within {h} grid points of the end of the density \
+             range: extend the range to fit the maximum",
+            xy[m].0
+        ));
+    }
+    let window = &xy[m - h..=m + h];
+    let x0 = xy[m].0;
+    let dx = (window[window.len() - 1].0 - window[0].0) / 2.0;
+    // Grid points that no replica distinguished (flux exactly known, e.g. a full ring) get the
+    // smallest positive error of the window, so that weights stay finite.
+    let floor = window
+        .iter()
+        .map(|(_, e)| e.stderr)
+        .filter(|&s| s > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let floor = if floor.is_finite() { floor } else { 1.0 };
+    let mut a = [[0.0f64; 3]; 3];
+    let mut rhs = [0.0f64; 3];
+    for (x, e) in window {
+        let u = (x - x0) / dx;
+        let w = 1.0 / e.stderr.max(floor).powi(2);
+        let f = [1.0, u, u * u];
+        for i in 0..3 {
+            rhs[i] += w * f[i] * e.mean;
+            for j in 0..3 {
+                a[i][j] += w * f[i] * f[j];
+            }
+        }
+    }
+    let cov = invert3(a).ok_or("the fit's normal equations are singular")?;
+    let beta: Vec<f64> = (0..3)
+        .map(|i| (0..3).map(|j| cov[i][j] * rhs[j]).sum())
+        .collect();
+    let (b0, b1, b2) = (beta[0], beta[1], beta[2]);
+    if b2 >= 0.0 {
+        return Err(format!(
+            "the flux around c = {x0} is not concave (fitted curvature {b2:.3e}): no maximum"
+        ));
+    }
+    let u = -b1 / (2.0 * b2);
+    if u.abs() > 1.0 {
+        return Err(format!(
+            "the fitted maximum lies outside the fitted points (c = {}): refine the grid",
+            x0 + u * dx
+        ));
+    }
+    let var = |g: [f64; 3]| -> f64 {
+        (0..3)
+            .map(|i| (0..3).map(|j| g[i] * cov[i][j] * g[j]).sum::<f64>())
+            .sum()
+    };
+    let gu = [0.0, -1.0 / (2.0 * b2), b1 / (2.0 * b2 * b2)];
+    let gj = [1.0, -b1 / (2.0 * b2), b1 * b1 / (4.0 * b2 * b2)];
+    let chi2: f64 = window
+        .iter()
+        .map(|(x, e)| {
+            let u = (x - x0) / dx;
+            ((e.mean - (b0 + b1 * u + b2 * u * u)) / e.stderr.max(floor)).powi(2)
+        })
+        .sum();
+    Ok(FluxMax {
+        c_m: Estimate {
+            mean: x0 + u * dx,
+            stderr: var(gu).max(0.0).sqrt() * dx,
+        },
+        j_max: Estimate {
+            mean: b0 - b1 * b1 / (4.0 * b2),
+            stderr: var(gj).max(0.0).sqrt(),
+        },
+        window: (window[0].0, window[window.len() - 1].0),
+        chi2_per_dof: chi2 / (window.len() as f64 - 3.0).max(1.0),
+    })
+}
+
+fn invert3(m: [[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
+    let c = |i: usize, j: usize| {
+        let (r0, r1) = ((i + 1) % 3, (i + 2) % 3);
+        let (c0, c1) = ((j + 1) % 3, (j + 2) % 3);
+        m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
+    };
+    let det = m[0][0] * c(0, 0) + m[0][1] * c(0, 1) + m[0][2] * c(0, 2);
+    if det.abs() < 1e-300 {
+        return None;
+    }
+    let mut inv = [[0.0; 3]; 3];
+    for (i, row) in inv.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            // The inverse is the transposed cofactor matrix over the determinant.
+            *v = c(j, i) / det;
+        }
+    }
+    Some(inv)
+}
+
+/// The exact `vmax = 1` flux (Eq. 49–50's infinite ring) on a fine density grid, for the
+/// fundamental diagram's line; `None` where it is not defined (`p` outside `(0, 1)`).
+pub fn exact_vmax1_flux(p: f64) -> Option<Vec<(f64, f64)>> {
+    (1..400)
+        .map(|k| {
+            let c = k as f64 / 400.0;
+            nasch_theory::two_cluster::flux(c, p).ok().map(|j| (c, j))
+        })
+        .collect()
+}
+
+/// The densities where each curve's points coexist (lowest and highest), per curve in order.
+pub fn coexistence_edges(sw: &SweepResult) -> Vec<(String, Option<(f64, f64)>)> {
+    sw.curves
+        .iter()
+        .map(|c| {
+            let cs: Vec<f64> = c
+                .points
+                .iter()
+                .map(|&i| &sw.points[i])
+                .filter(|pt| pt.coexists())
+                .map(|pt| pt.density)
+                .collect();
+            let edges = cs.first().map(|&lo| (lo, cs[cs.len() - 1]));
+            (c.label(), edges)
+        })
+        .collect()
+}
+
+/// How far the edges of the coexistence region move between seeds: a Markdown table with one
+/// row per curve, the edges of each seed and their largest differences. `runs` holds each
+/// seed and its sweep.
+pub fn edges_table(runs: &[(u64, SweepResult)]) -> String {
+    let Some((_, first)) = runs.first() else {
+        return String::new();
+    };
+    let per_seed: Vec<Vec<(String, Option<(f64, f64)>)>> =
+        runs.iter().map(|(_, sw)| coexistence_edges(sw)).collect();
+    let seeds: Vec<String> = runs.iter().map(|(s, _)| s.to_string()).collect();
+    let mut out = format!(
+        "| curve | lower edge c (seeds {}) | upper edge c | largest move of an edge |\n|---|---|---|---|\n",
+        seeds.join(", ")
+    );
+    let fmt = |x: Option<f64>| x.map_or("–".to_string(), |x| format!("{x}"));
+    let mut worst: f64 = 0.0;
+    for (k, curve) in first.curves.iter().enumerate() {
+        let edges: Vec<Option<(f64, f64)>> = per_seed.iter().map(|e| e[k].1).collect();
+        let lows: Vec<String> = edges.iter().map(|e| fmt(e.map(|e| e.0))).collect();
+        let highs: Vec<String> = edges.iter().map(|e| fmt(e.map(|e| e.1))).collect();
+        let spread = |f: fn((f64, f64)) -> f64| {
+            let v: Vec<f64> = edges.iter().flatten().map(|&e| f(e)).collect();
+            if v.is_empty() {
+                return None;
+            }
+            let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
+            let hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            Some(hi - lo)
+        };
+        let present = edges.iter().filter(|e| e.is_some()).count();
+        let moved = match (spread(|e| e.0), spread(|e| e.1)) {
+            _ if present == 0 => "no region for any seed".to_string(),
+            (Some(a), Some(b)) if present == edges.len() => {
+                worst = worst.max(a).max(b);
+                format!("{:.2}", a.max(b))
+            }
+            _ => format!("region found for {present} of {} seeds", edges.len()),
+        };
+        out += &format!(
+            "| {} | {} | {} | {moved} |\n",
+            curve.label(),
+            lows.join(", "),
+            highs.join(", ")
+        );
+    }
+    out += &format!(
+        "\nWhere every seed finds the region, no edge moves by more than {worst:.2} in c.\n"
+    );
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn e(mean: f64, stderr: f64) -> Estimate {
+        Estimate { mean, stderr }
+    }
+
+    #[test]
+    fn a_parabola_is_fitted_exactly() {
+        let xy: Vec<(f64, Estimate)> = (0..11)
+            .map(|k| {
+                let x = k as f64 * 0.1;
+                (x, e(0.3 - 2.0 * (x - 0.43).powi(2), 0.01))
+            })
+            .collect();
+        let m = flux_maximum(&xy, 2).unwrap();
+        assert!((m.c_m.mean - 0.43).abs() < 1e-12, "{m:?}");
+        assert!((m.j_max.mean - 0.3).abs() < 1e-12);
+        assert!(m.chi2_per_dof < 1e-20);
+        assert_eq!(m.window, (0.2, 0.6));
+        // The errors scale with the data's.
+        let noisy: Vec<_> = xy.iter().map(|&(x, y)| (x, e(y.mean, 0.02))).collect();
+        let n = flux_maximum(&noisy, 2).unwrap();
+        assert!((n.c_m.stderr / m.c_m.stderr - 2.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_error_is_the_spread_of_refits() {
+        // The delta-method error against the spread of fits to noisy copies of the data.
+        let truth = |x: f64| 0.25 - 3.0 * (x - 0.52).powi(2);
+        let sigma = 0.002;
+        let mut state = 12345u64;
+        let mut gauss = || {
+            // Box-Muller on a small LCG: deterministic noise for a test.
+            let mut u = || {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+            };
+            let (a, b) = (u(), u());
+            (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+        };
+        let fits: Vec<FluxMax> = (0..2000)
+            .map(|_| {
+                let xy: Vec<_> = (0..11)
+                    .map(|k| {
+                        let x = 0.3 + k as f64 * 0.05;
+                        (x, e(truth(x) + sigma * gauss(), sigma))
+                    })
+                    .collect();
+                flux_maximum(&xy, 2).unwrap()
+            })
+            .collect();
+        let cs: Vec<f64> = fits.iter().map(|f| f.c_m.mean).collect();
+        let spread = Estimate::from_replicas(&cs).stderr * (cs.len() as f64).sqrt();
+        let predicted = fits[0].c_m.stderr;
+        assert!((spread / predicted - 1.0).abs() < 0.1, "{spread} vs {predicted}");
+    }
+
+    #[test]
+    fn no_maximum_at_the_edge() {
+        let xy: Vec<_> = (0..6).map(|k| (k as f64, e(k as f64, 0.1))).collect();
+        assert!(flux_maximum(&xy, 2).unwrap_err().contains("extend"));
+    }
+}
