@@ -43,6 +43,43 @@ fn pictures_and_data(dir: &Path) -> Vec<Vec<u8>> {
 }
 
 #[test]
+fn a_sweep_shards_and_merges_to_the_bytes_of_a_single_run_on_any_thread_count() {
+    let dir = scratch("sweep-shards");
+    let cfg = write(&dir, "small.toml", SWEEP);
+    figures_ok(&cfg, &dir.join("single"));
+    let single = pictures_and_data(&dir.join("single"));
+    let rows = String::from_utf8(single[0].clone()).unwrap();
+    assert_eq!(
+        rows.lines().count(),
+        1 + 16,
+        "one CSV row per grid point:\n{rows}"
+    );
+    let o = xtask(&[
+        "figures",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--threads",
+        "1",
+        "--out",
+        dir.join("one").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        pictures_and_data(&dir.join("one")),
+        single,
+        "1 thread differs"
+    );
+    // 16 points x 3 replicas = 48 units over 5 shards.
+    let sdir = dir.join("s5");
+    let files = shards(&cfg, 5, &sdir);
+    let refs: Vec<&Path> = files.iter().rev().map(|p| p.as_path()).collect();
+    let out = dir.join("merged");
+    let o = merge(&refs, &out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(pictures_and_data(&out), single, "merged sweep differs");
+}
+
+#[test]
 fn shards_merge_to_the_bytes_of_a_single_run_for_any_count_and_order() {
     let dir = scratch("shards");
     let cfg = write(&dir, "small.toml", GOOD);

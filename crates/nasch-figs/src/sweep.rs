@@ -46,7 +46,8 @@ impl Point {
     }
 }
 
-/// The points of one `(model, vmax, p)`, in increasing density, and their flux maximum.
+/// The points of one `(model, vmax, p)`, in increasing density, and their flux maximum. Curves
+/// are ordered by model, `vmax`, `p`.
 #[derive(Clone, Debug)]
 pub struct Curve {
     pub kind: ModelKind,
@@ -132,6 +133,12 @@ fn curves(points: &[Point], sweep: &Sweep) -> Vec<Curve> {
             }),
         }
     }
+    // Curves by model, vmax and p, whatever the order of the tables.
+    out.sort_by(|a, b| {
+        (a.kind.as_str(), a.vmax)
+            .cmp(&(b.kind.as_str(), b.vmax))
+            .then(a.p.unwrap_or(0.0).total_cmp(&b.p.unwrap_or(0.0)))
+    });
     for c in &mut out {
         c.points
             .sort_by(|&a, &b| points[a].density.total_cmp(&points[b].density));
@@ -365,7 +372,9 @@ mod tests {
         let mut gauss = || {
             // Box-Muller on a small LCG: deterministic noise for a test.
             let mut u = || {
-                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
             };
             let (a, b) = (u(), u());
@@ -385,7 +394,10 @@ mod tests {
         let cs: Vec<f64> = fits.iter().map(|f| f.c_m.mean).collect();
         let spread = Estimate::from_replicas(&cs).stderr * (cs.len() as f64).sqrt();
         let predicted = fits[0].c_m.stderr;
-        assert!((spread / predicted - 1.0).abs() < 0.1, "{spread} vs {predicted}");
+        assert!(
+            (spread / predicted - 1.0).abs() < 0.1,
+            "{spread} vs {predicted}"
+        );
     }
 
     #[test]

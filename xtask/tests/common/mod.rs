@@ -94,6 +94,27 @@ density = 0.2
 source = "two_cluster"
 "#;
 
+/// A small sweep panel (id "small"): 2 vmax x 2 p x 4 densities.
+pub const SWEEP: &str = r#"[figure]
+id = "small"
+observable = "gap"
+x_max = 20
+plot = "coexistence"
+
+[run]
+length = 400
+warmup = 200
+steps = 1000
+sample_every = 10
+replicas = 3
+seed = 11
+
+[sweep]
+vmax = [2, 5]
+p = [0.25, 0.5]
+density = { from = 0.05, to = 0.2, step = 0.05 }
+"#;
+
 pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();

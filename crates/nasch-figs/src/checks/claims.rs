@@ -432,7 +432,10 @@ pub fn flux_agrees_with(r: &PanelResult, e: &Expectation, t: TheoryName) -> Outc
         };
         let theory = TheoryCurve::for_run(t, r.panel.observable, run)
             .and_then(|c| c.evaluate(r.panel.observable, 0).map_err(|e| e.to_string()))
-            .and_then(|c| c.flux.ok_or_else(|| format!("{} gives no flux", t.as_str())));
+            .and_then(|c| {
+                c.flux
+                    .ok_or_else(|| format!("{} gives no flux", t.as_str()))
+            });
         let tv = match theory {
             Ok(v) => v,
             Err(why) => return Outcome::failed(format!("{}: {why}", name(s))),

@@ -13,6 +13,7 @@
 //! | `mass_at = { x, max, min }` | `P(x)` within the bounds given |
 //! | `agrees_with = "exact_ring"` (or `"two_cluster"`, `"mean_field"`) | every bin of a Monte Carlo series agrees with the theory at its density (and ring, for `exact_ring`) |
 //! | `stationary = true` | the flux of the second half of the measurement equals that of the first half within the error bars: the warm-up removed the initial state |
+//! | `coexistence = true` (or `false`) | the gap distribution has (has not) significant peaks both at `j = 0` (jammed vehicles) and at some `j > 0` (free flow): the point is in (outside) the coexistence region of a sweep |
 //!
 //! and about the selected series taken together, in increasing density:
 //!
@@ -21,9 +22,12 @@
 //! | `increasing_at = x` | `P(x)` grows with the density, each step significant |
 //! | `outer_peak_decreasing = true` | the largest-x significant peak moves to smaller x (never up, strictly down overall) |
 //! | `differs_more_at_lower_density = "two_cluster"` | the total-variation distance to the `vmax = 1` theory at the same `c` and `p` (mass beyond `x_max` lumped into one bin) shrinks as `c` grows, each step significant |
+//! | `coexistence_somewhere = true` (or `false`) | at least one (none) of the series is in the coexistence region |
+//! | `flux_agrees_with = "exact_ring"` (or `"two_cluster"`, `"comf"`) | every Monte Carlo flux equals the theory's at its density (and ring) |
 //!
 //! `series` selects by density (`series = 0.08`), by label (`series = "c = 0.08"`) or a list of
-//! either; without it, every series (the Monte Carlo ones for `agrees_with`, `stationary` and
+//! either; `vmax = v` and `p = q` restrict the choice to the series of that model (in a sweep,
+//! the grid points of one curve); without any, every series (the Monte Carlo ones for `agrees_with`, `stationary` and
 //! `differs_more_at_lower_density`). A density picks the Monte Carlo series at that density if
 //! there is one, else the theory curve. `sigmas = k` overrides the significance threshold.
 //!
@@ -50,6 +54,14 @@
 //! floored at the counting error `sqrt(P/n)` of `n` independent observations (the series'
 //! histogram entries): a bin the replicas never saw has an estimated error of 0, but a count with
 //! expectation `P·n` cannot be known better than that.
+//!
+//! `flux_agrees_with` is one claim about many points (a sweep's curve has a hundred), so its
+//! tolerance is set for the family: each of `n` points may deviate by the Student-t quantile
+//! with `R − 1` degrees of freedom (`R` replicas) whose two-sided tail is `10^-4 / n`
+//! ([`claims::FLUX_FAMILY_ALPHA`]), so that a true claim fails with probability at most 10^-4
+//! whatever the grid. The t tail, not the normal one, because σ is itself estimated from the
+//! replicas: with 8 replicas a "5σ" deviation has probability 1.6·10^-3, not 5.7·10^-7 (see
+//! [`student`]). `sigmas = k` replaces the quantile by `k`. Infinite-ring theories get `+ 1/L`.
 
 pub mod claims;
 pub mod peaks;

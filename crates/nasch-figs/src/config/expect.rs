@@ -59,7 +59,11 @@ impl Claim {
     /// A claim about the selected series taken together (orderings included): one expectation
     /// for all of them.
     pub fn is_together(&self) -> bool {
-        self.is_ordering() || matches!(self, Claim::CoexistenceSomewhere(_) | Claim::FluxAgreesWith(_))
+        self.is_ordering()
+            || matches!(
+                self,
+                Claim::CoexistenceSomewhere(_) | Claim::FluxAgreesWith(_)
+            )
     }
 
     /// A claim that only Monte Carlo data can satisfy.
@@ -154,7 +158,10 @@ impl Table<'_> {
     /// neither).
     fn in_filter(&self, j: usize) -> bool {
         let (_, vmax, p) = self.panel.series[j].model_columns();
-        self.r.vmax.as_ref().is_none_or(|v| *v.get_ref() == vmax as u64)
+        self.r
+            .vmax
+            .as_ref()
+            .is_none_or(|v| *v.get_ref() == vmax as u64)
             && self.r.p.as_ref().is_none_or(|q| p == Some(*q.get_ref()))
     }
 
@@ -177,9 +184,8 @@ impl Table<'_> {
         };
         let at = v.span().start;
         let keep = |j: usize| self.in_filter(j);
-        let one = |x: &toml::Value| {
-            select(self.src, x, at, self.panel, &keep, &self.field("series"))
-        };
+        let one =
+            |x: &toml::Value| select(self.src, x, at, self.panel, &keep, &self.field("series"));
         match v.get_ref() {
             toml::Value::Array(items) => items.iter().map(one).collect::<Result<_, _>>(),
             x => one(x).map(|j| vec![j]),
@@ -237,7 +243,10 @@ impl Table<'_> {
             )),
             t => self.theory(t, "flux_agrees_with"),
         });
-        push(flux.transpose()?.map(Claim::FluxAgreesWith), "flux_agrees_with");
+        push(
+            flux.transpose()?.map(Claim::FluxAgreesWith),
+            "flux_agrees_with",
+        );
         push(r.peak_at.map(Claim::PeakAt), "peak_at");
         push(r.mode_at.map(Claim::ModeAt), "mode_at");
         push(r.mode_at_least.map(Claim::ModeAtLeast), "mode_at_least");

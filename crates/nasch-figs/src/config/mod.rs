@@ -2,7 +2,8 @@
 //!
 //! A config is read in two stages. `serde` + `toml` turn the text into the raw schema
 //! ([`raw`]: syntax errors, unknown keys, wrong types, missing required keys), then validation,
-//! one module per section ([`run`] for `[model]` and `[run]`, [`series`], [`title`], [`expect`]),
+//! one module per section ([`run`] for `[model]` and `[run]`, [`series`], [`sweep`], [`title`],
+//! [`expect`]),
 //! checks every value against the engine's and the theory's domains. Either stage's error is a
 //! [`ConfigError`] naming the file, line, column and field and saying what is allowed.
 //!
@@ -25,7 +26,14 @@
 //! | `series.label` | `c = <density>`, plus the overrides and the source (see [`title`]) |
 //! | `series.vmax`, `.p`, `.length`, `.kind`, `.warmup`, `.steps` | the `[model]` / `[run]` values |
 //! | `series.marker` | +, □, ◇, ×, △ in series order (per source: MC and theory cycle apart) |
-
+//! | `figure.plot` (sweeps only) | `"fundamental_diagram"` (or `"coexistence"`) |
+//! | `figure.fit_half_width` (sweeps only) | 2 grid points either side of the largest flux |
+//! | `sweep.vmax`, `.p`, `.kind`, `.length`, `.warmup`, `.steps` | the `[model]` / `[run]` values |
+//!
+//! A panel has either `[[series]]` (distributions, one curve each) or a sweep: `[sweep]` or
+//! several `[[sweep]]` tables whose grids over `vmax × p × density` are concatenated, one Monte
+//! Carlo series per grid point ([`sweep`]). A sweep needs `figure.observable = "gap"`: each point
+//! records the peaks of its gap distribution in `0..=x_max`.
 mod curve;
 mod expect;
 mod names;
@@ -41,8 +49,8 @@ pub use expect::{Bound, Claim, Expectation, AGREE_SIGMAS, PEAK_SIGMAS};
 pub use names::{
     LegendPosition, Marker, ModelKind, ObservableName, SourceName, SweepPlot, TheoryName, YScale,
 };
-pub use sweep::{Grid, Sweep};
 pub use span::{ConfigError, Source};
+pub use sweep::{Grid, Sweep};
 
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -204,7 +212,9 @@ impl Panel {
         let (defaults, run) = run::model_and_run(&src, &raw)?;
         let (series, grids) = series::all(&src, &raw, &defaults)?;
         let sweep = sweep::sweep_spec(&src, &raw, grids)?;
-        let what = sweep.as_ref().map_or(f.observable.title(), |s| s.plot.title());
+        let what = sweep
+            .as_ref()
+            .map_or(f.observable.title(), |s| s.plot.title());
         let title = title::panel_title(&src, f.title.as_ref(), what, &defaults, &series)?;
         let mut panel = Panel {
             id,

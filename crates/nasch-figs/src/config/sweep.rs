@@ -150,7 +150,12 @@ pub(super) fn grid(
         for &v in &vmax {
             for &q in &p {
                 for &c in &density {
-                    let label = point_label(kind, v.or(defaults.vmax.map(u64::from)), q.or(defaults.p), c);
+                    let label = point_label(
+                        kind,
+                        v.or(defaults.vmax.map(u64::from)),
+                        q.or(defaults.p),
+                        c,
+                    );
                     let span = t.density.span();
                     let series = RawSeries {
                         density: Spanned::new(span.clone(), c),
@@ -160,7 +165,9 @@ pub(super) fn grid(
                         vmax: v.map(|v| {
                             Spanned::new(t.vmax.as_ref().map_or(span.clone(), |a| a.span()), v)
                         }),
-                        p: q.map(|q| Spanned::new(t.p.as_ref().map_or(span.clone(), |a| a.span()), q)),
+                        p: q.map(|q| {
+                            Spanned::new(t.p.as_ref().map_or(span.clone(), |a| a.span()), q)
+                        }),
                         length: t.length.clone(),
                         warmup: t.warmup,
                         steps: t.steps.clone(),
@@ -195,7 +202,11 @@ fn whole(src: &Source, v: &Spanned<toml::Value>, field: &str, x: f64) -> Result<
     if x.fract() == 0.0 && x >= 1.0 && x <= u64::MAX as f64 {
         Ok(x as u64)
     } else {
-        Err(src.at(v, field, format!("vmax must be a whole number of sites per step, got {x}")))
+        Err(src.at(
+            v,
+            field,
+            format!("vmax must be a whole number of sites per step, got {x}"),
+        ))
     }
 }
 
@@ -213,17 +224,22 @@ fn axis(src: &Source, v: &Spanned<toml::Value>, field: &str) -> Result<Vec<f64>,
         ))),
     };
     match v.get_ref() {
-        toml::Value::Array(items) if items.is_empty() => {
-            Err(err("the list is empty: the grid would have no points".into()))
-        }
+        toml::Value::Array(items) if items.is_empty() => Err(err(
+            "the list is empty: the grid would have no points".into(),
+        )),
         toml::Value::Array(items) => items.iter().map(number).collect(),
         toml::Value::Table(t) => {
             let key = |k: &str| {
                 t.get(k).ok_or_else(|| {
-                    err(format!("a range needs `from`, `to` and `step`; `{k}` is missing"))
+                    err(format!(
+                        "a range needs `from`, `to` and `step`; `{k}` is missing"
+                    ))
                 })
             };
-            if let Some(k) = t.keys().find(|k| !["from", "to", "step"].contains(&k.as_str())) {
+            if let Some(k) = t
+                .keys()
+                .find(|k| !["from", "to", "step"].contains(&k.as_str()))
+            {
                 return Err(err(format!(
                     "unknown key `{k}` in a range: use `from`, `to` and `step`"
                 )));

@@ -110,7 +110,10 @@ impl SweepFigure<'_> {
             root,
             0.0..c_top(sw) * 1.02,
             0.0..top * 1.12,
-            ("density c (vehicles per site)", "flux J (vehicles per site per step)"),
+            (
+                "density c (vehicles per site)",
+                "flux J (vehicles per site per step)",
+            ),
         )?;
         let mut exact_drawn: Vec<f64> = Vec::new();
         for (k, curve) in sw.curves.iter().enumerate() {
@@ -163,7 +166,10 @@ impl SweepFigure<'_> {
             let cells: Vec<[(f64, f64); 2]> = curves
                 .iter()
                 .flat_map(|c| {
-                    let dc = step(c.points.iter().map(|&i| sw.points[i].density).collect(), 0.01);
+                    let dc = step(
+                        c.points.iter().map(|&i| sw.points[i].density).collect(),
+                        0.01,
+                    );
                     c.points
                         .iter()
                         .map(|&i| &sw.points[i])
@@ -206,7 +212,10 @@ impl SweepFigure<'_> {
                     .map_err(err("c_m error bars"))?;
             }
             chart
-                .draw_series(cm.iter().map(|&(c, p, _)| Circle::new((c, p), 3, color.filled())))
+                .draw_series(
+                    cm.iter()
+                        .map(|&(c, p, _)| Circle::new((c, p), 3, color.filled())),
+                )
                 .map_err(err("c_m points"))?;
         }
         self.legend(&mut chart)
@@ -215,7 +224,10 @@ impl SweepFigure<'_> {
 
 /// The exact `vmax = 1` flux of the infinite ring (Eqs. 49–50), a solid black line.
 fn draw_exact<'a, DB: DrawingBackend + 'a>(
-    chart: &mut Chart<'a, DB>, p: f64, c_max: f64) -> Result<(), Error> {
+    chart: &mut Chart<'a, DB>,
+    p: f64,
+    c_max: f64,
+) -> Result<(), Error> {
     let Some(line) = crate::sweep::exact_vmax1_flux(p) else {
         return Ok(());
     };
@@ -295,7 +307,10 @@ fn draw_flux_curve<'a, DB: DrawingBackend + 'a>(
             vec![(c.mean, j.mean - j.stderr), (c.mean, j.mean + j.stderr)],
         ];
         chart
-            .draw_series(bars.into_iter().map(|b| PathElement::new(b, color.stroke_width(2))))
+            .draw_series(
+                bars.into_iter()
+                    .map(|b| PathElement::new(b, color.stroke_width(2))),
+            )
             .map_err(err("maximum"))?;
         chart
             .draw_series(std::iter::once(Circle::new(
