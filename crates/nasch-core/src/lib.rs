@@ -10,7 +10,8 @@
 //!   being `N` random picks ([`Model::Asep`]);
 //!
 //! and measures the observables of §2.3: the distance-headway (gap) histogram, the
-//! distance-between-jams histogram, the flux, the jammed fraction and the mean speed.
+//! distance-between-jams histogram, the flux, the jammed fraction and the mean speed; on request
+//! also the time headways at fixed detectors ([`RunParams::detectors`]).
 //!
 //! ```
 //! use nasch_core::{run, Model, RunParams};
@@ -23,6 +24,7 @@
 //!     sample_every: 10,
 //!     seed: 1997,
 //!     stream: 0,
+//!     detectors: None,
 //! };
 //! let result = run(&params).unwrap();
 //! assert_eq!(result.samples, 100);
@@ -47,8 +49,8 @@ mod stats;
 
 pub use histogram::Histogram;
 pub use model::Model;
-pub use params::{ParamError, RunParams, MAX_LENGTH, MAX_VMAX};
+pub use params::{ParamError, RunParams, MAX_DETECTORS, MAX_LENGTH, MAX_VMAX};
 pub use ring::Ring;
 pub use rng::{unit_rng, BrakeMasks, P_RESOLUTION_BITS};
-pub use run::{run, run_with_progress, RunResult};
+pub use run::{run, run_with_progress, space_time, RunResult, SpaceTime, MAX_SPACE_TIME_CELLS};
 pub use stats::{histogram_estimates, Estimate};

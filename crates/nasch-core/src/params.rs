@@ -26,7 +26,13 @@ pub struct RunParams {
     pub seed: u64,
     /// Stream index, one per independent unit of work (series × replica).
     pub stream: u64,
+    /// Time headways: the number of detectors, on the bonds `k·L/n → k·L/n + 1` (`n` must
+    /// divide `L`); `None` measures none. Every step of the measurement is observed.
+    pub detectors: Option<u64>,
 }
+
+/// Most time-headway detectors one ring may have (8 bytes each).
+pub const MAX_DETECTORS: u64 = 1 << 24;
 
 /// A parameter outside the engine's domain; the message says what is allowed.
 #[derive(Clone, Debug, PartialEq)]
@@ -94,6 +100,25 @@ impl RunParams {
                     self.steps, self.sample_every
                 ),
             );
+        }
+        if let Some(n) = self.detectors {
+            if n == 0 {
+                return err(
+                    "detectors",
+                    "the detector set is empty: give at least 1 detector".into(),
+                );
+            }
+            if n > self.length.min(MAX_DETECTORS) || !self.length.is_multiple_of(n) {
+                return err(
+                    "detectors",
+                    format!(
+                        "the number of detectors must divide the ring length {} (equal spacing) \
+                         and be at most {}, got {n}",
+                        self.length,
+                        self.length.min(MAX_DETECTORS)
+                    ),
+                );
+            }
         }
         if self.warmup.checked_add(self.steps).is_none() {
             return err("warmup", "warmup + steps overflows a 64-bit counter".into());

@@ -1,6 +1,6 @@
 //! Running one unit of work: initial state, warm-up, measurement.
 
-use crate::observe::Accumulator;
+use crate::observe::{Accumulator, Detectors, Frame};
 use crate::{unit_rng, BrakeMasks, Histogram, Model, ParamError, Ring, RunParams};
 use rand_chacha::ChaCha8Rng;
 
@@ -18,6 +18,9 @@ pub struct RunResult {
     /// Speed histogram: one count per vehicle per sample, the speed of its last move (for the
     /// ASEP: 1 if it could hop, 0 if blocked).
     pub speed: Histogram,
+    /// Time-headway histogram: steps between successive crossings of a detector, every step
+    /// of the measurement, pooled over the detectors (empty without [`RunParams::detectors`]).
+    pub time_headway: Histogram,
     /// Σ over samples of the sites moved by all vehicles in the sampled step.
     pub displacement: u128,
     /// Σ over samples of the number of speed-0 vehicles.
@@ -103,11 +106,20 @@ pub(crate) fn drive(
         half: params.steps / params.sample_every / 2,
         ..Accumulator::default()
     };
+    let mut detectors = params.detectors.map(|n| Detectors::new(params.length, n));
     let report_every = (1u64 << 20).div_ceil(params.vehicles).max(1);
     let mut unreported = 0;
     for t in 0..params.warmup + params.steps {
+        let measuring = t >= params.warmup;
+        if let Some(d) = detectors.as_mut().filter(|_| measuring) {
+            d.before_step(&ring);
+        }
         let displacement = step(&mut ring, &mut rng);
-        if t >= params.warmup && (t - params.warmup + 1).is_multiple_of(params.sample_every) {
+        if let Some(d) = detectors.as_mut().filter(|_| measuring) {
+            let moved = displacement.unwrap_or_else(|| ring.speeds.iter().map(|&v| v as u64).sum());
+            d.after_step(&ring, moved, t - params.warmup);
+        }
+        if measuring && (t - params.warmup + 1).is_multiple_of(params.sample_every) {
             acc.sample(&ring, displacement);
         }
         unreported += 1;
@@ -126,9 +138,120 @@ pub(crate) fn drive(
         gap: acc.gap,
         jam: acc.jam,
         speed: acc.speed,
+        time_headway: detectors.map(|d| d.headways).unwrap_or_default(),
         displacement: acc.displacement,
         jammed: acc.jammed,
         displacement_first_half: acc.displacement_first_half,
         effective_p: 0.0,
+    }
+}
+
+/// Most cells a space–time window may have (one byte each).
+pub const MAX_SPACE_TIME_CELLS: u64 = 1 << 27;
+
+/// A window of the ring over time: `steps` rows of `sites` cells, row `t` the state after
+/// measured step `t + 1`, cell `x` the speed of the vehicle on site `first_site + x` (its
+/// move in that step) or [`SpaceTime::EMPTY`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SpaceTime {
+    pub first_site: u64,
+    pub sites: u64,
+    pub steps: u64,
+    pub cells: Vec<u8>,
+}
+
+impl SpaceTime {
+    /// An empty site.
+    pub const EMPTY: u8 = u8::MAX;
+
+    /// Row `t`.
+    pub fn row(&self, t: u64) -> &[u8] {
+        let w = self.sites as usize;
+        &self.cells[t as usize * w..(t as usize + 1) * w]
+    }
+}
+
+/// Runs `params`' warm-up, then records sites `first_site .. first_site + sites` for `steps`
+/// steps (`params.steps` and the observables are not used). Sites are counted in the frame that
+/// puts vehicle 0 at site 0 when the recording starts, as the time-headway detectors do.
+pub fn space_time(
+    params: &RunParams,
+    first_site: u64,
+    sites: u64,
+    steps: u64,
+) -> Result<SpaceTime, ParamError> {
+    params.validate()?;
+    let bad = |message: String| ParamError {
+        field: "space_time",
+        message,
+    };
+    if sites == 0 || steps == 0 {
+        return Err(bad("the window needs at least one site and one step".into()));
+    }
+    if first_site
+        .checked_add(sites)
+        .is_none_or(|end| end > params.length)
+    {
+        return Err(bad(format!(
+            "the window (sites {first_site} to {}) is larger than the ring of {} sites",
+            first_site as u128 + sites as u128 - 1,
+            params.length
+        )));
+    }
+    if sites
+        .checked_mul(steps)
+        .is_none_or(|n| n > MAX_SPACE_TIME_CELLS)
+    {
+        return Err(bad(format!(
+            "a window of {sites} sites × {steps} steps takes {} bytes; at most \
+             {MAX_SPACE_TIME_CELLS} (one byte per cell)",
+            sites as u128 * steps as u128
+        )));
+    }
+    let window = (first_site, sites, steps);
+    Ok(match params.model {
+        Model::Nasch { vmax, p } => {
+            let brake = BrakeMasks::new(p);
+            let mut masks = Vec::new();
+            record(params, window, |ring, rng| {
+                ring.step_nasch(vmax as u8, &brake, rng, &mut masks);
+                None
+            })
+        }
+        Model::Asep => record(params, window, |ring, rng| Some(ring.step_asep(rng))),
+    })
+}
+
+fn record(
+    params: &RunParams,
+    (first_site, sites, steps): (u64, u64, u64),
+    mut step: impl FnMut(&mut Ring, &mut ChaCha8Rng) -> Option<u64>,
+) -> SpaceTime {
+    let mut rng = unit_rng(params.seed, params.stream);
+    let mut ring = Ring::random(params.length, params.vehicles, &mut rng);
+    for _ in 0..params.warmup {
+        step(&mut ring, &mut rng);
+    }
+    let mut cells = vec![SpaceTime::EMPTY; (sites * steps) as usize];
+    let mut frame = Frame::default();
+    for row in cells.chunks_exact_mut(sites as usize) {
+        frame.before_step(&ring);
+        let moved = step(&mut ring, &mut rng)
+            .unwrap_or_else(|| ring.speeds.iter().map(|&v| v as u64).sum());
+        frame.advance(&ring, moved, params.length);
+        let mut x = frame.x0;
+        for (&g, &v) in ring.gaps.iter().zip(&ring.speeds) {
+            let site = x % params.length;
+            if site >= first_site && site < first_site + sites {
+                row[(site - first_site) as usize] = v;
+            }
+            x += g as u64 + 1;
+        }
+    }
+    SpaceTime {
+        first_site,
+        sites,
+        steps,
+        cells,
     }
 }

@@ -13,6 +13,7 @@ fn params(vmax: u32, p: f64, length: u64, vehicles: u64) -> RunParams {
         sample_every: 3,
         seed: 42,
         stream: 0,
+        detectors: None,
     }
 }
 
@@ -193,6 +194,7 @@ fn results_do_not_depend_on_thread_count() {
     let units: Vec<RunParams> = (0..6)
         .map(|s| RunParams {
             stream: s,
+            detectors: None,
             ..params(3, 0.5, 3000, 400)
         })
         .collect();
@@ -341,6 +343,7 @@ fn jam_distances_of_a_hand_made_ring() {
         sample_every: 1,
         seed: 0,
         stream: 0,
+        detectors: None,
     };
     // A lone jammed vehicle: distance L − 1 = 9.
     let r = run(&p).unwrap();

@@ -19,6 +19,7 @@ fn ring_of_10_to_8_sites_runs() {
         sample_every: 5,
         seed: 8,
         stream: 0,
+        detectors: None,
     };
     let r = run(&p).unwrap();
     assert_eq!(r.samples, 2);
@@ -39,6 +40,7 @@ fn ten_to_the_ten_car_updates_keep_exact_counts() {
         sample_every: 10,
         seed: 10,
         stream: 0,
+        detectors: None,
     };
     assert_eq!(p.car_updates(), 10_000_000_000);
     let r = run(&p).unwrap();

@@ -36,6 +36,7 @@ fn params(vmax: u32, c: f64, length: u64, steps: u64, stream: u64) -> RunParams 
         sample_every: 10,
         seed: 2024,
         stream,
+        detectors: None,
     }
 }
 

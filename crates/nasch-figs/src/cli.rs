@@ -615,6 +615,14 @@ fn bench(opts: &Options, root: &Path, status: &mut Status) {
 fn run_shards(panels: &[Panel], spec: ShardSpec, dir: &Path, status: &mut Status) {
     let commit = crate::output::git_commit();
     for panel in panels {
+        if panel.space_time.is_some() {
+            // Seconds of work, one stream per diagram: nothing to spread over a cluster.
+            println!(
+                "{}: a space-time panel is not sharded; draw it with `cargo xtask figures --only {}`",
+                panel.id, panel.id
+            );
+            continue;
+        }
         let units = spec.units(panel);
         let bar = crate::runner::Progress::new(panel, &units, true);
         let start = std::time::Instant::now();

@@ -64,16 +64,13 @@ pub fn prepare_dir(dir: &Path) -> Result<(), Error> {
 /// were produced.
 pub fn write_panel(r: &PanelResult, dir: &Path) -> Result<Vec<PathBuf>, Error> {
     let commit = git_commit();
-    let (png, svg, csv, json) = match crate::sweep::analyse(r) {
-        Some(sw) => {
-            let (png, svg) = crate::plot::sweep::render(r, &sw)?;
-            let json = sweep_json(r, &sw, commit.as_deref());
-            (png, svg, sweep_csv(r, &sw), json)
+    let (png, svg) = crate::plot::render_panel(r)?;
+    let (csv, json) = match crate::sweep::analyse(r) {
+        Some(sw) => (sweep_csv(r, &sw), sweep_json(r, &sw, commit.as_deref())),
+        None if r.panel.space_time.is_some() => {
+            (space_time_csv(r), space_time_json(r, commit.as_deref()))
         }
-        None => {
-            let (png, svg) = crate::plot::render(r)?;
-            (png, svg, csv(r), json(r, commit.as_deref()))
-        }
+        None => (csv(r), json(r, commit.as_deref())),
     };
     let files = [
         ("csv", csv.into_bytes()),
@@ -177,6 +174,83 @@ fn series_json(i: usize, s: &crate::runner::SeriesResult) -> Value {
             json!(m.max_rel_stderr.map(|(e, x)| json!({"value": e, "x": x})));
     }
     v
+}
+
+/// The CSV header of a space-time panel, in order.
+pub const SPACE_TIME_CSV_HEADER: &str = "series,model,vmax,p,density,length,first_site,t,cells";
+
+/// One row per series and step `t = 1..=steps` of the window: `cells` has one character per
+/// site, `.` for an empty site, else the vehicle's speed in base 36 (`0`–`9`, `a`–`z`; `+` above
+/// 35).
+pub fn space_time_csv(r: &PanelResult) -> String {
+    let mut out = String::from(SPACE_TIME_CSV_HEADER);
+    out.push('\n');
+    for (s, d) in r.series.iter().zip(&r.diagrams) {
+        let (model, vmax, p) = s.series.model_columns();
+        let head = format!(
+            "{},{},{vmax},{},{},{},{}",
+            csv_field(&s.series.label),
+            model.as_str(),
+            p.map(|p| p.to_string()).unwrap_or_default(),
+            s.series.density(),
+            s.series.length().unwrap_or(0),
+            d.first_site
+        );
+        for t in 0..d.steps {
+            let cells: String = d
+                .row(t)
+                .iter()
+                .map(|&v| match v {
+                    nasch_core::SpaceTime::EMPTY => '.',
+                    v => char::from_digit(v as u32, 36).unwrap_or('+'),
+                })
+                .collect();
+            let _ = writeln!(out, "{head},{},{cells}", t + 1);
+        }
+    }
+    out
+}
+
+/// A space-time panel's JSON: the config, each diagram's stream and occupancy, how it ran.
+pub fn space_time_json(r: &PanelResult, commit: Option<&str>) -> String {
+    let diagrams: Vec<Value> = r
+        .series
+        .iter()
+        .zip(&r.diagrams)
+        .enumerate()
+        .map(|(i, (s, d))| {
+            let occupied = d
+                .cells
+                .iter()
+                .filter(|&&v| v != nasch_core::SpaceTime::EMPTY)
+                .count();
+            json!({
+                "index": i,
+                "label": s.series.label,
+                "density": s.series.density(),
+                "length": s.series.length(),
+                "vehicles": s.series.vehicles(),
+                "stream": format!("{i} << 32"),
+                "mean_occupied_sites_per_row": occupied as f64 / d.steps as f64,
+            })
+        })
+        .collect();
+    let doc = json!({
+        "config": r.panel,
+        "config_file": r.panel.path.display().to_string(),
+        "random_streams": "ChaCha8Rng::seed_from_u64(run.seed) with set_stream(series_index << 32): one stream per diagram (replica 0)",
+        "frame": "sites counted from vehicle 0's site when the recording starts, after run.warmup steps",
+        "diagrams": diagrams,
+        "nasch_version": env!("CARGO_PKG_VERSION"),
+        "run_info": {
+            "git_commit": commit,
+            "wall_time_s": r.wall_time_s,
+            "threads": r.threads,
+        },
+    });
+    let mut s = serde_json::to_string_pretty(&doc).expect("JSON values serialise");
+    s.push('\n');
+    s
 }
 
 /// The CSV header of a sweep panel, in order.

@@ -55,6 +55,8 @@ pub struct SeriesResult {
 pub struct PanelResult {
     pub panel: Panel,
     pub series: Vec<SeriesResult>,
+    /// A space-time panel's diagrams, one per series (empty for other panels).
+    pub diagrams: Vec<nasch_core::SpaceTime>,
     pub wall_time_s: f64,
     pub threads: usize,
 }
@@ -73,8 +75,12 @@ impl Unit {
     }
 }
 
-/// Every unit of a panel, in the order results are combined.
+/// Every unit of a panel, in the order results are combined (none for a space-time panel,
+/// whose diagrams are drawn by [`run_space_time`]).
 pub fn units(panel: &Panel) -> Vec<Unit> {
+    if panel.space_time.is_some() {
+        return Vec::new();
+    }
     let replicas = panel.run.replicas;
     (0..panel.series.len())
         .filter(|&i| panel.series[i].is_mc())
@@ -93,6 +99,7 @@ pub fn unit_params(panel: &Panel, mc: &McRun, unit: Unit) -> RunParams {
         sample_every: panel.run.sample_every,
         seed: panel.run.seed,
         stream: unit.stream(),
+        detectors: mc.detectors,
     }
 }
 
@@ -214,6 +221,11 @@ pub fn run_units(
 /// Runs every series of `panel`. `progress` shows car-updates done with an ETA.
 pub fn run_panel(panel: &Panel, progress: bool) -> Result<PanelResult, Error> {
     let start = Instant::now();
+    if panel.space_time.is_some() {
+        let mut r = run_space_time(panel)?;
+        r.wall_time_s = start.elapsed().as_secs_f64();
+        return Ok(r);
+    }
     let all = units(panel);
     let results = run_units(panel, &all, &Progress::new(panel, &all, progress))?;
     let mut r = assemble(panel, results)?;
@@ -269,6 +281,56 @@ pub fn assemble(panel: &Panel, results: Vec<RunResult>) -> Result<PanelResult, E
     Ok(PanelResult {
         panel: panel.clone(),
         series,
+        diagrams: Vec::new(),
+        wall_time_s: 0.0,
+        threads: rayon::current_num_threads(),
+    })
+}
+
+/// The diagrams of a space-time panel, in parallel: series `i` on stream `i << 32` (its
+/// replica 0) under the panel's seed, the window recorded after the warm-up.
+pub fn run_space_time(panel: &Panel) -> Result<PanelResult, Error> {
+    let Some(w) = panel.space_time else {
+        return Err(Error::Run(format!(
+            "{} is not a space-time panel",
+            panel.id
+        )));
+    };
+    let diagrams = (0..panel.series.len())
+        .into_par_iter()
+        .map(|i| {
+            let s = &panel.series[i];
+            let mc = s
+                .mc()
+                .ok_or_else(|| Error::Run(format!("series \"{}\" is not Monte Carlo", s.label)))?;
+            let params = unit_params(
+                panel,
+                mc,
+                Unit {
+                    series: i,
+                    replica: 0,
+                },
+            );
+            nasch_core::space_time(&params, w.first_site, w.sites, w.steps)
+                .map_err(|e| Error::Run(format!("series \"{}\": {e}", s.label)))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let series = panel
+        .series
+        .iter()
+        .map(|s| SeriesResult {
+            series: s.clone(),
+            points: Vec::new(),
+            per_replica: Vec::new(),
+            mc: None,
+            theory_flux: None,
+            theory_jammed_fraction: None,
+        })
+        .collect();
+    Ok(PanelResult {
+        panel: panel.clone(),
+        series,
+        diagrams,
         wall_time_s: 0.0,
         threads: rayon::current_num_threads(),
     })
@@ -280,7 +342,9 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
         .map(|r| match panel.observable {
             ObservableName::Gap => &r.gap,
             ObservableName::JamDistance => &r.jam,
-            ObservableName::Speed => &r.speed,
+            // A space-time panel has no histogram units (see `run_space_time`).
+            ObservableName::Speed | ObservableName::SpaceTime => &r.speed,
+            ObservableName::TimeHeadway => &r.time_headway,
         })
         .collect();
     let points = histogram_estimates(&hists, panel.x_max);

@@ -30,8 +30,8 @@ use std::path::{Path, PathBuf};
 /// The format a shard file declares.
 pub const FORMAT: &str = "nasch-shard";
 /// The version of the shard format this build writes and reads.
-/// Version 2 added the speed histogram.
-pub const FORMAT_VERSION: u64 = 2;
+/// Version 2 added the speed histogram, version 3 the time-headway histogram.
+pub const FORMAT_VERSION: u64 = 3;
 
 /// `I/N` of `--shard I/N`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -94,6 +94,7 @@ fn result_json(r: &RunResult) -> Value {
         "gap": histogram_json(&r.gap),
         "jam": histogram_json(&r.jam),
         "speed": histogram_json(&r.speed),
+        "time_headway": histogram_json(&r.time_headway),
         "displacement": r.displacement.to_string(),
         "jammed": r.jammed.to_string(),
         "displacement_first_half": r.displacement_first_half.to_string(),
@@ -208,6 +209,7 @@ fn result_from(v: &Value) -> Result<RunResult, String> {
         gap: f.histogram("gap")?,
         jam: f.histogram("jam")?,
         speed: f.histogram("speed")?,
+        time_headway: f.histogram("time_headway")?,
         displacement: f.u128("displacement")?,
         jammed: f.u128("jammed")?,
         displacement_first_half: f.u128("displacement_first_half")?,

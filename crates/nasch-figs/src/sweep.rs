@@ -267,8 +267,11 @@ pub fn exact_vmax1_flux(p: f64) -> Option<Vec<(f64, f64)>> {
         .collect()
 }
 
+/// A curve's label and the lowest and highest density of its coexistence region, if any.
+pub type Edges = (String, Option<(f64, f64)>);
+
 /// The densities where each curve's points coexist (lowest and highest), per curve in order.
-pub fn coexistence_edges(sw: &SweepResult) -> Vec<(String, Option<(f64, f64)>)> {
+pub fn coexistence_edges(sw: &SweepResult) -> Vec<Edges> {
     sw.curves
         .iter()
         .map(|c| {
@@ -292,8 +295,7 @@ pub fn edges_table(runs: &[(u64, SweepResult)]) -> String {
     let Some((_, first)) = runs.first() else {
         return String::new();
     };
-    let per_seed: Vec<Vec<(String, Option<(f64, f64)>)>> =
-        runs.iter().map(|(_, sw)| coexistence_edges(sw)).collect();
+    let per_seed: Vec<Vec<Edges>> = runs.iter().map(|(_, sw)| coexistence_edges(sw)).collect();
     let seeds: Vec<String> = runs.iter().map(|(s, _)| s.to_string()).collect();
     let mut out = format!(
         "| curve | lower edge c (seeds {}) | upper edge c | largest move of an edge |\n|---|---|---|---|\n",
@@ -356,7 +358,7 @@ mod tests {
         assert!((m.c_m.mean - 0.43).abs() < 1e-12, "{m:?}");
         assert!((m.j_max.mean - 0.3).abs() < 1e-12);
         assert!(m.chi2_per_dof < 1e-20);
-        assert_eq!(m.window, (0.2, 0.6));
+        assert!((m.window.0 - 0.2).abs() < 1e-12 && (m.window.1 - 0.6).abs() < 1e-12);
         // The errors scale with the data's.
         let noisy: Vec<_> = xy.iter().map(|&(x, y)| (x, e(y.mean, 0.02))).collect();
         let n = flux_maximum(&noisy, 2).unwrap();

@@ -77,8 +77,13 @@ fn copied_configs_with_new_model_values_say_so_in_title_and_legend() {
             set_model_key(&set_model_key(&text, "vmax", vmax), "p", "0.25")
         };
         let panel = Panel::from_toml(&path, &edited).unwrap_or_else(|e| panic!("{e}"));
+        if panel.series == original.series {
+            // A sweep whose tables set vmax and p runs no [model] value: nothing to restate.
+            assert!(panel.sweep.is_some(), "{}: edit had no effect", path.display());
+            continue;
+        }
         let r = runner::run_panel(&tiny(panel), false).unwrap();
-        let (_, svg) = plot::render(&r).unwrap();
+        let (_, svg) = plot::render_panel(&r).unwrap();
         let title = &r.panel.title;
         let name = path.display();
         assert!(svg.contains(title.as_str()), "{name}: title not drawn");
@@ -93,6 +98,11 @@ fn copied_configs_with_new_model_values_say_so_in_title_and_legend() {
         if title.contains("p = ") {
             assert!(title.contains("p = 0.25"), "{name}: {title}");
             assert!(!title.contains("p = 0.5"), "{name}: {title}");
+        }
+        if r.panel.sweep.is_some() {
+            // A sweep's legend names its curves, each with its p.
+            assert!(svg.contains("p = 0.25"), "{name}: legend lacks the new p");
+            continue;
         }
         for (s, o) in r.series.iter().zip(&original.series) {
             let label = &s.series.label;

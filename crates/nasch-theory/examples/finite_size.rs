@@ -22,6 +22,7 @@ fn main() {
                         sample_every: 1,
                         seed: 3,
                         stream: s,
+                        detectors: None,
                     })
                     .unwrap()
                 })

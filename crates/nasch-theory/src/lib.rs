@@ -11,6 +11,7 @@
 //! | [`jams`] | distance-between-jams distribution, closed form and transfer-matrix product | Eqs. (14)–(50) |
 //! | [`asep`] | exact gap distribution of the ASEP on a finite ring of `L` sites (not in the paper) | — |
 //! | [`comf`] | car-oriented mean field: (gap, speed) of a vehicle, the vehicle ahead moving by the stationary speed distribution; any `vmax`, equal to Eq. (12) for `vmax = 1` | — |
+//! | [`time_headway`] | time headways at a fixed bond, NaSch `vmax = 1`: a chain on (gap, hops still needed) built on Eq. (12) (not in the paper) | — |
 //! | [`finite_ring`] | NaSch `vmax = 1` on a ring of `L` sites, exactly: stationary measure, gaps, jam distances, flux, jammed fraction (not in the paper) | — |
 //!
 //! # Conventions
@@ -66,6 +67,7 @@ pub mod comf;
 pub mod finite_ring;
 pub mod jams;
 pub mod mean_field;
+pub mod time_headway;
 pub mod two_cluster;
 
 pub use error::{check_two_cluster_vmax, DomainError};
@@ -103,6 +105,8 @@ pub enum Observable {
     JamDistance,
     /// The speed of a vehicle's last move, `0..=vmax`.
     Speed,
+    /// Steps between two successive vehicles crossing a fixed bond.
+    TimeHeadway,
 }
 
 /// `values` on `0..=x_max`, zeros beyond their end.
@@ -117,7 +121,10 @@ fn padded(values: &[f64], x_max: u64) -> Vec<f64> {
 pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Result<(), DomainError> {
     match theory {
         Theory::Comf { p } => {
-            if observable == Observable::JamDistance {
+            if matches!(
+                observable,
+                Observable::JamDistance | Observable::TimeHeadway
+            ) {
                 return Err(DomainError {
                     parameter: "observable",
                     value: f64::NAN,
@@ -150,13 +157,23 @@ pub fn evaluate(
             p,
         } => {
             check_two_cluster_vmax(vmax)?;
+            if observable == Observable::TimeHeadway {
+                return Err(DomainError {
+                    parameter: "observable",
+                    value: f64::NAN,
+                    allowed: "the exact finite ring gives gaps, jam distances and speeds; \
+                              time headways come from two_cluster (infinite ring)",
+                });
+            }
             let r = finite_ring::FiniteRing::new(length, vehicles, p)?;
             let jammed = r.jammed_fraction();
             return Ok(Curve {
                 p: match observable {
                     Observable::Gap => r.gap_distribution(x_max),
                     Observable::JamDistance => r.jam_distance_distribution(x_max),
-                    Observable::Speed => padded(&[jammed, 1.0 - jammed], x_max),
+                    Observable::Speed | Observable::TimeHeadway => {
+                        padded(&[jammed, 1.0 - jammed], x_max)
+                    }
                 },
                 flux: Some(r.flux()),
                 jammed_fraction: Some(jammed),
@@ -196,11 +213,18 @@ pub fn distribution(
         (Theory::MeanField, Observable::Gap) => {
             (0..=x_max).map(|j| mean_field::gap(c, j)).collect()
         }
-        (Theory::MeanField, Observable::JamDistance | Observable::Speed) => Err(DomainError {
+        (
+            Theory::MeanField,
+            Observable::JamDistance | Observable::Speed | Observable::TimeHeadway,
+        ) => Err(DomainError {
             parameter: "observable",
             value: f64::NAN,
             allowed: "the mean-field result (Eq. 2) is a gap distribution only",
         }),
+        (Theory::TwoCluster { p }, Observable::TimeHeadway) => {
+            check_two_cluster_vmax(vmax)?;
+            time_headway::distribution(c, p, x_max)
+        }
         (Theory::TwoCluster { p }, Observable::Speed) => {
             check_two_cluster_vmax(vmax)?;
             let jammed = two_cluster::jammed_fraction(c, p)?;

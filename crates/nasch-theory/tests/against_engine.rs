@@ -29,6 +29,7 @@ fn replicas(c: f64) -> (f64, Vec<RunResult>) {
                 sample_every: 10,
                 seed: 11,
                 stream: s,
+                detectors: None,
             })
             .unwrap()
         })
@@ -113,6 +114,7 @@ fn asep_gap_distribution_is_geometric() {
                 sample_every: 20,
                 seed: 5,
                 stream: s,
+                detectors: None,
             })
             .unwrap()
         })

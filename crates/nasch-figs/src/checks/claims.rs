@@ -451,10 +451,12 @@ pub fn flux_agrees_with(r: &PanelResult, e: &Expectation, t: TheoryName) -> Outc
         };
         let d = (mc.flux.mean - tv).abs();
         let z = d / mc.flux.stderr;
-        if !(z <= worst.1) {
+        // NaN (no error bar) counts as the worst and as a failure.
+        let within = d <= threshold * mc.flux.stderr + allowance;
+        if z.is_nan() || z > worst.1 {
             worst = (s.series.density(), z);
         }
-        if !(d <= threshold * mc.flux.stderr + allowance) {
+        if !within {
             bad.push(format!(
                 "c = {}: MC {:.6} ± {:.6}, theory {tv:.6} ({z:.1}σ)",
                 s.series.density(),

@@ -54,6 +54,8 @@ pub struct McRun {
     pub warmup: u64,
     /// Steps measured (`run.steps` unless the series overrides it).
     pub steps: u64,
+    /// Time-headway detectors on the ring (`figure.observable = "time_headway"` only).
+    pub detectors: Option<u64>,
 }
 
 impl McRun {
@@ -138,8 +140,21 @@ impl TheoryCurve {
             vehicles: ring.then_some(vehicles),
             computed,
         };
-        nasch_theory::check(curve.computed, observable.theory(), vmax, curve.density).map_err(
+        let Some(theory_observable) = observable.theory() else {
+            return Err(
+                "no theory draws a space-time diagram: a space-time series is Monte \
+                        Carlo (remove the source)"
+                    .into(),
+            );
+        };
+        nasch_theory::check(curve.computed, theory_observable, vmax, curve.density).map_err(
             |e| match (theory, e.parameter) {
+                (TheoryName::TwoCluster, "vmax") if observable == ObservableName::TimeHeadway => {
+                    format!(
+                        "the time-headway theory (source = \"two_cluster\") is for vmax = 1, \
+                         but this series has vmax = {vmax}"
+                    )
+                }
                 (TheoryName::TwoCluster, "vmax") => format!(
                     "source = \"two_cluster\" needs vmax = 1, but this series has vmax = {vmax}: \
                      the 2-cluster results (Eqs. 12, 49-50) hold for vmax = 1 only"
@@ -197,9 +212,16 @@ impl TheoryCurve {
         observable: ObservableName,
         x_max: u64,
     ) -> Result<nasch_theory::Curve, nasch_theory::DomainError> {
+        let Some(theory_observable) = observable.theory() else {
+            return Err(nasch_theory::DomainError {
+                parameter: "observable",
+                value: f64::NAN,
+                allowed: "no theory draws a space-time diagram",
+            });
+        };
         nasch_theory::evaluate(
             self.computed,
-            observable.theory(),
+            theory_observable,
             self.vmax,
             self.density,
             x_max,

@@ -22,6 +22,7 @@
 //! | `run.sample_every` | 10 |
 //! | `run.replicas` | 8 |
 //! | `run.seed` | 1997 |
+//! | `run.detectors` (time headways only) | one on every bond of the ring (`L`); must divide `L` |
 //! | `series.source` | `"mc"` |
 //! | `series.label` | `c = <density>`, plus the overrides and the source (see [`title`]) |
 //! | `series.vmax`, `.p`, `.length`, `.kind`, `.warmup`, `.steps` | the `[model]` / `[run]` values |
@@ -40,6 +41,7 @@ mod names;
 mod raw;
 mod run;
 mod series;
+mod space_time;
 mod span;
 pub mod sweep;
 pub mod title;
@@ -49,6 +51,7 @@ pub use expect::{Bound, Claim, Expectation, AGREE_SIGMAS, PEAK_SIGMAS};
 pub use names::{
     LegendPosition, Marker, ModelKind, ObservableName, SourceName, SweepPlot, TheoryName, YScale,
 };
+pub use space_time::{Window, MAX_DIAGRAMS};
 pub use span::{ConfigError, Source};
 pub use sweep::{Grid, Sweep};
 
@@ -72,6 +75,8 @@ pub struct RunConfig {
     pub sample_every: u64,
     pub replicas: u64,
     pub seed: u64,
+    /// Time-headway detectors per ring (`None`: one on every bond).
+    pub detectors: Option<u64>,
 }
 
 /// Where a series' numbers come from.
@@ -171,6 +176,8 @@ pub struct Panel {
     /// A sweep panel's plot and grids (its series are the grid points); `None` for a panel of
     /// distributions.
     pub sweep: Option<Sweep>,
+    /// A space-time panel's window (`figure.observable = "space_time"`).
+    pub space_time: Option<Window>,
     pub expect: Vec<Expectation>,
     /// The config file, and its text (shard files carry it, so that a merge rebuilds the panel).
     #[serde(skip)]
@@ -212,6 +219,20 @@ impl Panel {
         let (defaults, run) = run::model_and_run(&src, &raw)?;
         let (series, grids) = series::all(&src, &raw, &defaults)?;
         let sweep = sweep::sweep_spec(&src, &raw, grids)?;
+        let window = space_time::window(&src, &raw, &series)?;
+        let x_max = match (&f.x_max, window) {
+            (Some(x), _) => *x.get_ref(),
+            // A space-time panel has no x axis of values; its colours are the speeds.
+            (None, Some(_)) => 0,
+            (None, None) => {
+                return Err(src.at(
+                    &f.id,
+                    "figure.x_max",
+                    "missing field `x_max`: the largest gap, distance, speed or headway \
+                     written and plotted",
+                ))
+            }
+        };
         let what = sweep
             .as_ref()
             .map_or(f.observable.title(), |s| s.plot.title());
@@ -220,13 +241,14 @@ impl Panel {
             id,
             title,
             observable: f.observable,
-            x_max: *f.x_max.get_ref(),
+            x_max,
             y_scale: f.y_scale.unwrap_or(YScale::Linear),
             y_min: run::y_min(&src, f.y_min.as_ref())?,
             legend: f.legend.unwrap_or(LegendPosition::UpperRight),
             run,
             series,
             sweep,
+            space_time: window,
             expect: Vec::new(),
             path: src.path.to_path_buf(),
             text: text.to_string(),

@@ -9,15 +9,21 @@ pub enum ObservableName {
     Gap,
     JamDistance,
     Speed,
+    TimeHeadway,
+    SpaceTime,
 }
 
 impl ObservableName {
-    pub fn theory(self) -> nasch_theory::Observable {
-        match self {
+    /// The theory's name for the observable; `None` for space-time diagrams, which no theory
+    /// draws.
+    pub fn theory(self) -> Option<nasch_theory::Observable> {
+        Some(match self {
             ObservableName::Gap => nasch_theory::Observable::Gap,
             ObservableName::JamDistance => nasch_theory::Observable::JamDistance,
             ObservableName::Speed => nasch_theory::Observable::Speed,
-        }
+            ObservableName::TimeHeadway => nasch_theory::Observable::TimeHeadway,
+            ObservableName::SpaceTime => return None,
+        })
     }
 
     pub fn as_str(self) -> &'static str {
@@ -25,6 +31,8 @@ impl ObservableName {
             ObservableName::Gap => "gap",
             ObservableName::JamDistance => "jam_distance",
             ObservableName::Speed => "speed",
+            ObservableName::TimeHeadway => "time_headway",
+            ObservableName::SpaceTime => "space_time",
         }
     }
 
@@ -34,6 +42,8 @@ impl ObservableName {
             ObservableName::Gap => "Distance-headway distribution",
             ObservableName::JamDistance => "Distance between jams",
             ObservableName::Speed => "Speed distribution",
+            ObservableName::TimeHeadway => "Time-headway distribution",
+            ObservableName::SpaceTime => "Space-time diagram",
         }
     }
 }

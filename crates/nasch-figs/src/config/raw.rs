@@ -16,6 +16,7 @@ pub(super) struct RawConfig {
     #[serde(default)]
     pub series: Vec<Spanned<RawSeries>>,
     pub sweep: Option<OneOrMany<RawSweep>>,
+    pub space_time: Option<Spanned<RawSpaceTime>>,
     #[serde(default)]
     pub expect: Vec<Spanned<RawExpect>>,
 }
@@ -26,7 +27,7 @@ pub(super) struct RawFigure {
     pub id: Spanned<String>,
     pub title: Option<Spanned<String>>,
     pub observable: ObservableName,
-    pub x_max: Spanned<u64>,
+    pub x_max: Option<Spanned<u64>>,
     pub y_scale: Option<YScale>,
     pub y_min: Option<Spanned<f64>>,
     pub legend: Option<LegendPosition>,
@@ -51,6 +52,16 @@ pub(super) struct RawRun {
     pub sample_every: Option<Spanned<u64>>,
     pub replicas: Option<Spanned<u64>>,
     pub seed: Option<u64>,
+    pub detectors: Option<Spanned<u64>>,
+}
+
+/// `[space_time]`: the window of a space–time panel.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSpaceTime {
+    pub sites: Spanned<u64>,
+    pub steps: Spanned<u64>,
+    pub first_site: Option<Spanned<u64>>,
 }
 
 /// `[sweep]` (one table) or `[[sweep]]` (several, concatenated). Not `#[serde(untagged)]`:

@@ -98,6 +98,16 @@ pub(super) fn model_and_run(
 ) -> Result<(Defaults, RunConfig), ConfigError> {
     let empty = RawRun::default();
     let run = run_section(src, raw.run.as_ref().unwrap_or(&empty))?;
+    let detectors = raw.run.as_ref().and_then(|r| r.detectors.as_ref());
+    if let Some(d) =
+        detectors.filter(|_| raw.figure.observable != super::ObservableName::TimeHeadway)
+    {
+        return Err(src.at(
+            d,
+            "run.detectors",
+            "only a panel with figure.observable = \"time_headway\" has detectors; remove the key",
+        ));
+    }
     let model = raw.model.as_ref();
     let kind = model.and_then(|m| m.kind).unwrap_or(ModelKind::Nasch);
     let vmax = model.and_then(|m| m.vmax.as_ref());
@@ -143,7 +153,16 @@ fn run_section(src: &Source, r: &RawRun) -> Result<RunConfig, ConfigError> {
         sample_every: positive(&r.sample_every, "sample_every", 10)?,
         replicas: positive(&r.replicas, "replicas", 8)?,
         seed: r.seed.unwrap_or(1997),
+        detectors: r.detectors.as_ref().map(|d| *d.get_ref()),
     };
+    if let Some(d) = r.detectors.as_ref().filter(|d| *d.get_ref() == 0) {
+        return Err(src.at(
+            d,
+            "run.detectors",
+            "the detector set is empty: give at least 1 detector (or leave the key out for one \
+             on every bond)",
+        ));
+    }
     if let Some(l) = &r.length {
         check_length(src, l, "run.length")?;
     }

@@ -286,8 +286,13 @@ impl Ctx<'_> {
                 ),
             ));
         }
-        let x_max = &self.raw.figure.x_max;
-        if *x_max.get_ref() > l - 1 {
+        if let Some(x_max) = self
+            .raw
+            .figure
+            .x_max
+            .as_ref()
+            .filter(|x| *x.get_ref() > l - 1)
+        {
             return Err(self.src.at(
                 x_max,
                 "figure.x_max",
@@ -318,6 +323,29 @@ impl Ctx<'_> {
             vehicles: n.min(l),
             warmup: r.warmup.unwrap_or(self.defaults.warmup),
             steps: self.steps()?,
+            detectors: self.detectors(l)?,
+        })
+    }
+
+    /// Time-headway detectors on a ring of `l` sites: `run.detectors`, or one on every bond.
+    fn detectors(&self, l: u64) -> Result<Option<u64>, ConfigError> {
+        if self.raw.figure.observable != super::ObservableName::TimeHeadway {
+            return Ok(None);
+        }
+        let given = self.raw.run.as_ref().and_then(|r| r.detectors.as_ref());
+        let n = given.map_or(l, |d| *d.get_ref());
+        let max = l.min(nasch_core::MAX_DETECTORS);
+        if n <= max && l.is_multiple_of(n) {
+            return Ok(Some(n));
+        }
+        let why = format!(
+            "{} has a ring of L = {l} sites; the detectors (equally spaced bonds) must divide L \
+             and be at most {max} (8 bytes each), got {n}",
+            self.name
+        );
+        Err(match given {
+            Some(d) => self.src.at(d, "run.detectors", why),
+            None => self.src.at(self.s, self.field("length"), why),
         })
     }
 }

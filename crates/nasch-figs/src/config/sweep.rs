@@ -97,13 +97,16 @@ pub(super) fn sweep_spec(
     }))
 }
 
+/// A grid point as a `[[series]]` table, with the name messages give it (`sweep[0]`).
+type NamedSeries = (String, Spanned<RawSeries>);
+
 /// The grid points of every table as `[[series]]`-like tables, each named for messages, and the
 /// resolved axes.
 pub(super) fn grid(
     src: &Source,
     tables: &[RawSweep],
     defaults: &Defaults,
-) -> Result<(Vec<(String, Spanned<RawSeries>)>, Vec<Grid>), ConfigError> {
+) -> Result<(Vec<NamedSeries>, Vec<Grid>), ConfigError> {
     if tables.is_empty() {
         return Err(src.error(None, "sweep", "[[sweep]] has no tables: give at least one"));
     }
@@ -308,8 +311,9 @@ mod tests {
             let typed: f64 = format!("0.{:02}", k + 1).parse().unwrap();
             assert_eq!(*x, typed, "grid point {k}");
         }
-        // Accumulating would drift: 0.01 added six times is not 0.07.
-        assert_ne!((0..7).fold(0.0, |s, _| s + 0.01), 0.07);
+        // Accumulating would drift: 0.1 added three times is not 0.3.
+        assert_ne!((0..3).fold(0.0, |s, _| s + 0.1), 0.3);
+        assert_eq!(range(0.1, 0.5, 0.1).unwrap()[2], 0.3);
         assert_eq!(range(1.0, 5.0, 2.0).unwrap(), vec![1.0, 3.0, 5.0]);
         assert_eq!(range(0.5, 0.5, 0.1).unwrap(), vec![0.5]);
     }

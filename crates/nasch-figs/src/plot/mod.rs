@@ -22,7 +22,7 @@ pub const SIZE: (u32, u32) = (900, 640);
 static FONT: &[u8] = include_bytes!("../../fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-fn register_font() -> Result<(), Error> {
+pub(crate) fn register_font() -> Result<(), Error> {
     let mut result = Ok(());
     REGISTER.call_once(|| {
         result =
@@ -56,6 +56,7 @@ pub(crate) fn marker_strokes(m: Marker, s: i32) -> [Vec<(i32, i32)>; 2] {
     }
 }
 
+pub mod space_time;
 pub mod sweep;
 
 /// Something drawn on a drawing area of any backend (the bitmap and the SVG are drawn by the same
@@ -79,9 +80,20 @@ impl Figure for Distributions<'_> {
     }
 }
 
-/// Renders the panel to PNG bytes and an SVG document.
+/// Renders a panel of distributions to PNG bytes and an SVG document.
 pub fn render(r: &PanelResult) -> Result<(Vec<u8>, String), Error> {
     render_figure(&Distributions(r))
+}
+
+/// Renders any panel, by its kind: a sweep, a space-time panel or distributions.
+pub fn render_panel(r: &PanelResult) -> Result<(Vec<u8>, String), Error> {
+    if let Some(sw) = crate::sweep::analyse(r) {
+        return sweep::render(r, &sw);
+    }
+    if r.panel.space_time.is_some() {
+        return space_time::render(r);
+    }
+    render(r)
 }
 
 /// Renders `f` to PNG bytes and an SVG document of [`SIZE`].
@@ -164,6 +176,11 @@ where
         ObservableName::Gap => ("gap j (empty sites in front of a vehicle)", "P(j)"),
         ObservableName::JamDistance => ("distance k between successive jams (sites)", "P(k)"),
         ObservableName::Speed => ("speed v (sites moved in the last step)", "P(v)"),
+        ObservableName::SpaceTime => ("site", "time step"),
+        ObservableName::TimeHeadway => (
+            "time headway t (steps between two vehicles crossing a detector)",
+            "P(t)",
+        ),
     };
     let mut chart = ChartBuilder::on(root)
         .caption(&r.panel.title, ("sans-serif", 22))

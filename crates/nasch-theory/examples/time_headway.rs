@@ -1,0 +1,58 @@
+//! Time headways of NaSch vmax = 1: the chain of `nasch_theory::time_headway` against the engine
+//! (L = 10^4, 16 replicas, detectors on every bond), bin by bin in standard errors.
+//! `cargo run --release -p nasch-theory --example time_headway`
+
+use nasch_core::{run, Estimate, Model, RunParams};
+
+fn main() {
+    for (c, p) in [(0.1, 0.5), (0.5, 0.5), (0.9, 0.5), (0.3, 0.25)] {
+        let length = 10_000u64;
+        let runs: Vec<_> = (0..16)
+            .map(|s| {
+                run(&RunParams {
+                    model: Model::Nasch { vmax: 1, p },
+                    length,
+                    vehicles: (c * length as f64) as u64,
+                    warmup: 5_000,
+                    steps: 20_000,
+                    sample_every: 10,
+                    seed: 42,
+                    stream: s,
+                    detectors: Some(length),
+                })
+                .unwrap()
+            })
+            .collect();
+        let theory = nasch_theory::time_headway::distribution(c, p, 40).unwrap();
+        let flux = Estimate::from_replicas(&runs.iter().map(|r| r.flux()).collect::<Vec<_>>());
+        let mean: Vec<f64> = runs
+            .iter()
+            .map(|r| {
+                let h = &r.time_headway;
+                h.iter().map(|(x, n)| x as f64 * n as f64).sum::<f64>() / h.total() as f64
+            })
+            .collect();
+        let mean = Estimate::from_replicas(&mean);
+        println!(
+            "c = {c}, p = {p}: J = {:.5} ± {:.5}, mean headway {:.4} ± {:.4}, J·mean = {:.5}",
+            flux.mean,
+            flux.stderr,
+            mean.mean,
+            mean.stderr,
+            flux.mean * mean.mean
+        );
+        for t in 0..16u64 {
+            let v: Vec<f64> = runs.iter().map(|r| r.time_headway.probability(t)).collect();
+            let e = Estimate::from_replicas(&v);
+            let z = if e.stderr > 0.0 {
+                (e.mean - theory[t as usize]) / e.stderr
+            } else {
+                0.0
+            };
+            println!(
+                "  t = {t:2}: MC {:.6} ± {:.6}  chain {:.6}  ({z:+.1}σ)",
+                e.mean, e.stderr, theory[t as usize]
+            );
+        }
+    }
+}
