@@ -390,6 +390,20 @@ fn out_dir(opts: &Options, root: &Path) -> Result<PathBuf, Error> {
 }
 
 fn summary_line(r: &PanelResult, dir: &Path) -> String {
+    if let (Some(w), Some(d)) = (r.panel.space_time, r.diagrams.first()) {
+        return format!(
+            "{}: {} space-time diagram(s) of {} sites × {} steps after {} steps of warm-up, {:.1} s \
+             -> {}/{}.{{png,svg,csv,json}}",
+            r.panel.id,
+            r.diagrams.len(),
+            d.sites,
+            w.steps,
+            r.panel.run.warmup,
+            r.wall_time_s,
+            dir.display(),
+            r.panel.id
+        );
+    }
     let mc: Vec<_> = r.series.iter().filter_map(|s| s.mc.as_ref()).collect();
     let updates: u128 = mc.iter().map(|m| m.car_updates).sum();
     let samples: u64 = mc
