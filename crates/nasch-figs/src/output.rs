@@ -241,16 +241,8 @@ pub fn space_time_json(r: &PanelResult, commit: Option<&str>) -> String {
         "random_streams": "ChaCha8Rng::seed_from_u64(run.seed) with set_stream(series_index << 32): one stream per diagram (replica 0)",
         "frame": "sites counted from vehicle 0's site when the recording starts, after run.warmup steps",
         "diagrams": diagrams,
-        "nasch_version": env!("CARGO_PKG_VERSION"),
-        "run_info": {
-            "git_commit": commit,
-            "wall_time_s": r.wall_time_s,
-            "threads": r.threads,
-        },
     });
-    let mut s = serde_json::to_string_pretty(&doc).expect("JSON values serialise");
-    s.push('\n');
-    s
+    finish_json(doc, r, commit)
 }
 
 /// The CSV header of a sweep panel, in order.
@@ -335,14 +327,7 @@ pub fn sweep_json(r: &PanelResult, sw: &crate::sweep::SweepResult, commit: Optio
                 }
                 Err(why) => v["no_maximum"] = json!(why),
             }
-            let two: Vec<f64> = c
-                .points
-                .iter()
-                .map(|&i| &sw.points[i])
-                .filter(|pt| pt.coexists())
-                .map(|pt| pt.density)
-                .collect();
-            v["coexistence_densities"] = json!(two);
+            v["coexistence_densities"] = json!(c.coexistence_densities(&sw.points));
             v
         })
         .collect();
@@ -360,12 +345,17 @@ pub fn sweep_json(r: &PanelResult, sw: &crate::sweep::SweepResult, commit: Optio
         "grid_points": sw.points.len(),
         "car_updates": car_updates.to_string(),
         "curves": curves,
-        "nasch_version": env!("CARGO_PKG_VERSION"),
-        "run_info": {
-            "git_commit": commit,
-            "wall_time_s": r.wall_time_s,
-            "threads": r.threads,
-        },
+    });
+    finish_json(doc, r, commit)
+}
+
+/// `doc` with the version and `run_info` added, pretty-printed: the end of every panel's JSON.
+fn finish_json(mut doc: Value, r: &PanelResult, commit: Option<&str>) -> String {
+    doc["nasch_version"] = json!(env!("CARGO_PKG_VERSION"));
+    doc["run_info"] = json!({
+        "git_commit": commit,
+        "wall_time_s": r.wall_time_s,
+        "threads": r.threads,
     });
     let mut s = serde_json::to_string_pretty(&doc).expect("JSON values serialise");
     s.push('\n');
@@ -385,14 +375,6 @@ pub fn json(r: &PanelResult, commit: Option<&str>) -> String {
         "config_file": r.panel.path.display().to_string(),
         "random_streams": "ChaCha8Rng::seed_from_u64(run.seed) with set_stream(series_index << 32 | replica), one stream per series x replica",
         "series": series,
-        "nasch_version": env!("CARGO_PKG_VERSION"),
-        "run_info": {
-            "git_commit": commit,
-            "wall_time_s": r.wall_time_s,
-            "threads": r.threads,
-        },
     });
-    let mut s = serde_json::to_string_pretty(&doc).expect("JSON values serialise");
-    s.push('\n');
-    s
+    finish_json(doc, r, commit)
 }

@@ -59,6 +59,16 @@ pub struct Curve {
 }
 
 impl Curve {
+    /// The densities of the curve's points in the coexistence region, increasing.
+    pub fn coexistence_densities(&self, points: &[Point]) -> Vec<f64> {
+        self.points
+            .iter()
+            .map(|&i| &points[i])
+            .filter(|pt| pt.coexists())
+            .map(|pt| pt.density)
+            .collect()
+    }
+
     /// The legend's name for the curve.
     pub fn label(&self) -> String {
         match (self.kind, self.p) {
@@ -275,13 +285,7 @@ pub fn coexistence_edges(sw: &SweepResult) -> Vec<Edges> {
     sw.curves
         .iter()
         .map(|c| {
-            let cs: Vec<f64> = c
-                .points
-                .iter()
-                .map(|&i| &sw.points[i])
-                .filter(|pt| pt.coexists())
-                .map(|pt| pt.density)
-                .collect();
+            let cs = c.coexistence_densities(&sw.points);
             let edges = cs.first().map(|&lo| (lo, cs[cs.len() - 1]));
             (c.label(), edges)
         })

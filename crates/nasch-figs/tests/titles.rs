@@ -79,7 +79,11 @@ fn copied_configs_with_new_model_values_say_so_in_title_and_legend() {
         let panel = Panel::from_toml(&path, &edited).unwrap_or_else(|e| panic!("{e}"));
         if panel.series == original.series {
             // A sweep whose tables set vmax and p runs no [model] value: nothing to restate.
-            assert!(panel.sweep.is_some(), "{}: edit had no effect", path.display());
+            assert!(
+                panel.sweep.is_some(),
+                "{}: edit had no effect",
+                path.display()
+            );
             continue;
         }
         let r = runner::run_panel(&tiny(panel), false).unwrap();
