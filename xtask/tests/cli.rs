@@ -10,6 +10,7 @@ use std::path::Path;
 /// (what, edit of GOOD, field named in the message, words of what is allowed)
 fn bad_cases() -> Vec<(&'static str, String, &'static str, &'static str)> {
     let g = GOOD.to_string();
+    let head = g.split("[[series]]").next().unwrap().to_string();
     vec![
         (
             "syntax",
@@ -154,6 +155,38 @@ fn bad_cases() -> Vec<(&'static str, String, &'static str, &'static str)> {
             g.replace("warmup = 200", "warmup = -5"),
             "run.warmup",
             "expected a whole number >= 0",
+        ),
+        (
+            "sweep step 0",
+            format!(
+                "{}[sweep]\ndensity = {{ from = 0.1, to = 0.5, step = 0 }}\n",
+                head
+            ),
+            "sweep[0].density",
+            "step must be positive",
+        ),
+        (
+            "no detectors",
+            g.replace("\"gap\"", "\"time_headway\"")
+                .replace("seed = 7", "seed = 7\ndetectors = 0"),
+            "run.detectors",
+            "the detector set is empty",
+        ),
+        (
+            "time-headway theory vmax",
+            g.replace("\"gap\"", "\"time_headway\"")
+                .replace("vmax = 1", "vmax = 3"),
+            "series[2].source",
+            "time-headway theory",
+        ),
+        (
+            "window larger than the ring",
+            format!(
+                "{}[space_time]\nsites = 600\nsteps = 100\n[[series]]\ndensity = 0.2\n",
+                head.replace("\"gap\"", "\"space_time\"")
+            ),
+            "space_time.sites",
+            "larger than series[0]'s ring",
         ),
     ]
 }

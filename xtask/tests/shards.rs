@@ -80,6 +80,30 @@ fn a_sweep_shards_and_merges_to_the_bytes_of_a_single_run_on_any_thread_count() 
 }
 
 #[test]
+fn time_headways_shard_and_merge_to_the_bytes_of_a_single_run() {
+    let dir = scratch("headway-shards");
+    let text = GOOD
+        .replace("observable = \"gap\"", "observable = \"time_headway\"")
+        .replace("seed = 7", "seed = 7\ndetectors = 100");
+    let cfg = write(&dir, "small.toml", &text);
+    figures_ok(&cfg, &dir.join("single"));
+    let single = pictures_and_data(&dir.join("single"));
+    let csv = String::from_utf8(single[0].clone()).unwrap();
+    assert!(csv.contains(",time_headway,"), "{csv}");
+    let sdir = dir.join("s3");
+    let files = shards(&cfg, 3, &sdir);
+    let refs: Vec<&Path> = files.iter().map(|p| p.as_path()).collect();
+    let out = dir.join("merged");
+    let o = merge(&refs, &out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        pictures_and_data(&out),
+        single,
+        "merged time headways differ"
+    );
+}
+
+#[test]
 fn shards_merge_to_the_bytes_of_a_single_run_for_any_count_and_order() {
     let dir = scratch("shards");
     let cfg = write(&dir, "small.toml", GOOD);
