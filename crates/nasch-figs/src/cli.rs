@@ -615,11 +615,26 @@ fn bench(opts: &Options, root: &Path, status: &mut Status) {
     };
     let table = crate::bench::markdown(&rows);
     print!("{table}");
+    let scaling = crate::bench::run_scaling(8, 500_000_000).and_then(|rows| {
+        let bandwidth = crate::bench::copy_bandwidth(512 << 20);
+        let observe = crate::bench::observation_cost(steps / 10)?;
+        Ok(crate::bench::scaling_markdown(&rows, bandwidth, &observe))
+    });
+    let scaling = match scaling {
+        Ok(s) => s,
+        Err(e) => return status.fail(e),
+    };
+    println!("\n{scaling}");
     if opts.update_readme {
         let text = format!(
             "Measured by `cargo xtask bench --update-readme` ({steps} steps per ring, sample every 10 steps, portable release build):\n\n{table}"
         );
-        if let Err(e) = update_readme(root, "bench", &text) {
+        let scale = format!(
+            "Measured by `cargo xtask bench --update-readme`: NaSch `vmax = 5`, `p = 0.5`, `c = 0.1`, about 5×10^8 car-updates per ring length, one thread.\n\n{scaling}"
+        );
+        let written = update_readme(root, "bench", &text)
+            .and_then(|_| update_readme(root, "bench-scaling", &scale));
+        if let Err(e) = written {
             status.fail(e);
         }
     }
