@@ -1,12 +1,21 @@
 //! Time headways of NaSch vmax = 1: the chain of `nasch_theory::time_headway` against the engine
-//! (L = 10^4, 16 replicas, detectors on every bond), bin by bin in standard errors.
-//! `cargo run --release -p nasch-theory --example time_headway`
+//! (16 replicas, detectors on every bond), bin by bin in standard errors.
+//! `cargo run --release -p nasch-theory --example time_headway [L [c p]]` (default L = 10^4 and
+//! four (c, p)).
 
 use nasch_core::{run, Estimate, Model, RunParams};
 
 fn main() {
-    for (c, p) in [(0.1, 0.5), (0.5, 0.5), (0.9, 0.5), (0.3, 0.25)] {
-        let length = 10_000u64;
+    let args: Vec<f64> = std::env::args()
+        .skip(1)
+        .map(|a| a.parse().expect("numbers: L [c p]"))
+        .collect();
+    let length = args.first().map_or(10_000, |&l| l as u64);
+    let cases = match args.as_slice() {
+        [_, c, p] => vec![(*c, *p)],
+        _ => vec![(0.1, 0.5), (0.5, 0.5), (0.9, 0.5), (0.3, 0.25)],
+    };
+    for (c, p) in cases {
         let runs: Vec<_> = (0..16)
             .map(|s| {
                 run(&RunParams {
@@ -34,7 +43,7 @@ fn main() {
             .collect();
         let mean = Estimate::from_replicas(&mean);
         println!(
-            "c = {c}, p = {p}: J = {:.5} ± {:.5}, mean headway {:.4} ± {:.4}, J·mean = {:.5}",
+            "L = {length}, c = {c}, p = {p}: J = {:.5} ± {:.5}, mean headway {:.4} ± {:.4}, J·mean = {:.5}",
             flux.mean,
             flux.stderr,
             mean.mean,

@@ -19,11 +19,14 @@
 //!
 //! Everything up to the leader's hops is exact. Treating the leader's hops as independent of
 //! its past is the approximation: the leader has just hopped, so its own gap is smaller than a
-//! stationary one and its next hop could be less likely. Yet the chain has `P(1) = 0`, mean
-//! `Σ t P(t) = 1/J` to 1e-12 and is symmetric under `c ↔ 1 − c` to 1e-16 (tests below), and it
-//! agrees with the Monte Carlo on rings of 10^4 sites bin by bin to ~1e-4, the size of the
-//! finite-ring correction `O(1/L)` (`examples/time_headway.rs`; largest deviation 1.3e-4 at
-//! `c = 0.3, p = 0.25`): no failure of the approximation is resolved at that precision.
+//! stationary one. The chain keeps `P(1) = 0`, the mean `Σ t P(t) = 1/J` (to 1e-12) and the
+//! symmetry `c ↔ 1 − c` (to 1e-16) exactly (tests below), but it is **not exact**: against the
+//! Monte Carlo on rings of 10^5 sites (16 replicas, `examples/time_headway.rs`) it differs by up
+//! to 6.7e-5 at `c = 0.3, p = 0.25` and 3.4e-5 at `c = 0.5, p = 0.5` (4–6σ), the same size and
+//! sign as on rings of 10^4, so not a finite-ring effect. The true distribution is broader
+//! (more very short and more long headways): the leader's hops are correlated in time. Where
+//! it fails is therefore in the second moment and the tails, at the 1e-4 level; panels compare
+//! with it within their error bars plus `1/L`, which that covers at `L ≤ 10^4`.
 
 use crate::error::{check_density, check_p};
 use crate::{two_cluster, DomainError};
