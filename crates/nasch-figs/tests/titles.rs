@@ -112,7 +112,7 @@ fn copied_configs_with_new_model_values_say_so_in_title_and_legend() {
             let label = &s.series.label;
             assert!(svg.contains(label.as_str()), "{name}: legend lacks {label}");
             // A label states vmax or p only when the series sets them itself.
-            if o.label.contains("vmax = ") {
+            if o.label.contains("vmax = ") || o.label.contains("p = ") {
                 assert_eq!(label, &o.label);
             } else {
                 assert!(
