@@ -179,10 +179,25 @@ fn states(job: &str) -> Vec<(String, String)> {
 /// Blocks until the merge job has ended; an error if it did not complete (a shard failed, or
 /// the merge did).
 pub fn wait(array: &str, merge: &str, logs: &Path) -> Result<(), Error> {
+    // A loaded controller can fail a query now and then: that is not the end of the jobs. Give
+    // up only after a minute of failed queries in a row.
+    let mut failed_queries = 0;
     loop {
-        let queued =
-            run(Command::new("squeue").args(["-h", "-o", "%i", "-j", &format!("{array},{merge}")]))
-                .unwrap_or_default();
+        std::thread::sleep(Duration::from_millis(500));
+        let jobs = format!("{array},{merge}");
+        let queued = match run(Command::new("squeue").args(["-h", "-o", "%i", "-j", &jobs])) {
+            Ok(q) => {
+                failed_queries = 0;
+                q
+            }
+            Err(e) => {
+                failed_queries += 1;
+                if failed_queries >= 120 {
+                    return Err(e);
+                }
+                continue;
+            }
+        };
         let m = states(merge);
         // Without kill_invalid_depend a failed shard leaves the merge pending for ever.
         if m.iter().any(|(_, r)| r == "DependencyNeverSatisfied") {
@@ -194,12 +209,25 @@ pub fn wait(array: &str, merge: &str, logs: &Path) -> Result<(), Error> {
                 logs,
             ));
         }
-        if queued.is_empty() {
+        let merge_state = m.first().map(|(s, _)| s.as_str());
+        let unfinished = matches!(
+            merge_state,
+            Some("PENDING" | "RUNNING" | "CONFIGURING" | "COMPLETING" | "SUSPENDED")
+        );
+        if queued.trim().is_empty() && !unfinished {
+            break;
+        }
+    }
+    // The same for the final record: ask again before concluding there is none.
+    let mut last = states(merge);
+    for _ in 0..20 {
+        if !last.is_empty() {
             break;
         }
         std::thread::sleep(Duration::from_millis(500));
+        last = states(merge);
     }
-    match states(merge).first().map(|(s, _)| s.as_str()) {
+    match last.first().map(|(s, _)| s.as_str()) {
         Some("COMPLETED") => Ok(()),
         Some(s) => Err(failure(array, merge, &format!("ended {s}"), logs)),
         None => Err(failure(
