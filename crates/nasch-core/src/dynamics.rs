@@ -1,67 +1,58 @@
 //! The update rules: NaSch parallel update and ASEP random-sequential update, on [`Ring`].
 
-use crate::{BrakeMasks, Ring};
-use rand::{Rng, RngCore};
+use crate::keystream::Keystream;
+use crate::{BrakeMasks, Isa, Ring};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
 
-/// `EXPAND[b]` holds bit j of `b` in byte j: turns 8 brake bits into 8 byte-lanes at once.
-const EXPAND: [u64; 256] = {
-    let mut t = [0u64; 256];
-    let mut b = 0;
-    while b < 256 {
-        let mut j = 0;
-        while j < 8 {
-            t[b] |= (((b >> j) & 1) as u64) << (8 * j);
-            j += 1;
-        }
-        b += 1;
-    }
-    t
-};
+/// From this many brake words on, they come from a [`Keystream`]: starting one and moving the
+/// generator on afterwards costs about as much as 64 words drawn one by one.
+const BULK_MASKS: usize = 64;
 
-/// One NaSch time step, steps 1-2-3-4 of §2.2 for all vehicles in parallel.
+/// One NaSch time step, steps 1-2-3-4 of §2.2 for all vehicles in parallel, on the `isa` kernel.
 ///
 /// Brake bits are drawn first, as one [`BrakeMasks::mask`] per block of 64 vehicles in vehicle
 /// order, into `masks` (kept by the caller between steps); [`crate::reference`] draws the same
 /// words in the same order, so both give the same trajectory. Drawing them apart from the update
-/// keeps the branchy drawing out of the vectorised loop.
+/// keeps the branchy drawing out of the vectorised loop; on long rings the words come from a
+/// [`Keystream`], the same words as `rng` would give, made 16 blocks at a time.
 pub(crate) fn nasch_step(
     ring: &mut Ring,
+    isa: Isa,
     vmax: u8,
     brake: &BrakeMasks,
-    rng: &mut impl RngCore,
+    rng: &mut ChaCha8Rng,
     masks: &mut Vec<u64>,
 ) {
     let n = ring.gaps.len();
-    masks.resize(n.div_ceil(64), 0);
-    brake.fill(rng, masks);
-    for ((g, v), &m) in ring
-        .gaps
-        .chunks(64)
-        .zip(ring.speeds.chunks_mut(64))
-        .zip(masks.iter())
-    {
-        let mut bits = [0u8; 64];
-        for (k, b) in bits.chunks_exact_mut(8).enumerate() {
-            b.copy_from_slice(&EXPAND[((m >> (8 * k)) & 0xff) as usize].to_le_bytes());
+    let m = n.div_ceil(64);
+    masks.clear();
+    masks.resize(m, 0);
+    if m >= BULK_MASKS {
+        // The random words go into `masks` after the masks themselves, so their buffer lives
+        // as long as the caller's scratch space (a fresh one per step would cost page faults
+        // on long rings).
+        let mut stream = Keystream::at(rng, isa);
+        let estimate = (m as f64 * brake.words_per_mask()) as usize + 64;
+        stream.extend(masks, estimate);
+        let (mut done, mut used) = (0, 0);
+        loop {
+            let (out, words) = masks.split_at_mut(m);
+            let (d, u) = brake.fill_from_words(&words[used..], &mut out[done..]);
+            done += d;
+            used += u;
+            if done == m {
+                break;
+            }
+            let more = (masks.len() - m) / 8 + 64;
+            stream.extend(masks, more);
         }
-        for ((s, &gap), &b) in v.iter_mut().zip(g).zip(&bits) {
-            // 1 accelerate, 2 brake to the gap; gaps above 255 never limit a u8 speed.
-            let w = s.saturating_add(1).min(vmax).min(gap.min(255) as u8);
-            // 3 random brake, only when moving.
-            *s = w - (b & (w != 0) as u8);
-        }
+        stream.advance(rng, used);
+        masks.truncate(m);
+    } else {
+        brake.fill(rng, masks);
     }
-    // 4 move: vehicle i closes its own gap by v_i and the one ahead opens it by v_{i+1}.
-    let first = ring.speeds[0] as u32;
-    let (head, tail) = ring.gaps.split_at_mut(n - 1);
-    for ((g, &s), &ahead) in head
-        .iter_mut()
-        .zip(&ring.speeds[..n - 1])
-        .zip(&ring.speeds[1..])
-    {
-        *g = *g - s as u32 + ahead as u32;
-    }
-    tail[0] = tail[0] - ring.speeds[n - 1] as u32 + first;
+    crate::simd::step(isa, &mut ring.gaps, &mut ring.speeds, masks, vmax);
 }
 
 /// One ASEP time unit: `N` times, a vehicle picked uniformly at random hops one site if the site

@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 /// Values below this are counted in a dense array; larger ones (rare: the gap in front of a lone
 /// vehicle on a huge ring) in a sparse map, so memory stays bounded whatever `L` is.
-const DENSE_LIMIT: u64 = 1 << 16;
+pub(crate) const DENSE_LIMIT: u64 = 1 << 16;
 
 /// Exact counts of integer observations. Histograms merge exactly (integer addition), so the
 /// result of a run does not depend on the order in which partial histograms are combined.

@@ -36,8 +36,10 @@
 //! back as a [`ParamError`], never as a panic. Randomness comes only from the ChaCha8 stream
 //! named by `(seed, stream)` ([`unit_rng`]), so a run is a pure function of its parameters.
 
+pub mod baseline;
 mod dynamics;
 mod histogram;
+mod keystream;
 mod model;
 mod observe;
 mod params;
@@ -45,6 +47,7 @@ pub mod reference;
 mod ring;
 mod rng;
 mod run;
+mod simd;
 mod stats;
 
 pub use histogram::Histogram;
@@ -52,5 +55,8 @@ pub use model::Model;
 pub use params::{ParamError, RunParams, MAX_DETECTORS, MAX_LENGTH, MAX_VMAX};
 pub use ring::Ring;
 pub use rng::{unit_rng, BrakeMasks, P_RESOLUTION_BITS};
-pub use run::{run, run_with_progress, space_time, RunResult, SpaceTime, MAX_SPACE_TIME_CELLS};
+pub use run::{
+    run, run_on, run_with_progress, space_time, RunResult, SpaceTime, MAX_SPACE_TIME_CELLS,
+};
+pub use simd::Isa;
 pub use stats::{histogram_estimates, Estimate};

@@ -1,10 +1,10 @@
 //! The observables of §2.3, accumulated over the samples of one run.
 
-use crate::{Histogram, Ring};
+use crate::{Histogram, Isa, Ring};
 
 /// Sums over the samples of one run. Everything is an integer, so accumulators of different
 /// runs combine exactly.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default)]
 pub(crate) struct Accumulator {
     pub gap: Histogram,
     pub jam: Histogram,
@@ -19,50 +19,175 @@ pub(crate) struct Accumulator {
     /// `displacement` over the first `half` samples only: comparing the two halves shows whether
     /// the warm-up removed the initial state.
     pub displacement_first_half: u128,
+    /// Scratch space of [`Accumulator::sample`], kept between samples.
+    scratch: Scratch,
+}
+
+/// Per-sample counts before they go into the histograms.
+#[derive(Clone, Debug, Default)]
+struct Scratch {
+    /// Sites of the speed-0 vehicles relative to vehicle 0 (one spare slot at the end), then
+    /// the distances between them.
+    jammed_at: Vec<u64>,
+    /// `LANES` interleaved counts of one sample.
+    counts: Vec<u32>,
+}
+
+/// Counts are split over this many interleaved arrays: vehicles `i` and `i + 1` often have the
+/// same gap and speed, and incrementing one counter twice in a row waits on the first store.
+const LANES: usize = 4;
+
+/// Adds every value of `values` to `hist`: through `LANES` interleaved counters in `counts` when
+/// there are more values than counters, else one by one. The histogram is the same either way.
+#[inline(always)]
+fn count_into<T: Copy + Into<u64> + Ord>(
+    values: &[T],
+    hist: &mut Histogram,
+    counts: &mut Vec<u32>,
+) {
+    if values.is_empty() {
+        return;
+    }
+    // A plain fold: the compiler vectorises it, `Iterator::max` it does not.
+    let max = values.iter().fold(0u64, |m, &v| m.max(v.into()));
+    let width = max as usize + 1;
+    if width as u64 > super::histogram::DENSE_LIMIT || LANES * width > values.len() {
+        for &v in values {
+            hist.add(v.into());
+        }
+        return;
+    }
+    counts.clear();
+    counts.resize(LANES * width, 0);
+    let (c01, c23) = counts.split_at_mut(2 * width);
+    let (c0, c1) = c01.split_at_mut(width);
+    let (c2, c3) = c23.split_at_mut(width);
+    let mut quads = values.chunks_exact(LANES);
+    for q in &mut quads {
+        c0[q[0].into() as usize] += 1;
+        c1[q[1].into() as usize] += 1;
+        c2[q[2].into() as usize] += 1;
+        c3[q[3].into() as usize] += 1;
+    }
+    for &v in quads.remainder() {
+        c0[v.into() as usize] += 1;
+    }
+    for x in 0..width {
+        let n = c0[x] as u64 + c1[x] as u64 + c2[x] as u64 + c3[x] as u64;
+        if n > 0 {
+            hist.add_count(x as u64, n);
+        }
+    }
+}
+
+/// How many of `bytes` equal `v`, in 64-byte blocks of byte counters (emptied before they can
+/// overflow).
+#[inline(always)]
+fn count_equal(bytes: &[u8], v: u8) -> u64 {
+    let mut total = 0u64;
+    for chunk in bytes.chunks(255 * 64) {
+        let mut acc = [0u8; 64];
+        let mut blocks = chunk.chunks_exact(64);
+        for b in &mut blocks {
+            for j in 0..64 {
+                acc[j] += (b[j] == v) as u8;
+            }
+        }
+        total += acc.iter().map(|&a| a as u64).sum::<u64>();
+        total += blocks.remainder().iter().filter(|&&b| b == v).count() as u64;
+    }
+    total
 }
 
 impl Accumulator {
+    /// An empty accumulator whose first `half` samples form the first half of the measurement.
+    pub fn new(half: u64) -> Accumulator {
+        Accumulator {
+            half,
+            ..Accumulator::default()
+        }
+    }
+
     /// Records one sample of `ring`. `displacement` is the number of sites all vehicles moved in
     /// the last time step; `None` means "the sum of the speeds", which is the NaSch case.
-    pub fn sample(&mut self, ring: &Ring, displacement: Option<u64>) {
+    ///
+    /// Gives exactly the histograms of adding every gap, speed and distance between jams one by
+    /// one (`baseline::sample` does that; tests compare the two), in short branch-free loops.
+    pub fn sample(&mut self, isa: Isa, ring: &Ring, displacement: Option<u64>) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: each variant runs only where the CPU has its features.
+            if isa == Isa::Avx512 && isa.supported() {
+                return unsafe { self.sample_avx512(ring, displacement) };
+            }
+            if isa != Isa::Portable && Isa::Avx2.supported() {
+                return unsafe { self.sample_avx2(ring, displacement) };
+            }
+        }
+        let _ = isa;
+        self.sample_generic(ring, displacement)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512bw,avx2")]
+    unsafe fn sample_avx512(&mut self, ring: &Ring, displacement: Option<u64>) {
+        self.sample_generic(ring, displacement)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn sample_avx2(&mut self, ring: &Ring, displacement: Option<u64>) {
+        self.sample_generic(ring, displacement)
+    }
+
+    /// The body of [`Accumulator::sample`], compiled once per instruction set.
+    #[inline(always)]
+    fn sample_generic(&mut self, ring: &Ring, displacement: Option<u64>) {
         self.samples += 1;
-        for &g in &ring.gaps {
-            self.gap.add(g as u64);
+        let n = ring.gaps.len();
+        let scratch = &mut self.scratch;
+        count_into(&ring.gaps, &mut self.gap, &mut scratch.counts);
+        let top = ring.speeds.iter().copied().max().unwrap_or(0);
+        if top < 16 && n >= 1024 {
+            // Few speeds: one vectorised counting pass per speed beats counting vehicle by vehicle.
+            for v in 0..=top {
+                let c = count_equal(&ring.speeds, v);
+                if c > 0 {
+                    self.speed.add_count(v as u64, c);
+                }
+            }
+        } else {
+            count_into(&ring.speeds, &mut self.speed, &mut scratch.counts);
         }
         // Distance between jams: sites between a speed-0 vehicle and the next speed-0 vehicle
-        // ahead. `x` is the site of vehicle i relative to vehicle 0.
-        let mut x = 0u64;
-        let mut first = None;
-        let mut last = 0u64;
-        // Speeds are u8: count them in a small array; the jammed count and the sum of the
-        // speeds follow from it.
-        let mut speeds = [0u64; 256];
+        // ahead. `x` is the site of vehicle i relative to vehicle 0; every vehicle writes its
+        // site, and only a speed-0 one advances the write index.
+        scratch.jammed_at.resize(n + 1, 0);
+        let (mut x, mut k) = (0u64, 0usize);
+        let jammed_at = &mut scratch.jammed_at[..];
         for (&g, &v) in ring.gaps.iter().zip(&ring.speeds) {
-            speeds[v as usize] += 1;
-            if v == 0 {
-                match first {
-                    None => first = Some(x),
-                    Some(_) => self.jam.add(x - last - 1),
-                }
-                last = x;
-            }
+            jammed_at[k] = x;
+            k += (v == 0) as usize;
             x += g as u64 + 1;
         }
-        let jammed = speeds[0];
-        let mut speed_sum = 0u64;
-        for (v, &n) in speeds.iter().enumerate().filter(|(_, &n)| n > 0) {
-            speed_sum += v as u64 * n;
-            self.speed.add_count(v as u64, n);
-        }
-        if let Some(f) = first {
+        if k > 0 {
             // Around the ring back to the first jammed vehicle (L − 1 for a lone one).
-            self.jam.add(f + ring.length - last - 1);
+            let wrap = jammed_at[0] + ring.length - jammed_at[k - 1] - 1;
+            for j in 0..k - 1 {
+                jammed_at[j] = jammed_at[j + 1] - jammed_at[j] - 1;
+            }
+            jammed_at[k - 1] = wrap;
+            count_into(&jammed_at[..k], &mut self.jam, &mut scratch.counts);
         }
-        self.jammed += jammed as u128;
-        let moved = displacement.unwrap_or(speed_sum) as u128;
-        self.displacement += moved;
+        let speed_sum: u64 = ring.speeds.iter().map(|&v| v as u64).sum();
+        self.jammed += k as u128;
+        self.add_displacement(displacement.unwrap_or(speed_sum));
+    }
+
+    pub(crate) fn add_displacement(&mut self, moved: u64) {
+        self.displacement += moved as u128;
         if self.samples <= self.half {
-            self.displacement_first_half += moved;
+            self.displacement_first_half += moved as u128;
         }
     }
 }

@@ -5,7 +5,7 @@
 //! brake bits exactly as the fast engine does (one [`BrakeMasks::mask`] per 64 vehicles, in
 //! vehicle order), so for the same `(seed, stream)` both produce the same trajectory.
 
-use crate::run::drive;
+use crate::run::{drive, Sampler};
 use crate::{BrakeMasks, Model, ParamError, Ring, RunParams, RunResult};
 use rand::RngCore;
 
@@ -113,12 +113,17 @@ pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
     };
     let brake = BrakeMasks::new(p);
     let mut state: Option<ReferenceRing> = None;
-    let r = drive(params, &mut |_| {}, |ring, rng| {
-        let s = state.get_or_insert_with(|| ReferenceRing::from_ring(ring));
-        s.step(vmax, &brake, rng);
-        *ring = s.to_ring();
-        None
-    });
+    let r = drive(
+        params,
+        &mut |_| {},
+        Sampler::Fast(crate::Isa::Portable),
+        |ring, rng| {
+            let s = state.get_or_insert_with(|| ReferenceRing::from_ring(ring));
+            s.step(vmax, &brake, rng);
+            *ring = s.to_ring();
+            None
+        },
+    );
     Ok(RunResult {
         effective_p: brake.effective_p(),
         ..r

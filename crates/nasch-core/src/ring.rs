@@ -101,16 +101,30 @@ impl Ring {
 }
 
 impl Ring {
-    /// One NaSch time step (steps 1-2-3-4 of §2.2), brake bits drawn from `rng` by `brake`.
-    /// `masks` is scratch space for the brake bits, reused between steps.
+    /// One NaSch time step (steps 1-2-3-4 of §2.2), brake bits drawn from `rng` by `brake`,
+    /// on the best kernel this CPU has ([`crate::Isa::detect`]). `masks` is scratch space for
+    /// the brake bits, reused between steps.
     pub fn step_nasch(
         &mut self,
         vmax: u8,
         brake: &crate::BrakeMasks,
-        rng: &mut impl rand::RngCore,
+        rng: &mut rand_chacha::ChaCha8Rng,
         masks: &mut Vec<u64>,
     ) {
-        crate::dynamics::nasch_step(self, vmax, brake, rng, masks)
+        self.step_nasch_on(crate::Isa::detect(), vmax, brake, rng, masks)
+    }
+
+    /// [`Ring::step_nasch`] on the kernel for `isa` (the portable one if the CPU lacks `isa`).
+    /// Every kernel gives the same trajectory.
+    pub fn step_nasch_on(
+        &mut self,
+        isa: crate::Isa,
+        vmax: u8,
+        brake: &crate::BrakeMasks,
+        rng: &mut rand_chacha::ChaCha8Rng,
+        masks: &mut Vec<u64>,
+    ) {
+        crate::dynamics::nasch_step(self, isa, vmax, brake, rng, masks)
     }
 
     /// One ASEP time unit (`N` random-sequential picks); returns the number of hops.

@@ -38,8 +38,10 @@ const SHORT_P_DIGITS: u32 = 6;
 /// Both are exact for the `p` realised ([`P_RESOLUTION_BITS`]).
 #[derive(Clone, Debug)]
 pub struct BrakeMasks {
-    /// `p · 2^64`, rounded; meaningful when `draw` is `Digits`.
+    /// `p · 2^64`, rounded; meaningful when `draw` is `Short` or `Long`.
     fixed: u64,
+    /// Binary digit `i + 1` of the realised `p` (after the point) as all ones or all zeros.
+    digits: [u64; 64],
     draw: Draw,
 }
 
@@ -72,7 +74,12 @@ impl BrakeMasks {
                 },
             )
         };
-        BrakeMasks { fixed, draw }
+        let digits = std::array::from_fn(|i| 0u64.wrapping_sub((fixed >> (63 - i)) & 1));
+        BrakeMasks {
+            fixed,
+            digits,
+            draw,
+        }
     }
 
     /// The probability actually simulated.
@@ -133,6 +140,79 @@ impl BrakeMasks {
             *w = self.mask(rng);
         }
     }
+
+    /// Random words per mask, on average (an upper estimate for the long draw).
+    pub(crate) fn words_per_mask(&self) -> f64 {
+        match self.draw {
+            Draw::Never | Draw::Always => 0.0,
+            Draw::Short => (64 - self.fixed.trailing_zeros()) as f64,
+            Draw::Long => 7.5,
+        }
+    }
+
+    /// [`BrakeMasks::fill`] from the random words `words` already drawn: the same masks from the
+    /// same words. Fills `out` from the start until `out` is full or `words` may run short;
+    /// returns `(masks made, words used)`, so the caller can draw more words and go on.
+    pub(crate) fn fill_from_words(&self, words: &[u64], out: &mut [u64]) -> (usize, usize) {
+        let mut used = 0;
+        for (done, m) in out.iter_mut().enumerate() {
+            let rest = &words[used..];
+            let (mask, n) = match self.draw {
+                Draw::Never => (0, 0),
+                Draw::Always => (u64::MAX, 0),
+                Draw::Short => {
+                    let low = self.fixed.trailing_zeros();
+                    let n = (64 - low) as usize;
+                    if rest.len() < n {
+                        return (done, used);
+                    }
+                    let mut m = rest[0];
+                    for (bit, &u) in (low + 1..64).zip(&rest[1..n]) {
+                        m = if (self.fixed >> bit) & 1 == 1 {
+                            u | m
+                        } else {
+                            u & m
+                        };
+                    }
+                    (m, n)
+                }
+                Draw::Long => match long_mask(&self.digits, rest) {
+                    Some(r) => r,
+                    None => return (done, used),
+                },
+            };
+            *m = mask;
+            used += n;
+        }
+        (out.len(), used)
+    }
+}
+
+/// The long draw of [`BrakeMasks::mask`] on words already drawn: `(mask, words used)`, or `None`
+/// if `words` may not be enough. Eight digits at a time without a branch: a digit after the one
+/// that decided the last lane changes nothing (every update is masked by `undecided`), so the
+/// words used are counted up to that digit, exactly as the one-by-one draw stops there.
+#[inline]
+fn long_mask(digits: &[u64; 64], words: &[u64]) -> Option<(u64, usize)> {
+    const STRIDE: usize = 8;
+    let mut undecided = u64::MAX;
+    let mut result = 0;
+    for first in (0..64).step_by(STRIDE) {
+        let chunk: &[u64; STRIDE] = words.get(first..first + STRIDE)?.try_into().unwrap();
+        let digit: &[u64; STRIDE] = digits[first..first + STRIDE].try_into().unwrap();
+        let mut finished = 0u32;
+        for (j, (&u, &digit)) in chunk.iter().zip(digit).enumerate() {
+            // Digit 1: a 0 digit of U decides U < p (brake). Digit 0: a 1 digit decides U > p.
+            result |= undecided & !u & digit;
+            undecided &= !(u ^ digit);
+            finished |= ((undecided == 0) as u32) << j;
+        }
+        if finished != 0 {
+            return Some((result, first + finished.trailing_zeros() as usize + 1));
+        }
+    }
+    // Lanes still undecided after 64 digits have U ≥ p: no brake.
+    Some((result, 64))
 }
 
 #[cfg(test)]
@@ -177,6 +257,60 @@ mod tests {
             b.mask(&mut rng);
         }
         rng.1 as f64 / 1000.0
+    }
+
+    /// Replays fixed words as a generator.
+    struct Replay<'a>(&'a [u64], usize);
+    impl RngCore for Replay<'_> {
+        fn next_u32(&mut self) -> u32 {
+            self.next_u64() as u32
+        }
+        fn next_u64(&mut self) -> u64 {
+            self.1 += 1;
+            self.0[self.1 - 1]
+        }
+        fn fill_bytes(&mut self, _: &mut [u8]) {
+            unimplemented!()
+        }
+    }
+
+    #[test]
+    fn masks_from_words_equal_masks_drawn_one_by_one() {
+        let mut rng = unit_rng(5, 5);
+        // Random words, and words that keep lanes undecided for long (all equal to p's digits).
+        let mut words: Vec<u64> = (0..20_000).map(|_| rng.next_u64()).collect();
+        for p in [
+            0.0,
+            1.0,
+            0.5,
+            0.25,
+            0.75,
+            0.1,
+            0.3,
+            0.9,
+            0.123456789,
+            1e-3,
+            0.999,
+        ] {
+            let b = BrakeMasks::new(p);
+            let digits = b.digits.to_vec();
+            words.splice(100..100, digits.iter().copied());
+            words.splice(3000..3000, digits[..40].iter().copied());
+            let mut replay = Replay(&words, 0);
+            let mut expected = vec![0u64; 1500];
+            b.fill(&mut replay, &mut expected);
+            // In pieces, as the engine does when its words run short.
+            let mut got = vec![0u64; 1500];
+            let (mut done, mut used) = (0, 0);
+            for end in [10usize, 50, 51, 900, words.len()] {
+                let (d, u) = b.fill_from_words(&words[used..end.max(used)], &mut got[done..]);
+                done += d;
+                used += u;
+            }
+            assert_eq!(done, 1500, "p = {p}");
+            assert_eq!(got, expected, "p = {p}");
+            assert_eq!(used, replay.1, "p = {p}");
+        }
     }
 
     #[test]

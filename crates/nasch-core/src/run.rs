@@ -1,7 +1,7 @@
 //! Running one unit of work: initial state, warm-up, measurement.
 
 use crate::observe::{Accumulator, Detectors, Frame};
-use crate::{unit_rng, BrakeMasks, Histogram, Model, ParamError, Ring, RunParams};
+use crate::{unit_rng, BrakeMasks, Histogram, Isa, Model, ParamError, Ring, RunParams};
 use rand_chacha::ChaCha8Rng;
 
 /// What one run measured. All sums are exact integers; the methods turn them into averages.
@@ -72,14 +72,24 @@ pub fn run_with_progress(
     params: &RunParams,
     progress: &mut dyn FnMut(u64),
 ) -> Result<RunResult, ParamError> {
+    run_on(params, Isa::detect(), progress)
+}
+
+/// [`run_with_progress`] on the NaSch kernel for `isa` (the portable one if the CPU lacks it):
+/// the same result whatever `isa` is; the benchmark times each.
+pub fn run_on(
+    params: &RunParams,
+    isa: Isa,
+    progress: &mut dyn FnMut(u64),
+) -> Result<RunResult, ParamError> {
     params.validate()?;
     match params.model {
         Model::Nasch { vmax, p } => {
             let brake = BrakeMasks::new(p);
             let vmax = vmax as u8;
             let mut masks = Vec::new();
-            let r = drive(params, progress, |ring, rng| {
-                ring.step_nasch(vmax, &brake, rng, &mut masks);
+            let r = drive(params, progress, Sampler::Fast(isa), |ring, rng| {
+                ring.step_nasch_on(isa, vmax, &brake, rng, &mut masks);
                 None
             });
             Ok(RunResult {
@@ -87,10 +97,18 @@ pub fn run_with_progress(
                 ..r
             })
         }
-        Model::Asep => Ok(drive(params, progress, |ring, rng| {
+        Model::Asep => Ok(drive(params, progress, Sampler::Fast(isa), |ring, rng| {
             Some(ring.step_asep(rng))
         })),
     }
+}
+
+/// How [`drive`] takes its samples (both give the same result).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Sampler {
+    /// [`Accumulator::sample`], compiled for this instruction set.
+    Fast(Isa),
+    Baseline,
 }
 
 /// The time loop shared by every engine (the reference one included): `step` advances the ring
@@ -98,14 +116,12 @@ pub fn run_with_progress(
 pub(crate) fn drive(
     params: &RunParams,
     progress: &mut dyn FnMut(u64),
+    sampler: Sampler,
     mut step: impl FnMut(&mut Ring, &mut ChaCha8Rng) -> Option<u64>,
 ) -> RunResult {
     let mut rng = unit_rng(params.seed, params.stream);
     let mut ring = Ring::random(params.length, params.vehicles, &mut rng);
-    let mut acc = Accumulator {
-        half: params.steps / params.sample_every / 2,
-        ..Accumulator::default()
-    };
+    let mut acc = Accumulator::new(params.steps / params.sample_every / 2);
     let mut detectors = params.detectors.map(|n| Detectors::new(params.length, n));
     let report_every = (1u64 << 20).div_ceil(params.vehicles).max(1);
     let mut unreported = 0;
@@ -120,7 +136,10 @@ pub(crate) fn drive(
             d.after_step(&ring, moved, t - params.warmup);
         }
         if measuring && (t - params.warmup + 1).is_multiple_of(params.sample_every) {
-            acc.sample(&ring, displacement);
+            match sampler {
+                Sampler::Fast(isa) => acc.sample(isa, &ring, displacement),
+                Sampler::Baseline => crate::baseline::sample(&mut acc, &ring, displacement),
+            }
         }
         unreported += 1;
         if unreported == report_every {

@@ -1,7 +1,8 @@
 //! The engine against its reference implementation, its invariants, and exact results.
 
+use nasch_core::baseline;
 use nasch_core::reference::{self, ReferenceRing};
-use nasch_core::{run, unit_rng, BrakeMasks, Model, Ring, RunParams};
+use nasch_core::{run, run_on, unit_rng, BrakeMasks, Isa, Model, Ring, RunParams};
 
 fn params(vmax: u32, p: f64, length: u64, vehicles: u64) -> RunParams {
     RunParams {
@@ -20,6 +21,12 @@ fn params(vmax: u32, p: f64, length: u64, vehicles: u64) -> RunParams {
 /// Runs fast and reference engines side by side from the same state and stream and checks,
 /// after every step, identical trajectories and the model's invariants.
 fn lockstep(vmax: u32, p: f64, length: u64, vehicles: u64, steps: usize, seed: u64) {
+    for isa in Isa::available() {
+        lockstep_on(isa, vmax, p, length, vehicles, steps, seed);
+    }
+}
+
+fn lockstep_on(isa: Isa, vmax: u32, p: f64, length: u64, vehicles: u64, steps: usize, seed: u64) {
     let mut rng = unit_rng(seed, 9);
     let mut ring = Ring::random(length, vehicles, &mut rng);
     let mut reference = ReferenceRing::from_ring(&ring);
@@ -28,9 +35,13 @@ fn lockstep(vmax: u32, p: f64, length: u64, vehicles: u64, steps: usize, seed: u
     for t in 0..steps {
         let before = ring.gaps().to_vec();
         let positions_before = reference.positions().to_vec();
-        ring.step_nasch(vmax as u8, &brake, &mut rng, &mut Vec::new());
+        ring.step_nasch_on(isa, vmax as u8, &brake, &mut rng, &mut Vec::new());
         reference.step(vmax, &brake, &mut ref_rng);
-        assert_eq!(ring, reference.to_ring(), "trajectories differ at step {t}");
+        assert_eq!(
+            ring,
+            reference.to_ring(),
+            "{isa:?}: trajectories differ at step {t}"
+        );
         // Conservation and exclusion: N gaps whose sites add up to the ring.
         let sites: u64 = ring.gaps().iter().map(|&g| g as u64 + 1).sum();
         assert_eq!(sites, length, "step {t}");
@@ -84,6 +95,41 @@ fn fast_engine_follows_reference_trajectory() {
     }
 }
 
+/// Rings of several blocks of 64 vehicles, whole and partial, with gaps beyond 255 (saturated
+/// to a byte in the vector kernels), on every kernel the CPU has.
+#[test]
+fn every_kernel_follows_reference_on_many_blocks() {
+    for (i, &(vmax, p, l, n)) in [
+        (5, 0.5, 5000, 500),
+        (5, 0.3, 2000, 1000),
+        (1, 0.5, 1024, 512),
+        (2, 0.9, 3000, 193),
+        (3, 0.7, 900, 64),
+        (4, 0.6, 900, 128),
+        (4, 0.6, 900, 127),
+        (4, 0.6, 900, 129),
+        (255, 0.1, 100_000, 200),
+        (200, 0.5, 40_000, 130),
+        (5, 0.3, 40_000, 4_500),
+        (2, 0.9, 10_000, 5_000),
+    ]
+    .iter()
+    .enumerate()
+    {
+        lockstep(vmax, p, l, n, 200, 100 + i as u64);
+    }
+}
+
+#[test]
+fn whole_run_is_the_same_on_every_kernel() {
+    let mut p = params(5, 0.3, 20_000, 2_100);
+    p.steps = 500;
+    let best = run(&p).unwrap();
+    for isa in Isa::available() {
+        assert_eq!(run_on(&p, isa, &mut |_| {}).unwrap(), best, "{isa:?}");
+    }
+}
+
 #[test]
 fn edge_cases_keep_invariants() {
     for &(vmax, p, l, n) in &[
@@ -107,6 +153,36 @@ fn whole_run_equals_reference_run() {
         params(2, 0.9, 97, 9),
     ] {
         assert_eq!(run(&p).unwrap(), reference::run(&p).unwrap());
+    }
+}
+
+/// The session-3 engine kept as the bench's baseline gives the same run, bit for bit: over
+/// dyadic and non-dyadic `p`, rings with fewer and more vehicles than gap values (both ways of
+/// counting gaps), gaps beyond the histogram's dense range, and every vehicle count modulo 64.
+#[test]
+fn whole_run_equals_baseline_run() {
+    let mut cases = vec![
+        params(5, 0.5, 300, 40),
+        params(1, 0.3, 100, 50),
+        params(2, 0.9, 97, 9),
+        params(5, 0.5, 20_000, 2_000),
+        params(5, 0.3, 20_000, 1_999),
+        params(1, 0.5, 10_000, 5_000),
+        params(3, 0.1, 9_000, 8_100),
+        params(255, 0.25, 300_000, 3),
+        params(2, 0.75, 200_000, 130),
+        // From 64 brake words per step on, the words come from the vectorised keystream.
+        params(5, 0.3, 100_000, 10_000),
+        params(2, 0.9, 60_000, 30_001),
+        params(1, 0.5, 20_000, 10_000),
+        params(3, 0.123456789, 50_000, 4_096),
+    ];
+    for n in 60..=70 {
+        cases.push(params(4, 0.6, 3 * n + 17, n));
+    }
+    for (i, mut p) in cases.into_iter().enumerate() {
+        p.stream = i as u64;
+        assert_eq!(run(&p).unwrap(), baseline::run(&p).unwrap(), "{p:?}");
     }
 }
 

@@ -1,14 +1,18 @@
 //! `cargo xtask bench`: engine throughput in car-updates per second.
 //!
-//! Two cases from the engine issue, on a ring of `L = 10^6` sites with a sample every 10 steps
-//! (gap and jam histograms, flux): NaSch `vmax = 5, p = 0.5, c = 0.1` and `vmax = 1, p = 0.5,
-//! c = 0.5`. Each is timed on one thread (one ring), on all threads (one ring per thread, as the
-//! figure runner uses them), and for the reference implementation on one thread. Then the
+//! Three cases from the engine issue, on a ring of `L = 10^6` sites with a sample every 10 steps
+//! (gap, jam and speed histograms, flux): NaSch `vmax = 5` at `p = 0.5` and at the non-dyadic
+//! `p = 0.3` (`c = 0.1`), and `vmax = 1, p = 0.5, c = 0.5`. Each is timed side by side in one run:
+//! the engine on the best kernel of this CPU on one thread and on all threads (one ring per
+//! thread, as the figure runner uses them), the engine on every other kernel the CPU has, the
+//! session-3 engine kept as `nasch_core::baseline`, and the reference implementation. Then the
 //! engine over ring lengths `10^3 … 10^8` (from cache to DRAM) beside a STREAM-like copy
 //! bandwidth converted to car-updates/s, and the cost of sampling every step.
 
 use crate::Error;
-use nasch_core::{reference, run, Model, RunParams};
+use nasch_core::{
+    baseline, reference, run, run_on, unit_rng, BrakeMasks, Isa, Model, Ring, RunParams,
+};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -16,7 +20,7 @@ use std::time::Instant;
 #[derive(Clone, Debug)]
 pub struct BenchRow {
     pub case: String,
-    pub engine: &'static str,
+    pub engine: String,
     pub threads: usize,
     pub car_updates: u128,
     pub seconds: f64,
@@ -28,9 +32,9 @@ impl BenchRow {
     }
 }
 
-fn params(vmax: u32, c: f64, length: u64, steps: u64, stream: u64) -> RunParams {
+fn params(vmax: u32, p: f64, c: f64, length: u64, steps: u64, stream: u64) -> RunParams {
     RunParams {
-        model: Model::Nasch { vmax, p: 0.5 },
+        model: Model::Nasch { vmax, p },
         length,
         vehicles: (c * length as f64).round() as u64,
         warmup: 0,
@@ -42,52 +46,155 @@ fn params(vmax: u32, c: f64, length: u64, steps: u64, stream: u64) -> RunParams 
     }
 }
 
-/// Runs the benchmark; `steps` per ring for the engine (the reference does `steps / 20`).
-pub fn run_bench(length: u64, steps: u64, threads: usize) -> Result<Vec<BenchRow>, Error> {
-    let bad = |e: nasch_core::ParamError| Error::Input(format!("bench: {e}"));
+/// The cases timed by [`run_bench`]: `(vmax, p, c)`.
+pub const CASES: [(u32, f64, f64); 3] = [(5, 0.5, 0.1), (5, 0.3, 0.1), (1, 0.5, 0.5)];
+
+fn bad(e: nasch_core::ParamError) -> Error {
+    Error::Input(format!("bench: {e}"))
+}
+
+/// Seconds for the best of `tries` runs of `f` (the machine is shared; the best is the least
+/// disturbed).
+fn best_of(tries: usize, mut f: impl FnMut() -> Result<(), Error>) -> Result<f64, Error> {
+    let mut best = f64::INFINITY;
+    for _ in 0..tries {
+        let t = Instant::now();
+        f()?;
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    Ok(best)
+}
+
+/// Rounds over all engines of a case: each engine is timed once per round and keeps its best,
+/// so a slow spell of the machine hits every engine alike instead of one row.
+const ROUNDS: usize = 3;
+
+/// One engine of a case: its row name, threads, car-updates and how to run it.
+type Contender<'a> = (String, usize, u128, Box<dyn Fn() -> Result<(), Error> + 'a>);
+
+/// Runs the benchmark; `steps` per ring for the engines (the reference does `steps / 20`).
+/// `progress` hears what is being timed.
+pub fn run_bench(
+    length: u64,
+    steps: u64,
+    threads: usize,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<BenchRow>, Error> {
+    let best = Isa::detect();
     let mut rows = Vec::new();
-    for (vmax, c) in [(5u32, 0.1), (1, 0.5)] {
-        let case = format!("NaSch vmax = {vmax}, p = 0.5, c = {c}, L = {length}");
-        let p = params(vmax, c, length, steps, 0);
-        // Untimed warm-up of caches and page tables.
-        run(&params(vmax, c, length, 20, 99)).map_err(bad)?;
-        let t = Instant::now();
-        run(&p).map_err(bad)?;
-        rows.push(BenchRow {
-            case: case.clone(),
-            engine: "engine",
-            threads: 1,
-            car_updates: p.car_updates(),
-            seconds: t.elapsed().as_secs_f64(),
-        });
+    for (vmax, p, c) in CASES {
+        let case = format!("NaSch vmax = {vmax}, p = {p}, c = {c}, L = {length}");
+        let one = params(vmax, p, c, length, steps, 0);
         let units: Vec<RunParams> = (0..threads as u64)
-            .map(|s| params(vmax, c, length, steps, s))
+            .map(|s| params(vmax, p, c, length, steps, s))
             .collect();
-        let t = Instant::now();
-        units
-            .par_iter()
-            .map(|u| run(u).map(|_| ()))
-            .collect::<Result<Vec<()>, _>>()
-            .map_err(bad)?;
+        // Untimed warm-up of caches and page tables.
+        run(&params(vmax, p, c, length, 20, 99)).map_err(bad)?;
+        let updates = one.car_updates();
+        let mut contenders: Vec<Contender> = vec![
+            (
+                format!("engine ({})", best.name()),
+                1,
+                updates,
+                Box::new(|| run(&one).map(|_| ()).map_err(bad)),
+            ),
+            (
+                format!("engine ({})", best.name()),
+                threads,
+                updates * threads as u128,
+                Box::new(|| {
+                    units
+                        .par_iter()
+                        .map(|u| run(u).map(|_| ()))
+                        .collect::<Result<Vec<()>, _>>()
+                        .map(|_| ())
+                        .map_err(bad)
+                }),
+            ),
+        ];
+        for isa in Isa::available().into_iter().rev().filter(|&i| i != best) {
+            let one = &one;
+            contenders.push((
+                format!("engine ({})", isa.name()),
+                1,
+                updates,
+                Box::new(move || run_on(one, isa, &mut |_| {}).map(|_| ()).map_err(bad)),
+            ));
+        }
+        contenders.push((
+            "baseline".into(),
+            1,
+            updates,
+            Box::new(|| baseline::run(&one).map(|_| ()).map_err(bad)),
+        ));
+        let mut seconds = vec![f64::INFINITY; contenders.len()];
+        for round in 1..=ROUNDS {
+            progress(&format!("{case}: round {round} of {ROUNDS}"));
+            for (t, (_, _, _, f)) in seconds.iter_mut().zip(&contenders) {
+                *t = t.min(best_of(1, f)?);
+            }
+        }
+        for ((engine, threads, car_updates, _), seconds) in contenders.into_iter().zip(seconds) {
+            rows.push(BenchRow {
+                case: case.clone(),
+                engine,
+                threads,
+                car_updates,
+                seconds,
+            });
+        }
+        let rp = params(vmax, p, c, length, (steps / 20).max(10), 0);
+        progress(&format!("{case}: reference"));
+        let seconds = best_of(1, || reference::run(&rp).map(|_| ()).map_err(bad))?;
         rows.push(BenchRow {
             case: case.clone(),
-            engine: "engine",
-            threads,
-            car_updates: units.iter().map(|u| u.car_updates()).sum(),
-            seconds: t.elapsed().as_secs_f64(),
-        });
-        let rp = params(vmax, c, length, (steps / 20).max(10), 0);
-        let t = Instant::now();
-        reference::run(&rp).map_err(bad)?;
-        rows.push(BenchRow {
-            case,
-            engine: "reference",
+            engine: "reference".into(),
             threads: 1,
             car_updates: rp.car_updates(),
-            seconds: t.elapsed().as_secs_f64(),
+            seconds,
         });
     }
     Ok(rows)
+}
+
+/// The ratios the engine issue asks for, from the rows of one [`run_bench`]: per case the
+/// engine over the baseline and all threads over one, then the non-dyadic case's time per
+/// car-update over the dyadic one's.
+pub fn summary_markdown(rows: &[BenchRow]) -> String {
+    let find = |case: &str, engine: &str, one_thread: bool| {
+        rows.iter()
+            .find(|r| r.case == case && r.engine == engine && (r.threads == 1) == one_thread)
+            .map(|r| r.rate())
+    };
+    let best = format!("engine ({})", Isa::detect().name());
+    let mut cases: Vec<&str> = Vec::new();
+    for r in rows {
+        if !cases.contains(&r.case.as_str()) {
+            cases.push(&r.case);
+        }
+    }
+    let mut s = String::from(
+        "| case | engine / baseline (1 thread) | all threads / 1 thread |\n|---|---|---|\n",
+    );
+    for case in &cases {
+        let (Some(e), Some(b)) = (find(case, &best, true), find(case, "baseline", true)) else {
+            continue;
+        };
+        let threads = find(case, &best, false).map_or("–".into(), |t| format!("{:.2}", t / e));
+        s += &format!("| {case} | {:.2} | {threads} |\n", e / b);
+    }
+    if let (Some(d), Some(n)) = (cases.first(), cases.get(1)) {
+        for engine in [best.as_str(), "baseline"] {
+            if let (Some(rd), Some(rn)) = (find(d, engine, true), find(n, engine, true)) {
+                s += &format!(
+                    "\nNon-dyadic `p = 0.3` against `p = 0.5` (`vmax = 5`), time per car-update, {engine}: {:.2}×",
+                    rd / rn
+                );
+            }
+        }
+        s.push('\n');
+    }
+    s
 }
 
 /// The rows as a Markdown table.
@@ -109,10 +216,10 @@ pub fn markdown(rows: &[BenchRow]) -> String {
     s
 }
 
-/// Bytes the engine moves per car-update once the ring is out of cache: the speed pass reads a
-/// gap (4 B) and a speed (1 B) and writes the speed (1 B); the move pass reads two speeds (the
-/// second is the neighbour's, already in cache: 1 B) and a gap (4 B) and writes the gap (4 B).
-pub const BYTES_PER_CAR_UPDATE: f64 = 15.0;
+/// Bytes the engine moves per car-update once the ring is out of cache: its one pass per step
+/// reads a vehicle's gap (4 B) and speed (1 B) and writes both back (5 B); the second look at
+/// the gaps, for step 4, finds them in the L1 cache.
+pub const BYTES_PER_CAR_UPDATE: f64 = 10.0;
 
 /// One row of the scaling table: the engine on one thread at ring length `length`.
 #[derive(Clone, Debug)]
@@ -123,28 +230,38 @@ pub struct ScaleRow {
     pub row: BenchRow,
 }
 
-/// The engine on one thread for ring lengths `10^3 … 10^max_exp` at `vmax = 5, p = 0.5,
-/// c = 0.1`, each with about `car_updates` car-updates, from in-cache to DRAM-sized rings.
+/// The engine's step on one thread for ring lengths `10^3 … 10^max_exp` at `vmax = 5, p = 0.5,
+/// c = 0.1`, each with about `car_updates` car-updates, from in-cache to DRAM-sized rings: steps
+/// only (no samples, not the initial state), best of 3.
 pub fn run_scaling(max_exp: u32, car_updates: u64) -> Result<Vec<ScaleRow>, Error> {
-    let bad = |e: nasch_core::ParamError| Error::Input(format!("bench: {e}"));
+    let isa = Isa::detect();
+    let brake = BrakeMasks::new(0.5);
     let mut out = Vec::new();
     for e in 3..=max_exp {
         let length = 10u64.pow(e);
         let vehicles = length / 10;
         let steps = (car_updates / vehicles).max(10);
-        let p = params(5, 0.1, length, steps, 0);
-        run(&params(5, 0.1, length, 10, 99)).map_err(bad)?;
-        let t = Instant::now();
-        run(&p).map_err(bad)?;
+        let mut rng = unit_rng(2024, 0);
+        let mut ring = Ring::random(length, vehicles, &mut rng);
+        let mut masks = Vec::new();
+        for _ in 0..10 {
+            ring.step_nasch_on(isa, 5, &brake, &mut rng, &mut masks);
+        }
+        let seconds = best_of(3, || {
+            for _ in 0..steps {
+                ring.step_nasch_on(isa, 5, &brake, &mut rng, &mut masks);
+            }
+            Ok(())
+        })?;
         out.push(ScaleRow {
             length,
             ring_bytes: 5 * vehicles,
             row: BenchRow {
                 case: format!("L = 10^{e}"),
-                engine: "engine",
+                engine: format!("engine ({})", isa.name()),
                 threads: 1,
-                car_updates: p.car_updates(),
-                seconds: t.elapsed().as_secs_f64(),
+                car_updates: (vehicles * steps) as u128,
+                seconds,
             },
         });
     }
@@ -169,19 +286,18 @@ pub fn copy_bandwidth(bytes: usize) -> f64 {
 
 /// The cost of observing: the `L = 10^6` case with a sample every step and every 10 steps.
 pub fn observation_cost(steps: u64) -> Result<Vec<BenchRow>, Error> {
-    let bad = |e: nasch_core::ParamError| Error::Input(format!("bench: {e}"));
     [1u64, 10]
         .iter()
         .map(|&every| {
             let p = RunParams {
                 sample_every: every,
-                ..params(5, 0.1, 1_000_000, steps, 0)
+                ..params(5, 0.5, 0.1, 1_000_000, steps, 0)
             };
             let t = Instant::now();
             run(&p).map_err(bad)?;
             Ok(BenchRow {
                 case: format!("sample every {every} step(s)"),
-                engine: "engine",
+                engine: "engine".into(),
                 threads: 1,
                 car_updates: p.car_updates(),
                 seconds: t.elapsed().as_secs_f64(),

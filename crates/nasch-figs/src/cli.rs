@@ -609,11 +609,17 @@ fn check(opts: &Options, root: &Path, status: &mut Status) {
 fn bench(opts: &Options, root: &Path, status: &mut Status) {
     let length = opts.length.unwrap_or(1_000_000);
     let steps = opts.steps.unwrap_or(10_000);
-    let rows = match crate::bench::run_bench(length, steps, rayon::current_num_threads()) {
+    let threads = rayon::current_num_threads();
+    let mut progress = |row: &str| eprintln!("bench: timing {row}");
+    let rows = match crate::bench::run_bench(length, steps, threads, &mut progress) {
         Ok(rows) => rows,
         Err(e) => return status.fail(e),
     };
-    let table = crate::bench::markdown(&rows);
+    let table = format!(
+        "{}\n{}",
+        crate::bench::markdown(&rows),
+        crate::bench::summary_markdown(&rows)
+    );
     print!("{table}");
     let scaling = crate::bench::run_scaling(8, 500_000_000).and_then(|rows| {
         let bandwidth = crate::bench::copy_bandwidth(512 << 20);
@@ -627,10 +633,11 @@ fn bench(opts: &Options, root: &Path, status: &mut Status) {
     println!("\n{scaling}");
     if opts.update_readme {
         let text = format!(
-            "Measured by `cargo xtask bench --update-readme` ({steps} steps per ring, sample every 10 steps, portable release build):\n\n{table}"
+            "Measured by `cargo xtask bench --update-readme` ({steps} steps per ring, sample every 10 steps, best of 2 runs per row; portable release build, kernels chosen at run time: this CPU's best is `{}`):\n\n{table}",
+            nasch_core::Isa::detect().name()
         );
         let scale = format!(
-            "Measured by `cargo xtask bench --update-readme`: NaSch `vmax = 5`, `p = 0.5`, `c = 0.1`, about 5×10^8 car-updates per ring length, one thread.\n\n{scaling}"
+            "Measured by `cargo xtask bench --update-readme`: NaSch `vmax = 5`, `p = 0.5`, `c = 0.1`, about 5×10^8 car-updates per ring length, one thread, the step alone (no samples, not the initial state), best of 3.\n\n{scaling}"
         );
         let written = update_readme(root, "bench", &text)
             .and_then(|_| update_readme(root, "bench-scaling", &scale));
