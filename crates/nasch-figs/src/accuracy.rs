@@ -10,7 +10,8 @@ use nasch_core::Estimate;
 /// One theory curve against its Monte Carlo series.
 pub struct Row {
     pub panel: String,
-    pub theory: &'static str,
+    /// The theory's source name, with the cluster size of an n-cluster curve.
+    pub theory: String,
     pub density: f64,
     pub vmax: u32,
     pub p: Option<f64>,
@@ -46,7 +47,12 @@ pub fn rows(r: &PanelResult) -> Vec<Row> {
         let (_, vmax, p) = th.series.model_columns();
         out.push(Row {
             panel: r.panel.id.clone(),
-            theory: th.series.source_name(),
+            theory: match &th.series.source {
+                crate::config::SeriesSource::Theory(t) if t.n.is_some() => {
+                    format!("{} (n = {})", th.series.source_name(), t.n.unwrap_or(0))
+                }
+                _ => th.series.source_name().to_string(),
+            },
             density: mc.series.density(),
             vmax,
             p,

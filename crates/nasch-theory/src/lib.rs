@@ -67,6 +67,7 @@ pub mod comf;
 pub mod finite_ring;
 pub mod jams;
 pub mod mean_field;
+pub mod n_cluster;
 pub mod time_headway;
 pub mod two_cluster;
 
@@ -85,6 +86,8 @@ pub enum Theory {
     ExactRing { length: u64, vehicles: u64, p: f64 },
     /// Car-oriented mean field ([`comf`]), any `vmax ≤ 20`; gaps only.
     Comf { p: f64 },
+    /// The n-cluster approximation ([`n_cluster`]) with clusters of `n` sites; gaps and speeds.
+    NCluster { p: f64, n: u32 },
 }
 
 /// A theory's distribution and, where the theory gives them, its flux and jammed fraction.
@@ -132,6 +135,19 @@ pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Resul
                 });
             }
             comf::check(vmax, c, p)
+        }
+        Theory::NCluster { p, n } => {
+            if matches!(
+                observable,
+                Observable::JamDistance | Observable::TimeHeadway
+            ) {
+                return Err(DomainError {
+                    parameter: "observable",
+                    value: f64::NAN,
+                    allowed: "the n-cluster approximation gives gap and speed distributions only",
+                });
+            }
+            n_cluster::check(vmax, n, c, p)
         }
         _ => distribution(theory, observable, vmax, c, 0).map(|_| ()),
     }
@@ -192,6 +208,19 @@ pub fn evaluate(
                 jammed_fraction: Some(m.jammed_fraction()),
             });
         }
+        Theory::NCluster { p, n } => {
+            check(theory, observable, vmax, c)?;
+            let m = n_cluster::NCluster::solve(vmax, n, c, p)?;
+            let p = match observable {
+                Observable::Speed => padded(&m.speeds(), x_max),
+                _ => m.gap_distribution(x_max),
+            };
+            return Ok(Curve {
+                p,
+                flux: Some(m.flux()),
+                jammed_fraction: Some(m.jammed_fraction()),
+            });
+        }
     };
     Ok(Curve {
         p: distribution(theory, observable, vmax, c, x_max)?,
@@ -240,6 +269,8 @@ pub fn distribution(
             Ok((0..=x_max).map(|k| d.probability(k)).collect())
         }
         (Theory::ExactRing { .. }, _) => evaluate(theory, observable, vmax, c, x_max).map(|k| k.p),
-        (Theory::Comf { .. }, _) => evaluate(theory, observable, vmax, c, x_max).map(|k| k.p),
+        (Theory::Comf { .. } | Theory::NCluster { .. }, _) => {
+            evaluate(theory, observable, vmax, c, x_max).map(|k| k.p)
+        }
     }
 }

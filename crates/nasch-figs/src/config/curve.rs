@@ -78,6 +78,8 @@ pub struct TheoryCurve {
     /// Ring length and vehicles of an `exact_ring` curve (`None`: an infinite ring).
     pub length: Option<u64>,
     pub vehicles: Option<u64>,
+    /// Cluster size of an `n_cluster` curve.
+    pub n: Option<u32>,
     #[serde(skip)]
     computed: Theory,
 }
@@ -85,13 +87,15 @@ pub struct TheoryCurve {
 impl TheoryCurve {
     /// The curve of `theory` for a model `(model, vmax, p)` at density `c` (for `exact_ring`: on
     /// a ring of `length` sites with `round(c·L)` vehicles), or why it is not defined there (a
-    /// sentence for the user, naming the config keys).
+    /// sentence for the user, naming the config keys). `n` is the cluster size of an
+    /// `n_cluster` curve.
     pub fn new(
         theory: TheoryName,
         observable: ObservableName,
         (model, vmax, p): (ModelKind, u32, Option<f64>),
         c: f64,
         length: u64,
+        n: Option<u32>,
     ) -> Result<TheoryCurve, String> {
         let vehicles = (c * length as f64).round() as u64;
         let computed = match (theory, model, p) {
@@ -112,6 +116,19 @@ impl TheoryCurve {
             (TheoryName::Comf, ModelKind::Nasch, Some(p)) => Theory::Comf { p },
             (TheoryName::Comf, _, _) => {
                 return Err("COMF is for the NaSch model (kind = \"nasch\")".into())
+            }
+            (TheoryName::NCluster, ModelKind::Nasch, Some(p)) => match n {
+                Some(n) => Theory::NCluster { p, n },
+                None => {
+                    return Err("source = \"n_cluster\" needs n, the cluster size \
+                                (n <= 6 for vmax = 2, n <= 3 for vmax = 3)"
+                        .into())
+                }
+            },
+            (TheoryName::NCluster, _, _) => {
+                return Err(
+                    "the n-cluster approximation is for the NaSch model (kind = \"nasch\")".into(),
+                )
             }
             (TheoryName::ExactRing, _, _) => {
                 return Err("the exact finite-ring results are for the NaSch model \
@@ -138,6 +155,7 @@ impl TheoryCurve {
             p,
             length: ring.then_some(length),
             vehicles: ring.then_some(vehicles),
+            n: n.filter(|_| theory == TheoryName::NCluster),
             computed,
         };
         let Some(theory_observable) = observable.theory() else {
@@ -163,6 +181,14 @@ impl TheoryCurve {
                     "source = \"exact_ring\" needs vmax = 1, but this series has vmax = {vmax}: \
                      the finite-ring stationary state is known exactly for vmax = 1 only"
                 ),
+                (TheoryName::NCluster, "observable") => "source = \"n_cluster\" gives gap and \
+                     speed distributions; it needs figure.observable = \"gap\" or \"speed\""
+                    .to_string(),
+                (TheoryName::NCluster, "n" | "vmax") => format!(
+                    "n = {} for vmax = {vmax} is out of reach: {}",
+                    n.unwrap_or(0),
+                    e.allowed
+                ),
                 (TheoryName::Comf, "observable") => "source = \"comf\" gives gap and speed \
                      distributions; it needs figure.observable = \"gap\" or \"speed\""
                     .to_string(),
@@ -183,7 +209,7 @@ impl TheoryCurve {
     ) -> Result<TheoryCurve, String> {
         let m = run.model;
         let model = (m.kind(), m.vmax(), m.p());
-        TheoryCurve::new(theory, observable, model, run.density(), run.length)
+        TheoryCurve::new(theory, observable, model, run.density(), run.length, None)
     }
 
     /// The `vmax = 1` curve at a run's density and `p`, which `differs_more_at_lower_density`
@@ -194,7 +220,15 @@ impl TheoryCurve {
         run: &McRun,
     ) -> Result<TheoryCurve, String> {
         let model = (ModelKind::Nasch, 1, run.model.p());
-        TheoryCurve::new(theory, observable, model, run.density(), run.length)
+        TheoryCurve::new(theory, observable, model, run.density(), run.length, None)
+    }
+
+    /// What a legend calls the curve ("5-cluster" for an n-cluster curve of n = 5).
+    pub fn label(&self) -> String {
+        match self.n {
+            Some(n) => format!("{n}-cluster"),
+            None => self.theory.label().to_string(),
+        }
     }
 
     /// `P(x)` for `x = 0..=x_max`.

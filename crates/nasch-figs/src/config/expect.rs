@@ -216,10 +216,18 @@ impl Table<'_> {
     }
 
     fn theory(&self, s: SourceName, key: &str) -> Result<TheoryName, ConfigError> {
+        if s == SourceName::NCluster {
+            return Err(self.error(
+                key,
+                "a claim cannot name \"n_cluster\" (it needs a cluster size n); draw the \
+                 curve as a [[series]] with source = \"n_cluster\" and n, and make claims \
+                 about that series",
+            ));
+        }
         s.theory().ok_or_else(|| {
             self.error(
                 key,
-                "name a theory: \"mean_field\", \"two_cluster\" or \"exact_ring\"",
+                "name a theory: \"mean_field\", \"two_cluster\", \"exact_ring\" or \"comf\"",
             )
         })
     }

@@ -105,6 +105,7 @@ pub enum SourceName {
     TwoCluster,
     ExactRing,
     Comf,
+    NCluster,
 }
 
 impl SourceName {
@@ -115,6 +116,7 @@ impl SourceName {
             SourceName::TwoCluster => "two_cluster",
             SourceName::ExactRing => "exact_ring",
             SourceName::Comf => "comf",
+            SourceName::NCluster => "n_cluster",
         }
     }
 
@@ -126,6 +128,7 @@ impl SourceName {
             SourceName::TwoCluster => Some(TheoryName::TwoCluster),
             SourceName::ExactRing => Some(TheoryName::ExactRing),
             SourceName::Comf => Some(TheoryName::Comf),
+            SourceName::NCluster => Some(TheoryName::NCluster),
         }
     }
 }
@@ -142,6 +145,8 @@ pub enum TheoryName {
     ExactRing,
     /// Car-oriented mean field, NaSch with any `vmax`; gaps only.
     Comf,
+    /// The n-cluster approximation, NaSch with `vmax ≤ 3`; the cluster size is the series' `n`.
+    NCluster,
 }
 
 impl TheoryName {
@@ -151,6 +156,7 @@ impl TheoryName {
             TheoryName::TwoCluster => "two_cluster",
             TheoryName::ExactRing => "exact_ring",
             TheoryName::Comf => "comf",
+            TheoryName::NCluster => "n_cluster",
         }
     }
 
@@ -166,6 +172,7 @@ impl TheoryName {
             TheoryName::TwoCluster => "2-cluster",
             TheoryName::ExactRing => "exact ring",
             TheoryName::Comf => "COMF",
+            TheoryName::NCluster => "n-cluster",
         }
     }
 }

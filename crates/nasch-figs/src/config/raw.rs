@@ -125,6 +125,8 @@ pub(super) struct RawSweep {
 pub(super) struct RawSeries {
     pub density: Spanned<f64>,
     pub source: Option<SourceName>,
+    /// Cluster size of `source = "n_cluster"`.
+    pub n: Option<Spanned<u64>>,
     pub label: Option<Spanned<String>>,
     pub kind: Option<ModelKind>,
     pub vmax: Option<Spanned<u64>>,

@@ -261,10 +261,36 @@ impl Ctx<'_> {
             Some(v) => check_length(self.src, v, &self.field("length"))?,
             None => self.defaults.length,
         };
+        let n = self.cluster_size(m.source)?;
         let observable = self.raw.figure.observable;
-        TheoryCurve::new(theory, observable, (m.kind, m.vmax, m.p), m.c, length)
+        TheoryCurve::new(theory, observable, (m.kind, m.vmax, m.p), m.c, length, n)
             .map(SeriesSource::Theory)
             .map_err(|why| self.src.at(self.s, self.field("source"), why))
+    }
+
+    /// `series.n`: the cluster size, for `source = "n_cluster"` only.
+    fn cluster_size(&self, source: SourceName) -> Result<Option<u32>, ConfigError> {
+        match (&self.s.get_ref().n, source) {
+            (Some(v), SourceName::NCluster) => match u32::try_from(*v.get_ref()) {
+                Ok(n) if n >= 1 => Ok(Some(n)),
+                _ => Err(self.src.at(
+                    v,
+                    self.field("n"),
+                    format!(
+                        "n must be a cluster size of at least 1 (at most 6 for vmax = 2, \
+                         3 for vmax = 3), got {}",
+                        v.get_ref()
+                    ),
+                )),
+            },
+            (Some(v), _) => Err(self.src.at(
+                v,
+                self.field("n"),
+                "n is the cluster size of source = \"n_cluster\"; this series has another \
+                 source: remove the key",
+            )),
+            (None, _) => Ok(None),
+        }
     }
 
     fn mc_run(&self, m: &Resolved) -> Result<McRun, ConfigError> {

@@ -163,6 +163,7 @@ pub(super) fn grid(
                     let series = RawSeries {
                         density: Spanned::new(span.clone(), c),
                         source: None,
+                        n: None,
                         label: Some(Spanned::new(span.clone(), label)),
                         kind: t.kind,
                         vmax: v.map(|v| {

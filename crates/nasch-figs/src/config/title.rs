@@ -166,12 +166,12 @@ pub(super) fn default_label(
     let (_, vmax, p) = source.model_columns();
     let source_tag = match source {
         SeriesSource::MonteCarlo(_) if kind == ModelKind::Asep && panel_has_theory => {
-            Some("ASEP MC")
+            Some("ASEP MC".to_string())
         }
         SeriesSource::MonteCarlo(_) => None,
-        SeriesSource::Theory(t) => Some(t.theory.label()),
+        SeriesSource::Theory(t) => Some(t.label()),
     };
-    if r.kind.is_some() && source_tag != Some("ASEP MC") {
+    if r.kind.is_some() && source_tag.as_deref() != Some("ASEP MC") {
         tags.push(kind.title().to_string());
     }
     if r.vmax.is_some() {
@@ -183,7 +183,7 @@ pub(super) fn default_label(
     if let Some(l) = &r.length {
         tags.push(format!("L = {}", l.get_ref()));
     }
-    tags.extend(source_tag.map(str::to_string));
+    tags.extend(source_tag);
     let c = r.density.get_ref();
     if tags.is_empty() {
         format!("c = {c}")
