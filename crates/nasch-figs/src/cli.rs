@@ -621,7 +621,7 @@ fn bench(opts: &Options, root: &Path, status: &mut Status) {
         crate::bench::summary_markdown(&rows)
     );
     print!("{table}");
-    let scaling = crate::bench::run_scaling(8, 500_000_000).and_then(|rows| {
+    let scaling = crate::bench::run_scaling(9, 500_000_000).and_then(|rows| {
         let bandwidth = crate::bench::copy_bandwidth(512 << 20);
         let observe = crate::bench::observation_cost(steps / 10)?;
         Ok(crate::bench::scaling_markdown(&rows, bandwidth, &observe))
