@@ -8,23 +8,9 @@
 
 use crate::observe::Accumulator;
 use crate::run::{drive, Sampler};
+use crate::simd::EXPAND;
 use crate::{BrakeMasks, Model, ParamError, Ring, RunParams, RunResult};
 use rand::RngCore;
-
-/// `EXPAND[b]` holds bit j of `b` in byte j: turns 8 brake bits into 8 byte-lanes at once.
-const EXPAND: [u64; 256] = {
-    let mut t = [0u64; 256];
-    let mut b = 0;
-    while b < 256 {
-        let mut j = 0;
-        while j < 8 {
-            t[b] |= (((b >> j) & 1) as u64) << (8 * j);
-            j += 1;
-        }
-        b += 1;
-    }
-    t
-};
 
 /// One NaSch time step, steps 1-2-3-4 of §2.2 for all vehicles in parallel.
 pub fn nasch_step(

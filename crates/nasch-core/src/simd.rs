@@ -146,7 +146,11 @@ fn gaps_block(isa: Isa, gaps: &mut [u32; 64], speeds: &[u8; 65]) {
     }
     let _ = isa;
     for j in 0..64 {
-        gaps[j] = gaps[j] + speeds[j + 1] as u32 - speeds[j] as u32;
+        // Wrapping, as the vector kernels do: in a padded block the lanes past the last
+        // vehicle may wrap, and are dropped; a real vehicle's gap never does.
+        gaps[j] = gaps[j]
+            .wrapping_add(speeds[j + 1] as u32)
+            .wrapping_sub(speeds[j] as u32);
     }
 }
 
@@ -161,7 +165,7 @@ fn gaps_block_scalar(gaps: &mut [u32], speeds: &[u8], lo: usize) {
 }
 
 /// `EXPAND[b]` holds bit j of `b` in byte j: turns 8 brake bits into 8 byte-lanes at once.
-const EXPAND: [u64; 256] = {
+pub(crate) const EXPAND: [u64; 256] = {
     let mut t = [0u64; 256];
     let mut b = 0;
     while b < 256 {

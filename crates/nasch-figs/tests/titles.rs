@@ -68,7 +68,14 @@ fn copied_configs_with_new_model_values_say_so_in_title_and_legend() {
         let text = std::fs::read_to_string(&path).unwrap();
         let original = Panel::from_toml(&path, &text).unwrap();
         let asep = text.contains("kind = \"asep\"");
-        let vmax = if theory_pins_vmax(&text) { "1" } else { "4" };
+        // n-cluster curves need vmax <= 3 (n <= 6 at vmax = 2): keep those panels at 2.
+        let vmax = if theory_pins_vmax(&text) {
+            "1"
+        } else if text.contains("\"n_cluster\"") {
+            "2"
+        } else {
+            "4"
+        };
         let edited = if asep {
             // The ASEP has no vmax or p: turn the panel into a NaSch one.
             let t = set_model_key(&text, "kind", "\"nasch\"");

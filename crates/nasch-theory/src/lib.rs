@@ -123,7 +123,7 @@ fn padded(values: &[f64], x_max: u64) -> Vec<f64> {
 /// (COMF is solved by iteration).
 pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Result<(), DomainError> {
     match theory {
-        Theory::Comf { p } => {
+        Theory::Comf { .. } | Theory::NCluster { .. } => {
             if matches!(
                 observable,
                 Observable::JamDistance | Observable::TimeHeadway
@@ -131,23 +131,15 @@ pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Resul
                 return Err(DomainError {
                     parameter: "observable",
                     value: f64::NAN,
-                    allowed: "COMF gives gap and speed distributions only",
+                    allowed: "COMF and the n-cluster approximation give gap and speed \
+                              distributions only",
                 });
             }
-            comf::check(vmax, c, p)
-        }
-        Theory::NCluster { p, n } => {
-            if matches!(
-                observable,
-                Observable::JamDistance | Observable::TimeHeadway
-            ) {
-                return Err(DomainError {
-                    parameter: "observable",
-                    value: f64::NAN,
-                    allowed: "the n-cluster approximation gives gap and speed distributions only",
-                });
+            match theory {
+                Theory::NCluster { p, n } => n_cluster::check(vmax, n, c, p),
+                Theory::Comf { p } => comf::check(vmax, c, p),
+                _ => Ok(()),
             }
-            n_cluster::check(vmax, n, c, p)
         }
         _ => distribution(theory, observable, vmax, c, 0).map(|_| ()),
     }
