@@ -98,18 +98,12 @@ impl BrakeMasks {
             Draw::Never => 0,
             Draw::Always => u64::MAX,
             Draw::Short => {
-                // Digit i (1-based from the binary point) of p is bit (64 − i) of `fixed`.
-                let low = self.fixed.trailing_zeros();
-                let mut m = rng.next_u64();
-                for bit in low + 1..64 {
-                    let u = rng.next_u64();
-                    m = if (self.fixed >> bit) & 1 == 1 {
-                        u | m
-                    } else {
-                        u & m
-                    };
+                let mut words = [0u64; SHORT_P_DIGITS as usize];
+                let n = (64 - self.fixed.trailing_zeros()) as usize;
+                for w in &mut words[..n] {
+                    *w = rng.next_u64();
                 }
-                m
+                short_mask(self.fixed, &words[..n])
             }
             Draw::Long => {
                 let mut undecided = u64::MAX;
@@ -161,20 +155,11 @@ impl BrakeMasks {
                 Draw::Never => (0, 0),
                 Draw::Always => (u64::MAX, 0),
                 Draw::Short => {
-                    let low = self.fixed.trailing_zeros();
-                    let n = (64 - low) as usize;
+                    let n = (64 - self.fixed.trailing_zeros()) as usize;
                     if rest.len() < n {
                         return (done, used);
                     }
-                    let mut m = rest[0];
-                    for (bit, &u) in (low + 1..64).zip(&rest[1..n]) {
-                        m = if (self.fixed >> bit) & 1 == 1 {
-                            u | m
-                        } else {
-                            u & m
-                        };
-                    }
-                    (m, n)
+                    (short_mask(self.fixed, &rest[..n]), n)
                 }
                 Draw::Long => match long_mask(&self.digits, rest) {
                     Some(r) => r,
@@ -186,6 +171,23 @@ impl BrakeMasks {
         }
         (out.len(), used)
     }
+}
+
+/// The short draw of [`BrakeMasks::mask`]: `words` holds one word per binary digit of `p`, the
+/// last digit's first.
+#[inline]
+fn short_mask(fixed: u64, words: &[u64]) -> u64 {
+    // Digit i (1-based from the binary point) of p is bit (64 − i) of `fixed`.
+    let low = fixed.trailing_zeros();
+    let mut m = words[0];
+    for (bit, &u) in (low + 1..64).zip(&words[1..]) {
+        m = if (fixed >> bit) & 1 == 1 {
+            u | m
+        } else {
+            u & m
+        };
+    }
+    m
 }
 
 /// The long draw of [`BrakeMasks::mask`] on words already drawn: `(mask, words used)`, or `None`

@@ -23,9 +23,11 @@ pub enum Isa {
 impl Isa {
     /// The best instruction set this CPU supports.
     pub fn detect() -> Isa {
-        *Isa::available()
-            .last()
-            .expect("Portable is always available")
+        // No list built: `Ring::step_nasch` asks every step.
+        [Isa::Avx512, Isa::Avx2]
+            .into_iter()
+            .find(|isa| isa.supported())
+            .unwrap_or(Isa::Portable)
     }
 
     /// Every instruction set this CPU supports, `Portable` first and the best last.

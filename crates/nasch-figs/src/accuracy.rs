@@ -48,10 +48,11 @@ pub fn rows(r: &PanelResult) -> Vec<Row> {
         out.push(Row {
             panel: r.panel.id.clone(),
             theory: match &th.series.source {
-                crate::config::SeriesSource::Theory(t) if t.n.is_some() => {
-                    format!("{} (n = {})", th.series.source_name(), t.n.unwrap_or(0))
-                }
-                _ => th.series.source_name().to_string(),
+                crate::config::SeriesSource::Theory(t) => match t.n {
+                    Some(n) => format!("{} (n = {n})", th.series.source_name()),
+                    None => th.series.source_name().to_string(),
+                },
+                crate::config::SeriesSource::MonteCarlo(_) => th.series.source_name().to_string(),
             },
             density: mc.series.density(),
             vmax,

@@ -156,9 +156,10 @@ impl NCluster {
             .collect();
         let t = transitions(vmax, n, p);
         let mut window = vec![0.0; k.pow(w as u32)];
+        let mut next = vec![0.0; size];
         for iteration in 1..=MAX_ITERATIONS {
             window_measure(&probs, k, n, w, &mut window);
-            let mut next = vec![0.0; size];
+            next.fill(0.0);
             for &(from, to, pr) in &t.list {
                 next[to as usize] += window[from as usize] * pr;
             }
@@ -167,7 +168,7 @@ impl NCluster {
                 .zip(&probs)
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max);
-            probs = next;
+            std::mem::swap(&mut probs, &mut next);
             if change < TOLERANCE {
                 return Ok(NCluster {
                     vmax,
@@ -304,22 +305,20 @@ fn conditionals(probs: &[f64], k: usize, n: usize) -> Vec<f64> {
 fn window_measure(probs: &[f64], k: usize, n: usize, w: usize, window: &mut [f64]) {
     let prefixes = k.pow(n as u32 - 1);
     let cond = conditionals(probs, k, n);
-    // Extend the n-site probabilities one site at a time: index of length L + 1 from length L.
+    // Extend the n-site probabilities one site at a time, in place: configuration `idx` of
+    // length L becomes `idx·k + s` of length L + 1, at or above `idx`, so walking down never
+    // overwrites an entry still to be read.
     window[..probs.len()].copy_from_slice(probs);
-    let mut len = n;
     let mut current = probs.len();
-    let mut buf = vec![0.0; window.len()];
-    while len < w {
-        for idx in 0..current {
+    for _ in n..w {
+        for idx in (0..current).rev() {
             let wt = window[idx];
             let last = idx % prefixes;
             for s in 0..k {
-                buf[idx * k + s] = wt * cond[last * k + s];
+                window[idx * k + s] = wt * cond[last * k + s];
             }
         }
         current *= k;
-        window[..current].copy_from_slice(&buf[..current]);
-        len += 1;
     }
 }
 
