@@ -47,9 +47,11 @@ fn bad_cluster_sizes_say_what_is_allowed() {
             "remove the key",
         ),
         (
-            PANEL.replace("vmax = 2", "vmax = 5"),
+            PANEL
+                .replace("vmax = 2", "vmax = 5")
+                .replace("n = 3", "n = 4"),
             "series[1].source",
-            "vmax ≥ 4",
+            "n ≤ 3 for vmax = 4 … 6",
         ),
         (
             PANEL.replace("observable = \"gap\"", "observable = \"jam_distance\""),

@@ -8,11 +8,19 @@
 //!
 //! The new state of `n` sites depends on the old state of `n + 2 vmax` sites: vehicles up to
 //! `vmax` sites behind can move in, and a vehicle's move depends on the `vmax` sites ahead of
-//! it. The transitions of every window configuration are listed once; an iteration weighs them
-//! with the current measure. The window has `(vmax + 2)^(n + 2 vmax)` configurations, which
-//! bounds `n` ([`MAX_WINDOW`]): `n ≤ 11` for `vmax = 1`, `n ≤ 6` for `vmax = 2` (about 6 s),
-//! `n ≤ 3` for `vmax = 3` (about 4 s), and not even `n = 1` for `vmax ≥ 4` (`6^9`
-//! configurations; `7^11` for `vmax = 5`).
+//! it. Two ways to sum over that window, with the same result (tested to 1e-13):
+//!
+//! * **listed** (`vmax ≤ 2`): the transitions of every window configuration are listed once
+//!   and an iteration weighs them with the current measure. The window has
+//!   `(vmax + 2)^(n + 2 vmax)` configurations ([`MAX_WINDOW`]): `n ≤ 11` for `vmax = 1`,
+//!   `n ≤ 6` for `vmax = 2` (n = 5: 1-5 s per density).
+//! * **scanned** (`vmax ≥ 3`): the window is read site by site, keeping only what the rest of
+//!   the sum needs — the last `n − 1` sites (the measure's context), the nearest vehicle behind
+//!   whose gap is still open, and the new states of the target sites decided so far; a transfer
+//!   matrix over `(vmax + 2)^(2n − 1) (1 + vmax (vmax + 1))` states ([`MAX_SCAN`],
+//!   [`MAX_SCAN_WORK`]): `n ≤ 4` for `vmax = 3`, `n ≤ 3` for `vmax = 4 … 6`, `n ≤ 2` up to
+//!   `vmax = 16`, `n = 1` up to `vmax = 62`. Per density at p = 0.5 (0.9): vmax = 3, n = 3
+//!   0.2 s, n = 4 10 s (38 s); vmax = 5, n = 2 0.03 s, n = 3 3.5 s (10 s).
 //!
 //! Parallel-update states that no configuration leads to (Garden of Eden states) get weight 0
 //! after the first step, as they should.
@@ -20,9 +28,22 @@
 use crate::error::{check_density, check_p};
 use crate::DomainError;
 
-/// Most window configurations `(vmax + 2)^(n + 2 vmax)` a solve may enumerate (memory about
-/// 40 bytes each, seconds per thousand iterations).
+/// Most window configurations `(vmax + 2)^(n + 2 vmax)` a solve may list (memory about 40
+/// bytes each, seconds per thousand iterations).
 pub const MAX_WINDOW: u64 = 1 << 21;
+
+/// Most transfer-matrix states `(vmax + 2)^(2n − 1) (1 + vmax (vmax + 1))` a scanned solve may
+/// keep (two layers of 8 bytes each) where the window cannot be listed.
+pub const MAX_SCAN: u64 = 1 << 21;
+
+/// Most state moves one scanned update may make, `(n + 2 vmax) (vmax + 2)` per state (about
+/// 0.1 s per iteration at this bound; an iteration over the states with weight is faster).
+pub const MAX_SCAN_WORK: u64 = 1 << 31;
+
+/// The allowed `n`, in words, for the error that refuses one.
+const ALLOWED_N: &str = "n ≤ 11 for vmax = 1, n ≤ 6 for vmax = 2, n ≤ 4 for vmax = 3, \
+     n ≤ 3 for vmax = 4 … 6, n ≤ 2 for vmax = 7 … 16, n = 1 for vmax = 17 … 62, none above \
+     (the window sum lists at most 2^21 configurations or keeps at most 2^21 states)";
 
 /// Iterations before the solver gives up.
 const MAX_ITERATIONS: u64 = 100_000;
@@ -60,17 +81,35 @@ pub fn check(vmax: u32, n: u32, c: f64, p: f64) -> Result<(), DomainError> {
     if n == 0 {
         return Err(domain("n", 0.0, "n ≥ 1"));
     }
-    let window = (vmax as u64 + 2).checked_pow(n + 2 * vmax);
-    if window.is_none_or(|w| w > MAX_WINDOW) {
-        return Err(domain(
-            "n",
-            n as f64,
-            "(vmax + 2)^(n + 2 vmax) ≤ 2^21 window configurations: n ≤ 11 for vmax = 1, \
-             n ≤ 6 for vmax = 2, n ≤ 3 for vmax = 3; for vmax ≥ 4 not even n = 1 fits \
-             (6^9 configurations)",
-        ));
+    if method(vmax, n).is_none() {
+        return Err(domain("n", n as f64, ALLOWED_N));
     }
     Ok(())
+}
+
+/// How the window is summed over.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Method {
+    Listed,
+    Scanned,
+}
+
+/// The faster way to sum over the window at `(vmax, n)`, or `None` if neither fits: the list
+/// for `vmax ≤ 2` (vmax = 2, n = 5: 0.9 s against 18 s scanned at c = 0.2, p = 0.5), the scan
+/// above (vmax = 3, n = 3: 0.2 s against 4 s listed).
+fn method(vmax: u32, n: u32) -> Option<Method> {
+    let k = vmax as u64 + 2;
+    let window = k.checked_pow(n + 2 * vmax);
+    if vmax <= 2 && window.is_some_and(|w| w <= MAX_WINDOW) {
+        return Some(Method::Listed);
+    }
+    let states = k
+        .checked_pow(2 * n - 1)
+        .and_then(|s| s.checked_mul(1 + vmax as u64 * (vmax as u64 + 1)));
+    // Each of the n + 2 vmax sites read moves every state by one of k site states.
+    let work = states.and_then(|s| s.checked_mul((n as u64 + 2 * vmax as u64) * k));
+    (states.is_some_and(|s| s <= MAX_SCAN) && work.is_some_and(|w| w <= MAX_SCAN_WORK))
+        .then_some(Method::Scanned)
 }
 
 /// One window configuration's possible results on the `n` target sites.
@@ -136,12 +175,51 @@ fn transitions(vmax: usize, n: usize, p: f64) -> Transitions {
     Transitions { list }
 }
 
-impl NCluster {
+/// Sums one parallel update over the window: the listed transitions or the scan.
+enum Update {
+    Listed {
+        transitions: Transitions,
+        /// Scratch: the measure of every window configuration.
+        window: Vec<f64>,
+    },
+    Scanned(Scan),
+}
+
+/// The n-cluster fixed point at one `(vmax, n, p)` for any density: the window's transitions
+/// (which depend on `vmax`, `n`, `p` only) are built once and reused by every [`Solver::solve`].
+pub struct Solver {
+    vmax: usize,
+    n: usize,
+    update: Update,
+}
+
+impl Solver {
+    /// Builds the window sum for `(vmax, n, p)`; errors as [`check`].
+    pub fn new(vmax: u32, n: u32, p: f64) -> Result<Solver, DomainError> {
+        check(vmax, n, 0.5, p)?;
+        let update = match method(vmax, n) {
+            Some(Method::Listed) => {
+                let (vmax, n) = (vmax as usize, n as usize);
+                Update::Listed {
+                    transitions: transitions(vmax, n, p),
+                    window: vec![0.0; (vmax + 2).pow((n + 2 * vmax) as u32)],
+                }
+            }
+            Some(Method::Scanned) => Update::Scanned(Scan::new(vmax as usize, n as usize, p)),
+            None => unreachable!("check refused (vmax, n) without a method"),
+        };
+        Ok(Solver {
+            vmax: vmax as usize,
+            n: n as usize,
+            update,
+        })
+    }
+
     /// Iterates the update from a product measure of vehicles at speed 0 with density `c` to
     /// its fixed point.
-    pub fn solve(vmax: u32, n: u32, c: f64, p: f64) -> Result<NCluster, DomainError> {
-        check(vmax, n, c, p)?;
-        let (vmax, n) = (vmax as usize, n as usize);
+    pub fn solve(&mut self, c: f64) -> Result<NCluster, DomainError> {
+        check_density(c)?;
+        let (vmax, n) = (self.vmax, self.n);
         let k = vmax + 2;
         let w = n + 2 * vmax;
         let size = k.pow(n as u32);
@@ -154,14 +232,20 @@ impl NCluster {
                 })
             })
             .collect();
-        let t = transitions(vmax, n, p);
-        let mut window = vec![0.0; k.pow(w as u32)];
         let mut next = vec![0.0; size];
         for iteration in 1..=MAX_ITERATIONS {
-            window_measure(&probs, k, n, w, &mut window);
             next.fill(0.0);
-            for &(from, to, pr) in &t.list {
-                next[to as usize] += window[from as usize] * pr;
+            match &mut self.update {
+                Update::Listed {
+                    transitions,
+                    window,
+                } => {
+                    window_measure(&probs, k, n, w, window);
+                    for &(from, to, pr) in &transitions.list {
+                        next[to as usize] += window[from as usize] * pr;
+                    }
+                }
+                Update::Scanned(scan) => scan.apply(&probs, &mut next),
             }
             let change = next
                 .iter()
@@ -184,6 +268,156 @@ impl NCluster {
             c,
             "densities where the n-cluster iteration converges within 100000 steps",
         ))
+    }
+}
+
+/// The window summed site by site (a transfer matrix). After site `x` a state holds the last
+/// `min(x + 1, n − 1)` sites (the measure's context), the nearest vehicle behind whose gap is
+/// still open (none, or its distance `d < vmax` behind site `x` and its speed), and the new
+/// states of the target sites that vehicles have landed on (the others stay empty). The gap
+/// of the open vehicle closes at the next vehicle or `vmax` sites on; then its move, in both
+/// braking branches, is known, and where it lands is added to the target's new states.
+struct Scan {
+    vmax: usize,
+    n: usize,
+    p: f64,
+    /// `1 + vmax (vmax + 1)`: no open vehicle, or `(d, v)`.
+    opens: usize,
+    /// `(vmax + 2)^(n − 1)`.
+    contexts: usize,
+    /// `(vmax + 2)^n`.
+    outs: usize,
+    /// The layer after the last site read, and the one being built; index
+    /// `(context · opens + open) · outs + out`.
+    layer: Vec<f64>,
+    next: Vec<f64>,
+    /// `cond[j][context · k + s]`: `P(s | the j sites before)` from the leading marginals.
+    cond: Vec<Vec<f64>>,
+}
+
+impl Scan {
+    fn new(vmax: usize, n: usize, p: f64) -> Scan {
+        let k = vmax + 2;
+        let opens = 1 + vmax * (vmax + 1);
+        let contexts = k.pow(n as u32 - 1);
+        let outs = k.pow(n as u32);
+        let states = contexts * opens * outs;
+        Scan {
+            vmax,
+            n,
+            p,
+            opens,
+            contexts,
+            outs,
+            layer: vec![0.0; states],
+            next: vec![0.0; states],
+            cond: (0..n).map(|j| vec![0.0; k.pow(j as u32 + 1)]).collect(),
+        }
+    }
+
+    /// `next[τ]`: the measure after one update of the target configuration `τ`.
+    fn apply(&mut self, probs: &[f64], next: &mut [f64]) {
+        let (vmax, n, k) = (self.vmax, self.n, self.vmax + 2);
+        // Leading marginals of length j and j + 1 give P(s | the j sites before).
+        for j in 0..n {
+            let below = k.pow((n - j - 1) as u32);
+            let cond = &mut self.cond[j];
+            cond.fill(0.0);
+            for (i, &pr) in probs.iter().enumerate() {
+                cond[i / below] += pr;
+            }
+            for row in cond.chunks_mut(k) {
+                let m: f64 = row.iter().sum();
+                if m > 0.0 {
+                    row.iter_mut().for_each(|x| *x /= m);
+                }
+            }
+        }
+        let (opens, outs, contexts, p) = (self.opens, self.outs, self.contexts, self.p);
+        // Where a vehicle at window site y with speed v and gap g lands, and in which state,
+        // in each braking branch; as the change of the target index and its probability.
+        let resolve = |y: usize, v: usize, g: usize| -> [(usize, f64); 2] {
+            let u = (v + 1).min(vmax).min(g);
+            let digit = |at: usize, state: usize| {
+                if (vmax..vmax + n).contains(&at) {
+                    state * k.pow((n - 1 - (at - vmax)) as u32)
+                } else {
+                    0
+                }
+            };
+            if u == 0 {
+                [(digit(y, 1), 1.0), (0, 0.0)]
+            } else {
+                [(digit(y + u, 1 + u), 1.0 - p), (digit(y + u - 1, u), p)]
+            }
+        };
+        let open = |d: usize, v: usize| 1 + d * (vmax + 1) + v;
+        self.layer.fill(0.0);
+        self.layer[0] = 1.0;
+        for x in 0..n + 2 * vmax {
+            self.next.fill(0.0);
+            let cond = &self.cond[x.min(n - 1)];
+            for (idx, &wt) in self.layer.iter().enumerate() {
+                if wt == 0.0 {
+                    continue;
+                }
+                let out = idx % outs;
+                let o = (idx / outs) % opens;
+                let context = idx / (outs * opens);
+                for s in 0..k {
+                    let pr = cond[context * k + s];
+                    if pr == 0.0 {
+                        continue;
+                    }
+                    let wt = wt * pr;
+                    let context = (context * k + s) % contexts;
+                    let at = |o: usize, out: usize| (context * opens + o) * outs + out;
+                    // The open vehicle at y = x − 1 − d, speed v.
+                    let behind = (o > 0).then(|| ((o - 1) / (vmax + 1), (o - 1) % (vmax + 1)));
+                    if s > 0 {
+                        // A vehicle at x: it closes the open gap (d empty sites) and opens
+                        // its own if it may still land on a target site.
+                        let o2 = if x < vmax + n { open(0, s - 1) } else { 0 };
+                        match behind {
+                            Some((d, v)) => {
+                                for (add, bp) in resolve(x - 1 - d, v, d) {
+                                    if bp > 0.0 {
+                                        self.next[at(o2, out + add)] += wt * bp;
+                                    }
+                                }
+                            }
+                            None => self.next[at(o2, out)] += wt,
+                        }
+                    } else {
+                        match behind {
+                            Some((d, v)) if d + 1 == vmax => {
+                                for (add, bp) in resolve(x - 1 - d, v, vmax) {
+                                    if bp > 0.0 {
+                                        self.next[at(0, out + add)] += wt * bp;
+                                    }
+                                }
+                            }
+                            Some((d, v)) => self.next[at(open(d + 1, v), out)] += wt,
+                            None => self.next[at(0, out)] += wt,
+                        }
+                    }
+                }
+            }
+            std::mem::swap(&mut self.layer, &mut self.next);
+        }
+        // Every vehicle that may land on a target site has moved by now.
+        for (idx, &wt) in self.layer.iter().enumerate() {
+            next[idx % outs] += wt;
+        }
+    }
+}
+
+impl NCluster {
+    /// Iterates the update from a product measure of vehicles at speed 0 with density `c` to
+    /// its fixed point. [`Solver`] reuses the window sum across densities.
+    pub fn solve(vmax: u32, n: u32, c: f64, p: f64) -> Result<NCluster, DomainError> {
+        check(vmax, n, c, p)?;
+        Solver::new(vmax, n, p)?.solve(c)
     }
 
     /// Iterations the solve took.
@@ -374,16 +608,85 @@ mod tests {
         }
     }
 
+    /// One update of the same measure, summed both ways: every window configuration listed,
+    /// and the window scanned site by site. The measure is an arbitrary positive one (not a
+    /// fixed point), so that every transition carries weight.
+    #[test]
+    fn the_scan_sums_the_window_as_the_list_does() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (vmax, n) in [
+            (1usize, 1usize),
+            (1, 2),
+            (1, 4),
+            (2, 1),
+            (2, 2),
+            (2, 3),
+            (3, 1),
+            (3, 2),
+        ] {
+            for p in [0.0, 0.3, 0.9, 1.0] {
+                let k = vmax + 2;
+                let size = k.pow(n as u32);
+                let mut probs: Vec<f64> = (0..size).map(|_| 0.05 + uniform()).collect();
+                let total: f64 = probs.iter().sum();
+                probs.iter_mut().for_each(|x| *x /= total);
+                let w = n + 2 * vmax;
+                let mut window = vec![0.0; k.pow(w as u32)];
+                window_measure(&probs, k, n, w, &mut window);
+                let mut listed = vec![0.0; size];
+                for &(from, to, pr) in &transitions(vmax, n, p).list {
+                    listed[to as usize] += window[from as usize] * pr;
+                }
+                let mut scanned = vec![0.0; size];
+                Scan::new(vmax, n, p).apply(&probs, &mut scanned);
+                for (t, (a, b)) in listed.iter().zip(&scanned).enumerate() {
+                    assert!(
+                        (a - b).abs() <= 1e-15 + 1e-12 * a.abs(),
+                        "vmax {vmax}, n {n}, p {p}, target {t}: listed {a}, scanned {b}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Where the list does not fit (vmax = 5), the scanned solve conserves density and its gap
+    /// distribution sums to 1.
+    #[test]
+    fn scanned_solves_conserve_density() {
+        let mut solver = Solver::new(5, 2, 0.5).unwrap();
+        assert!(matches!(solver.update, Update::Scanned(_)));
+        for c in [0.05, 0.1, 0.3] {
+            let m = solver.solve(c).unwrap();
+            assert!((m.density() - c).abs() < 1e-12, "c = {c}: {}", m.density());
+            let gaps: f64 = m.gap_distribution(5000).iter().sum();
+            assert!((gaps - 1.0).abs() < 1e-9, "c = {c}: Σ P(g) = {gaps}");
+        }
+    }
+
     #[test]
     fn too_large_a_cluster_is_an_error_not_a_hang() {
         assert!(check(2, 6, 0.2, 0.5).is_ok());
         let e = check(2, 7, 0.2, 0.5).unwrap_err();
         assert_eq!(e.parameter, "n");
-        assert!(check(5, 1, 0.2, 0.5).is_err());
-        assert!(check(4, 1, 0.2, 0.5).is_err());
+        assert!(check(5, 3, 0.2, 0.5).is_ok());
+        assert!(check(5, 4, 0.2, 0.5).is_err());
+        assert!(check(4, 3, 0.2, 0.5).is_ok());
+        assert!(check(4, 4, 0.2, 0.5).is_err());
         assert!(check(1, 11, 0.2, 0.5).is_ok());
         assert!(check(3, 3, 0.2, 0.5).is_ok());
-        assert!(check(3, 4, 0.2, 0.5).is_err());
+        assert!(check(3, 4, 0.2, 0.5).is_ok());
+        assert!(check(3, 5, 0.2, 0.5).is_err());
+        assert!(check(16, 2, 0.2, 0.5).is_ok());
+        assert!(check(17, 2, 0.2, 0.5).is_err());
+        assert!(check(62, 1, 0.2, 0.5).is_ok());
+        assert!(check(63, 1, 0.2, 0.5).is_err());
+        assert!(check(255, 1, 0.2, 0.5).is_err());
         assert!(check(2, 0, 0.2, 0.5).is_err());
         assert!(check(2, 3, 1.0, 0.5).is_err());
     }

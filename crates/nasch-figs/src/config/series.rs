@@ -277,8 +277,8 @@ impl Ctx<'_> {
                     v,
                     self.field("n"),
                     format!(
-                        "n must be a cluster size of at least 1 (at most 6 for vmax = 2, \
-                         3 for vmax = 3), got {}",
+                        "n must be a cluster size of at least 1 (how large depends on vmax: \
+                         6 for vmax = 2, 4 for vmax = 3, 3 for vmax = 5), got {}",
                         v.get_ref()
                     ),
                 )),
