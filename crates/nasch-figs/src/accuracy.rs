@@ -26,9 +26,13 @@ fn same_point(mc: &SeriesResult, th: &SeriesResult) -> bool {
         && mc.series.model_columns() == th.series.model_columns()
 }
 
-/// The rows of one panel, in series order.
+/// The rows of one panel, in series order; none for a sweep (its theory lines' flux errors are
+/// in its JSON, `theory_lines`).
 pub fn rows(r: &PanelResult) -> Vec<Row> {
     let mut out = Vec::new();
+    if r.panel.sweep.is_some() {
+        return out;
+    }
     for th in r.series.iter().filter(|s| !s.series.is_mc()) {
         let Some(mc) = r
             .series

@@ -246,12 +246,15 @@ pub fn space_time_json(r: &PanelResult, commit: Option<&str>) -> String {
 }
 
 /// The CSV header of a sweep panel, in order.
-pub const SWEEP_CSV_HEADER: &str = "model,vmax,p,density,length,vehicles,flux,flux_stderr,\
+pub const SWEEP_CSV_HEADER: &str =
+    "source,n,model,vmax,p,density,length,vehicles,flux,flux_stderr,\
 jammed_fraction,jammed_fraction_stderr,peaks,peak_positions,second_peak_x,\
 second_peak_prominence,second_peak_prominence_stderr,flux_drift,flux_drift_stderr,\
 exact_ring_flux";
 
-/// One row per grid point, in grid order. `peaks` counts the significant peaks of the gap
+/// One row per grid point (`source = mc`), in grid order, then one per theory-line point
+/// (`source` the theory, `n` its cluster size; no errors, ring or drift: `peaks` counts every
+/// local maximum of the theory's gap distribution). `peaks` counts the significant peaks of the gap
 /// distribution in `0..=x_max`; `peak_positions` lists them (`;`-separated). The second peak is
 /// the local maximum second in prominence, significant or not (empty if there is one maximum),
 /// its prominence the height above the dip that separates it from the higher peak: a continuous
@@ -276,7 +279,7 @@ pub fn sweep_csv(r: &PanelResult, sw: &crate::sweep::SweepResult) -> String {
         let positions: Vec<String> = pt.peaks.iter().map(|x| x.to_string()).collect();
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "mc,,{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             pt.kind.as_str(),
             pt.vmax,
             opt(pt.p.map(|p| p.to_string())),
@@ -296,6 +299,25 @@ pub fn sweep_csv(r: &PanelResult, sw: &crate::sweep::SweepResult) -> String {
             pt.flux_drift.stderr,
             opt(exact),
         );
+    }
+    for line in &sw.lines {
+        for pt in &line.points {
+            let positions: Vec<String> = pt.peaks.iter().map(|x| x.to_string()).collect();
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{},{},,,{},,{},,{},{},,,,,,",
+                line.theory.as_str(),
+                line.n.map(|n| n.to_string()).unwrap_or_default(),
+                line.kind.as_str(),
+                line.vmax,
+                line.p.map(|p| p.to_string()).unwrap_or_default(),
+                pt.density,
+                pt.flux,
+                pt.jammed_fraction,
+                pt.peaks.len(),
+                positions.join(";"),
+            );
+        }
     }
     out
 }
@@ -331,6 +353,7 @@ pub fn sweep_json(r: &PanelResult, sw: &crate::sweep::SweepResult, commit: Optio
             v
         })
         .collect();
+    let lines: Vec<Value> = sw.lines.iter().map(|l| theory_line_json(l, sw)).collect();
     let car_updates: u128 = r
         .series
         .iter()
@@ -345,8 +368,38 @@ pub fn sweep_json(r: &PanelResult, sw: &crate::sweep::SweepResult, commit: Optio
         "grid_points": sw.points.len(),
         "car_updates": car_updates.to_string(),
         "curves": curves,
+        "theory_lines": lines,
     });
     finish_json(doc, r, commit)
+}
+
+/// A theory line's summary: its largest flux on its grid, and how far it is from the Monte Carlo
+/// at the densities both have.
+fn theory_line_json(l: &crate::sweep::TheoryLine, sw: &crate::sweep::SweepResult) -> Value {
+    let top = l.points.iter().max_by(|a, b| a.flux.total_cmp(&b.flux));
+    let shared: Vec<(f64, f64)> = l
+        .points
+        .iter()
+        .filter_map(|pt| {
+            let mc = l.mc_at(sw, pt.density)?;
+            Some((pt.density, pt.flux / mc.flux.mean - 1.0))
+        })
+        .collect();
+    let worst = shared.iter().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
+    let mean_abs = shared.iter().map(|x| x.1.abs()).sum::<f64>() / shared.len().max(1) as f64;
+    json!({
+        "label": l.label(),
+        "source": l.theory.as_str(),
+        "n": l.n,
+        "model": l.kind.as_str(),
+        "vmax": l.vmax,
+        "p": l.p,
+        "points": l.points.len(),
+        "largest_flux": top.map(|t| json!({"c": t.density, "flux": t.flux})),
+        "densities_shared_with_mc": shared.len(),
+        "mean_abs_relative_flux_error": (!shared.is_empty()).then_some(mean_abs),
+        "largest_relative_flux_error": worst.map(|w| json!({"c": w.0, "error": w.1})),
+    })
 }
 
 /// `doc` with the version and `run_info` added, pretty-printed: the end of every panel's JSON.

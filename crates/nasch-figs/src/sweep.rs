@@ -14,7 +14,7 @@
 //! parabola is not concave.
 
 use crate::checks::{find_peaks, Peak, PEAK_SIGMAS};
-use crate::config::{ModelKind, Sweep};
+use crate::config::{ModelKind, SeriesSource, Sweep, TheoryName};
 use crate::runner::PanelResult;
 use nasch_core::Estimate;
 
@@ -89,11 +89,59 @@ pub struct FluxMax {
     pub chi2_per_dof: f64,
 }
 
-/// A sweep panel's grid points and curves.
+/// A sweep panel's grid points and curves, and its theory lines.
 #[derive(Clone, Debug)]
 pub struct SweepResult {
     pub points: Vec<Point>,
     pub curves: Vec<Curve>,
+    pub lines: Vec<TheoryLine>,
+}
+
+/// A theory's flux over density at one `(model, vmax, p)`: a `[[sweep]]` table's `theory` entry.
+#[derive(Clone, Debug)]
+pub struct TheoryLine {
+    pub theory: TheoryName,
+    /// Cluster size of an n-cluster line.
+    pub n: Option<u32>,
+    pub kind: ModelKind,
+    pub vmax: u32,
+    pub p: Option<f64>,
+    /// In increasing density.
+    pub points: Vec<TheoryPoint>,
+}
+
+/// A theory line at one density.
+#[derive(Clone, Debug)]
+pub struct TheoryPoint {
+    /// Index of the point's series in the panel.
+    pub series: usize,
+    pub density: f64,
+    pub flux: f64,
+    pub jammed_fraction: f64,
+    /// Every local maximum of the theory's gap distribution in `0..=x_max` (the peak rule
+    /// without error bars).
+    pub peaks: Vec<u64>,
+}
+
+impl TheoryLine {
+    /// The legend's name for the line ("4-cluster, vmax = 2, p = 0.5").
+    pub fn label(&self) -> String {
+        let name = match self.n {
+            Some(n) => format!("{n}-cluster"),
+            None => self.theory.label().to_string(),
+        };
+        match self.p {
+            Some(p) => format!("{name}, vmax = {}, p = {p}", self.vmax),
+            None => format!("{name}, vmax = {}", self.vmax),
+        }
+    }
+
+    /// The Monte Carlo point of `sw` at this line's model and density, if the grid has one.
+    pub fn mc_at<'a>(&self, sw: &'a SweepResult, density: f64) -> Option<&'a Point> {
+        sw.points.iter().find(|pt| {
+            pt.kind == self.kind && pt.vmax == self.vmax && pt.p == self.p && pt.density == density
+        })
+    }
 }
 
 /// The sweep of `r`, if its panel is one.
@@ -125,7 +173,58 @@ pub fn analyse(r: &PanelResult) -> Option<SweepResult> {
         })
         .collect();
     let curves = curves(&points, sweep);
-    Some(SweepResult { points, curves })
+    Some(SweepResult {
+        points,
+        curves,
+        lines: theory_lines(r),
+    })
+}
+
+/// The panel's theory series grouped into lines of equal theory, `n`, model, `vmax` and `p`, in
+/// the order they first appear, each in increasing density.
+fn theory_lines(r: &PanelResult) -> Vec<TheoryLine> {
+    let mut out: Vec<TheoryLine> = Vec::new();
+    for (i, s) in r.series.iter().enumerate() {
+        let SeriesSource::Theory(t) = &s.series.source else {
+            continue;
+        };
+        let (Some(flux), Some(jammed_fraction)) = (s.theory_flux, s.theory_jammed_fraction) else {
+            continue;
+        };
+        let point = TheoryPoint {
+            series: i,
+            density: t.density,
+            flux,
+            jammed_fraction,
+            peaks: find_peaks(&s.points, &[], PEAK_SIGMAS)
+                .iter()
+                .filter(|k| k.significant)
+                .map(|k| k.x)
+                .collect(),
+        };
+        let same = |l: &TheoryLine| {
+            l.theory == t.theory
+                && l.n == t.n
+                && l.kind == t.model
+                && l.vmax == t.vmax
+                && l.p == t.p
+        };
+        match out.iter_mut().find(|l| same(l)) {
+            Some(l) => l.points.push(point),
+            None => out.push(TheoryLine {
+                theory: t.theory,
+                n: t.n,
+                kind: t.model,
+                vmax: t.vmax,
+                p: t.p,
+                points: vec![point],
+            }),
+        }
+    }
+    for l in &mut out {
+        l.points.sort_by(|a, b| a.density.total_cmp(&b.density));
+    }
+    out
 }
 
 fn curves(points: &[Point], sweep: &Sweep) -> Vec<Curve> {

@@ -239,3 +239,159 @@ fn flux_claims_and_the_flux_maximum_of_vmax_1_are_exact() {
     assert!(z(m.c_m, 0.5) < 4.0, "c_m {:?}", m.c_m);
     assert!(z(m.j_max, exact) < 4.0, "J_max {:?} vs {exact}", m.j_max);
 }
+
+#[test]
+fn theory_lines_follow_the_grid_points_and_keep_their_streams() {
+    let grid = "[[sweep]]\nvmax = [2, 3]\ndensity = [0.1, 0.2, 0.3]\n";
+    let lines = "theory = [{ source = \"comf\" }, \
+                 { source = \"n_cluster\", n = 2, density = [0.15, 0.25] }]\n";
+    let plain = panel(grid).unwrap();
+    let with = panel(&format!("{grid}{lines}")).unwrap();
+    // The grid points are the same series, in the same places (so the same random streams);
+    // the theory series come after them.
+    assert_eq!(with.series[..6], plain.series[..]);
+    let theory: Vec<(&str, u32, f64, Option<u32>)> = with.series[6..]
+        .iter()
+        .map(|s| match &s.source {
+            SeriesSource::Theory(t) => (s.label.as_str(), t.vmax, t.density, t.n),
+            SeriesSource::MonteCarlo(_) => panic!("{}: not a theory series", s.label),
+        })
+        .collect();
+    assert_eq!(theory.len(), 2 * 3 + 2 * 2);
+    assert_eq!(
+        theory[0],
+        ("COMF, vmax = 2, p = 0.5, c = 0.1", 2, 0.1, None)
+    );
+    assert_eq!(
+        theory[6],
+        ("2-cluster, vmax = 2, p = 0.5, c = 0.15", 2, 0.15, Some(2))
+    );
+    assert_eq!(theory[9].1, 3);
+    let g = &with.sweep.as_ref().unwrap().grids[0];
+    assert_eq!(g.theory.len(), 2);
+    assert_eq!(g.theory[1].density, vec![0.15, 0.25]);
+}
+
+#[test]
+fn bad_theory_lines_are_config_errors_naming_line_and_field() {
+    let grid = "[[sweep]]\nvmax = 2\ndensity = [0.1, 0.2]\n";
+    let cases = [
+        (
+            "theory = [{ source = \"mc\" }]\n",
+            "sweep[0].theory[0].source",
+            "needs a theory",
+        ),
+        (
+            "theory = [{ source = \"mean_field\" }]\n",
+            "sweep[0].theory[0].source",
+            "no flux",
+        ),
+        (
+            "theory = [{ source = \"two_cluster\" }]\n",
+            "sweep[0].theory[0].source",
+            "exact_ring_flux",
+        ),
+        (
+            "theory = [{ source = \"comf\" }, { source = \"n_cluster\", n = 7 }]\n",
+            "sweep[0].theory[1].source",
+            "n ≤ 6 for vmax = 2",
+        ),
+        (
+            "theory = [{ source = \"n_cluster\" }]\n",
+            "sweep[0].theory[0].source",
+            "needs n",
+        ),
+        (
+            "theory = [{ source = \"comf\", density = { from = 0.1, to = 0.25, step = 0.1 } }]\n",
+            "sweep[0].theory[0].density",
+            "not a multiple",
+        ),
+        (
+            "theory = [{ source = \"comf\", steps = 10 }]\n",
+            "sweep",
+            "steps",
+        ),
+    ];
+    for (line, field, why) in cases {
+        let e = panel(&format!("{grid}{line}")).unwrap_err();
+        assert!(e.starts_with("sweep.toml:"), "{line}: {e}");
+        assert!(e.contains(field), "{line}: no field {field}: {e}");
+        assert!(e.contains(why), "{line}: no `{why}`: {e}");
+    }
+    let map = panel(&format!("{grid}theory = [{{ source = \"comf\" }}]\n"));
+    assert!(map.is_ok());
+    let coexistence = Panel::from_toml(
+        Path::new("sweep.toml"),
+        &format!(
+            "{}{grid}theory = [{{ source = \"comf\" }}]\n",
+            HEAD.replace("x_max = 40", "x_max = 40\nplot = \"coexistence\"")
+        ),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        coexistence.contains("sweep[0].theory[0].source") && coexistence.contains("fundamental"),
+        "{coexistence}"
+    );
+}
+
+#[test]
+fn theory_lines_are_written_beside_the_grid_and_claims_ignore_them() {
+    let body = "[[sweep]]\nvmax = 2\ndensity = [0.1, 0.2, 0.3]\n\
+                theory = [{ source = \"n_cluster\", n = 3 }, { source = \"comf\", density = 0.2 }]\n\
+                [[expect]]\nvmax = 2\ncoexistence_somewhere = false\n\
+                [[expect]]\nstationary = true\n";
+    let p = panel(body).unwrap();
+    let r = run_panel(&p, false).unwrap();
+    // The claims select the three grid points only (theory series have no flux drift, and a
+    // selection of theory series would be an error).
+    let o = evaluate_panel(&r);
+    assert_eq!(o.len(), 1 + 3, "{o:?}");
+    assert!(o.iter().all(|(_, o)| o.passed), "{o:?}");
+    assert!(
+        o[0].1.summary.starts_with("3 series (c = 0.1 … 0.3)"),
+        "{}",
+        o[0].1.summary
+    );
+    let sw = nasch_figs::sweep::analyse(&r).unwrap();
+    assert_eq!(sw.points.len(), 3);
+    assert_eq!(sw.lines.len(), 2);
+    assert_eq!(sw.lines[0].label(), "3-cluster, vmax = 2, p = 0.5");
+    // The n-cluster flux is the theory's own, within a few per cent of the Monte Carlo's.
+    for (pt, mc) in sw.lines[0].points.iter().zip(&sw.points) {
+        let own = nasch_theory::n_cluster::NCluster::solve(2, 3, pt.density, 0.5).unwrap();
+        assert_eq!(pt.flux, own.flux());
+        assert!(
+            (pt.flux / mc.flux.mean - 1.0).abs() < 0.1,
+            "{pt:?} vs {mc:?}"
+        );
+    }
+    let csv = nasch_figs::output::sweep_csv(&r, &sw);
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows.len(), 1 + 3 + 3 + 1);
+    let columns = rows[0].split(',').count();
+    assert!(
+        rows.iter().all(|l| l.split(',').count() == columns),
+        "{csv}"
+    );
+    assert!(
+        rows[1].starts_with("mc,,nasch,2,0.5,0.1,1000,100,"),
+        "{}",
+        rows[1]
+    );
+    assert!(
+        rows[4].starts_with("n_cluster,3,nasch,2,0.5,0.1,,,"),
+        "{}",
+        rows[4]
+    );
+    assert!(
+        rows[7].starts_with("comf,,nasch,2,0.5,0.2,,,"),
+        "{}",
+        rows[7]
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&nasch_figs::output::sweep_json(&r, &sw, None)).unwrap();
+    let lines = json["theory_lines"].as_array().unwrap();
+    assert_eq!(lines[0]["densities_shared_with_mc"], 3);
+    assert_eq!(lines[1]["points"], 1);
+}

@@ -155,13 +155,15 @@ impl Table<'_> {
     }
 
     /// Whether series `j` has the `vmax` and `p` the table selects (every series if it names
-    /// neither).
+    /// neither). A sweep's claims are about its Monte Carlo grid points, not its theory lines.
     fn in_filter(&self, j: usize) -> bool {
         let (_, vmax, p) = self.panel.series[j].model_columns();
-        self.r
-            .vmax
-            .as_ref()
-            .is_none_or(|v| *v.get_ref() == vmax as u64)
+        (self.panel.sweep.is_none() || self.panel.series[j].is_mc())
+            && self
+                .r
+                .vmax
+                .as_ref()
+                .is_none_or(|v| *v.get_ref() == vmax as u64)
             && self.r.p.as_ref().is_none_or(|q| p == Some(*q.get_ref()))
     }
 
@@ -323,6 +325,7 @@ impl Table<'_> {
             Some(s) => s.to_vec(),
             None => (0..panel.series.len())
                 .filter(|&j| !mc_only || panel.series[j].is_mc())
+                .filter(|&j| panel.sweep.is_none() || panel.series[j].is_mc())
                 .collect(),
         };
         if let Some(&j) = series

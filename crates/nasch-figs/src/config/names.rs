@@ -145,7 +145,8 @@ pub enum TheoryName {
     ExactRing,
     /// Car-oriented mean field, NaSch with any `vmax`; gaps only.
     Comf,
-    /// The n-cluster approximation, NaSch with `vmax ≤ 3`; the cluster size is the series' `n`.
+    /// The n-cluster approximation, NaSch (the largest `n` depends on `vmax`); the cluster size
+    /// is the series' `n`.
     NCluster,
 }
 

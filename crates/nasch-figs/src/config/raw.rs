@@ -118,6 +118,19 @@ pub(super) struct RawSweep {
     pub length: Option<Spanned<u64>>,
     pub warmup: Option<u64>,
     pub steps: Option<Spanned<u64>>,
+    /// Theory flux lines over the table's `(vmax, p)`: `[{ source = "comf" }, …]`.
+    #[serde(default)]
+    pub theory: Vec<Spanned<RawSweepTheory>>,
+}
+
+/// One theory line of a sweep table: its source, cluster size, and densities (default: the
+/// table's).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSweepTheory {
+    pub source: Spanned<SourceName>,
+    pub n: Option<Spanned<u64>>,
+    pub density: Option<Spanned<toml::Value>>,
 }
 
 #[derive(Deserialize)]

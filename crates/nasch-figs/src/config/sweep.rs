@@ -10,8 +10,8 @@
 //! Grid points are in table order, then `vmax`, then `p`, then `c`; the `k`-th point is series `k`
 //! (its stream). `length`, `warmup` and `steps` of a table override `[run]` for its points.
 
-use super::names::{ModelKind, SweepPlot};
-use super::raw::{RawConfig, RawSeries, RawSweep};
+use super::names::{ModelKind, SourceName, SweepPlot};
+use super::raw::{RawConfig, RawSeries, RawSweep, RawSweepTheory};
 use super::run::Defaults;
 use super::span::{ConfigError, Source};
 use serde::Serialize;
@@ -42,6 +42,16 @@ pub struct Grid {
     pub kind: ModelKind,
     pub vmax: Vec<u32>,
     pub p: Vec<f64>,
+    pub density: Vec<f64>,
+    /// The table's theory lines.
+    pub theory: Vec<GridTheory>,
+}
+
+/// A theory line of a table, drawn for each of its `(vmax, p)` at `density`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GridTheory {
+    pub source: SourceName,
+    pub n: Option<u64>,
     pub density: Vec<f64>,
 }
 
@@ -101,11 +111,13 @@ pub(super) fn sweep_spec(
 type NamedSeries = (String, Spanned<RawSeries>);
 
 /// The grid points of every table as `[[series]]`-like tables, each named for messages, and the
-/// resolved axes.
+/// resolved axes. The Monte Carlo points come first (series `k` is grid point `k`, whatever
+/// theory lines are added), then every table's theory lines as theory series.
 pub(super) fn grid(
     src: &Source,
     tables: &[RawSweep],
     defaults: &Defaults,
+    plot: SweepPlot,
 ) -> Result<(Vec<NamedSeries>, Vec<Grid>), ConfigError> {
     if tables.is_empty() {
         return Err(src.error(None, "sweep", "[[sweep]] has no tables: give at least one"));
@@ -149,6 +161,7 @@ pub(super) fn grid(
                 .collect(),
             p: p.iter().filter_map(|v| v.or(defaults.p)).collect(),
             density: density.clone(),
+            theory: Vec::new(),
         });
         for &v in &vmax {
             for &q in &p {
@@ -182,7 +195,126 @@ pub(super) fn grid(
             }
         }
     }
+    for (i, (t, g)) in tables.iter().zip(grids.iter_mut()).enumerate() {
+        for (j, line) in t.theory.iter().enumerate() {
+            let name = format!("sweep[{i}].theory[{j}]");
+            let (series, resolved) = theory_line(src, &name, t, line.get_ref(), defaults, plot)?;
+            if out.len() + series.len() > MAX_GRID_POINTS {
+                return Err(src.at(
+                    line,
+                    name,
+                    format!(
+                        "the sweep has more than {MAX_GRID_POINTS} grid points and theory \
+                         points; give the theory line a coarser density grid"
+                    ),
+                ));
+            }
+            out.extend(series.into_iter().map(|s| (name.clone(), s)));
+            g.theory.push(resolved);
+        }
+    }
     Ok((out, grids))
+}
+
+/// One theory line of table `t` as theory series, one per `(vmax, p)` of the table and density
+/// of the line.
+fn theory_line(
+    src: &Source,
+    name: &str,
+    t: &RawSweep,
+    line: &RawSweepTheory,
+    defaults: &Defaults,
+    plot: SweepPlot,
+) -> Result<(Vec<Spanned<RawSeries>>, GridTheory), ConfigError> {
+    let source = *line.source.get_ref();
+    let field = |k: &str| format!("{name}.{k}");
+    if plot != SweepPlot::FundamentalDiagram {
+        return Err(src.at(
+            &line.source,
+            field("source"),
+            "theory lines are drawn on the fundamental diagram (figure.plot = \
+             \"fundamental_diagram\"); a coexistence map has none",
+        ));
+    }
+    let why = match source {
+        SourceName::Comf | SourceName::NCluster => None,
+        SourceName::Mc => Some(
+            "a theory line needs a theory: source = \"comf\" or \"n_cluster\" (the grid \
+             points are the Monte Carlo)",
+        ),
+        SourceName::MeanField => Some("the mean-field result (Eq. 2) has no flux to draw"),
+        SourceName::TwoCluster | SourceName::ExactRing => Some(
+            "every vmax = 1 curve already has the exact flux: the infinite ring's as a line, \
+             each point's own ring in the CSV column exact_ring_flux",
+        ),
+    };
+    if let Some(why) = why {
+        return Err(src.at(&line.source, field("source"), why));
+    }
+    let density = match &line.density {
+        Some(d) => axis(src, d, &field("density"))?,
+        None => axis(src, &t.density, &format!("{}.density", name_of_table(name)))?,
+    };
+    let label = match (source, &line.n) {
+        (SourceName::NCluster, Some(n)) => format!("{}-cluster", n.get_ref()),
+        _ => source.theory().map_or("", |x| x.label()).to_string(),
+    };
+    let values =
+        |v: &Option<Spanned<toml::Value>>, f: &str| -> Result<Vec<Option<f64>>, ConfigError> {
+            match v {
+                Some(v) => Ok(axis(src, v, &format!("{}.{f}", name_of_table(name)))?
+                    .into_iter()
+                    .map(Some)
+                    .collect()),
+                None => Ok(vec![None]),
+            }
+        };
+    let kind = t.kind.unwrap_or(defaults.kind);
+    let span = line
+        .density
+        .as_ref()
+        .map_or(line.source.span(), |d| d.span());
+    let mut out = Vec::new();
+    for v in values(&t.vmax, "vmax")? {
+        let v = v.map(|x| x as u64);
+        for q in values(&t.p, "p")? {
+            for &c in &density {
+                let at = point_label(
+                    kind,
+                    v.or(defaults.vmax.map(u64::from)),
+                    q.or(defaults.p),
+                    c,
+                );
+                let series = RawSeries {
+                    density: Spanned::new(span.clone(), c),
+                    source: Some(source),
+                    n: line.n.clone(),
+                    label: Some(Spanned::new(span.clone(), format!("{label}, {at}"))),
+                    kind: t.kind,
+                    vmax: v.map(|v| {
+                        Spanned::new(t.vmax.as_ref().map_or(span.clone(), |a| a.span()), v)
+                    }),
+                    p: q.map(|q| Spanned::new(t.p.as_ref().map_or(span.clone(), |a| a.span()), q)),
+                    length: None,
+                    warmup: None,
+                    steps: None,
+                    marker: None,
+                };
+                out.push(Spanned::new(span.clone(), series));
+            }
+        }
+    }
+    let resolved = GridTheory {
+        source,
+        n: line.n.as_ref().map(|n| *n.get_ref()),
+        density,
+    };
+    Ok((out, resolved))
+}
+
+/// `sweep[2]` of `sweep[2].theory[0]`.
+fn name_of_table(name: &str) -> &str {
+    name.split_once('.').map_or(name, |(t, _)| t)
 }
 
 /// The label of a grid point: unique within a sweep, so it names the point in claims and CSVs.

@@ -222,7 +222,7 @@ where
         if s.series.is_mc() {
             draw_mc(&mut chart, s, &pts, color, log.then_some(floor))?;
         } else {
-            draw_theory(&mut chart, s, &pts, color, k % 3)?;
+            draw_theory(&mut chart, &s.series.label, &pts, color, k % 3)?;
         }
     }
     chart
@@ -285,9 +285,9 @@ where
 }
 
 /// Theory: dots joined by solid (`dash` 0), dashed (1) or dash-dotted (2) lines.
-fn draw_theory<'a, DB: DrawingBackend + 'a, Y>(
+pub(crate) fn draw_theory<'a, DB: DrawingBackend + 'a, Y>(
     chart: &mut Chart<'a, DB, Y>,
-    s: &SeriesResult,
+    label: &str,
     pts: &[(f64, f64)],
     color: RGBColor,
     dash: usize,
@@ -330,7 +330,7 @@ where
     chart
         .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
         .map_err(err("legend"))?
-        .label(&s.series.label)
+        .label(label)
         .legend(move |(x, y)| {
             EmptyElement::at((x, y))
                 + PathElement::new(first.clone(), color.stroke_width(2))

@@ -1,9 +1,9 @@
 //! Drawing a sweep panel: the fundamental diagram (flux against density per `(vmax, p)`, with
-//! error bars, the exact `vmax = 1` line and each curve's fitted maximum), or the coexistence map
+//! error bars, the exact `vmax = 1` line, each curve's fitted maximum and its theory lines), or the coexistence map
 //! (the grid cells whose gap distribution has two significant peaks, one colour per `vmax`, with
 //! `c_m(p)` over them).
 
-use super::{err, legend_position, marker_strokes, Figure, COLORS};
+use super::{draw_theory, err, legend_position, marker_strokes, Figure, COLORS};
 use crate::config::{Marker, ModelKind, SweepPlot};
 use crate::runner::PanelResult;
 use crate::sweep::{Curve, SweepResult};
@@ -104,6 +104,11 @@ impl SweepFigure<'_> {
             .points
             .iter()
             .map(|p| p.flux.mean + p.flux.stderr)
+            .chain(
+                sw.lines
+                    .iter()
+                    .flat_map(|l| l.points.iter().map(|pt| pt.flux)),
+            )
             .fold(0.0, f64::max)
             .max(1e-6);
         let mut chart = self.chart(
@@ -126,6 +131,16 @@ impl SweepFigure<'_> {
             }
             let marker = Marker::CYCLE[k % Marker::CYCLE.len()];
             draw_flux_curve(&mut chart, sw, curve, color, marker)?;
+            // The curve's theory lines in its colour, each with its own dash.
+            let lines = sw
+                .lines
+                .iter()
+                .filter(|l| l.kind == curve.kind && l.vmax == curve.vmax && l.p == curve.p);
+            for (m, line) in lines.enumerate() {
+                let pts: Vec<(f64, f64)> =
+                    line.points.iter().map(|pt| (pt.density, pt.flux)).collect();
+                draw_theory(&mut chart, &line.label(), &pts, color, [1, 2, 0][m % 3])?;
+            }
         }
         self.legend(&mut chart)
     }
