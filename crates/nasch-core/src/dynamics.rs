@@ -24,8 +24,21 @@ pub(crate) fn nasch_step(
     rng: &mut ChaCha8Rng,
     masks: &mut Vec<u64>,
 ) {
-    let n = ring.gaps.len();
-    let m = n.div_ceil(64);
+    let m = ring.gaps.len().div_ceil(64);
+    draw_masks(brake, rng, isa, masks, m);
+    crate::simd::step(isa, &mut ring.gaps, &mut ring.speeds, masks, vmax);
+}
+
+/// `m` brake masks into `masks` (cleared first), in order, exactly as `m` calls of
+/// [`BrakeMasks::mask`] on `rng` would give them; from [`BULK_MASKS`] masks on the words come
+/// from a [`Keystream`] and `rng` is moved on past the words used.
+pub(crate) fn draw_masks(
+    brake: &BrakeMasks,
+    rng: &mut ChaCha8Rng,
+    isa: Isa,
+    masks: &mut Vec<u64>,
+    m: usize,
+) {
     masks.clear();
     masks.resize(m, 0);
     if m >= BULK_MASKS {
@@ -52,7 +65,6 @@ pub(crate) fn nasch_step(
     } else {
         brake.fill(rng, masks);
     }
-    crate::simd::step(isa, &mut ring.gaps, &mut ring.speeds, masks, vmax);
 }
 
 /// One ASEP time unit: `N` times, a vehicle picked uniformly at random hops one site if the site

@@ -41,6 +41,7 @@ mod dynamics;
 mod histogram;
 mod keystream;
 mod model;
+pub mod multispin;
 mod observe;
 mod params;
 pub mod reference;

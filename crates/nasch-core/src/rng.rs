@@ -148,28 +148,43 @@ impl BrakeMasks {
     /// same words. Fills `out` from the start until `out` is full or `words` may run short;
     /// returns `(masks made, words used)`, so the caller can draw more words and go on.
     pub(crate) fn fill_from_words(&self, words: &[u64], out: &mut [u64]) -> (usize, usize) {
-        let mut used = 0;
-        for (done, m) in out.iter_mut().enumerate() {
-            let rest = &words[used..];
-            let (mask, n) = match self.draw {
-                Draw::Never => (0, 0),
-                Draw::Always => (u64::MAX, 0),
-                Draw::Short => {
-                    let n = (64 - self.fixed.trailing_zeros()) as usize;
-                    if rest.len() < n {
-                        return (done, used);
+        match self.draw {
+            Draw::Never => {
+                out.fill(0);
+                (out.len(), 0)
+            }
+            Draw::Always => {
+                out.fill(u64::MAX);
+                (out.len(), 0)
+            }
+            Draw::Short => {
+                // A fixed number of words per mask: the whole batch at once (at p = 1/2 the
+                // masks are the words themselves).
+                let n = (64 - self.fixed.trailing_zeros()) as usize;
+                let k = out.len().min(words.len() / n);
+                if n == 1 {
+                    out[..k].copy_from_slice(&words[..k]);
+                } else {
+                    for (m, w) in out[..k].iter_mut().zip(words.chunks_exact(n)) {
+                        *m = short_mask(self.fixed, w);
                     }
-                    (short_mask(self.fixed, &rest[..n]), n)
                 }
-                Draw::Long => match long_mask(&self.digits, rest) {
-                    Some(r) => r,
-                    None => return (done, used),
-                },
-            };
-            *m = mask;
-            used += n;
+                (k, k * n)
+            }
+            Draw::Long => {
+                let mut used = 0;
+                for (done, m) in out.iter_mut().enumerate() {
+                    match long_mask(&self.digits, &words[used..]) {
+                        Some((mask, n)) => {
+                            *m = mask;
+                            used += n;
+                        }
+                        None => return (done, used),
+                    }
+                }
+                (out.len(), used)
+            }
         }
-        (out.len(), used)
     }
 }
 

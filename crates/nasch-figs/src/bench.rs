@@ -5,13 +5,14 @@
 //! `p = 0.3` (`c = 0.1`), and `vmax = 1, p = 0.5, c = 0.5`. Each is timed side by side in one run:
 //! the engine on the best kernel of this CPU on one thread and on all threads (one ring per
 //! thread, as the figure runner uses them), the engine on every other kernel the CPU has, the
-//! session-3 engine kept as `nasch_core::baseline`, and the reference implementation. Then the
+//! session-3 engine kept as `nasch_core::baseline`, the reference implementation and, for
+//! `vmax = 1`, the bit-level engine `nasch_core::multispin`. Then the
 //! engine over ring lengths `10^3 … 10^8` (from cache to DRAM) beside a STREAM-like copy
 //! bandwidth converted to car-updates/s, and the cost of sampling every step.
 
 use crate::Error;
 use nasch_core::{
-    baseline, reference, run, run_on, unit_rng, BrakeMasks, Isa, Model, Ring, RunParams,
+    baseline, multispin, reference, run, run_on, unit_rng, BrakeMasks, Isa, Model, Ring, RunParams,
 };
 use rayon::prelude::*;
 use std::time::Instant;
@@ -45,6 +46,10 @@ fn params(vmax: u32, p: f64, c: f64, length: u64, steps: u64, stream: u64) -> Ru
         detectors: None,
     }
 }
+
+/// The row name of the bit-level `vmax = 1` engine ([`nasch_core::multispin`]), timed in the
+/// `vmax = 1` case (same ring, steps and gap samples; its own random draws).
+pub const MULTISPIN: &str = "multi-spin (64 sites per word)";
 
 /// The cases timed by [`run_bench`]: `(vmax, p, c)`.
 pub const CASES: [(u32, f64, f64); 3] = [(5, 0.5, 0.1), (5, 0.3, 0.1), (1, 0.5, 0.5)];
@@ -127,6 +132,14 @@ pub fn run_bench(
             updates,
             Box::new(|| baseline::run(&one).map(|_| ()).map_err(bad)),
         ));
+        if vmax == 1 {
+            contenders.push((
+                MULTISPIN.into(),
+                1,
+                updates,
+                Box::new(|| multispin::run(&one).map(|_| ()).map_err(bad)),
+            ));
+        }
         let mut seconds = vec![f64::INFINITY; contenders.len()];
         for round in 1..=ROUNDS {
             progress(&format!("{case}: round {round} of {ROUNDS}"));
@@ -193,6 +206,22 @@ pub fn summary_markdown(rows: &[BenchRow]) -> String {
             }
         }
         s.push('\n');
+    }
+    for case in &cases {
+        if let (Some(m), Some(e)) = (find(case, MULTISPIN, true), find(case, &best, true)) {
+            let c = rows
+                .iter()
+                .find(|r| r.case == *case && r.engine == MULTISPIN)
+                .and_then(|r| r.case.split("c = ").nth(1))
+                .and_then(|t| t.split(',').next())
+                .and_then(|t| t.parse::<f64>().ok())
+                .unwrap_or(1.0);
+            s += &format!(
+                "\nMulti-spin `vmax = 1` ({case}): {m:.3e} car-updates/s = {:.3e} site-updates/s, {:.2}× the engine on one thread.\n",
+                m / c,
+                m / e
+            );
+        }
     }
     s
 }

@@ -137,3 +137,54 @@ fn asep_gap_distribution_is_geometric() {
     let c = 0.3;
     assert_agrees("ASEP flux", f, c * (1.0 - c), 1);
 }
+
+/// The multi-spin engine (bit-level NaSch `vmax = 1`, its own random draws) against the exact
+/// finite ring, as the car-oriented engine above: flux, jammed fraction and gap distribution
+/// within 5 σ of 16 replicas, at dyadic and non-dyadic `p`, on a ring that ends inside a word.
+#[test]
+fn multispin_vmax1_agrees_with_the_exact_finite_ring() {
+    use nasch_core::multispin;
+    let l = 10_001;
+    for (c, p) in [(0.1, 0.5), (0.5, 0.5), (0.5, 0.3), (0.8, 0.75)] {
+        let n = (c * l as f64).round() as u64;
+        let runs: Vec<_> = (0..REPLICAS)
+            .into_par_iter()
+            .map(|s| {
+                multispin::run(&RunParams {
+                    model: Model::Nasch { vmax: 1, p },
+                    length: l,
+                    vehicles: n,
+                    warmup: 2_000,
+                    steps: 20_000,
+                    sample_every: 10,
+                    seed: 12,
+                    stream: s,
+                    detectors: None,
+                })
+                .unwrap()
+            })
+            .collect();
+        let exact = FiniteRing::new(l, n, p).unwrap();
+        let est = |f: &dyn Fn(&multispin::BitRunResult) -> f64| {
+            Estimate::from_replicas(&runs.iter().map(f).collect::<Vec<_>>())
+        };
+        assert_agrees(
+            &format!("flux c={c} p={p}"),
+            est(&|r| r.flux()),
+            exact.flux(),
+            1,
+        );
+        assert_agrees(
+            &format!("jammed fraction c={c} p={p}"),
+            est(&|r| r.jammed_fraction()),
+            exact.jammed_fraction(),
+            1,
+        );
+        let gaps: Vec<&Histogram> = runs.iter().map(|r| &r.gap).collect();
+        let n_gaps = gaps.iter().map(|h| h.total()).sum();
+        for (j, e) in histogram_estimates(&gaps, 40).into_iter().enumerate() {
+            let what = format!("P(gap={j}) c={c} p={p}");
+            assert_agrees(&what, e, exact.gap(j as u64), n_gaps);
+        }
+    }
+}
