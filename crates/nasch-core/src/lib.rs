@@ -32,6 +32,9 @@
 //! assert!(result.flux() > 0.0);
 //! ```
 //!
+//! [`multispin`] is a second engine for NaSch `vmax = 1` only, 64 sites per word with its own
+//! random draws (checked against the exact finite ring statistically, not in lockstep).
+//!
 //! The crate is a pure library: no I/O, no printing, no global state. Invalid parameters come
 //! back as a [`ParamError`], never as a panic. Randomness comes only from the ChaCha8 stream
 //! named by `(seed, stream)` ([`unit_rng`]), so a run is a pure function of its parameters.

@@ -41,8 +41,12 @@ fn set_model_key(text: &str, key: &str, value: &str) -> String {
 }
 
 /// The panel at the smallest statistics that still render: two replicas, no warm-up, one
-/// sample.
+/// sample; a sweep without its theory lines (their legend entries are not what is tested, and
+/// solving them takes most of a debug build's time).
 fn tiny(mut p: Panel) -> Panel {
+    if p.sweep.is_some() {
+        p.series.retain(|s| s.is_mc());
+    }
     p.run.replicas = 2;
     p.run.steps = p.run.sample_every;
     for s in &mut p.series {

@@ -196,6 +196,7 @@ pub struct Solver {
 impl Solver {
     /// Builds the window sum for `(vmax, n, p)`; errors as [`check`].
     pub fn new(vmax: u32, n: u32, p: f64) -> Result<Solver, DomainError> {
+        // The density is the solve's; any valid one checks the rest.
         check(vmax, n, 0.5, p)?;
         let update = match method(vmax, n) {
             Some(Method::Listed) => {
