@@ -126,10 +126,7 @@ pub struct TheoryPoint {
 impl TheoryLine {
     /// The legend's name for the line ("4-cluster, vmax = 2, p = 0.5").
     pub fn label(&self) -> String {
-        let name = match self.n {
-            Some(n) => format!("{n}-cluster"),
-            None => self.theory.label().to_string(),
-        };
+        let name = crate::config::theory_label(self.theory, self.n);
         match self.p {
             Some(p) => format!("{name}, vmax = {}, p = {p}", self.vmax),
             None => format!("{name}, vmax = {}", self.vmax),

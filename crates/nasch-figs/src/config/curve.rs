@@ -84,6 +84,14 @@ pub struct TheoryCurve {
     computed: Theory,
 }
 
+/// What a legend calls `theory` with cluster size `n` ("5-cluster"; "COMF" without `n`).
+pub fn theory_label(theory: TheoryName, n: Option<u32>) -> String {
+    match n {
+        Some(n) => format!("{n}-cluster"),
+        None => theory.label().to_string(),
+    }
+}
+
 impl TheoryCurve {
     /// The curve of `theory` for a model `(model, vmax, p)` at density `c` (for `exact_ring`: on
     /// a ring of `length` sites with `round(c·L)` vehicles), or why it is not defined there (a
@@ -225,10 +233,7 @@ impl TheoryCurve {
 
     /// What a legend calls the curve ("5-cluster" for an n-cluster curve of n = 5).
     pub fn label(&self) -> String {
-        match self.n {
-            Some(n) => format!("{n}-cluster"),
-            None => self.theory.label().to_string(),
-        }
+        theory_label(self.theory, self.n)
     }
 
     /// `P(x)` for `x = 0..=x_max`.

@@ -325,7 +325,7 @@ impl Table<'_> {
             Some(s) => s.to_vec(),
             None => (0..panel.series.len())
                 .filter(|&j| !mc_only || panel.series[j].is_mc())
-                .filter(|&j| panel.sweep.is_none() || panel.series[j].is_mc())
+                .filter(|&j| self.in_filter(j))
                 .collect(),
         };
         if let Some(&j) = series

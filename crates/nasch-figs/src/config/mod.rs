@@ -46,7 +46,7 @@ mod span;
 pub mod sweep;
 pub mod title;
 
-pub use curve::{McRun, ModelSpec, TheoryCurve};
+pub use curve::{theory_label, McRun, ModelSpec, TheoryCurve};
 pub use expect::{Bound, Claim, Expectation, AGREE_SIGMAS, PEAK_SIGMAS};
 pub use names::{
     LegendPosition, Marker, ModelKind, ObservableName, SourceName, SweepPlot, TheoryName, YScale,

@@ -124,6 +124,8 @@ pub(super) fn grid(
     }
     let mut out = Vec::new();
     let mut grids = Vec::new();
+    // Each table's axes as written (`None`: from [model]), for its theory lines.
+    let mut axes = Vec::new();
     for (i, t) in tables.iter().enumerate() {
         let name = format!("sweep[{i}]");
         let field = |k: &str| format!("{name}.{k}");
@@ -173,32 +175,18 @@ pub(super) fn grid(
                         c,
                     );
                     let span = t.density.span();
-                    let series = RawSeries {
-                        density: Spanned::new(span.clone(), c),
-                        source: None,
-                        n: None,
-                        label: Some(Spanned::new(span.clone(), label)),
-                        kind: t.kind,
-                        vmax: v.map(|v| {
-                            Spanned::new(t.vmax.as_ref().map_or(span.clone(), |a| a.span()), v)
-                        }),
-                        p: q.map(|q| {
-                            Spanned::new(t.p.as_ref().map_or(span.clone(), |a| a.span()), q)
-                        }),
-                        length: t.length.clone(),
-                        warmup: t.warmup,
-                        steps: t.steps.clone(),
-                        marker: None,
-                    };
+                    let series = point_series(t, &span, v, q, c, label);
                     out.push((name.clone(), Spanned::new(span, series)));
                 }
             }
         }
+        axes.push((vmax, p, density));
     }
-    for (i, (t, g)) in tables.iter().zip(grids.iter_mut()).enumerate() {
+    for (i, ((t, g), axes)) in tables.iter().zip(grids.iter_mut()).zip(&axes).enumerate() {
         for (j, line) in t.theory.iter().enumerate() {
             let name = format!("sweep[{i}].theory[{j}]");
-            let (series, resolved) = theory_line(src, &name, t, line.get_ref(), defaults, plot)?;
+            let (series, resolved) =
+                theory_line(src, &name, t, axes, line.get_ref(), defaults, plot)?;
             if out.len() + series.len() > MAX_GRID_POINTS {
                 return Err(src.at(
                     line,
@@ -216,12 +204,40 @@ pub(super) fn grid(
     Ok((out, grids))
 }
 
-/// One theory line of table `t` as theory series, one per `(vmax, p)` of the table and density
-/// of the line.
+/// A table's axes as written: `vmax` and `p` (`None`: from [model]) and the densities.
+type Axes = (Vec<Option<u64>>, Vec<Option<f64>>, Vec<f64>);
+
+/// Grid point `(v, q, c)` of table `t` as a Monte Carlo `[[series]]` table labelled `label`.
+fn point_series(
+    t: &RawSweep,
+    span: &std::ops::Range<usize>,
+    v: Option<u64>,
+    q: Option<f64>,
+    c: f64,
+    label: String,
+) -> RawSeries {
+    RawSeries {
+        density: Spanned::new(span.clone(), c),
+        source: None,
+        n: None,
+        label: Some(Spanned::new(span.clone(), label)),
+        kind: t.kind,
+        vmax: v.map(|v| Spanned::new(t.vmax.as_ref().map_or(span.clone(), |a| a.span()), v)),
+        p: q.map(|q| Spanned::new(t.p.as_ref().map_or(span.clone(), |a| a.span()), q)),
+        length: t.length.clone(),
+        warmup: t.warmup,
+        steps: t.steps.clone(),
+        marker: None,
+    }
+}
+
+/// One theory line of table `t` (axes `axes`) as theory series, one per `(vmax, p)` of the
+/// table and density of the line.
 fn theory_line(
     src: &Source,
     name: &str,
     t: &RawSweep,
+    (vmax, p, table_density): &Axes,
     line: &RawSweepTheory,
     defaults: &Defaults,
     plot: SweepPlot,
@@ -253,31 +269,23 @@ fn theory_line(
     }
     let density = match &line.density {
         Some(d) => axis(src, d, &field("density"))?,
-        None => axis(src, &t.density, &format!("{}.density", name_of_table(name)))?,
+        None => table_density.clone(),
     };
-    let label = match (source, &line.n) {
-        (SourceName::NCluster, Some(n)) => format!("{}-cluster", n.get_ref()),
-        _ => source.theory().map_or("", |x| x.label()).to_string(),
-    };
-    let values =
-        |v: &Option<Spanned<toml::Value>>, f: &str| -> Result<Vec<Option<f64>>, ConfigError> {
-            match v {
-                Some(v) => Ok(axis(src, v, &format!("{}.{f}", name_of_table(name)))?
-                    .into_iter()
-                    .map(Some)
-                    .collect()),
-                None => Ok(vec![None]),
-            }
-        };
+    let n = line
+        .n
+        .as_ref()
+        .and_then(|n| u32::try_from(*n.get_ref()).ok());
+    let label = source
+        .theory()
+        .map_or(String::new(), |x| super::curve::theory_label(x, n));
     let kind = t.kind.unwrap_or(defaults.kind);
     let span = line
         .density
         .as_ref()
         .map_or(line.source.span(), |d| d.span());
     let mut out = Vec::new();
-    for v in values(&t.vmax, "vmax")? {
-        let v = v.map(|x| x as u64);
-        for q in values(&t.p, "p")? {
+    for &v in vmax {
+        for &q in p {
             for &c in &density {
                 let at = point_label(
                     kind,
@@ -286,19 +294,12 @@ fn theory_line(
                     c,
                 );
                 let series = RawSeries {
-                    density: Spanned::new(span.clone(), c),
                     source: Some(source),
                     n: line.n.clone(),
-                    label: Some(Spanned::new(span.clone(), format!("{label}, {at}"))),
-                    kind: t.kind,
-                    vmax: v.map(|v| {
-                        Spanned::new(t.vmax.as_ref().map_or(span.clone(), |a| a.span()), v)
-                    }),
-                    p: q.map(|q| Spanned::new(t.p.as_ref().map_or(span.clone(), |a| a.span()), q)),
                     length: None,
                     warmup: None,
                     steps: None,
-                    marker: None,
+                    ..point_series(t, &span, v, q, c, format!("{label}, {at}"))
                 };
                 out.push(Spanned::new(span.clone(), series));
             }
@@ -310,11 +311,6 @@ fn theory_line(
         density,
     };
     Ok((out, resolved))
-}
-
-/// `sweep[2]` of `sweep[2].theory[0]`.
-fn name_of_table(name: &str) -> &str {
-    name.split_once('.').map_or(name, |(t, _)| t)
 }
 
 /// The label of a grid point: unique within a sweep, so it names the point in claims and CSVs.
