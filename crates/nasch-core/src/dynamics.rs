@@ -9,6 +9,11 @@ use rand_chacha::ChaCha8Rng;
 /// generator on afterwards costs about as much as 64 words drawn one by one.
 const BULK_MASKS: usize = 64;
 
+/// Random words made per round of deciding masks from them: two batches of the keystream, so
+/// the words are still in L1 when they are decided (all words of a step first, then all masks,
+/// left them in L2 on long rings, and deciding a non-dyadic mask waits on its loads).
+const WORDS_PER_ROUND: usize = 256;
+
 /// One NaSch time step, steps 1-2-3-4 of §2.2 for all vehicles in parallel, on the `isa` kernel.
 ///
 /// Brake bits are drawn first, as one [`BrakeMasks::mask`] per block of 64 vehicles in vehicle
@@ -46,19 +51,13 @@ pub(crate) fn draw_masks(
         // as long as the caller's scratch space (a fresh one per step would cost page faults
         // on long rings).
         let mut stream = Keystream::at(rng, isa);
-        let estimate = (m as f64 * brake.words_per_mask()) as usize + 64;
-        stream.extend(masks, estimate);
         let (mut done, mut used) = (0, 0);
-        loop {
+        while done < m {
+            stream.extend(masks, WORDS_PER_ROUND);
             let (out, words) = masks.split_at_mut(m);
             let (d, u) = brake.fill_from_words(&words[used..], &mut out[done..]);
             done += d;
             used += u;
-            if done == m {
-                break;
-            }
-            let more = (masks.len() - m) / 8 + 64;
-            stream.extend(masks, more);
         }
         stream.advance(rng, used);
         masks.truncate(m);

@@ -26,7 +26,7 @@ pub(crate) struct Accumulator {
 /// Per-sample counts before they go into the histograms.
 #[derive(Clone, Debug, Default)]
 struct Scratch {
-    /// Sites of the speed-0 vehicles relative to vehicle 0 (one spare slot at the end), then
+    /// Sites of the speed-0 vehicles relative to vehicle 0 ([`JAMMED_SPARE`] spare slots), then
     /// the distances between them.
     jammed_at: Vec<u64>,
     /// `LANES` interleaved counts of one sample.
@@ -99,6 +99,24 @@ fn count_equal(bytes: &[u8], v: u8) -> u64 {
     total
 }
 
+/// Slots of [`jammed_sites`]' output beyond one per vehicle: the vector version stores eight
+/// sites at a time.
+const JAMMED_SPARE: usize = 8;
+
+/// Writes the sites of the speed-0 vehicles, relative to vehicle 0, to the start of `out` (at
+/// least `gaps.len() + 1` long) and returns how many there are. Every vehicle writes its site,
+/// and only a speed-0 one advances the write index, so the loop has no branch.
+#[inline(always)]
+fn jammed_sites(gaps: &[u32], speeds: &[u8], out: &mut [u64]) -> usize {
+    let (mut x, mut k) = (0u64, 0usize);
+    for (&g, &v) in gaps.iter().zip(speeds) {
+        out[k] = x;
+        k += (v == 0) as usize;
+        x += g as u64 + 1;
+    }
+    k
+}
+
 impl Accumulator {
     /// An empty accumulator whose first `half` samples form the first half of the measurement.
     pub fn new(half: u64) -> Accumulator {
@@ -124,52 +142,62 @@ impl Accumulator {
                 return unsafe { self.sample_avx2(ring, displacement) };
             }
         }
-        let _ = isa;
-        self.sample_generic(ring, displacement)
+        self.sample_generic(ring, displacement, Isa::Portable)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx512bw,avx2")]
     unsafe fn sample_avx512(&mut self, ring: &Ring, displacement: Option<u64>) {
-        self.sample_generic(ring, displacement)
+        self.sample_generic(ring, displacement, Isa::Avx512)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn sample_avx2(&mut self, ring: &Ring, displacement: Option<u64>) {
-        self.sample_generic(ring, displacement)
+        self.sample_generic(ring, displacement, Isa::Avx2)
     }
 
-    /// The body of [`Accumulator::sample`], compiled once per instruction set.
+    /// The body of [`Accumulator::sample`], compiled once per instruction set; `isa` is the one
+    /// it is compiled for.
     #[inline(always)]
-    fn sample_generic(&mut self, ring: &Ring, displacement: Option<u64>) {
+    fn sample_generic(&mut self, ring: &Ring, displacement: Option<u64>, isa: Isa) {
         self.samples += 1;
         let n = ring.gaps.len();
         let scratch = &mut self.scratch;
         count_into(&ring.gaps, &mut self.gap, &mut scratch.counts);
         let top = ring.speeds.iter().copied().max().unwrap_or(0);
-        if top < 16 && n >= 1024 {
-            // Few speeds: one vectorised counting pass per speed beats counting vehicle by vehicle.
+        let speed_sum = if top < 16 && n >= 1024 {
+            // Few speeds: one vectorised counting pass per speed beats counting vehicle by
+            // vehicle, and the counts give the sum of the speeds.
+            let mut sum = 0;
             for v in 0..=top {
                 let c = count_equal(&ring.speeds, v);
                 if c > 0 {
                     self.speed.add_count(v as u64, c);
+                    sum += v as u64 * c;
                 }
             }
+            sum
         } else {
             count_into(&ring.speeds, &mut self.speed, &mut scratch.counts);
-        }
+            ring.speeds.iter().map(|&v| v as u64).sum()
+        };
         // Distance between jams: sites between a speed-0 vehicle and the next speed-0 vehicle
-        // ahead. `x` is the site of vehicle i relative to vehicle 0; every vehicle writes its
-        // site, and only a speed-0 one advances the write index.
-        scratch.jammed_at.resize(n + 1, 0);
-        let (mut x, mut k) = (0u64, 0usize);
+        // ahead, from the sites of the speed-0 vehicles relative to vehicle 0.
+        scratch.jammed_at.resize(n + JAMMED_SPARE, 0);
         let jammed_at = &mut scratch.jammed_at[..];
-        for (&g, &v) in ring.gaps.iter().zip(&ring.speeds) {
-            jammed_at[k] = x;
-            k += (v == 0) as usize;
-            x += g as u64 + 1;
-        }
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `isa` is Avx512 only in the instance compiled for it, run where the CPU has it.
+        let k = if isa == Isa::Avx512 {
+            unsafe { x86::jammed_sites_avx512(&ring.gaps, &ring.speeds, jammed_at) }
+        } else {
+            jammed_sites(&ring.gaps, &ring.speeds, jammed_at)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let k = {
+            let _ = isa;
+            jammed_sites(&ring.gaps, &ring.speeds, jammed_at)
+        };
         if k > 0 {
             // Around the ring back to the first jammed vehicle (L − 1 for a lone one).
             let wrap = jammed_at[0] + ring.length - jammed_at[k - 1] - 1;
@@ -179,7 +207,6 @@ impl Accumulator {
             jammed_at[k - 1] = wrap;
             count_into(&jammed_at[..k], &mut self.jam, &mut scratch.counts);
         }
-        let speed_sum: u64 = ring.speeds.iter().map(|&v| v as u64).sum();
         self.jammed += k as u128;
         self.add_displacement(displacement.unwrap_or(speed_sum));
     }
@@ -189,6 +216,59 @@ impl Accumulator {
         if self.samples <= self.half {
             self.displacement_first_half += moved as u128;
         }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use std::arch::x86_64::*;
+
+    /// [`super::jammed_sites`] eight vehicles at a time: the sites by a prefix sum of `gap + 1`
+    /// across the lanes, the speed-0 ones packed to the front (`compress`) and stored as a
+    /// whole vector; `out` needs [`super::JAMMED_SPARE`] slots beyond one per vehicle.
+    #[target_feature(enable = "avx512f,avx2")]
+    pub(super) unsafe fn jammed_sites_avx512(
+        gaps: &[u32],
+        speeds: &[u8],
+        out: &mut [u64],
+    ) -> usize {
+        let n = gaps.len().min(speeds.len());
+        assert!(out.len() >= n + super::JAMMED_SPARE);
+        let zero = _mm512_setzero_si512();
+        let one = _mm512_set1_epi64(1);
+        let last = _mm512_set1_epi64(7);
+        // Site of the first vehicle of the next group of eight, in every lane.
+        let mut base = zero;
+        let mut k = 0usize;
+        let groups = n / 8;
+        for c in 0..groups {
+            let g = _mm512_cvtepu32_epi64(_mm256_loadu_si256(gaps.as_ptr().add(8 * c) as *const _));
+            let step = _mm512_add_epi64(g, one);
+            // Lane j: Σ over lanes i < j of gap_i + 1.
+            let mut s = _mm512_alignr_epi64::<7>(step, zero);
+            s = _mm512_add_epi64(s, _mm512_alignr_epi64::<7>(s, zero));
+            s = _mm512_add_epi64(s, _mm512_alignr_epi64::<6>(s, zero));
+            s = _mm512_add_epi64(s, _mm512_alignr_epi64::<4>(s, zero));
+            let v = _mm512_cvtepu8_epi64(_mm_loadl_epi64(speeds.as_ptr().add(8 * c) as *const _));
+            let stopped = _mm512_testn_epi64_mask(v, v);
+            let x = _mm512_add_epi64(s, base);
+            _mm512_storeu_si512(
+                out.as_mut_ptr().add(k) as *mut _,
+                _mm512_maskz_compress_epi64(stopped, x),
+            );
+            k += stopped.count_ones() as usize;
+            base = _mm512_add_epi64(
+                base,
+                _mm512_permutexvar_epi64(last, _mm512_add_epi64(s, step)),
+            );
+        }
+        let mut x = _mm_cvtsi128_si64(_mm512_castsi512_si128(base)) as u64;
+        for i in 8 * groups..n {
+            out[k] = x;
+            k += (speeds[i] == 0) as usize;
+            x += gaps[i] as u64 + 1;
+        }
+        k
     }
 }
 

@@ -7,6 +7,8 @@
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::Isa;
+
 /// The random stream of one unit of work: ChaCha8 keyed by `seed` (expanded by
 /// `seed_from_u64`) on stream number `stream`. Distinct streams of one seed are independent
 /// (ChaCha's 64-bit stream counter), so `stream = series × 2^32 + replica` gives every unit its own.
@@ -42,6 +44,10 @@ pub struct BrakeMasks {
     fixed: u64,
     /// Binary digit `i + 1` of the realised `p` (after the point) as all ones or all zeros.
     digits: [u64; 64],
+    /// `!digits[i]`: a lane's digit of `U` XOR this is 1 where it equals `p`'s digit.
+    agree: [u64; 64],
+    /// `digits[i] ^ digits[i + 1]` (with `digits[64]` = 0), for the long draw's brake bits.
+    change: [u64; 64],
     draw: Draw,
 }
 
@@ -74,10 +80,12 @@ impl BrakeMasks {
                 },
             )
         };
-        let digits = std::array::from_fn(|i| 0u64.wrapping_sub((fixed >> (63 - i)) & 1));
+        let digits: [u64; 64] = std::array::from_fn(|i| 0u64.wrapping_sub((fixed >> (63 - i)) & 1));
         BrakeMasks {
             fixed,
             digits,
+            agree: digits.map(|d| !d),
+            change: std::array::from_fn(|i| digits[i] ^ digits.get(i + 1).unwrap_or(&0)),
             draw,
         }
     }
@@ -128,19 +136,18 @@ impl BrakeMasks {
         }
     }
 
+    /// `m` masks into `masks` (cleared first) as one NaSch step of `64 m` vehicles on the `isa`
+    /// kernel draws them: the same masks as `m` calls of [`BrakeMasks::mask`], long runs from
+    /// the vectorised keystream, `rng` moved on past the words used. The engine's own draw,
+    /// public so that the bench can time it apart from the update.
+    pub fn draw_step(&self, rng: &mut ChaCha8Rng, isa: Isa, masks: &mut Vec<u64>, m: usize) {
+        crate::dynamics::draw_masks(self, rng, isa, masks, m);
+    }
+
     /// Fills `out` with masks, one per 64 vehicles, in vehicle order.
     pub fn fill(&self, rng: &mut impl RngCore, out: &mut [u64]) {
         for w in out {
             *w = self.mask(rng);
-        }
-    }
-
-    /// Random words per mask, on average (an upper estimate for the long draw).
-    pub(crate) fn words_per_mask(&self) -> f64 {
-        match self.draw {
-            Draw::Never | Draw::Always => 0.0,
-            Draw::Short => (64 - self.fixed.trailing_zeros()) as f64,
-            Draw::Long => 7.5,
         }
     }
 
@@ -174,7 +181,7 @@ impl BrakeMasks {
             Draw::Long => {
                 let mut used = 0;
                 for (done, m) in out.iter_mut().enumerate() {
-                    match long_mask(&self.digits, &words[used..]) {
+                    match self.long_mask(&words[used..]) {
                         Some((mask, n)) => {
                             *m = mask;
                             used += n;
@@ -205,31 +212,45 @@ fn short_mask(fixed: u64, words: &[u64]) -> u64 {
     m
 }
 
-/// The long draw of [`BrakeMasks::mask`] on words already drawn: `(mask, words used)`, or `None`
-/// if `words` may not be enough. Eight digits at a time without a branch: a digit after the one
-/// that decided the last lane changes nothing (every update is masked by `undecided`), so the
-/// words used are counted up to that digit, exactly as the one-by-one draw stops there.
-#[inline]
-fn long_mask(digits: &[u64; 64], words: &[u64]) -> Option<(u64, usize)> {
-    const STRIDE: usize = 8;
-    let mut undecided = u64::MAX;
-    let mut result = 0;
-    for first in (0..64).step_by(STRIDE) {
-        let chunk: &[u64; STRIDE] = words.get(first..first + STRIDE)?.try_into().unwrap();
-        let digit: &[u64; STRIDE] = digits[first..first + STRIDE].try_into().unwrap();
-        let mut finished = 0u32;
-        for (j, (&u, &digit)) in chunk.iter().zip(digit).enumerate() {
-            // Digit 1: a 0 digit of U decides U < p (brake). Digit 0: a 1 digit decides U > p.
-            result |= undecided & !u & digit;
-            undecided &= !(u ^ digit);
-            finished |= ((undecided == 0) as u32) << j;
+/// The first zero of a falling sequence of 8 words whose last one is zero (0 ..= 7), by
+/// halving with masks instead of branches: `p[3]`, then `p[1]` or `p[5]`, then one more.
+#[inline(always)]
+fn first_zero(p: &[u64; 8]) -> usize {
+    let pick = |m: u64, a: u64, b: u64| (a & m) | (b & !m);
+    let upper = 0u64.wrapping_sub((p[3] != 0) as u64);
+    let middle = pick(upper, p[5], p[1]);
+    let quarter = 0u64.wrapping_sub((middle != 0) as u64);
+    let last = pick(quarter, pick(upper, p[6], p[2]), pick(upper, p[4], p[0]));
+    ((upper & 4) + (quarter & 2)) as usize + (last != 0) as usize
+}
+
+impl BrakeMasks {
+    /// The long draw of [`BrakeMasks::mask`] on words already drawn: `(mask, words used)`, or
+    /// `None` if `words` may not be enough. Eight digits at a time, each a few operations:
+    /// `undecided` after digit `i` falls (`u_i = undecided & !(U_i ^ d_i)`); a lane brakes if it
+    /// is decided at a digit where `p` has a 1, so the mask is `Σ_i (u_{i−1} ^ u_i) d_i`, which
+    /// telescopes to `d_1 ^ Σ_i u_i (d_i ^ d_{i+1})` (`change`): no masking by the digit that
+    /// decided the last lane is needed, since `u_i` is zero from there on. The words used are
+    /// counted up to that digit, exactly as the one-by-one draw stops there.
+    #[inline(always)]
+    fn long_mask(&self, words: &[u64]) -> Option<(u64, usize)> {
+        let mut undecided = u64::MAX;
+        let mut mask = self.digits[0];
+        for first in (0..64).step_by(8) {
+            let u: &[u64; 8] = words.get(first..first + 8)?.try_into().unwrap();
+            let mut after = [0u64; 8];
+            for j in 0..8 {
+                undecided &= u[j] ^ self.agree[first + j];
+                mask ^= undecided & self.change[first + j];
+                after[j] = undecided;
+            }
+            if undecided == 0 {
+                return Some((mask, first + first_zero(&after) + 1));
+            }
         }
-        if finished != 0 {
-            return Some((result, first + finished.trailing_zeros() as usize + 1));
-        }
+        // Lanes still undecided after 64 digits have U ≥ p: no brake (`change[63]` is d_64 ^ 0).
+        Some((mask, 64))
     }
-    // Lanes still undecided after 64 digits have U ≥ p: no brake.
-    Some((result, 64))
 }
 
 #[cfg(test)]
@@ -327,6 +348,25 @@ mod tests {
             assert_eq!(done, 1500, "p = {p}");
             assert_eq!(got, expected, "p = {p}");
             assert_eq!(used, replay.1, "p = {p}");
+        }
+    }
+
+    #[test]
+    fn the_engine_draw_equals_masks_drawn_one_by_one() {
+        for p in [0.5, 0.75, 0.3, 0.9] {
+            let b = BrakeMasks::new(p);
+            for m in [3, 64, 1000] {
+                let mut one = unit_rng(9, m as u64);
+                let mut expected = vec![0u64; m];
+                b.fill(&mut one, &mut expected);
+                for isa in Isa::available() {
+                    let (mut rng, mut masks) = (unit_rng(9, m as u64), vec![7; 5]);
+                    b.draw_step(&mut rng, isa, &mut masks, m);
+                    assert_eq!(masks, expected, "p = {p}, m = {m}, {isa:?}");
+                    // The generator is left where the one-by-one draw leaves it.
+                    assert_eq!(rng.next_u64(), one.clone().next_u64(), "p = {p}, m = {m}");
+                }
+            }
         }
     }
 

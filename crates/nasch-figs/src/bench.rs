@@ -6,7 +6,9 @@
 //! the engine on the best kernel of this CPU on one thread and on all threads (one ring per
 //! thread, as the figure runner uses them), the engine on every other kernel the CPU has, the
 //! session-3 engine kept as `nasch_core::baseline`, the reference implementation and, for
-//! `vmax = 1`, the bit-level engine `nasch_core::multispin`. Then the
+//! `vmax = 1`, the bit-level engine `nasch_core::multispin`; and in every round a machine
+//! control (a ChaCha8 keystream in L1 on one and on all threads), whose speed-up is what this
+//! machine gives parallel work at that moment, to read the engine's against. Then the
 //! engine over ring lengths `10^3 … 10^8` (from cache to DRAM) beside a STREAM-like copy
 //! bandwidth converted to car-updates/s, and the cost of sampling every step.
 
@@ -14,6 +16,7 @@ use crate::Error;
 use nasch_core::{
     baseline, multispin, reference, run, run_on, unit_rng, BrakeMasks, Isa, Model, Ring, RunParams,
 };
+use rand::RngCore;
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -51,6 +54,41 @@ fn params(vmax: u32, p: f64, c: f64, length: u64, steps: u64, stream: u64) -> Ru
 /// `vmax = 1` case (same ring, steps and gap samples; its own random draws).
 pub const MULTISPIN: &str = "multi-spin (64 sites per word)";
 
+/// The row name of the machine control: [`control`] on one thread and on all threads, timed in
+/// every round of every case, so "all threads / 1 thread" of the engine can be read against
+/// what this machine gives at that moment for work that shares nothing.
+pub const CONTROL: &str = "control (ChaCha8 keystream in L1)";
+
+/// The row name of the brake draw timed alone ([`BrakeMasks::draw_step`], one step's masks for
+/// the case's vehicles, `steps` times): the part of a step that depends on `p`.
+pub const DRAW: &str = "brake draw alone";
+
+/// Random words per 64 vehicles of the early-stopping draw of a `p` with many binary digits:
+/// the expected number of digits until all 64 lanes are decided, `Σ_k P(some lane needs more
+/// than k) = Σ_k 1 − (1 − 2^−k)^64` (each digit decides a lane with probability 1/2).
+pub fn long_draw_words() -> f64 {
+    (0..64).map(|k| 1.0 - (1.0 - 0.5f64.powi(k)).powi(64)).sum()
+}
+
+/// Bytes of keystream per thread in one [`control`] run.
+const CONTROL_BYTES: u64 = 256 << 20;
+
+/// The machine control: each of `threads` threads fills a 16 KB buffer (in L1) with its own
+/// ChaCha8 keystream until it has made [`CONTROL_BYTES`]. Pure arithmetic in vector registers,
+/// no memory traffic and nothing shared: its speed-up over one thread is what the machine's
+/// cores give (a shared host's other load and a lower clock with every core busy show up here
+/// as in the engine).
+fn control(threads: usize) {
+    (0..threads as u64).into_par_iter().for_each(|t| {
+        let mut rng = unit_rng(7, t);
+        let mut buf = vec![0u8; 16 << 10];
+        for _ in 0..CONTROL_BYTES / buf.len() as u64 {
+            rng.fill_bytes(&mut buf);
+            std::hint::black_box(&buf);
+        }
+    });
+}
+
 /// The cases timed by [`run_bench`]: `(vmax, p, c)`.
 pub const CASES: [(u32, f64, f64); 3] = [(5, 0.5, 0.1), (5, 0.3, 0.1), (1, 0.5, 0.5)];
 
@@ -72,7 +110,7 @@ fn best_of(tries: usize, mut f: impl FnMut() -> Result<(), Error>) -> Result<f64
 
 /// Rounds over all engines of a case: each engine is timed once per round and keeps its best,
 /// so a slow spell of the machine hits every engine alike instead of one row.
-const ROUNDS: usize = 3;
+pub const ROUNDS: usize = 5;
 
 /// One engine of a case: its row name, threads, car-updates and how to run it.
 type Contender<'a> = (String, usize, u128, Box<dyn Fn() -> Result<(), Error> + 'a>);
@@ -132,6 +170,32 @@ pub fn run_bench(
             updates,
             Box::new(|| baseline::run(&one).map(|_| ()).map_err(bad)),
         ));
+        let blocks = (one.vehicles as usize).div_ceil(64);
+        contenders.push((
+            DRAW.into(),
+            1,
+            updates,
+            Box::new(move || {
+                let brake = BrakeMasks::new(p);
+                let (mut rng, mut masks) = (unit_rng(2024, 0), Vec::new());
+                for _ in 0..steps {
+                    brake.draw_step(&mut rng, best, &mut masks, blocks);
+                }
+                std::hint::black_box(&masks);
+                Ok(())
+            }),
+        ));
+        for n in [1, threads] {
+            contenders.push((
+                CONTROL.into(),
+                n,
+                (CONTROL_BYTES * n as u64) as u128,
+                Box::new(move || {
+                    control(n);
+                    Ok(())
+                }),
+            ));
+        }
         if vmax == 1 {
             contenders.push((
                 MULTISPIN.into(),
@@ -187,14 +251,23 @@ pub fn summary_markdown(rows: &[BenchRow]) -> String {
         }
     }
     let mut s = String::from(
-        "| case | engine / baseline (1 thread) | all threads / 1 thread |\n|---|---|---|\n",
+        "| case | engine / baseline (1 thread) | all threads / 1 thread | control: all threads / 1 thread |\n|---|---|---|---|\n",
     );
+    let ratio =
+        |case: &str, engine: &str| match (find(case, engine, false), find(case, engine, true)) {
+            (Some(all), Some(one)) => format!("{:.2}", all / one),
+            _ => "–".into(),
+        };
     for case in &cases {
         let (Some(e), Some(b)) = (find(case, &best, true), find(case, "baseline", true)) else {
             continue;
         };
-        let threads = find(case, &best, false).map_or("–".into(), |t| format!("{:.2}", t / e));
-        s += &format!("| {case} | {:.2} | {threads} |\n", e / b);
+        s += &format!(
+            "| {case} | {:.2} | {} | {} |\n",
+            e / b,
+            ratio(case, &best),
+            ratio(case, CONTROL)
+        );
     }
     if let (Some(d), Some(n)) = (cases.first(), cases.get(1)) {
         for engine in [best.as_str(), "baseline"] {
@@ -206,6 +279,22 @@ pub fn summary_markdown(rows: &[BenchRow]) -> String {
             }
         }
         s.push('\n');
+        // Why the non-dyadic case costs what it does: the draw is the only part of a step that
+        // depends on p (time per 64 vehicles: 64 / rate).
+        let per64 = |r: f64| 64.0 / r * 1e9;
+        if let (Some(e), Some(dd), Some(dn)) = (
+            find(d, &best, true),
+            find(d, DRAW, true),
+            find(n, DRAW, true),
+        ) {
+            let (e, dd, dn) = (per64(e), per64(dd), per64(dn));
+            let words = long_draw_words();
+            s += &format!(
+                "\nThe brake draw alone (`BrakeMasks::draw_step`, time per 64 vehicles): {dd:.1} ns at `p = 0.5` (one random word), {dn:.1} ns at `p = 0.3` ({words:.2} words on average); the engine's whole step with its samples at `p = 0.5`: {e:.1} ns. With only the draw different, `p = 0.3` takes {:.2}× as long; if its words cost what the dyadic one does and deciding the bits were free, still {:.2}×.\n",
+                (e + dn - dd) / e,
+                (e + (words - 1.0) * dd) / e
+            );
+        }
     }
     for case in &cases {
         if let (Some(m), Some(e)) = (find(case, MULTISPIN, true), find(case, &best, true)) {
@@ -231,7 +320,7 @@ pub fn markdown(rows: &[BenchRow]) -> String {
     let mut s = String::from(
         "| case | engine | threads | car-updates | seconds | car-updates / s |\n|---|---|---|---|---|---|\n",
     );
-    for r in rows {
+    for r in rows.iter().filter(|r| r.engine != CONTROL) {
         s += &format!(
             "| {} | {} | {} | {:.3e} | {:.3} | {:.3e} |\n",
             r.case,
@@ -313,7 +402,8 @@ pub fn copy_bandwidth(bytes: usize) -> f64 {
     2.0 * (n * 8) as f64 / best
 }
 
-/// The cost of observing: the `L = 10^6` case with a sample every step and every 10 steps.
+/// The cost of observing: the `L = 10^6` case with a sample every step and every 10 steps, best
+/// of 3.
 pub fn observation_cost(steps: u64) -> Result<Vec<BenchRow>, Error> {
     [1u64, 10]
         .iter()
@@ -322,14 +412,13 @@ pub fn observation_cost(steps: u64) -> Result<Vec<BenchRow>, Error> {
                 sample_every: every,
                 ..params(5, 0.5, 0.1, 1_000_000, steps, 0)
             };
-            let t = Instant::now();
-            run(&p).map_err(bad)?;
+            let seconds = best_of(3, || run(&p).map(|_| ()).map_err(bad))?;
             Ok(BenchRow {
                 case: format!("sample every {every} step(s)"),
                 engine: "engine".into(),
                 threads: 1,
                 car_updates: p.car_updates(),
-                seconds: t.elapsed().as_secs_f64(),
+                seconds,
             })
         })
         .collect()
@@ -361,4 +450,42 @@ pub fn scaling_markdown(rows: &[ScaleRow], bandwidth: f64, observe: &[BenchRow])
         s += &format!("| {} | {:.3e} |\n", r.case, r.rate());
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(case: &str, engine: &str, threads: usize, seconds: f64) -> BenchRow {
+        BenchRow {
+            case: case.into(),
+            engine: engine.into(),
+            threads,
+            car_updates: 1000 * threads as u128,
+            seconds,
+        }
+    }
+
+    #[test]
+    fn summary_reads_the_engine_against_the_baseline_and_the_control() {
+        let best = format!("engine ({})", Isa::detect().name());
+        let (a, b) = ("NaSch p = 0.5", "NaSch p = 0.3");
+        let rows = vec![
+            row(a, &best, 1, 1.0),
+            row(a, &best, 2, 1.25),
+            row(a, "baseline", 1, 3.0),
+            row(a, CONTROL, 1, 1.0),
+            row(a, CONTROL, 2, 1.05),
+            row(b, &best, 1, 2.0),
+            row(b, "baseline", 1, 4.0),
+        ];
+        let s = summary_markdown(&rows);
+        // p = 0.5: 3.00x the baseline, 2 threads 1.60x, the control 1.90x.
+        assert!(s.contains("| NaSch p = 0.5 | 3.00 | 1.60 | 1.90 |"), "{s}");
+        // No multi-thread rows for p = 0.3: dashes, not a made-up ratio.
+        assert!(s.contains("| NaSch p = 0.3 | 2.00 | – | – |"), "{s}");
+        assert!(s.contains("time per car-update, baseline: 1.33×"), "{s}");
+        // The control's bytes are not car-updates: it stays out of the engine table.
+        assert!(!markdown(&rows).contains(CONTROL));
+    }
 }

@@ -633,7 +633,8 @@ fn bench(opts: &Options, root: &Path, status: &mut Status) {
     println!("\n{scaling}");
     if opts.update_readme {
         let text = format!(
-            "Measured by `cargo xtask bench --update-readme` ({steps} steps per ring, sample every 10 steps, each row the best of 3 rounds that time every engine in turn; portable release build, kernels chosen at run time: this CPU's best is `{}`):\n\n{table}",
+            "Measured by `cargo xtask bench --update-readme` ({steps} steps per ring, sample every 10 steps, each row the best of {} rounds that time every engine in turn; portable release build, kernels chosen at run time: this CPU's best is `{}`):\n\n{table}",
+            crate::bench::ROUNDS,
             nasch_core::Isa::detect().name()
         );
         let scale = format!(
