@@ -34,6 +34,83 @@ pub(crate) fn nasch_step(
     crate::simd::step(isa, &mut ring.gaps, &mut ring.speeds, masks, vmax);
 }
 
+/// Scratch space of [`nasch_step_ahead`], kept by the caller between steps.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Ahead {
+    /// This step's masks (drawn during the previous step when `ready`).
+    masks: Vec<u64>,
+    /// The next step's masks, and its random words.
+    next: Vec<u64>,
+    words: Vec<u64>,
+    ready: bool,
+}
+
+/// [`nasch_step`] that, when `another` step follows and `p` needs the long draw, decides the
+/// next step's masks inside this step's update: they do not depend on the ring, and deciding
+/// them is a serial chain of scalar loads and ANDs that can run on the scalar ports while the
+/// vector units update the ring. The next step's words are made before the update. Same masks
+/// from the same words in the same order, so the same trajectory as [`nasch_step`]; `rng` is
+/// one step's words ahead of it until the last step (`another == false`), where they meet.
+pub(crate) fn nasch_step_ahead(
+    ring: &mut Ring,
+    isa: Isa,
+    vmax: u8,
+    brake: &BrakeMasks,
+    rng: &mut ChaCha8Rng,
+    ahead: &mut Ahead,
+    another: bool,
+) {
+    let m = ring.gaps.len().div_ceil(64);
+    if !ahead.ready {
+        draw_masks(brake, rng, isa, &mut ahead.masks, m);
+    }
+    ahead.ready = false;
+    if !(another && brake.is_long() && m >= BULK_MASKS) {
+        crate::simd::step(isa, &mut ring.gaps, &mut ring.speeds, &ahead.masks, vmax);
+        return;
+    }
+    let mut stream = Keystream::at(rng, isa);
+    ahead.words.clear();
+    // 7.34 words per mask on average: this is short only rarely, and then the loop below
+    // makes more.
+    stream.extend(&mut ahead.words, m * 15 / 2 + 64);
+    ahead.next.clear();
+    ahead.next.resize(m, 0);
+    let (mut done, mut used) = (0, 0);
+    {
+        let (words, next) = (&ahead.words[..], &mut ahead.next[..]);
+        let mut beside = || {
+            if done < m {
+                if let Some((mask, n)) = brake.long_mask(&words[used..]) {
+                    next[done] = mask;
+                    done += 1;
+                    used += n;
+                }
+            }
+        };
+        crate::simd::step_with(
+            isa,
+            &mut ring.gaps,
+            &mut ring.speeds,
+            &ahead.masks,
+            vmax,
+            &mut beside,
+        );
+    }
+    // The masks of the partial last block, and any the words did not reach.
+    while done < m {
+        let (d, u) = brake.fill_from_words(&ahead.words[used..], &mut ahead.next[done..]);
+        done += d;
+        used += u;
+        if done < m {
+            stream.extend(&mut ahead.words, WORDS_PER_ROUND);
+        }
+    }
+    stream.advance(rng, used);
+    std::mem::swap(&mut ahead.masks, &mut ahead.next);
+    ahead.ready = true;
+}
+
 /// `m` brake masks into `masks` (cleared first), in order, exactly as `m` calls of
 /// [`BrakeMasks::mask`] on `rng` would give them; from [`BULK_MASKS`] masks on the words come
 /// from a [`Keystream`] and `rng` is moved on past the words used.

@@ -90,6 +90,11 @@ impl BrakeMasks {
         }
     }
 
+    /// Whether masks come from the early-stopping draw (a `p` with many binary digits).
+    pub(crate) fn is_long(&self) -> bool {
+        self.draw == Draw::Long
+    }
+
     /// The probability actually simulated.
     pub fn effective_p(&self) -> f64 {
         match self.draw {
@@ -233,7 +238,7 @@ impl BrakeMasks {
     /// decided the last lane is needed, since `u_i` is zero from there on. The words used are
     /// counted up to that digit, exactly as the one-by-one draw stops there.
     #[inline(always)]
-    fn long_mask(&self, words: &[u64]) -> Option<(u64, usize)> {
+    pub(crate) fn long_mask(&self, words: &[u64]) -> Option<(u64, usize)> {
         let mut undecided = u64::MAX;
         let mut mask = self.digits[0];
         for first in (0..64).step_by(8) {

@@ -87,9 +87,19 @@ pub fn run_on(
         Model::Nasch { vmax, p } => {
             let brake = BrakeMasks::new(p);
             let vmax = vmax as u8;
-            let mut masks = Vec::new();
+            let mut ahead = crate::dynamics::Ahead::default();
+            let (total, mut t) = (params.warmup + params.steps, 0);
             let r = drive(params, progress, Sampler::Fast(isa), |ring, rng| {
-                ring.step_nasch_on(isa, vmax, &brake, rng, &mut masks);
+                t += 1;
+                crate::dynamics::nasch_step_ahead(
+                    ring,
+                    isa,
+                    vmax,
+                    &brake,
+                    rng,
+                    &mut ahead,
+                    t < total,
+                );
                 None
             });
             Ok(RunResult {

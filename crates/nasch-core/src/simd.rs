@@ -66,10 +66,24 @@ impl Isa {
 /// brake word per 64 vehicles (bit `j` of word `k` for vehicle `64k + j`). An `isa` the CPU
 /// lacks falls back to the portable kernel.
 pub(crate) fn step(isa: Isa, gaps: &mut [u32], speeds: &mut [u8], masks: &[u64], vmax: u8) {
+    step_with(isa, gaps, speeds, masks, vmax, &mut || {});
+}
+
+/// [`step`], calling `beside()` once per whole block inside the kernel's loop: scalar work that
+/// does not touch the ring (deciding the next step's brake masks) runs there beside the vector
+/// update instead of after it.
+pub(crate) fn step_with<F: FnMut()>(
+    isa: Isa,
+    gaps: &mut [u32],
+    speeds: &mut [u8],
+    masks: &[u64],
+    vmax: u8,
+    beside: &mut F,
+) {
     assert!(gaps.len() == speeds.len() && masks.len() == gaps.len().div_ceil(64));
     let n = gaps.len();
     let full = n / 64;
-    blocks(isa, gaps, speeds, masks, vmax, full);
+    blocks(isa, gaps, speeds, masks, vmax, full, beside);
     // A partial last block goes through the same kernel, padded to 64 with vehicles at gap 0
     // (they stay at speed 0; their results are dropped).
     let lo = 64 * full;
@@ -86,6 +100,7 @@ pub(crate) fn step(isa: Isa, gaps: &mut [u32], speeds: &mut [u8], masks: &[u64],
             &masks[full..],
             vmax,
             1,
+            &mut || {},
         );
         speeds[lo..].copy_from_slice(&tail_speeds[..tail]);
     }
@@ -106,7 +121,15 @@ pub(crate) fn step(isa: Isa, gaps: &mut [u32], speeds: &mut [u8], masks: &[u64],
 }
 
 /// Steps 1–3 for blocks `0..full` of 64 vehicles and step 4 for blocks `0..full − 1`.
-fn blocks(isa: Isa, gaps: &mut [u32], speeds: &mut [u8], masks: &[u64], vmax: u8, full: usize) {
+fn blocks<F: FnMut()>(
+    isa: Isa,
+    gaps: &mut [u32],
+    speeds: &mut [u8],
+    masks: &[u64],
+    vmax: u8,
+    full: usize,
+    beside: &mut F,
+) {
     assert!(gaps.len() >= 64 * full && speeds.len() >= 64 * full && masks.len() >= full);
     #[cfg(target_arch = "x86_64")]
     {
@@ -115,17 +138,17 @@ fn blocks(isa: Isa, gaps: &mut [u32], speeds: &mut [u8], masks: &[u64], vmax: u8
         unsafe {
             match isa {
                 Isa::Avx512 if isa.supported() => {
-                    return x86::blocks_avx512(gaps, speeds, masks, vmax, full)
+                    return x86::blocks_avx512(gaps, speeds, masks, vmax, full, beside)
                 }
                 Isa::Avx2 if isa.supported() => {
-                    return x86::blocks_avx2(gaps, speeds, masks, vmax, full)
+                    return x86::blocks_avx2(gaps, speeds, masks, vmax, full, beside)
                 }
                 _ => {}
             }
         }
     }
     let _ = isa;
-    portable_blocks(gaps, speeds, masks, vmax, full);
+    portable_blocks(gaps, speeds, masks, vmax, full, beside);
 }
 
 /// Step 4 for one block: `speeds[j]` is the new speed of vehicle `j`, `speeds[64]` that of the
@@ -182,8 +205,16 @@ pub(crate) const EXPAND: [u64; 256] = {
 };
 
 /// The block loop in plain Rust: blocks `0..full`, leaving the last block's gaps to the caller.
-fn portable_blocks(gaps: &mut [u32], speeds: &mut [u8], masks: &[u64], vmax: u8, full: usize) {
+fn portable_blocks<F: FnMut()>(
+    gaps: &mut [u32],
+    speeds: &mut [u8],
+    masks: &[u64],
+    vmax: u8,
+    full: usize,
+    beside: &mut F,
+) {
     for k in 0..full {
+        beside();
         let lo = 64 * k;
         let mut bits = [0u8; 64];
         for (i, b) in bits.chunks_exact_mut(8).enumerate() {
@@ -209,18 +240,20 @@ mod x86 {
 
     /// [`super::portable_blocks`] with AVX-512: one register holds a block's 64 speeds.
     #[target_feature(enable = "avx512f,avx512bw")]
-    pub(super) unsafe fn blocks_avx512(
+    pub(super) unsafe fn blocks_avx512<F: FnMut()>(
         gaps: &mut [u32],
         speeds: &mut [u8],
         masks: &[u64],
         vmax: u8,
         full: usize,
+        beside: &mut F,
     ) {
         let g = gaps.as_mut_ptr();
         let s = speeds.as_mut_ptr();
         let one = _mm512_set1_epi8(1);
         let vmax = _mm512_set1_epi8(vmax as i8);
         for (k, &mask) in masks.iter().enumerate().take(full) {
+            beside();
             let lo = 64 * k;
             // Gaps saturated to u8, 16 at a time, into one register of 64 bytes.
             let q = |i: usize| _mm512_cvtusepi32_epi8(_mm512_loadu_si512(g.add(lo + 16 * i) as _));
@@ -251,12 +284,13 @@ mod x86 {
 
     /// [`super::portable_blocks`] with AVX2: two registers of 32 speeds per block.
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn blocks_avx2(
+    pub(super) unsafe fn blocks_avx2<F: FnMut()>(
         gaps: &mut [u32],
         speeds: &mut [u8],
         masks: &[u64],
         vmax: u8,
         full: usize,
+        beside: &mut F,
     ) {
         let g = gaps.as_mut_ptr();
         let s = speeds.as_mut_ptr();
@@ -271,6 +305,7 @@ mod x86 {
         );
         let bit = _mm256_set1_epi64x(0x8040_2010_0804_0201u64 as i64);
         for (k, &mask) in masks.iter().enumerate().take(full) {
+            beside();
             let lo = 64 * k;
             for half in 0..2 {
                 let at = lo + 32 * half;

@@ -120,13 +120,19 @@ fn every_kernel_follows_reference_on_many_blocks() {
     }
 }
 
+/// On every kernel, with a ring short of and a ring past 64 brake words per step (from there on,
+/// at non-dyadic `p`, the next step's masks are decided inside the update), and equal to the
+/// reference run.
 #[test]
 fn whole_run_is_the_same_on_every_kernel() {
-    let mut p = params(5, 0.3, 20_000, 2_100);
-    p.steps = 500;
-    let best = run(&p).unwrap();
-    for isa in Isa::available() {
-        assert_eq!(run_on(&p, isa, &mut |_| {}).unwrap(), best, "{isa:?}");
+    for (vmax, prob, l, n, steps) in [(5, 0.3, 20_000, 2_100, 500), (2, 0.9, 60_000, 9_001, 40)] {
+        let mut p = params(vmax, prob, l, n);
+        p.steps = steps;
+        let best = run(&p).unwrap();
+        for isa in Isa::available() {
+            assert_eq!(run_on(&p, isa, &mut |_| {}).unwrap(), best, "{isa:?}");
+        }
+        assert_eq!(reference::run(&p).unwrap(), best);
     }
 }
 

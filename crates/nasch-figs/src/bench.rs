@@ -290,7 +290,7 @@ pub fn summary_markdown(rows: &[BenchRow]) -> String {
             let (e, dd, dn) = (per64(e), per64(dd), per64(dn));
             let words = long_draw_words();
             s += &format!(
-                "\nThe brake draw alone (`BrakeMasks::draw_step`, time per 64 vehicles): {dd:.1} ns at `p = 0.5` (one random word), {dn:.1} ns at `p = 0.3` ({words:.2} words on average); the engine's whole step with its samples at `p = 0.5`: {e:.1} ns. With only the draw different, `p = 0.3` takes {:.2}× as long; if its words cost what the dyadic one does and deciding the bits were free, still {:.2}×.\n",
+                "\nThe brake draw alone (`BrakeMasks::draw_step`, time per 64 vehicles): {dd:.1} ns at `p = 0.5` (one random word), {dn:.1} ns at `p = 0.3` ({words:.2} words on average); the engine's whole step with its samples at `p = 0.5`: {e:.1} ns. Drawn apart from the update, `p = 0.3` would take {:.2}× as long (the engine decides the next step's masks inside the update, hence the ratio above); with its words costing what the dyadic one does and the deciding hidden entirely, {:.2}×: the floor this draw sets.\n",
                 (e + dn - dd) / e,
                 (e + (words - 1.0) * dd) / e
             );
