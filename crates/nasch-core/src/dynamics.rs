@@ -39,9 +39,8 @@ pub(crate) fn nasch_step(
 pub(crate) struct Ahead {
     /// This step's masks (drawn during the previous step when `ready`).
     masks: Vec<u64>,
-    /// The next step's masks, and its random words.
+    /// The next step's masks, then its random words (as in [`draw_masks`]).
     next: Vec<u64>,
-    words: Vec<u64>,
     ready: bool,
 }
 
@@ -70,15 +69,13 @@ pub(crate) fn nasch_step_ahead(
         return;
     }
     let mut stream = Keystream::at(rng, isa);
-    ahead.words.clear();
-    // 7.34 words per mask on average: this is short only rarely, and then the loop below
-    // makes more.
-    stream.extend(&mut ahead.words, m * 15 / 2 + 64);
     ahead.next.clear();
     ahead.next.resize(m, 0);
+    // 7.34 words per mask on average: this is short only rarely, and then `decide` makes more.
+    stream.extend(&mut ahead.next, m * 15 / 2 + 64);
     let (mut done, mut used) = (0, 0);
     {
-        let (words, next) = (&ahead.words[..], &mut ahead.next[..]);
+        let (next, words) = ahead.next.split_at_mut(m);
         let mut beside = || {
             if done < m {
                 if let Some((mask, n)) = brake.long_mask(&words[used..]) {
@@ -98,17 +95,34 @@ pub(crate) fn nasch_step_ahead(
         );
     }
     // The masks of the partial last block, and any the words did not reach.
+    let used = decide(brake, &mut stream, &mut ahead.next, m, done, used);
+    stream.advance(rng, used);
+    ahead.next.truncate(m);
+    std::mem::swap(&mut ahead.masks, &mut ahead.next);
+    ahead.ready = true;
+}
+
+/// Decides masks `done..m` of `buf` (masks first, then the random words after them, of which
+/// `used` are taken), making more words from `stream` while they run short; returns the words
+/// used in all.
+fn decide(
+    brake: &BrakeMasks,
+    stream: &mut Keystream,
+    buf: &mut Vec<u64>,
+    m: usize,
+    mut done: usize,
+    mut used: usize,
+) -> usize {
     while done < m {
-        let (d, u) = brake.fill_from_words(&ahead.words[used..], &mut ahead.next[done..]);
+        let (out, words) = buf.split_at_mut(m);
+        let (d, u) = brake.fill_from_words(&words[used..], &mut out[done..]);
         done += d;
         used += u;
         if done < m {
-            stream.extend(&mut ahead.words, WORDS_PER_ROUND);
+            stream.extend(buf, WORDS_PER_ROUND);
         }
     }
-    stream.advance(rng, used);
-    std::mem::swap(&mut ahead.masks, &mut ahead.next);
-    ahead.ready = true;
+    used
 }
 
 /// `m` brake masks into `masks` (cleared first), in order, exactly as `m` calls of
@@ -128,14 +142,7 @@ pub(crate) fn draw_masks(
         // as long as the caller's scratch space (a fresh one per step would cost page faults
         // on long rings).
         let mut stream = Keystream::at(rng, isa);
-        let (mut done, mut used) = (0, 0);
-        while done < m {
-            stream.extend(masks, WORDS_PER_ROUND);
-            let (out, words) = masks.split_at_mut(m);
-            let (d, u) = brake.fill_from_words(&words[used..], &mut out[done..]);
-            done += d;
-            used += u;
-        }
+        let used = decide(brake, &mut stream, masks, m, 0, 0);
         stream.advance(rng, used);
         masks.truncate(m);
     } else {
