@@ -54,9 +54,16 @@ fn bad_cluster_sizes_say_what_is_allowed() {
             "n ≤ 3 for vmax = 4 … 6",
         ),
         (
-            PANEL.replace("observable = \"gap\"", "observable = \"jam_distance\""),
+            PANEL.replace("observable = \"gap\"", "observable = \"time_headway\""),
             "series[1].source",
-            "gap and speed",
+            "gap, jam-distance and speed",
+        ),
+        (
+            PANEL
+                .replace("observable = \"gap\"", "observable = \"jam_distance\"")
+                .replace("source = \"n_cluster\"\nn = 3", "source = \"comf\""),
+            "series[1].source",
+            "COMF gives gap and speed distributions only",
         ),
         (
             format!("{PANEL}[[expect]]\nagrees_with = \"n_cluster\"\n"),

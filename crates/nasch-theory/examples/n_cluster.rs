@@ -1,5 +1,6 @@
 //! Flux, jammed fraction and cost of the n-cluster approximation:
-//! `cargo run --release -p nasch-theory --example n_cluster -- VMAX C P N...`.
+//! `cargo run --release -p nasch-theory --example n_cluster -- VMAX C P N...`; with `GAPS` set
+//! in the environment also the gap distribution, with `JAMS` the distance between jams.
 use nasch_theory::n_cluster::NCluster;
 use std::time::Instant;
 
@@ -37,6 +38,15 @@ fn main() {
                 .map(|x| format!("{x:.4}"))
                 .collect();
             println!("  P(gap = 0..14) = {}", g.join(" "));
+        }
+        if std::env::var("JAMS").is_ok() {
+            let m = NCluster::solve(vmax, n, c, p).unwrap();
+            let k: Vec<String> = m
+                .jam_distance_distribution(30)
+                .iter()
+                .map(|x| format!("{x:.4}"))
+                .collect();
+            println!("  P(k = 0..30) = {}", k.join(" "));
         }
     }
 }

@@ -86,7 +86,8 @@ pub enum Theory {
     ExactRing { length: u64, vehicles: u64, p: f64 },
     /// Car-oriented mean field ([`comf`]), any `vmax ≤ 20`; gaps only.
     Comf { p: f64 },
-    /// The n-cluster approximation ([`n_cluster`]) with clusters of `n` sites; gaps and speeds.
+    /// The n-cluster approximation ([`n_cluster`]) with clusters of `n` sites; gaps, jam
+    /// distances and speeds.
     NCluster { p: f64, n: u32 },
 }
 
@@ -123,7 +124,7 @@ fn padded(values: &[f64], x_max: u64) -> Vec<f64> {
 /// (COMF is solved by iteration).
 pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Result<(), DomainError> {
     match theory {
-        Theory::Comf { .. } | Theory::NCluster { .. } => {
+        Theory::Comf { p } => {
             if matches!(
                 observable,
                 Observable::JamDistance | Observable::TimeHeadway
@@ -131,15 +132,21 @@ pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Resul
                 return Err(DomainError {
                     parameter: "observable",
                     value: f64::NAN,
-                    allowed: "COMF and the n-cluster approximation give gap and speed \
+                    allowed: "COMF gives gap and speed distributions only",
+                });
+            }
+            comf::check(vmax, c, p)
+        }
+        Theory::NCluster { p, n } => {
+            if observable == Observable::TimeHeadway {
+                return Err(DomainError {
+                    parameter: "observable",
+                    value: f64::NAN,
+                    allowed: "the n-cluster approximation gives gap, jam-distance and speed \
                               distributions only",
                 });
             }
-            match theory {
-                Theory::NCluster { p, n } => n_cluster::check(vmax, n, c, p),
-                Theory::Comf { p } => comf::check(vmax, c, p),
-                _ => Ok(()),
-            }
+            n_cluster::check(vmax, n, c, p)
         }
         _ => distribution(theory, observable, vmax, c, 0).map(|_| ()),
     }
@@ -205,6 +212,7 @@ pub fn evaluate(
             let m = n_cluster::NCluster::solve(vmax, n, c, p)?;
             let p = match observable {
                 Observable::Speed => padded(&m.speeds(), x_max),
+                Observable::JamDistance => m.jam_distance_distribution(x_max),
                 _ => m.gap_distribution(x_max),
             };
             return Ok(Curve {

@@ -512,6 +512,53 @@ impl NCluster {
         out
     }
 
+    /// Probability that a site holds a jammed vehicle (speed 0 in the last move).
+    pub fn jammed_density(&self) -> f64 {
+        self.site()[1]
+    }
+
+    /// `P̃(k)` for `k = 0..=k_max`: the distance from a jammed vehicle to the next jammed
+    /// vehicle ahead (sites in between), a first passage of the measure's Markov chain in
+    /// space. Jammed vehicles do not move, so the distance after the move is the paper's
+    /// (§4.1, states after step 3). The chain starts from the last `n − 1` sites ending in a
+    /// jammed one and is absorbed at the next; its mean is `1/ρ0 − 1` with `ρ0` the
+    /// [`Self::jammed_density`] (Kac's lemma), and for `n = 1` it is geometric.
+    pub fn jam_distance_distribution(&self, k_max: u64) -> Vec<f64> {
+        const JAMMED: usize = 1;
+        let (k, n) = (self.vmax + 2, self.n);
+        let suffixes = k.pow(n as u32 - 1);
+        let cond = conditionals(&self.probs, k, n);
+        let jammed = self.jammed_density();
+        let mut weight = vec![0.0; suffixes];
+        if n == 1 {
+            weight[0] = 1.0;
+        } else {
+            // Contexts whose last site is jammed, weighted by the measure given that site.
+            for (suffix, w) in weight.iter_mut().enumerate() {
+                if suffix % k == JAMMED {
+                    let string = digits(suffix, k, n - 1);
+                    *w = self.marginal(&string) / jammed;
+                }
+            }
+        }
+        let mut out = Vec::with_capacity(k_max as usize + 1);
+        let mut next = vec![0.0; suffixes];
+        for _ in 0..=k_max {
+            let mut absorbed = 0.0;
+            next.fill(0.0);
+            for (suffix, &wt) in weight.iter().enumerate().filter(|(_, &w)| w > 0.0) {
+                let row = &cond[suffix * k..suffix * k + k];
+                absorbed += wt * row[JAMMED];
+                for (s, &pr) in row.iter().enumerate().filter(|&(s, _)| s != JAMMED) {
+                    next[(suffix * k + s) % suffixes] += wt * pr;
+                }
+            }
+            out.push(absorbed);
+            std::mem::swap(&mut weight, &mut next);
+        }
+        out
+    }
+
     /// Probability of the string `states` (at most `n` sites) on consecutive sites.
     fn marginal(&self, states: &[usize]) -> f64 {
         let k = self.vmax + 2;
@@ -519,6 +566,11 @@ impl NCluster {
         let base = states.iter().fold(0, |x, &s| x * k + s) * k.pow(free);
         self.probs[base..base + k.pow(free)].iter().sum()
     }
+}
+
+/// The `len` site states of configuration `index`, first site first.
+fn digits(index: usize, k: usize, len: usize) -> Vec<usize> {
+    (0..len).rev().map(|j| (index / k.pow(j as u32)) % k).collect()
 }
 
 /// `P(σ | previous n − 1 sites)` for every n-site configuration (0 after an impossible prefix).
@@ -667,6 +719,49 @@ mod tests {
             assert!((m.density() - c).abs() < 1e-12, "c = {c}: {}", m.density());
             let gaps: f64 = m.gap_distribution(5000).iter().sum();
             assert!((gaps - 1.0).abs() < 1e-9, "c = {c}: Σ P(g) = {gaps}");
+        }
+    }
+
+    /// For vmax = 1 the n-cluster jam distance from n = 2 on is Eqs. (49)–(50), and for n = 1
+    /// it is the geometric law of the product measure.
+    #[test]
+    fn jam_distance_is_eqs_49_50_for_vmax_1() {
+        for (c, p) in [(0.1, 0.5), (0.3, 0.5), (0.5, 0.25), (0.8, 0.9), (0.05, 0.1)] {
+            let exact = crate::jams::JamDistance::new(c, p).unwrap();
+            for n in [2, 3, 4] {
+                let m = NCluster::solve(1, n, c, p).unwrap();
+                for (k, &x) in m.jam_distance_distribution(60).iter().enumerate() {
+                    let e = exact.probability(k as u64);
+                    assert!(
+                        (x - e).abs() < 1e-10,
+                        "n = {n}, c = {c}, p = {p}, k = {k}: {x} vs {e}"
+                    );
+                }
+            }
+            let m = NCluster::solve(1, 1, c, p).unwrap();
+            let rho = m.jammed_density();
+            for (k, &x) in m.jam_distance_distribution(60).iter().enumerate() {
+                let geometric = rho * (1.0 - rho).powi(k as i32);
+                assert!((x - geometric).abs() < 1e-14, "n = 1, k = {k}");
+            }
+        }
+    }
+
+    /// Normalised, and its mean is `1/ρ0 − 1` (a jam every `1/ρ0` sites on average).
+    #[test]
+    fn jam_distance_is_normalised_with_the_jammed_density_as_its_mean() {
+        for (vmax, n, c, p) in [(2, 3, 0.2, 0.5), (2, 4, 0.1, 0.9), (3, 2, 0.15, 0.25), (5, 2, 0.1, 0.5)] {
+            let m = NCluster::solve(vmax, n, c, p).unwrap();
+            let rho = m.jammed_density();
+            let d = m.jam_distance_distribution(40_000);
+            let total: f64 = d.iter().sum();
+            let mean: f64 = d.iter().enumerate().map(|(k, &x)| k as f64 * x).sum();
+            assert!((total - 1.0).abs() < 1e-9, "{vmax} {n} {c} {p}: Σ = {total}");
+            let expect = 1.0 / rho - 1.0;
+            assert!(
+                (mean - expect).abs() < 1e-7 * expect,
+                "{vmax} {n} {c} {p}: mean {mean} vs {expect}"
+            );
         }
     }
 

@@ -189,16 +189,17 @@ impl TheoryCurve {
                     "source = \"exact_ring\" needs vmax = 1, but this series has vmax = {vmax}: \
                      the finite-ring stationary state is known exactly for vmax = 1 only"
                 ),
-                (TheoryName::NCluster, "observable") => "source = \"n_cluster\" gives gap and \
-                     speed distributions; it needs figure.observable = \"gap\" or \"speed\""
+                (TheoryName::NCluster, "observable") => "source = \"n_cluster\" gives gap, \
+                     jam-distance and speed distributions; it needs figure.observable = \"gap\", \
+                     \"jam_distance\" or \"speed\""
                     .to_string(),
                 (TheoryName::NCluster, "n" | "vmax") => format!(
                     "n = {} for vmax = {vmax} is out of reach: {}",
                     n.unwrap_or(0),
                     e.allowed
                 ),
-                (TheoryName::Comf, "observable") => "source = \"comf\" gives gap and speed \
-                     distributions; it needs figure.observable = \"gap\" or \"speed\""
+                (TheoryName::Comf, "observable") => "source = \"comf\": COMF gives gap and speed \
+                     distributions only; it needs figure.observable = \"gap\" or \"speed\""
                     .to_string(),
                 (TheoryName::MeanField, "observable") => "source = \"mean_field\" is a gap \
                      distribution (Eq. 2); it needs figure.observable = \"gap\""

@@ -145,8 +145,8 @@ pub enum TheoryName {
     ExactRing,
     /// Car-oriented mean field, NaSch with any `vmax`; gaps only.
     Comf,
-    /// The n-cluster approximation, NaSch (the largest `n` depends on `vmax`); the cluster size
-    /// is the series' `n`.
+    /// The n-cluster approximation, NaSch (the largest `n` depends on `vmax`): gaps, jam
+    /// distances and speeds; the cluster size is the series' `n`.
     NCluster,
 }
 
