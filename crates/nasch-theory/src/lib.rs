@@ -11,6 +11,9 @@
 //! | [`jams`] | distance-between-jams distribution, closed form and transfer-matrix product | Eqs. (14)–(50) |
 //! | [`asep`] | exact gap distribution of the ASEP on a finite ring of `L` sites (not in the paper) | — |
 //! | [`comf`] | car-oriented mean field: (gap, speed) of a vehicle, the vehicle ahead moving by the stationary speed distribution; any `vmax`, equal to Eq. (12) for `vmax = 1` | — |
+//! | [`comf2`] | pair car-oriented mean field: the leader's move conditioned on the leader's own state (a pair closure over successive vehicles); gaps, speeds, flux, jam distances; exact for `vmax = 1`; library only so far (solver limits in its docs) | — |
+//! | [`n_cluster`] | the n-cluster approximation over site states; gaps, speeds and (a first passage of its Markov measure) jam distances | — |
+//! | [`fixed_point`] | Anderson mixing for the theories' fixed points | — |
 //! | [`time_headway`] | time headways at a fixed bond, NaSch `vmax = 1`: a chain on (gap, hops still needed) built on Eq. (12) (not in the paper) | — |
 //! | [`finite_ring`] | NaSch `vmax = 1` on a ring of `L` sites, exactly: stationary measure, gaps, jam distances, flux, jammed fraction (not in the paper) | — |
 //!
@@ -61,9 +64,11 @@
 //!    within its error bars.
 
 mod error;
+pub mod fixed_point;
 
 pub mod asep;
 pub mod comf;
+pub mod comf2;
 pub mod finite_ring;
 pub mod jams;
 pub mod mean_field;

@@ -570,7 +570,10 @@ impl NCluster {
 
 /// The `len` site states of configuration `index`, first site first.
 fn digits(index: usize, k: usize, len: usize) -> Vec<usize> {
-    (0..len).rev().map(|j| (index / k.pow(j as u32)) % k).collect()
+    (0..len)
+        .rev()
+        .map(|j| (index / k.pow(j as u32)) % k)
+        .collect()
 }
 
 /// `P(σ | previous n − 1 sites)` for every n-site configuration (0 after an impossible prefix).
@@ -750,13 +753,21 @@ mod tests {
     /// Normalised, and its mean is `1/ρ0 − 1` (a jam every `1/ρ0` sites on average).
     #[test]
     fn jam_distance_is_normalised_with_the_jammed_density_as_its_mean() {
-        for (vmax, n, c, p) in [(2, 3, 0.2, 0.5), (2, 4, 0.1, 0.9), (3, 2, 0.15, 0.25), (5, 2, 0.1, 0.5)] {
+        for (vmax, n, c, p) in [
+            (2, 3, 0.2, 0.5),
+            (2, 4, 0.1, 0.9),
+            (3, 2, 0.15, 0.25),
+            (5, 2, 0.1, 0.5),
+        ] {
             let m = NCluster::solve(vmax, n, c, p).unwrap();
             let rho = m.jammed_density();
             let d = m.jam_distance_distribution(40_000);
             let total: f64 = d.iter().sum();
             let mean: f64 = d.iter().enumerate().map(|(k, &x)| k as f64 * x).sum();
-            assert!((total - 1.0).abs() < 1e-9, "{vmax} {n} {c} {p}: Σ = {total}");
+            assert!(
+                (total - 1.0).abs() < 1e-9,
+                "{vmax} {n} {c} {p}: Σ = {total}"
+            );
             let expect = 1.0 / rho - 1.0;
             assert!(
                 (mean - expect).abs() < 1e-7 * expect,

@@ -1,0 +1,497 @@
+//! Pair car-oriented mean field (`comf2`): COMF with the leader's move conditioned on the
+//! leader's own state, the car-space analogue of the 2-cluster approximation.
+//!
+//! The state is a pair of successive vehicles after the move: the follower's gap `g` and speed
+//! `v`, and the leader's gap, kept up to a cap `G_c ≥ vmax` (`ĝ = min(g', G_c)`), and speed
+//! `v'`. The cap loses nothing for the coming move, which depends on `min(v' + 1, vmax, g')`
+//! only. One parallel update moves both: the follower by its own rule, the gap between them by
+//! the leader's move, and the leader's gap by the move of the vehicle ahead of it, drawn from
+//! what the pair measure says a vehicle in the leader's state sees ahead. The one closure is
+//! there: the vehicle two ahead is independent of the follower given the leader's state, and
+//! a leader's exact gap above the cap is drawn from the single-vehicle law given its speed.
+//!
+//! For `vmax = 1` the exact stationary state has exactly this structure (a vehicle's state
+//! depends on the vehicles ahead only through the next one's last move), so the fixed point is
+//! exact: gaps Eq. (12), jam distances Eqs. (49)–(50) (tested). For `vmax ≥ 2` it keeps what
+//! the naive COMF drops, that a vehicle close behind another mostly follows a slow one.
+//!
+//! Successive vehicles form a Markov chain (vehicle → its leader's capped state → its full state
+//! by the closure), whose first passages give the distance between jams. The fixed point is
+//! found by Anderson mixing ([`crate::fixed_point`]).
+//!
+//! Accuracy (flux against the Monte Carlo of the README's accuracy table, `p = 0.5`): vmax = 2
+//! −0.5 %, +0.2 %, +0.4 % at `c = 0.1, 0.2, 0.5` (naive COMF +0.1 %, +6.9 %, +1.7 %); vmax = 5
+//! −2.2 %, −1.4 % at `c = 0.1, 0.2` (naive +38 %, +10 %).
+//!
+//! **Solver limits** (`cargo run --release -p nasch-theory --example comf2 -- VMAX P C...`):
+//! at `p = 0.5` and `c ≥ 0.1` it converges to 1e-13 in 0.01–0.4 s (vmax = 2) and 0.2–2.5 s
+//! (vmax = 5). Below `c ≈ 0.1` the gap tail relaxes over thousands of evaluations (vmax = 2,
+//! `c = 0.06`: 2.5 s; vmax = 5, `c = 0.06`: 18–30 s or no convergence); at `p = 0.9` the map
+//! has a slowly decaying mode near the fixed point and the residual stalls at 1e-12 – 1e-10,
+//! where the clipping of the mixing's negative entries moves the density by up to 3e-5. Such
+//! solves are refused (a density check to 1e-8), not shown.
+
+use crate::error::{check_density, check_p};
+use crate::fixed_point::{self, Anderson};
+use crate::DomainError;
+
+/// Largest `vmax` the pair theory is solved for (its state space grows as `vmax⁴`).
+pub const MAX_VMAX: u32 = 10;
+
+/// Largest residual `max |G(π) − π|` a solution may have (the mixing stops at 1e-13 where it
+/// can).
+pub const ACCEPTED: f64 = 1e-9;
+
+/// Most pair states a solve keeps (about 16 bytes each per mixing depth).
+pub const MAX_STATES: usize = 1 << 22;
+
+/// The pair-COMF stationary state at one `(vmax, c, p)`.
+#[derive(Clone, Debug)]
+pub struct Comf2 {
+    vmax: usize,
+    cap: usize,
+    /// Gaps kept, `0..gaps`.
+    gaps: usize,
+    c: f64,
+    /// `π(x, ŷ)`, index `x · ny + ŷ`, `x = g (vmax + 1) + v`, `ŷ = ĝ (vmax + 1) + v'`.
+    pi: Vec<f64>,
+    iterations: u64,
+    /// `max |G(π) − π|` at the solution.
+    residual: f64,
+}
+
+fn domain(parameter: &'static str, value: f64, allowed: &'static str) -> DomainError {
+    DomainError {
+        parameter,
+        value,
+        allowed,
+    }
+}
+
+/// The gaps kept at density `c`: where the geometric start's tail falls below 1e-16, as COMF.
+fn gaps_kept(vmax: usize, c: f64) -> usize {
+    ((-16.0 * std::f64::consts::LN_10) / (1.0 - c).ln()).ceil() as usize + 4 * vmax
+}
+
+/// Whether the pair theory is defined at `(vmax, c, p)`, without solving it.
+pub fn check(vmax: u32, c: f64, p: f64) -> Result<(), DomainError> {
+    check_density(c)?;
+    check_p(p)?;
+    if vmax == 0 || vmax > MAX_VMAX {
+        return Err(domain("vmax", vmax as f64, "1 <= vmax <= 10 for comf2"));
+    }
+    if p == 0.0 || p == 1.0 {
+        return Err(domain(
+            "p",
+            p,
+            "0 < p < 1 for comf2 (p = 0 is deterministic, at p = 1 nothing moves)",
+        ));
+    }
+    let v = vmax as usize + 1;
+    let states = gaps_kept(vmax as usize, c) * v * (vmax as usize + 1) * v;
+    if states > MAX_STATES {
+        return Err(domain(
+            "c",
+            c,
+            "densities where the gaps kept fit the state bound (2^22 pair states): \
+             c >= 0.005 for vmax = 2, c >= 0.03 for vmax = 5, c >= 0.09 for vmax = 10",
+        ));
+    }
+    Ok(())
+}
+
+/// Steps 1–3: the speeds a vehicle with gap `g` (or any gap ≥ vmax) and speed `v` moves with.
+fn moves(g: usize, v: usize, vmax: usize, p: f64) -> [(usize, f64); 2] {
+    let a = (v + 1).min(vmax).min(g);
+    if a == 0 {
+        [(0, 1.0), (0, 0.0)]
+    } else {
+        [(a, 1.0 - p), (a - 1, p)]
+    }
+}
+
+/// The sizes and the leader's side of one update.
+struct Layout {
+    vmax: usize,
+    cap: usize,
+    gaps: usize,
+    p: f64,
+    /// `vmax + 1` speeds.
+    v: usize,
+    /// Leader states `(cap + 1) (vmax + 1)`.
+    ny: usize,
+}
+
+impl Layout {
+    fn nx(&self) -> usize {
+        self.gaps * self.v
+    }
+
+    /// `π1(x) = Σ_ŷ π(x, ŷ)`.
+    fn marginal(&self, pi: &[f64]) -> Vec<f64> {
+        pi.chunks(self.ny).map(|row| row.iter().sum()).collect()
+    }
+
+    /// For every full state `x`, the distribution of the move of the vehicle ahead of it,
+    /// `h[x · v + d]` (zero where `π1(x) = 0`).
+    fn moves_ahead(&self, pi: &[f64], one: &[f64]) -> Vec<f64> {
+        let (v, ny) = (self.v, self.ny);
+        let mut h = vec![0.0; self.nx() * v];
+        for (x, row) in pi.chunks(ny).enumerate() {
+            if one[x] <= 0.0 {
+                continue;
+            }
+            let out = &mut h[x * v..x * v + v];
+            for (y, &w) in row.iter().enumerate().filter(|(_, &w)| w > 0.0) {
+                for (d, pd) in moves(y / v, y % v, self.vmax, self.p) {
+                    out[d] += w * pd;
+                }
+            }
+            out.iter_mut().for_each(|o| *o /= one[x]);
+        }
+        h
+    }
+
+    /// `lead[(ŷ · v + u') · (cap + 1) + ĝ'']`: the leader's new capped gap given its state and
+    /// its move `u'`.
+    fn leader_moves(&self, one: &[f64], h: &[f64]) -> Vec<f64> {
+        let (v, cap) = (self.v, self.cap);
+        let mut lead = vec![0.0; self.ny * v * (cap + 1)];
+        for y in 0..self.ny {
+            let (gc, vl) = (y / v, y % v);
+            // The leader's exact gaps and their weights: ĝ itself below the cap, the
+            // single-vehicle law above it.
+            let exact: Vec<(usize, f64)> = if gc < cap {
+                vec![(gc, 1.0)]
+            } else {
+                let tail: f64 = (cap..self.gaps).map(|g| one[g * v + vl]).sum();
+                if tail <= 0.0 {
+                    continue;
+                }
+                (cap..self.gaps)
+                    .map(|g| (g, one[g * v + vl] / tail))
+                    .filter(|&(_, w)| w > 0.0)
+                    .collect()
+            };
+            for (u, pu) in moves(gc, vl, self.vmax, self.p) {
+                if pu == 0.0 {
+                    continue;
+                }
+                let out = &mut lead[(y * v + u) * (cap + 1)..(y * v + u + 1) * (cap + 1)];
+                for &(g, w) in &exact {
+                    let x = g * v + vl;
+                    for d in 0..v {
+                        let pd = h[x * v + d];
+                        if pd > 0.0 {
+                            out[(g - u + d).min(cap)] += w * pd;
+                        }
+                    }
+                }
+            }
+        }
+        lead
+    }
+
+    /// One parallel update of the pair measure.
+    fn update(&self, pi: &[f64], next: &mut [f64]) {
+        let (v, ny, cap) = (self.v, self.ny, self.cap);
+        let one = self.marginal(pi);
+        let h = self.moves_ahead(pi, &one);
+        let lead = self.leader_moves(&one, &h);
+        next.fill(0.0);
+        for (x, row) in pi.chunks(ny).enumerate() {
+            let (g, vf) = (x / v, x % v);
+            for (y, &w) in row.iter().enumerate().filter(|(_, &w)| w > 0.0) {
+                let (gc, vl) = (y / v, y % v);
+                for (u, pu) in moves(g, vf, self.vmax, self.p) {
+                    if pu == 0.0 {
+                        continue;
+                    }
+                    for (ul, pl) in moves(gc, vl, self.vmax, self.p) {
+                        if pl == 0.0 {
+                            continue;
+                        }
+                        // Gaps beyond the last kept one stay there: mass is conserved, and
+                        // the solve widens the range until that last gap holds nothing.
+                        let g2 = (g - u + ul).min(self.gaps - 1);
+                        let base = (g2 * v + u) * ny + ul;
+                        let wt = w * pu * pl;
+                        let table = &lead[(y * v + ul) * (cap + 1)..(y * v + ul + 1) * (cap + 1)];
+                        for (gl, &t) in table.iter().enumerate().filter(|(_, &t)| t > 0.0) {
+                            next[base + gl * v] += wt * t;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl Comf2 {
+    /// Solves the pair theory for NaSch with `vmax` at density `c`, braking probability `p`.
+    pub fn solve(vmax: u32, c: f64, p: f64) -> Result<Comf2, DomainError> {
+        check(vmax, c, p)?;
+        let vmax = vmax as usize;
+        Self::solve_with_cap(vmax, vmax, c, p)
+    }
+
+    /// The same with the leader's gap kept up to `cap ≥ vmax` (larger caps keep more of the
+    /// leader's gap, at a cost `∝ cap`).
+    fn solve_with_cap(vmax: usize, cap: usize, c: f64, p: f64) -> Result<Comf2, DomainError> {
+        let mut layout = Layout {
+            vmax,
+            cap,
+            gaps: gaps_kept(vmax, c),
+            p,
+            v: vmax + 1,
+            ny: (cap + 1) * (vmax + 1),
+        };
+        let (v, ny) = (layout.v, layout.ny);
+        // Product start, every vehicle at speed 0 with a geometric gap of mean (1 − c)/c.
+        let follower = |g: usize| c * (1.0 - c).powi(g as i32);
+        let leader = |g: usize| {
+            if g < cap {
+                follower(g)
+            } else {
+                (1.0 - c).powi(cap as i32)
+            }
+        };
+        let mut pi = vec![0.0; layout.nx() * ny];
+        for g in 0..layout.gaps {
+            for gc in 0..=cap {
+                pi[(g * v) * ny + gc * v] = follower(g) * leader(gc);
+            }
+        }
+        let settings = Anderson {
+            depth: 8,
+            tolerance: 1e-13,
+            max_iterations: 5_000,
+        };
+        let mut iterations = 0;
+        let mut residual = 0.0f64;
+        loop {
+            let outcome =
+                match fixed_point::solve(&mut pi, settings, |x, out| layout.update(x, out)) {
+                    Ok(o) => o,
+                    // Near some fixed points (p = 0.9, c ≥ 0.2) the update has a mode that decays
+                    // very slowly, and the residual stalls at 1e-10 – 1e-9: far below what any
+                    // figure shows, so that point is taken, with its residual kept.
+                    Err(o) if o.residual < ACCEPTED => o,
+                    Err(_) => {
+                        return Err(domain(
+                            "c",
+                            c,
+                            "densities where the comf2 fixed point converges (residual below 1e-9)",
+                        ))
+                    }
+                };
+            iterations += outcome.iterations;
+            residual = residual.max(outcome.residual);
+            // The last gaps kept must hold (almost) nothing, or the range was too short for
+            // this tail: widen it by half, padding the solution with empty rows, and go on.
+            let edge: f64 = pi[(layout.gaps - vmax - 1) * v * ny..].iter().sum();
+            if edge < 1e-15 || layout.nx() * ny * 3 / 2 > MAX_STATES {
+                break;
+            }
+            layout.gaps += layout.gaps / 2;
+            pi.resize(layout.nx() * ny, 0.0);
+        }
+        let solved = Comf2 {
+            vmax,
+            cap,
+            gaps: layout.gaps,
+            c,
+            pi,
+            iterations,
+            residual,
+        };
+        // Where the mixing stalled, the clipping of its negative entries can have moved the
+        // conserved mean gap: such a point is refused rather than shown at the wrong density.
+        if (solved.density() - c).abs() > 1e-8 * c {
+            return Err(domain(
+                "c",
+                c,
+                "densities where the comf2 fixed point converges at its density (the solve \
+                 stalled and drifted here; see the module docs)",
+            ));
+        }
+        Ok(solved)
+    }
+
+    fn speeds_count(&self) -> usize {
+        self.vmax + 1
+    }
+
+    fn ny(&self) -> usize {
+        (self.cap + 1) * self.speeds_count()
+    }
+
+    /// `π1(g, v)`, normalised.
+    fn one(&self) -> Vec<f64> {
+        let one: Vec<f64> = self.pi.chunks(self.ny()).map(|r| r.iter().sum()).collect();
+        let total: f64 = one.iter().sum();
+        one.into_iter().map(|x| x / total).collect()
+    }
+
+    /// `P(g)` for `g = 0..=x_max`.
+    pub fn gap_distribution(&self, x_max: u64) -> Vec<f64> {
+        let one = self.one();
+        let v = self.speeds_count();
+        (0..=x_max as usize)
+            .map(|g| {
+                if g < self.gaps {
+                    one[g * v..g * v + v].iter().sum()
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
+    /// The distribution of the speeds vehicles moved with in the last step.
+    pub fn speeds(&self) -> Vec<f64> {
+        let one = self.one();
+        let v = self.speeds_count();
+        (0..v)
+            .map(|s| one.iter().skip(s).step_by(v).sum())
+            .collect()
+    }
+
+    /// Flux `J = c · E[v]`.
+    pub fn flux(&self) -> f64 {
+        self.c
+            * self
+                .speeds()
+                .iter()
+                .enumerate()
+                .map(|(v, w)| v as f64 * w)
+                .sum::<f64>()
+    }
+
+    /// The fraction of vehicles with speed 0 after the move.
+    pub fn jammed_fraction(&self) -> f64 {
+        self.speeds()[0]
+    }
+
+    /// The density of the fixed point, `1/(1 + mean gap)` (the update conserves it; a check
+    /// on the solve).
+    pub fn density(&self) -> f64 {
+        let mean: f64 = self
+            .gap_distribution(self.gaps as u64)
+            .iter()
+            .enumerate()
+            .map(|(g, &x)| g as f64 * x)
+            .sum();
+        1.0 / (1.0 + mean)
+    }
+
+    /// `max |G(π) − π|` at the solution (below 1e-13 unless the solve stalled, and at most
+    /// [`ACCEPTED`]).
+    pub fn residual(&self) -> f64 {
+        self.residual
+    }
+
+    /// Evaluations of the update to the fixed point.
+    pub fn iterations(&self) -> u64 {
+        self.iterations
+    }
+
+    /// `P̃(k)` for `k = 0..=k_max`: sites between a jammed vehicle and the next jammed vehicle
+    /// ahead, a first passage of the chain over successive vehicles. Its mean is
+    /// `1/(c P(v = 0)) − 1`.
+    pub fn jam_distance_distribution(&self, k_max: u64) -> Vec<f64> {
+        let (v, ny, cap) = (self.speeds_count(), self.ny(), self.cap);
+        let k_max = k_max as usize;
+        let one = self.one();
+        let raw: Vec<f64> = self.pi.chunks(ny).map(|r| r.iter().sum()).collect();
+        // The closure's full state of a leader in capped state ŷ: P(x | ŷ).
+        let tails: Vec<f64> = (0..v)
+            .map(|s| (cap..self.gaps).map(|g| one[g * v + s]).sum())
+            .collect();
+        // ahead[s][ŷ]: vehicles at distance s, known by their capped state, none jammed before.
+        let mut ahead = vec![vec![0.0; ny]; k_max + 1];
+        let jammed: f64 = (0..self.gaps).map(|g| one[g * v]).sum();
+        let push = |ahead: &mut Vec<Vec<f64>>, x: usize, s: usize, w: f64| {
+            if s <= k_max && raw[x] > 0.0 {
+                let row = &self.pi[x * ny..x * ny + ny];
+                for (y, &pxy) in row.iter().enumerate() {
+                    ahead[s][y] += w * pxy / raw[x];
+                }
+            }
+        };
+        for g in 0..self.gaps {
+            push(&mut ahead, g * v, g, one[g * v] / jammed);
+        }
+        let mut out = vec![0.0; k_max + 1];
+        for s in 0..=k_max {
+            let here = std::mem::take(&mut ahead[s]);
+            for (y, &w) in here.iter().enumerate().filter(|(_, &w)| w > 0.0) {
+                let (gc, vl) = (y / v, y % v);
+                if vl == 0 {
+                    out[s] += w;
+                    continue;
+                }
+                if gc < cap {
+                    push(&mut ahead, gc * v + vl, s + gc + 1, w);
+                } else if tails[vl] > 0.0 {
+                    for g in cap..self.gaps.min(k_max.saturating_sub(s)) {
+                        let x = g * v + vl;
+                        push(&mut ahead, x, s + g + 1, w * one[x] / tails[vl]);
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{jams, two_cluster};
+
+    /// For vmax = 1 the pair theory is exact: Eq. (12), the flux `qy`, Eqs. (49)–(50), here to
+    /// 1e-9 (the solve stops at a residual of 1e-13, which its slow tail turns into errors of
+    /// 2e-10 at `c = 0.3` and 2e-9 at `c = 0.1`: the module's solver limits).
+    #[test]
+    fn vmax_1_is_exact() {
+        for (c, p) in [(0.3, 0.5), (0.5, 0.25), (0.8, 0.9), (0.2, 0.1), (0.5, 0.5)] {
+            let m = Comf2::solve(1, c, p).unwrap();
+            let j = two_cluster::flux(c, p).unwrap();
+            assert!((m.flux() - j).abs() < 1e-9, "c = {c}: {} vs {j}", m.flux());
+            for (g, &x) in m.gap_distribution(40).iter().enumerate() {
+                let e = two_cluster::gap(c, p, g as u64).unwrap();
+                assert!(
+                    (x - e).abs() < 1e-9,
+                    "c = {c}, p = {p}, gap {g}: {x} vs {e}"
+                );
+            }
+            let d = jams::JamDistance::new(c, p).unwrap();
+            for (k, &x) in m.jam_distance_distribution(40).iter().enumerate() {
+                let e = d.probability(k as u64);
+                assert!(
+                    (x - e).abs() < 1e-9,
+                    "c = {c}, p = {p}, k = {k}: {x} vs {e}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn conserves_density_and_normalises() {
+        for (vmax, c, p) in [(2, 0.2, 0.5), (2, 0.5, 0.5), (3, 0.3, 0.25), (5, 0.15, 0.5)] {
+            let m = Comf2::solve(vmax, c, p).unwrap();
+            let gaps = m.gap_distribution(10_000);
+            let total: f64 = gaps.iter().sum();
+            let mean: f64 = gaps.iter().enumerate().map(|(g, &x)| g as f64 * x).sum();
+            assert!((total - 1.0).abs() < 1e-12, "Σ P(g) = {total}");
+            assert!((mean - (1.0 - c) / c).abs() < 1e-9, "mean gap {mean}");
+            let d = m.jam_distance_distribution(4000);
+            let total: f64 = d.iter().sum();
+            let mean: f64 = d.iter().enumerate().map(|(k, &x)| k as f64 * x).sum();
+            let expect = 1.0 / (c * m.jammed_fraction()) - 1.0;
+            assert!((total - 1.0).abs() < 1e-9, "{vmax} {c}: Σ P̃ = {total}");
+            assert!((mean - expect).abs() < 1e-6 * expect, "{mean} vs {expect}");
+        }
+    }
+}
