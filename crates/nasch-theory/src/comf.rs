@@ -55,8 +55,8 @@ fn speeds_moved(state: &[Vec<f64>], vmax: usize, p: f64) -> Vec<f64> {
 }
 
 /// Steps 1–3 for a vehicle with gap `n` and speed `v`: the speeds it may move with, and their
-/// probabilities.
-fn outcomes(n: usize, v: usize, vmax: usize, p: f64) -> [(usize, f64); 2] {
+/// probabilities (any gap `n ≥ vmax` gives the same).
+pub(crate) fn outcomes(n: usize, v: usize, vmax: usize, p: f64) -> [(usize, f64); 2] {
     let v2 = (v + 1).min(vmax).min(n);
     if v2 == 0 {
         [(0, 1.0), (0, 0.0)]

@@ -31,6 +31,7 @@
 //! where the clipping of the mixing's negative entries moves the density by up to 3e-5. Such
 //! solves are refused (a density check to 1e-8), not shown.
 
+use crate::comf::outcomes as moves;
 use crate::error::{check_density, check_p};
 use crate::fixed_point::{self, Anderson};
 use crate::DomainError;
@@ -98,16 +99,6 @@ pub fn check(vmax: u32, c: f64, p: f64) -> Result<(), DomainError> {
         ));
     }
     Ok(())
-}
-
-/// Steps 1–3: the speeds a vehicle with gap `g` (or any gap ≥ vmax) and speed `v` moves with.
-fn moves(g: usize, v: usize, vmax: usize, p: f64) -> [(usize, f64); 2] {
-    let a = (v + 1).min(vmax).min(g);
-    if a == 0 {
-        [(0, 1.0), (0, 0.0)]
-    } else {
-        [(a, 1.0 - p), (a - 1, p)]
-    }
 }
 
 /// The sizes and the leader's side of one update.
