@@ -95,7 +95,7 @@ pub fn check(vmax: u32, c: f64, p: f64) -> Result<(), DomainError> {
             "c",
             c,
             "densities where the gaps kept fit the state bound (2^22 pair states): \
-             c >= 0.005 for vmax = 2, c >= 0.03 for vmax = 5, c >= 0.09 for vmax = 10",
+             c >= 0.00024 for vmax = 2, c >= 0.0019 for vmax = 5, c >= 0.012 for vmax = 10",
         ));
     }
     Ok(())
@@ -223,12 +223,8 @@ impl Comf2 {
     pub fn solve(vmax: u32, c: f64, p: f64) -> Result<Comf2, DomainError> {
         check(vmax, c, p)?;
         let vmax = vmax as usize;
-        Self::solve_with_cap(vmax, vmax, c, p)
-    }
-
-    /// The same with the leader's gap kept up to `cap ≥ vmax` (larger caps keep more of the
-    /// leader's gap, at a cost `∝ cap`).
-    fn solve_with_cap(vmax: usize, cap: usize, c: f64, p: f64) -> Result<Comf2, DomainError> {
+        // The leader's gap is kept up to vmax, all its coming move depends on.
+        let cap = vmax;
         let mut layout = Layout {
             vmax,
             cap,
