@@ -350,6 +350,8 @@ pub fn sweep_json(r: &PanelResult, sw: &crate::sweep::SweepResult, commit: Optio
                 Err(why) => v["no_maximum"] = json!(why),
             }
             v["coexistence_densities"] = json!(c.coexistence_densities(&sw.points));
+            v["two_peaks_off_zero_densities"] =
+                json!(c.regime_densities(&sw.points, crate::config::Regime::TwoPeaksOffZero));
             v
         })
         .collect();

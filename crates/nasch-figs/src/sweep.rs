@@ -14,7 +14,7 @@
 //! parabola is not concave.
 
 use crate::checks::{find_peaks, Peak, PEAK_SIGMAS};
-use crate::config::{ModelKind, SeriesSource, Sweep, TheoryName};
+use crate::config::{ModelKind, Regime, SeriesSource, Sweep, TheoryName};
 use crate::runner::PanelResult;
 use nasch_core::Estimate;
 
@@ -42,7 +42,12 @@ pub struct Point {
 impl Point {
     /// Free flow and jams coexist: significant peaks at `j = 0` and at some `j > 0`.
     pub fn coexists(&self) -> bool {
-        crate::checks::claims::coexists(&self.peaks)
+        self.regime() == Regime::JammedAndFree
+    }
+
+    /// What the significant peaks of the point's gap distribution say.
+    pub fn regime(&self) -> Regime {
+        crate::checks::claims::regime(&self.peaks)
     }
 }
 
@@ -61,10 +66,15 @@ pub struct Curve {
 impl Curve {
     /// The densities of the curve's points in the coexistence region, increasing.
     pub fn coexistence_densities(&self, points: &[Point]) -> Vec<f64> {
+        self.regime_densities(points, Regime::JammedAndFree)
+    }
+
+    /// The densities of the curve's points in `regime`, increasing.
+    pub fn regime_densities(&self, points: &[Point], regime: Regime) -> Vec<f64> {
         self.points
             .iter()
             .map(|&i| &points[i])
-            .filter(|pt| pt.coexists())
+            .filter(|pt| pt.regime() == regime)
             .map(|pt| pt.density)
             .collect()
     }

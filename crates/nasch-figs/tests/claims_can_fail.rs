@@ -181,3 +181,28 @@ fn a_run_without_warmup_is_not_stationary() {
     assert!(!o[0].0, "{}", o[0].1);
     assert!(o[0].1.contains("warm-up is too short"), "{}", o[0].1);
 }
+
+#[test]
+fn a_regime_claim_fails_when_the_peaks_say_otherwise() {
+    // Eq. (2) has its one peak at j = 0 at every density.
+    let base = "[figure]\nid = \"th\"\nobservable = \"gap\"\nx_max = 20\n[[series]]\ndensity = 0.2\nsource = \"mean_field\"\n";
+    let o = outcomes(&format!(
+        "{base}[[expect]]\nregime = \"one_peak\"\n[[expect]]\nregime = \"jammed_and_free\"\n[[expect]]\nregime = \"two_peaks_off_zero\""
+    ));
+    assert!(o[0].0, "{}", o[0].1);
+    for (ok, line) in &o[1..] {
+        assert!(!ok, "{line}");
+        assert!(
+            line.contains("significant peaks at x = [0], one peak"),
+            "{line}"
+        );
+    }
+    let e = Panel::from_toml(
+        Path::new("test.toml"),
+        &format!("{base}[[expect]]\nregime = \"two_peaks\""),
+    )
+    .map(|_| ())
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("test.toml:") && e.contains("regime"), "{e}");
+}

@@ -3,7 +3,7 @@
 
 use super::peaks::{peaks, Peak};
 use super::Outcome;
-use crate::config::{Bound, Expectation, TheoryCurve, TheoryName};
+use crate::config::{Bound, Expectation, Regime, TheoryCurve, TheoryName};
 use crate::runner::{PanelResult, SeriesResult};
 use nasch_core::Estimate;
 
@@ -371,7 +371,35 @@ pub fn differs_more_at_lower_density(r: &PanelResult, e: &Expectation, t: Theory
 /// Whether the significant peaks of a gap distribution show coexistence: one at `j = 0` (the
 /// jammed vehicles) and another at some `j > 0` (the free-flowing ones).
 pub fn coexists(significant: &[u64]) -> bool {
-    significant.contains(&0) && significant.len() >= 2
+    regime(significant) == Regime::JammedAndFree
+}
+
+/// The regime the significant peaks of a gap distribution show.
+pub fn regime(significant: &[u64]) -> Regime {
+    match (significant.len(), significant.contains(&0)) {
+        (0 | 1, _) => Regime::OnePeak,
+        (_, true) => Regime::JammedAndFree,
+        (_, false) => Regime::TwoPeaksOffZero,
+    }
+}
+
+/// `regime = "…"`.
+pub fn regime_claim(s: &SeriesResult, expected: Regime, sigmas: f64) -> Outcome {
+    let ps = peaks(s, sigmas);
+    let sig = significant(&ps);
+    let found = regime(&sig);
+    Outcome {
+        passed: found == expected,
+        summary: format!(
+            "{}: regime = {} ({}): significant peaks at x = {:?}, {}",
+            name(s),
+            expected.as_str(),
+            expected.label(),
+            sig,
+            found.label()
+        ),
+        details: fmt_peaks(&ps),
+    }
 }
 
 /// `coexistence = true | false`.
@@ -476,5 +504,21 @@ pub fn flux_agrees_with(r: &PanelResult, e: &Expectation, t: TheoryName) -> Outc
             worst.0
         ),
         details: bad.join("; "),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn regimes_by_the_significant_peaks() {
+        assert_eq!(regime(&[]), Regime::OnePeak);
+        assert_eq!(regime(&[0]), Regime::OnePeak);
+        assert_eq!(regime(&[7]), Regime::OnePeak);
+        assert_eq!(regime(&[0, 7]), Regime::JammedAndFree);
+        assert_eq!(regime(&[0, 3, 9]), Regime::JammedAndFree);
+        assert_eq!(regime(&[1, 3]), Regime::TwoPeaksOffZero);
+        assert!(coexists(&[0, 7]) && !coexists(&[1, 3]) && !coexists(&[0]));
     }
 }

@@ -14,6 +14,7 @@
 //! | `agrees_with = "exact_ring"` (or `"two_cluster"`, `"mean_field"`) | every bin of a Monte Carlo series agrees with the theory at its density (and ring, for `exact_ring`) |
 //! | `stationary = true` | the flux of the second half of the measurement equals that of the first half within the error bars: the warm-up removed the initial state |
 //! | `coexistence = true` (or `false`) | the gap distribution has (has not) significant peaks both at `j = 0` (jammed vehicles) and at some `j > 0` (free flow): the point is in (outside) the coexistence region of a sweep |
+//! | `regime = "one_peak"` (or `"jammed_and_free"`, `"two_peaks_off_zero"`) | the significant peaks are at most one; two or more with one at `j = 0`; two or more with none at `j = 0` (the categories of a coexistence map) |
 //!
 //! and about the selected series taken together, in increasing density:
 //!
@@ -114,6 +115,7 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
         Claim::OuterPeakDecreasing => claims::outer_peak_decreasing(r, e),
         Claim::DiffersMoreAtLowerDensity(t) => claims::differs_more_at_lower_density(r, e, *t),
         Claim::Coexistence(b) => claims::coexistence(one, *b, e.sigmas),
+        Claim::Regime(g) => claims::regime_claim(one, *g, e.sigmas),
         Claim::CoexistenceSomewhere(b) => claims::coexistence_somewhere(r, e, *b),
         Claim::FluxAgreesWith(t) => claims::flux_agrees_with(r, e, *t),
     }

@@ -4,7 +4,7 @@
 //! them.
 
 use super::curve::TheoryCurve;
-use super::names::{SourceName, TheoryName};
+use super::names::{Regime, SourceName, TheoryName};
 use super::raw::{RawBound, RawExpect};
 use super::span::{ConfigError, Source};
 use super::Panel;
@@ -41,6 +41,7 @@ pub enum Claim {
     DiffersMoreAtLowerDensity(TheoryName),
     Stationary,
     Coexistence(bool),
+    Regime(Regime),
     CoexistenceSomewhere(bool),
     FluxAgreesWith(TheoryName),
 }
@@ -241,6 +242,7 @@ impl Table<'_> {
         let mut push = |c: Option<Claim>, key| claims.extend(c.map(|c| (c, key)));
         push(r.peaks.map(|n| Claim::Peaks(n as usize)), "peaks");
         push(r.coexistence.map(Claim::Coexistence), "coexistence");
+        push(r.regime.map(Claim::Regime), "regime");
         push(
             r.coexistence_somewhere.map(Claim::CoexistenceSomewhere),
             "coexistence_somewhere",
@@ -299,7 +301,7 @@ impl Table<'_> {
                 "no claim: give one of peaks, peak_at, mode_at, mode_at_least, mode_at_most, \
                  mass_below, mass_at, agrees_with, flux_agrees_with, stationary, \
                  increasing_at, outer_peak_decreasing, differs_more_at_lower_density, \
-                 coexistence, coexistence_somewhere",
+                 coexistence, regime, coexistence_somewhere",
             ));
         }
         Ok(claims)

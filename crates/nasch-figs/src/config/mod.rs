@@ -49,7 +49,8 @@ pub mod title;
 pub use curve::{theory_label, McRun, ModelSpec, TheoryCurve};
 pub use expect::{Bound, Claim, Expectation, AGREE_SIGMAS, PEAK_SIGMAS};
 pub use names::{
-    LegendPosition, Marker, ModelKind, ObservableName, SourceName, SweepPlot, TheoryName, YScale,
+    LegendPosition, Marker, ModelKind, ObservableName, Regime, SourceName, SweepPlot, TheoryName,
+    YScale,
 };
 pub use space_time::{Window, MAX_DIAGRAMS};
 pub use span::{ConfigError, Source};

@@ -200,6 +200,46 @@ impl Marker {
     ];
 }
 
+/// What the significant peaks of a gap distribution say (`regime = …` in a claim; the
+/// categories of a coexistence map).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Regime {
+    /// At most one significant peak.
+    OnePeak,
+    /// A jammed peak at `j = 0` and a free-flow peak at some `j > 0`: free flow and jams
+    /// coexist.
+    JammedAndFree,
+    /// Two or more significant peaks, none at `j = 0` (e.g. `j = 1` and `j = vmax` in dense,
+    /// slow-moving platoons at small `p`).
+    TwoPeaksOffZero,
+}
+
+impl Regime {
+    pub const ALL: [Regime; 3] = [
+        Regime::OnePeak,
+        Regime::JammedAndFree,
+        Regime::TwoPeaksOffZero,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Regime::OnePeak => "one_peak",
+            Regime::JammedAndFree => "jammed_and_free",
+            Regime::TwoPeaksOffZero => "two_peaks_off_zero",
+        }
+    }
+
+    /// What a legend or a check line calls it.
+    pub fn label(self) -> &'static str {
+        match self {
+            Regime::OnePeak => "one peak",
+            Regime::JammedAndFree => "two peaks, one at j = 0",
+            Regime::TwoPeaksOffZero => "two peaks, none at j = 0",
+        }
+    }
+}
+
 /// `figure.plot` of a sweep panel: what its grid points are drawn as.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]

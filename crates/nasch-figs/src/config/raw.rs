@@ -2,7 +2,7 @@
 //! value keeps its span so that validation can point at it.
 
 use super::names::{
-    LegendPosition, Marker, ModelKind, ObservableName, SourceName, SweepPlot, YScale,
+    LegendPosition, Marker, ModelKind, ObservableName, Regime, SourceName, SweepPlot, YScale,
 };
 use serde::Deserialize;
 use toml::Spanned;
@@ -158,6 +158,7 @@ pub(super) struct RawExpect {
     pub p: Option<Spanned<f64>>,
     pub peaks: Option<u64>,
     pub coexistence: Option<bool>,
+    pub regime: Option<Regime>,
     pub coexistence_somewhere: Option<bool>,
     pub flux_agrees_with: Option<SourceName>,
     pub peak_at: Option<u64>,

@@ -4,7 +4,7 @@
 //! `c_m(p)` over them).
 
 use super::{draw_theory, err, legend_position, marker_strokes, Figure, COLORS};
-use crate::config::{Marker, ModelKind, SweepPlot};
+use crate::config::{Marker, ModelKind, Regime, SweepPlot};
 use crate::runner::PanelResult;
 use crate::sweep::{Curve, SweepResult};
 use crate::Error;
@@ -178,33 +178,31 @@ impl SweepFigure<'_> {
             // vmax side by side stay visible where they overlap.
             let band = dp / vmaxes.len() as f64;
             let bottom = -dp / 2.0 + band * k as f64;
-            let cells: Vec<[(f64, f64); 2]> = curves
-                .iter()
-                .flat_map(|c| {
-                    let dc = step(
-                        c.points.iter().map(|&i| sw.points[i].density).collect(),
-                        0.01,
-                    );
-                    c.points
-                        .iter()
-                        .map(|&i| &sw.points[i])
-                        .filter(|pt| pt.coexists())
-                        .filter_map(move |pt| {
-                            let p = pt.p?;
-                            Some([
-                                (pt.density - dc / 2.0, p + bottom),
-                                (pt.density + dc / 2.0, p + bottom + band),
-                            ])
-                        })
-                        .collect::<Vec<_>>()
-                })
-                .collect();
+            let cells = |regime| regime_cells(sw, &curves, regime, bottom, band);
             let fill = color.mix(0.45).filled();
             chart
-                .draw_series(cells.iter().map(|&c| Rectangle::new(c, fill)))
+                .draw_series(
+                    cells(Regime::JammedAndFree)
+                        .into_iter()
+                        .map(|c| Rectangle::new(c, fill)),
+                )
                 .map_err(err("cells"))?
-                .label(format!("vmax = {vmax}: two peaks"))
+                .label(format!("vmax = {vmax}: {}", Regime::JammedAndFree.label()))
                 .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], fill));
+            // Two peaks with none at j = 0 (dense platoons, small p): outlined, so that the
+            // jammed-and-free cells stay the filled ones.
+            let off_zero = cells(Regime::TwoPeaksOffZero);
+            if !off_zero.is_empty() {
+                let outline = color.stroke_width(2);
+                chart
+                    .draw_series(off_zero.into_iter().map(|c| Rectangle::new(c, outline)))
+                    .map_err(err("cells"))?
+                    .label(format!(
+                        "vmax = {vmax}: {}",
+                        Regime::TwoPeaksOffZero.label()
+                    ))
+                    .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], outline));
+            }
             let cm: Vec<(f64, f64, f64)> = curves
                 .iter()
                 .filter_map(|c| {
@@ -235,6 +233,38 @@ impl SweepFigure<'_> {
         }
         self.legend(&mut chart)
     }
+}
+
+/// The map cells of the curves' grid points in `regime`: each point's density step wide, in
+/// the band `bottom … bottom + band` of its p-row.
+fn regime_cells(
+    sw: &SweepResult,
+    curves: &[&Curve],
+    regime: Regime,
+    bottom: f64,
+    band: f64,
+) -> Vec<[(f64, f64); 2]> {
+    curves
+        .iter()
+        .flat_map(|c| {
+            let dc = step(
+                c.points.iter().map(|&i| sw.points[i].density).collect(),
+                0.01,
+            );
+            c.points
+                .iter()
+                .map(|&i| &sw.points[i])
+                .filter(|pt| pt.regime() == regime)
+                .filter_map(move |pt| {
+                    let p = pt.p?;
+                    Some([
+                        (pt.density - dc / 2.0, p + bottom),
+                        (pt.density + dc / 2.0, p + bottom + band),
+                    ])
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect()
 }
 
 /// The exact `vmax = 1` flux of the infinite ring (Eqs. 49–50), a solid black line.
