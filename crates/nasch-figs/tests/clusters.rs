@@ -66,6 +66,20 @@ fn bad_cluster_sizes_say_what_is_allowed() {
             "COMF gives gap and speed distributions only",
         ),
         (
+            PANEL
+                .replace("observable = \"gap\"", "observable = \"time_headway\"")
+                .replace("source = \"n_cluster\"\nn = 3", "source = \"comf2\""),
+            "series[1].source",
+            "source = \"comf2\" gives gap, jam-distance and speed",
+        ),
+        (
+            PANEL
+                .replace("vmax = 2", "vmax = 11")
+                .replace("source = \"n_cluster\"\nn = 3", "source = \"comf2\""),
+            "series[1].source",
+            "1 <= vmax <= 10 for comf2",
+        ),
+        (
             format!("{PANEL}[[expect]]\nagrees_with = \"n_cluster\"\n"),
             "agrees_with",
             "cluster size",
@@ -94,4 +108,28 @@ fn an_n_cluster_series_is_labelled_and_tabulated_with_its_flux() {
     let flux = curve.flux.unwrap();
     // 3-cluster at c = 0.2, p = 0.5: a flux between the mean-field-like n = 1 and Monte Carlo.
     assert!(flux > 0.2 && flux < 0.25, "{flux}");
+}
+
+#[test]
+fn a_pair_comf_series_gives_gaps_and_jam_distances_with_its_flux() {
+    for observable in ["gap", "jam_distance"] {
+        let text = PANEL
+            .replace(
+                "observable = \"gap\"",
+                &format!("observable = \"{observable}\""),
+            )
+            .replace("source = \"n_cluster\"\nn = 3", "source = \"comf2\"");
+        let panel = Panel::from_toml(Path::new("nc.toml"), &text).unwrap();
+        let s = &panel.series[1];
+        assert_eq!(s.label, "c = 0.2 (pair COMF)");
+        let SeriesSource::Theory(t) = &s.source else {
+            panic!("not a theory series")
+        };
+        let curve = t.evaluate(panel.observable, 20).unwrap();
+        let total: f64 = curve.p.iter().sum();
+        assert!(total > 0.5 && total <= 1.0 + 1e-12, "{observable}: {total}");
+        // vmax = 2, p = 0.5, c = 0.2: the Monte Carlo flux is 0.2386 (README accuracy table).
+        let flux = curve.flux.unwrap();
+        assert!((flux - 0.2390).abs() < 0.0005, "{flux}");
+    }
 }

@@ -1,5 +1,6 @@
 //! Flux, jammed fraction, zero-gap probability and cost of the pair car-oriented mean field
-//! beside the naive COMF: `cargo run --release -p nasch-theory --example comf2 -- VMAX P C...`.
+//! beside the naive COMF: `cargo run --release -p nasch-theory --example comf2 -- VMAX P C...`;
+//! with `GAPS` set in the environment also the gap distribution.
 use nasch_theory::{comf::Comf, comf2::Comf2};
 use std::time::Instant;
 
@@ -33,5 +34,13 @@ fn main() {
             pair.density(),
             naive.map_or("-".into(), |m| format!("{:.6}", m.flux())),
         );
+        if std::env::var("GAPS").is_ok() {
+            let g: Vec<String> = pair
+                .gap_distribution(14)
+                .iter()
+                .map(|x| format!("{x:.4}"))
+                .collect();
+            println!("  P(gap = 0..14) = {}", g.join(" "));
+        }
     }
 }

@@ -11,7 +11,7 @@
 //! | [`jams`] | distance-between-jams distribution, closed form and transfer-matrix product | Eqs. (14)–(50) |
 //! | [`asep`] | exact gap distribution of the ASEP on a finite ring of `L` sites (not in the paper) | — |
 //! | [`comf`] | car-oriented mean field: (gap, speed) of a vehicle, the vehicle ahead moving by the stationary speed distribution; any `vmax`, equal to Eq. (12) for `vmax = 1` | — |
-//! | [`comf2`] | pair car-oriented mean field: the leader's move conditioned on the leader's own state (a pair closure over successive vehicles); gaps, speeds, flux, jam distances; exact for `vmax = 1`; library only so far (solver limits in its docs) | — |
+//! | [`comf2`] | pair car-oriented mean field: the leader's move conditioned on the leader's own state (a pair closure over successive vehicles); gaps, speeds, flux, jam distances; exact for `vmax = 1`; `source = "comf2"`; its solver's limits in its docs | — |
 //! | [`n_cluster`] | the n-cluster approximation over site states; gaps, speeds and (a first passage of its Markov measure) jam distances | — |
 //! | [`fixed_point`] | Anderson mixing for the theories' fixed points | — |
 //! | [`time_headway`] | time headways at a fixed bond, NaSch `vmax = 1`: a chain on (gap, hops still needed) built on Eq. (12) (not in the paper) | — |
@@ -89,8 +89,11 @@ pub enum Theory {
     /// NaSch `vmax = 1` on a ring of `length` sites with `vehicles` vehicles, exactly
     /// ([`finite_ring`]); `c` is then `vehicles / length`.
     ExactRing { length: u64, vehicles: u64, p: f64 },
-    /// Car-oriented mean field ([`comf`]), any `vmax ≤ 20`; gaps only.
+    /// Car-oriented mean field ([`comf`]), any `vmax ≤ 20`; gaps and speeds.
     Comf { p: f64 },
+    /// Pair car-oriented mean field ([`comf2`]), `vmax ≤ 10`; gaps, jam distances and speeds.
+    /// Its solve can fail where [`check`] passes (see its solver limits).
+    Comf2 { p: f64 },
     /// The n-cluster approximation ([`n_cluster`]) with clusters of `n` sites; gaps, jam
     /// distances and speeds.
     NCluster { p: f64, n: u32 },
@@ -141,6 +144,16 @@ pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Resul
                 });
             }
             comf::check(vmax, c, p)
+        }
+        Theory::Comf2 { p } => {
+            if observable == Observable::TimeHeadway {
+                return Err(DomainError {
+                    parameter: "observable",
+                    value: f64::NAN,
+                    allowed: "the pair COMF gives gap, jam-distance and speed distributions only",
+                });
+            }
+            comf2::check(vmax, c, p)
         }
         Theory::NCluster { p, n } => {
             if observable == Observable::TimeHeadway {
@@ -212,6 +225,20 @@ pub fn evaluate(
                 jammed_fraction: Some(m.jammed_fraction()),
             });
         }
+        Theory::Comf2 { p } => {
+            check(theory, observable, vmax, c)?;
+            let m = comf2::Comf2::solve(vmax, c, p)?;
+            let p = match observable {
+                Observable::Speed => padded(&m.speeds(), x_max),
+                Observable::JamDistance => m.jam_distance_distribution(x_max),
+                _ => m.gap_distribution(x_max),
+            };
+            return Ok(Curve {
+                p,
+                flux: Some(m.flux()),
+                jammed_fraction: Some(m.jammed_fraction()),
+            });
+        }
         Theory::NCluster { p, n } => {
             check(theory, observable, vmax, c)?;
             let m = n_cluster::NCluster::solve(vmax, n, c, p)?;
@@ -274,7 +301,7 @@ pub fn distribution(
             Ok((0..=x_max).map(|k| d.probability(k)).collect())
         }
         (Theory::ExactRing { .. }, _) => evaluate(theory, observable, vmax, c, x_max).map(|k| k.p),
-        (Theory::Comf { .. } | Theory::NCluster { .. }, _) => {
+        (Theory::Comf { .. } | Theory::Comf2 { .. } | Theory::NCluster { .. }, _) => {
             evaluate(theory, observable, vmax, c, x_max).map(|k| k.p)
         }
     }

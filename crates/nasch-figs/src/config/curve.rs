@@ -125,6 +125,10 @@ impl TheoryCurve {
             (TheoryName::Comf, _, _) => {
                 return Err("COMF is for the NaSch model (kind = \"nasch\")".into())
             }
+            (TheoryName::Comf2, ModelKind::Nasch, Some(p)) => Theory::Comf2 { p },
+            (TheoryName::Comf2, _, _) => {
+                return Err("the pair COMF is for the NaSch model (kind = \"nasch\")".into())
+            }
             (TheoryName::NCluster, ModelKind::Nasch, Some(p)) => match n {
                 Some(n) => Theory::NCluster { p, n },
                 None => {
@@ -200,6 +204,10 @@ impl TheoryCurve {
                 ),
                 (TheoryName::Comf, "observable") => "source = \"comf\": COMF gives gap and speed \
                      distributions only; it needs figure.observable = \"gap\" or \"speed\""
+                    .to_string(),
+                (TheoryName::Comf2, "observable") => "source = \"comf2\" gives gap, \
+                     jam-distance and speed distributions; it needs figure.observable = \"gap\", \
+                     \"jam_distance\" or \"speed\""
                     .to_string(),
                 (TheoryName::MeanField, "observable") => "source = \"mean_field\" is a gap \
                      distribution (Eq. 2); it needs figure.observable = \"gap\""

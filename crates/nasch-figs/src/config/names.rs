@@ -105,6 +105,7 @@ pub enum SourceName {
     TwoCluster,
     ExactRing,
     Comf,
+    Comf2,
     NCluster,
 }
 
@@ -116,6 +117,7 @@ impl SourceName {
             SourceName::TwoCluster => "two_cluster",
             SourceName::ExactRing => "exact_ring",
             SourceName::Comf => "comf",
+            SourceName::Comf2 => "comf2",
             SourceName::NCluster => "n_cluster",
         }
     }
@@ -128,6 +130,7 @@ impl SourceName {
             SourceName::TwoCluster => Some(TheoryName::TwoCluster),
             SourceName::ExactRing => Some(TheoryName::ExactRing),
             SourceName::Comf => Some(TheoryName::Comf),
+            SourceName::Comf2 => Some(TheoryName::Comf2),
             SourceName::NCluster => Some(TheoryName::NCluster),
         }
     }
@@ -143,8 +146,10 @@ pub enum TheoryName {
     TwoCluster,
     /// NaSch `vmax = 1` on the series' own finite ring, exactly.
     ExactRing,
-    /// Car-oriented mean field, NaSch with any `vmax`; gaps only.
+    /// Car-oriented mean field, NaSch with any `vmax`; gaps and speeds.
     Comf,
+    /// Pair car-oriented mean field, NaSch `vmax ≤ 10`: gaps, jam distances and speeds.
+    Comf2,
     /// The n-cluster approximation, NaSch (the largest `n` depends on `vmax`): gaps, jam
     /// distances and speeds; the cluster size is the series' `n`.
     NCluster,
@@ -157,6 +162,7 @@ impl TheoryName {
             TheoryName::TwoCluster => "two_cluster",
             TheoryName::ExactRing => "exact_ring",
             TheoryName::Comf => "comf",
+            TheoryName::Comf2 => "comf2",
             TheoryName::NCluster => "n_cluster",
         }
     }
@@ -173,6 +179,7 @@ impl TheoryName {
             TheoryName::TwoCluster => "2-cluster",
             TheoryName::ExactRing => "exact ring",
             TheoryName::Comf => "COMF",
+            TheoryName::Comf2 => "pair COMF",
             TheoryName::NCluster => "n-cluster",
         }
     }

@@ -253,7 +253,7 @@ fn theory_line(
         ));
     }
     let why = match source {
-        SourceName::Comf | SourceName::NCluster => None,
+        SourceName::Comf | SourceName::Comf2 | SourceName::NCluster => None,
         SourceName::Mc => Some(
             "a theory line needs a theory: source = \"comf\" or \"n_cluster\" (the grid \
              points are the Monte Carlo)",
