@@ -21,7 +21,8 @@ pub struct Row {
     pub tv: Estimate,
 }
 
-fn same_point(mc: &SeriesResult, th: &SeriesResult) -> bool {
+/// Whether Monte Carlo series `mc` is at the density and model of theory series `th`.
+pub(crate) fn same_point(mc: &SeriesResult, th: &SeriesResult) -> bool {
     mc.series.density_requested == th.series.density_requested
         && mc.series.model_columns() == th.series.model_columns()
 }

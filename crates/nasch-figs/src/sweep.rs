@@ -30,6 +30,8 @@ pub struct Point {
     pub length: u64,
     pub flux: Estimate,
     pub jammed_fraction: Estimate,
+    /// `P(0)`, the chance of a zero gap.
+    pub gap_zero: Estimate,
     /// Flux of the second half of the measurement minus the first: consistent with 0 when the
     /// warm-up was long enough.
     pub flux_drift: Estimate,
@@ -128,6 +130,12 @@ pub struct TheoryPoint {
     pub density: f64,
     pub flux: f64,
     pub jammed_fraction: f64,
+    /// The theory's `P(0)`.
+    pub gap_zero: f64,
+    /// Total-variation distance of the theory's gap distribution to the Monte Carlo grid point
+    /// at this density and model, with its error from the replicas (the accuracy table's
+    /// measure), where the grid has that point.
+    pub tv: Option<Estimate>,
     /// Every local maximum of the theory's gap distribution in `0..=x_max` (the peak rule
     /// without error bars).
     pub peaks: Vec<u64>,
@@ -173,6 +181,10 @@ pub fn analyse(r: &PanelResult) -> Option<SweepResult> {
                 length: s.series.length().unwrap_or(0),
                 flux: mc.flux,
                 jammed_fraction: mc.jammed_fraction,
+                gap_zero: s.points.first().copied().unwrap_or(Estimate {
+                    mean: 0.0,
+                    stderr: 0.0,
+                }),
                 flux_drift: mc.flux_drift,
                 peaks: all.iter().filter(|k| k.significant).map(|k| k.x).collect(),
                 second: by_prominence.get(1).map(|&k| k.clone()),
@@ -198,11 +210,26 @@ fn theory_lines(r: &PanelResult) -> Vec<TheoryLine> {
         let (Some(flux), Some(jammed_fraction)) = (s.theory_flux, s.theory_jammed_fraction) else {
             continue;
         };
+        let curve: Vec<f64> = s.points.iter().map(|e| e.mean).collect();
+        let tv = r
+            .series
+            .iter()
+            .find(|m| m.series.is_mc() && crate::accuracy::same_point(m, s))
+            .map(|m| {
+                let per: Vec<f64> = m
+                    .per_replica
+                    .iter()
+                    .map(|h| crate::checks::total_variation(h, &curve))
+                    .collect();
+                Estimate::from_replicas(&per)
+            });
         let point = TheoryPoint {
             series: i,
             density: t.density,
             flux,
             jammed_fraction,
+            gap_zero: curve.first().copied().unwrap_or(0.0),
+            tv,
             peaks: find_peaks(&s.points, &[], PEAK_SIGMAS)
                 .iter()
                 .filter(|k| k.significant)

@@ -1,6 +1,7 @@
 //! Flux, jammed fraction, zero-gap probability and cost of the pair car-oriented mean field
 //! beside the naive COMF: `cargo run --release -p nasch-theory --example comf2 -- VMAX P C...`;
-//! with `GAPS` set in the environment also the gap distribution.
+//! with `GAPS` set in the environment also the gap distribution; with `NAIVE=0` without the
+//! naive COMF (its plain iteration takes minutes below c = 0.05).
 use nasch_theory::{comf::Comf, comf2::Comf2};
 use std::time::Instant;
 
@@ -23,7 +24,11 @@ fn main() {
             }
         };
         let took = t.elapsed().as_secs_f64();
-        let naive = Comf::solve(vmax, c, p).ok();
+        let naive = if std::env::var("NAIVE").is_ok_and(|v| v == "0") {
+            None
+        } else {
+            Comf::solve(vmax, c, p).ok()
+        };
         println!(
             "vmax = {vmax}, p = {p}, c = {c}: comf2 J = {:.6}, jammed = {:.6}, P(0) = {:.6}, {} iterations (residual {:.0e}), {took:.3} s, density {:.10}; comf J = {}",
             pair.flux(),

@@ -33,7 +33,7 @@
 
 use crate::comf::outcomes as moves;
 use crate::error::{check_density, check_p};
-use crate::fixed_point::{self, Anderson};
+use crate::fixed_point::{self, Anderson, BandedChain};
 use crate::DomainError;
 
 /// Largest `vmax` the pair theory is solved for (its state space grows as `vmax⁴`).
@@ -183,12 +183,26 @@ impl Layout {
         lead
     }
 
+    /// `max |G(π) − π|` of the plain update.
+    fn residual(&self, pi: &[f64]) -> f64 {
+        let mut next = vec![0.0; pi.len()];
+        self.update(pi, &mut next);
+        next.iter()
+            .zip(pi)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+    }
+
     /// One parallel update of the pair measure.
     fn update(&self, pi: &[f64], next: &mut [f64]) {
-        let (v, ny, cap) = (self.v, self.ny, self.cap);
         let one = self.marginal(pi);
         let h = self.moves_ahead(pi, &one);
-        let lead = self.leader_moves(&one, &h);
+        self.update_with(pi, next, &one, &h);
+    }
+
+    /// The update with the marginal `one` and the moves ahead `h` of `pi` computed.
+    fn update_with(&self, pi: &[f64], next: &mut [f64], one: &[f64], h: &[f64]) {
+        let (v, ny, cap) = (self.v, self.ny, self.cap);
+        let lead = self.leader_moves(one, h);
         next.fill(0.0);
         for (x, row) in pi.chunks(ny).enumerate() {
             let (g, vf) = (x / v, x % v);
@@ -215,6 +229,96 @@ impl Layout {
                 }
             }
         }
+    }
+
+    /// The update the solver iterates, with the fixed points of [`Layout::update`] but without
+    /// its slowest mode: the follower's (gap, speed) marginal, which the plain update relaxes
+    /// diffusively (a random walk of the gap over hundreds of sites at low density), is
+    /// replaced by the exact stationary vector of the follower's chain with the leader's move
+    /// given the follower's state frozen at `pi`'s; each follower state keeps the plain update's
+    /// distribution of the leader's state. The mean gap is left free here, so that a fixed point
+    /// of this map is one of the plain update (pinning it inside the map made false fixed points
+    /// at p = 0.9); the solver pins it between steps.
+    fn update_preconditioned(&self, pi: &[f64], next: &mut [f64]) {
+        let (v, ny, cap, vmax) = (self.v, self.ny, self.cap, self.vmax);
+        let one = self.marginal(pi);
+        let h = self.moves_ahead(pi, &one);
+        self.update_with(pi, next, &one, &h);
+        // Follower states `pi` does not hold see the average leader's move.
+        let total: f64 = one.iter().sum();
+        let mut average = vec![0.0; v];
+        for (x, &w) in one.iter().enumerate() {
+            for d in 0..v {
+                average[d] += w * h[x * v + d] / total;
+            }
+        }
+        let mut chain = BandedChain::new(self.nx(), (vmax + 1) * v);
+        for x in 0..self.nx() {
+            let (g, vf) = (x / v, x % v);
+            let ahead = if one[x] > 0.0 {
+                &h[x * v..x * v + v]
+            } else {
+                &average[..]
+            };
+            for (u, pu) in moves(g, vf, vmax, self.p) {
+                for (ul, &pl) in ahead.iter().enumerate() {
+                    if pu * pl > 0.0 {
+                        chain.add(x, (g - u + ul).min(self.gaps - 1) * v + u, pu * pl);
+                    }
+                }
+            }
+        }
+        let Some(marginal) = chain.stationary() else {
+            return;
+        };
+        // The leader's capped state for a follower state the plain update does not reach.
+        let mut capped = vec![0.0; ny];
+        for (x, &w) in marginal.iter().enumerate() {
+            capped[(x / v).min(cap) * v + x % v] += w;
+        }
+        for (row, &want) in next.chunks_mut(ny).zip(&marginal) {
+            let have: f64 = row.iter().sum();
+            if have > 0.0 {
+                row.iter_mut().for_each(|r| *r *= want / have);
+            } else if want > 0.0 {
+                row.copy_from_slice(&capped);
+                row.iter_mut().for_each(|r| *r *= want);
+            }
+        }
+    }
+}
+
+/// Tilts `x` (entries in rows of `row` per gap, `0, 1, …`) to total 1 and mean gap `mean`,
+/// `x_g ∝ x_g e^{λ g}`: it keeps zeros and signs, and is the identity on a vector that has both.
+fn pin_mean_gap(x: &mut [f64], row: usize, mean: f64) {
+    let by_gap: Vec<f64> = x.chunks(row).map(|r| r.iter().sum()).collect();
+    let moments = |lambda: f64| {
+        let (mut z, mut m1, mut m2) = (0.0, 0.0, 0.0);
+        for (g, &w) in by_gap.iter().enumerate() {
+            let (g, e) = (g as f64, w * (lambda * g as f64).exp());
+            z += e;
+            m1 += e * g;
+            m2 += e * g * g;
+        }
+        (z, m1 / z, m2 / z - (m1 / z) * (m1 / z))
+    };
+    // Newton on λ: the mean is increasing in λ with slope the variance.
+    let mut lambda = 0.0f64;
+    for _ in 0..50 {
+        let (_, m, var) = moments(lambda);
+        if !(var > 0.0) {
+            break;
+        }
+        let step = ((mean - m) / var).clamp(-0.5, 0.5);
+        lambda += step;
+        if step.abs() < 1e-17 {
+            break;
+        }
+    }
+    let (z, _, _) = moments(lambda);
+    for (g, r) in x.chunks_mut(row).enumerate() {
+        let f = (lambda * g as f64).exp() / z;
+        r.iter_mut().for_each(|e| *e *= f);
     }
 }
 
@@ -249,31 +353,56 @@ impl Comf2 {
                 pi[(g * v) * ny + gc * v] = follower(g) * leader(gc);
             }
         }
+        // The preconditioned update's own residual bottoms out near 1e-12 (rounding in the
+        // elimination), below which the plain update's decides.
         let settings = Anderson {
             depth: 8,
-            tolerance: 1e-13,
+            tolerance: 1e-12,
             max_iterations: 5_000,
         };
+        let mean_gap = (1.0 - c) / c;
+        let pin = |x: &mut [f64]| pin_mean_gap(x, v * ny, mean_gap);
         let mut iterations = 0;
-        let mut residual = 0.0f64;
+        let mut residual;
         loop {
-            let outcome =
-                match fixed_point::solve(&mut pi, settings, |x, out| layout.update(x, out)) {
-                    Ok(o) => o,
-                    // Near some fixed points (p = 0.9, c ≥ 0.2) the update has a mode that decays
-                    // very slowly, and the residual stalls at 1e-10 – 1e-9: far below what any
-                    // figure shows, so that point is taken, with its residual kept.
-                    Err(o) if o.residual < ACCEPTED => o,
-                    Err(_) => {
-                        return Err(domain(
-                            "c",
-                            c,
-                            "densities where the comf2 fixed point converges (residual below 1e-9)",
-                        ))
-                    }
+            // Far from the fixed point the preconditioned update is far from linear (a frozen
+            // law of the leader's move can put the stationary gap anywhere): plain steps first.
+            if iterations == 0 {
+                let near = Anderson {
+                    tolerance: 1e-5,
+                    max_iterations: 500,
+                    ..settings
                 };
-            iterations += outcome.iterations;
-            residual = residual.max(outcome.residual);
+                let o = fixed_point::solve(&mut pi, near, |x, out| layout.update(x, out), pin);
+                iterations += o.map_or_else(|o| o.iterations, |o| o.iterations);
+            }
+            let o = fixed_point::solve(
+                &mut pi,
+                settings,
+                |x, out| layout.update_preconditioned(x, out),
+                pin,
+            );
+            iterations += o.map_or_else(|o| o.iterations, |o| o.iterations);
+            residual = layout.residual(&pi);
+            if !(residual < ACCEPTED) {
+                // At p = 0.9 and high density (vmax >= 3) the preconditioned mixing stalls near
+                // 1e-8 where the plain one, slower, goes on: it takes over from the best point.
+                let plain = Anderson {
+                    tolerance: 1e-13,
+                    max_iterations: 10_000,
+                    ..settings
+                };
+                let o = fixed_point::solve(&mut pi, plain, |x, out| layout.update(x, out), pin);
+                iterations += o.map_or_else(|o| o.iterations, |o| o.iterations);
+                residual = layout.residual(&pi);
+            }
+            if !(residual < ACCEPTED) {
+                return Err(domain(
+                    "c",
+                    c,
+                    "densities where the comf2 fixed point converges (residual below 1e-9)",
+                ));
+            }
             // The last gaps kept must hold (almost) nothing, or the range was too short for
             // this tail: widen it by half, padding the solution with empty rows, and go on.
             let edge: f64 = pi[(layout.gaps - vmax - 1) * v * ny..].iter().sum();
@@ -292,8 +421,8 @@ impl Comf2 {
             iterations,
             residual,
         };
-        // Where the mixing stalled, the clipping of its negative entries can have moved the
-        // conserved mean gap: such a point is refused rather than shown at the wrong density.
+        // The solver pins the mean gap between steps; a point that is off it anyway (the pin
+        // failing on a degenerate vector) is refused rather than shown at the wrong density.
         if (solved.density() - c).abs() > 1e-8 * c {
             return Err(domain(
                 "c",
@@ -437,19 +566,26 @@ mod tests {
     use super::*;
     use crate::{jams, two_cluster};
 
-    /// For vmax = 1 the pair theory is exact: Eq. (12), the flux `qy`, Eqs. (49)–(50), here to
-    /// 1e-9 (the solve stops at a residual of 1e-13, which its slow tail turns into errors of
-    /// 2e-10 at `c = 0.3` and 2e-9 at `c = 0.1`: the module's solver limits).
+    /// For vmax = 1 the pair theory is exact: Eq. (12), the flux `qy`, Eqs. (49)–(50), to 1e-10
+    /// (down to `c = 0.05`, where the plain update's slow tail once made errors of 1e-8).
     #[test]
     fn vmax_1_is_exact() {
-        for (c, p) in [(0.3, 0.5), (0.5, 0.25), (0.8, 0.9), (0.2, 0.1), (0.5, 0.5)] {
+        for (c, p) in [
+            (0.3, 0.5),
+            (0.5, 0.25),
+            (0.8, 0.9),
+            (0.2, 0.1),
+            (0.5, 0.5),
+            (0.05, 0.5),
+            (0.1, 0.9),
+        ] {
             let m = Comf2::solve(1, c, p).unwrap();
             let j = two_cluster::flux(c, p).unwrap();
-            assert!((m.flux() - j).abs() < 1e-9, "c = {c}: {} vs {j}", m.flux());
+            assert!((m.flux() - j).abs() < 1e-10, "c = {c}: {} vs {j}", m.flux());
             for (g, &x) in m.gap_distribution(40).iter().enumerate() {
                 let e = two_cluster::gap(c, p, g as u64).unwrap();
                 assert!(
-                    (x - e).abs() < 1e-9,
+                    (x - e).abs() < 1e-10,
                     "c = {c}, p = {p}, gap {g}: {x} vs {e}"
                 );
             }
@@ -457,7 +593,7 @@ mod tests {
             for (k, &x) in m.jam_distance_distribution(40).iter().enumerate() {
                 let e = d.probability(k as u64);
                 assert!(
-                    (x - e).abs() < 1e-9,
+                    (x - e).abs() < 1e-10,
                     "c = {c}, p = {p}, k = {k}: {x} vs {e}"
                 );
             }

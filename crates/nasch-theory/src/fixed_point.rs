@@ -9,9 +9,8 @@
 //! mixed point only as far as every entry stays non-negative, which keeps the constraints; if
 //! the residual grows, the history is dropped and the step is a plain one.
 
-/// Negative entries of the mixed point below this fraction of the largest entry are clipped
-/// rather than limiting the step.
-const NEGLIGIBLE: f64 = 1e-15;
+/// The smallest fraction of an entry of `G(x)` the mixed point keeps.
+const FLOOR: f64 = 0.01;
 
 /// Evaluations without halving the best residual after which a solve is stalled.
 const STALL: u64 = 1000;
@@ -60,6 +59,7 @@ pub fn solve(
     x: &mut Vec<f64>,
     settings: Anderson,
     mut map: impl FnMut(&[f64], &mut [f64]),
+    mut project: impl FnMut(&mut [f64]),
 ) -> Result<Outcome, Outcome> {
     let len = x.len();
     let depth = settings.depth.max(1);
@@ -144,23 +144,109 @@ pub fn solve(
         f_prev.clone_from(&f);
         g_prev.clone_from(&g);
         let gamma = least_squares(&mut gram, &df, &f);
-        // The mixed point G(x) − Σ γ_j ΔG_j, approached from G(x) only as far as every entry
-        // stays non-negative: an affine combination of two points that keep the map's linear
-        // constraints keeps them too (clipping at zero would not).
+        // The mixed point G(x) − Σ γ_j ΔG_j, no entry below a fraction of G(x)'s, and the
+        // constraints that bound broke restored by `project`. Limiting the whole step so that
+        // no entry goes negative instead stalls the mixing wherever a tail entry near zero wants
+        // to; clipping at zero empties states G(x) holds, which a map defined by conditional
+        // laws then sees as unreached (a jump the mixing cannot follow).
         for (i, xi) in x.iter_mut().enumerate() {
-            *xi = g[i] - dg.iter().zip(&gamma).map(|(d, c)| c * d[i]).sum::<f64>();
+            let mixed = g[i] - dg.iter().zip(&gamma).map(|(d, c)| c * d[i]).sum::<f64>();
+            *xi = mixed.max(FLOOR * g[i]);
         }
-        // Negative entries of rounding size (deep in a tail) are clipped: what that moves is
-        // below the tolerance.
-        let floor = -NEGLIGIBLE * g.iter().fold(0.0f64, |m, v| m.max(*v));
-        let theta = x
-            .iter()
-            .zip(&g)
-            .filter(|(m, _)| **m < floor)
-            .fold(1.0f64, |t, (m, gi)| t.min(gi / (gi - m)));
-        for (xi, gi) in x.iter_mut().zip(&g) {
-            *xi = (gi + theta * (*xi - gi)).max(0.0);
+        project(x);
+    }
+}
+
+/// A Markov chain on states `0..n` whose transitions move a state by at most `band` places
+/// (a vehicle's (gap, speed) chain, the gap changing by at most `vmax` per step), with its
+/// stationary vector computed exactly, not by iteration: a diffusive gap tail that iteration
+/// relaxes over thousands of steps costs one elimination here.
+#[derive(Clone, Debug)]
+pub struct BandedChain {
+    n: usize,
+    band: usize,
+    /// Row `i`, column `j` at `i · (2 band + 1) + j + band − i`.
+    weights: Vec<f64>,
+}
+
+impl BandedChain {
+    /// The chain on `n` states with no transitions yet.
+    pub fn new(n: usize, band: usize) -> BandedChain {
+        BandedChain {
+            n,
+            band,
+            weights: vec![0.0; n * (2 * band + 1)],
         }
+    }
+
+    fn at(&self, i: usize, j: usize) -> usize {
+        i * (2 * self.band + 1) + j + self.band - i
+    }
+
+    /// Adds `w` to the rate from `from` to `to` (`|to − from| ≤ band`); rows need not be
+    /// normalised, only their proportions matter.
+    pub fn add(&mut self, from: usize, to: usize, w: f64) {
+        debug_assert!(from.abs_diff(to) <= self.band);
+        let k = self.at(from, to);
+        self.weights[k] += w;
+    }
+
+    /// The stationary distribution by state reduction (Grassmann, Taksar & Heyman, Oper. Res.
+    /// 33, 1107 (1985)): states are eliminated from the last down, each one's weight spread over
+    /// the paths through it. Only sums of non-negative numbers appear, so it is accurate to
+    /// rounding however slowly the chain mixes, and the band does not fill. A state from which
+    /// the chain cannot come back below it (a trap of a truncated chain) gets weight 0: the
+    /// vector is the stationary law of the class of state 0. `None` for an empty chain.
+    pub fn stationary(&self) -> Option<Vec<f64>> {
+        let (n, b) = (self.n, self.band);
+        if n == 0 {
+            return None;
+        }
+        let mut a = self.weights.clone();
+        // A row's weights are its transition probabilities once normalised (state reduction on
+        // raw weights would give the continuous-time chain with those rates instead).
+        for row in a.chunks_mut(2 * b + 1) {
+            let total: f64 = row.iter().sum();
+            if total > 0.0 {
+                row.iter_mut().for_each(|w| *w /= total);
+            }
+        }
+        let mut out_below = vec![0.0; n];
+        for k in (1..n).rev() {
+            let lo = k.saturating_sub(b);
+            let s: f64 = (lo..k).map(|j| a[self.at(k, j)]).sum();
+            out_below[k] = s;
+            if s <= 0.0 {
+                // k leads nowhere below: it and what it leads to are not reached from state 0
+                // and back, and get no weight.
+                continue;
+            }
+            for i in lo..k {
+                let into = a[self.at(i, k)];
+                if into == 0.0 {
+                    continue;
+                }
+                let f = into / s;
+                for j in lo..k {
+                    let kj = a[self.at(k, j)];
+                    if kj != 0.0 {
+                        let ij = self.at(i, j);
+                        a[ij] += f * kj;
+                    }
+                }
+            }
+        }
+        let mut pi = vec![0.0; n];
+        pi[0] = 1.0;
+        for k in 1..n {
+            if out_below[k] > 0.0 {
+                let lo = k.saturating_sub(b);
+                pi[k] = (lo..k).map(|i| pi[i] * a[self.at(i, k)]).sum::<f64>() / out_below[k];
+            }
+        }
+        let total: f64 = pi.iter().sum();
+        pi.iter_mut().for_each(|x| *x /= total);
+        Some(pi)
     }
 }
 
@@ -211,6 +297,64 @@ fn least_squares(gram: &mut [Vec<f64>], df: &[Vec<f64>], f: &[f64]) -> Vec<f64> 
 mod tests {
     use super::*;
 
+    /// A birth–death chain on 2000 states with up/down rates 0.3/0.31 (it mixes over ~10^7
+    /// steps): its stationary law is geometric, `π_i ∝ (0.3/0.31)^i`, to rounding.
+    #[test]
+    fn banded_chain_stationary_is_exact_however_slow_the_chain() {
+        let (n, up, down) = (2000, 0.3, 0.31);
+        let mut chain = BandedChain::new(n, 1);
+        for i in 0..n {
+            // Reflecting ends: a move off the chain stays put.
+            chain.add(i, (i + 1).min(n - 1), up);
+            chain.add(i, i.saturating_sub(1), down);
+            chain.add(i, i, 1.0 - up - down);
+        }
+        let pi = chain.stationary().unwrap();
+        let r: f64 = up / down;
+        let z: f64 = (1.0 - r.powi(n as i32)) / (1.0 - r);
+        for (i, &x) in pi.iter().enumerate() {
+            let e = r.powi(i as i32) / z;
+            assert!((x - e).abs() <= 1e-12 * e, "state {i}: {x} vs {e}");
+        }
+    }
+
+    /// A chain with jumps of up to 3 places and random rates: its stationary vector is left
+    /// unchanged by one step; a state that leads nowhere below gets no weight.
+    #[test]
+    fn banded_chain_stationary_is_stationary() {
+        let (n, band) = (300, 3);
+        let mut chain = BandedChain::new(n, band);
+        let mut rates = vec![vec![0.0; n]; n];
+        let mut seed = 12345u64;
+        for i in 0..n {
+            for j in i.saturating_sub(band)..(i + band + 1).min(n) {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let w = (seed >> 11) as f64 / (1u64 << 53) as f64;
+                chain.add(i, j, w);
+                rates[i][j] = w;
+            }
+        }
+        let pi = chain.stationary().unwrap();
+        for j in 0..n {
+            let inflow: f64 = (0..n)
+                .map(|i| pi[i] * rates[i][j] / rates[i].iter().sum::<f64>())
+                .sum();
+            assert!(
+                (inflow - pi[j]).abs() < 1e-14,
+                "state {j}: {inflow} vs {}",
+                pi[j]
+            );
+        }
+        // State 2 is entered from 1 and leads only to itself.
+        let mut trap = BandedChain::new(3, 1);
+        trap.add(0, 0, 1.0);
+        trap.add(1, 2, 1.0);
+        trap.add(2, 2, 1.0);
+        assert_eq!(trap.stationary().unwrap(), vec![1.0, 0.0, 0.0]);
+    }
+
     /// A slowly mixing linear chain (a lazy random walk on 40 states with a drift back to 0):
     /// plain iteration needs thousands of steps, the mixing far fewer, to the same point. (On
     /// 200 states the mixing of depth 8 stalls near 1e-8: a diffusive tail that long needs a
@@ -244,7 +388,7 @@ mod tests {
             }
         }
         let mut mixed = start;
-        let out = solve(&mut mixed, Anderson::default(), map).unwrap();
+        let out = solve(&mut mixed, Anderson::default(), map, |_| {}).unwrap();
         assert!(out.iterations * 20 < steps, "{} vs {steps}", out.iterations);
         for (a, b) in mixed.iter().zip(&plain) {
             // A residual of 1e-14 on a chain this slow leaves errors up to ~1e-10.
