@@ -103,3 +103,122 @@ pub fn markdown(rows: &[Row]) -> String {
     }
     t
 }
+
+/// `P(0)` is compared where the Monte Carlo's is at least this: below it a relative error
+/// measures the noise of a few zero gaps, not the theory.
+pub const GAP_ZERO_FLOOR: f64 = 0.01;
+
+/// A sweep theory line against the Monte Carlo grid over the densities both have.
+pub struct LineRow {
+    pub panel: String,
+    pub label: String,
+    pub vmax: u32,
+    pub p: Option<f64>,
+    /// `(density, relative flux error, relative P(0) error where the Monte Carlo's is at least
+    /// [`GAP_ZERO_FLOOR`], gap TV)` per shared density.
+    pub points: Vec<(f64, f64, Option<f64>, Option<Estimate>)>,
+    /// Against the naive COMF line of the same `(vmax, p)`, at the densities both have: how
+    /// many points have the smaller flux error, the smaller TV, and of how many.
+    pub beats_comf: Option<(usize, usize, usize)>,
+}
+
+/// The per-density errors of every theory line of a sweep.
+pub fn line_rows(panel: &str, sw: &crate::sweep::SweepResult) -> Vec<LineRow> {
+    let errors = |l: &crate::sweep::TheoryLine| {
+        l.points
+            .iter()
+            .filter_map(|pt| {
+                let mc = l.mc_at(sw, pt.density)?;
+                let zero = (mc.gap_zero.mean >= GAP_ZERO_FLOOR)
+                    .then(|| pt.gap_zero / mc.gap_zero.mean - 1.0);
+                Some((pt.density, pt.flux / mc.flux.mean - 1.0, zero, pt.tv))
+            })
+            .collect::<Vec<_>>()
+    };
+    sw.lines
+        .iter()
+        .map(|l| {
+            let points = errors(l);
+            let naive = sw.lines.iter().find(|m| {
+                m.theory == crate::config::TheoryName::Comf
+                    && l.theory != crate::config::TheoryName::Comf
+                    && (m.kind, m.vmax, m.p) == (l.kind, l.vmax, l.p)
+            });
+            let beats_comf = naive.map(|m| {
+                let theirs = errors(m);
+                let (mut flux, mut tv, mut both) = (0, 0, 0);
+                for a in &points {
+                    let Some(b) = theirs.iter().find(|b| b.0 == a.0) else {
+                        continue;
+                    };
+                    both += 1;
+                    flux += usize::from(a.1.abs() < b.1.abs());
+                    if let (Some(x), Some(y)) = (a.3, b.3) {
+                        tv += usize::from(x.mean < y.mean);
+                    }
+                }
+                (flux, tv, both)
+            });
+            LineRow {
+                panel: panel.to_string(),
+                label: crate::config::theory_label(l.theory, l.n),
+                vmax: l.vmax,
+                p: l.p,
+                points,
+                beats_comf,
+            }
+        })
+        .collect()
+}
+
+/// The sweep lines as a Markdown table: each line's largest errors and where they are.
+pub fn lines_markdown(rows: &[LineRow]) -> String {
+    let mut t = String::from(
+        "| panel | theory | vmax | p | densities | flux error, largest | flux error, mean | \
+         P(0) error, largest | gap TV, largest | beats naive COMF (flux / TV) |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let largest = |xs: Vec<(f64, f64)>| {
+        xs.into_iter()
+            .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+    };
+    for r in rows {
+        let Some(first) = r.points.first() else {
+            continue;
+        };
+        let last = r.points.last().unwrap_or(first);
+        let flux = largest(r.points.iter().map(|x| (x.0, x.1)).collect());
+        let mean = r.points.iter().map(|x| x.1.abs()).sum::<f64>() / r.points.len() as f64;
+        let zero = largest(r.points.iter().filter_map(|x| Some((x.0, x.2?))).collect());
+        let tv = r
+            .points
+            .iter()
+            .filter_map(|x| Some((x.0, x.3?)))
+            .max_by(|a, b| a.1.mean.total_cmp(&b.1.mean));
+        let pct = |v: Option<(f64, f64)>| {
+            v.map_or("—".into(), |(c, e)| {
+                format!("{:+.1} % (c = {c})", 100.0 * e)
+            })
+        };
+        t += &format!(
+            "| {} | {} | {} | {} | {} … {} ({}) | {} | {:.1} % | {} | {} | {} |\n",
+            r.panel,
+            r.label,
+            r.vmax,
+            r.p.map_or("—".into(), |p| p.to_string()),
+            first.0,
+            last.0,
+            r.points.len(),
+            pct(flux),
+            100.0 * mean,
+            pct(zero),
+            tv.map_or("—".into(), |(c, e)| format!(
+                "{:.3} ± {:.3} (c = {c})",
+                e.mean, e.stderr
+            )),
+            r.beats_comf
+                .map_or("—".into(), |(f, v, n)| format!("{f} / {v} of {n}")),
+        );
+    }
+    t
+}

@@ -389,6 +389,20 @@ fn theory_line_json(l: &crate::sweep::TheoryLine, sw: &crate::sweep::SweepResult
         .collect();
     let worst = shared.iter().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
     let mean_abs = shared.iter().map(|x| x.1.abs()).sum::<f64>() / shared.len().max(1) as f64;
+    let zero = l
+        .points
+        .iter()
+        .filter_map(|pt| {
+            let mc = l.mc_at(sw, pt.density)?;
+            (mc.gap_zero.mean >= crate::accuracy::GAP_ZERO_FLOOR)
+                .then(|| (pt.density, pt.gap_zero / mc.gap_zero.mean - 1.0))
+        })
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
+    let tv = l
+        .points
+        .iter()
+        .filter_map(|pt| Some((pt.density, pt.tv?)))
+        .max_by(|a, b| a.1.mean.total_cmp(&b.1.mean));
     json!({
         "label": l.label(),
         "source": l.theory.as_str(),
@@ -401,6 +415,8 @@ fn theory_line_json(l: &crate::sweep::TheoryLine, sw: &crate::sweep::SweepResult
         "densities_shared_with_mc": shared.len(),
         "mean_abs_relative_flux_error": (!shared.is_empty()).then_some(mean_abs),
         "largest_relative_flux_error": worst.map(|w| json!({"c": w.0, "error": w.1})),
+        "largest_relative_gap_zero_error": zero.map(|w| json!({"c": w.0, "error": w.1, "where": "Monte Carlo P(0) >= 0.01"})),
+        "largest_gap_tv": tv.map(|w| json!({"c": w.0, "tv": estimate(&w.1)})),
     })
 }
 

@@ -390,7 +390,7 @@ impl Comf2 {
                 let plain = Anderson {
                     tolerance: 1e-13,
                     max_iterations: 10_000,
-                    ..settings
+                    depth: 16,
                 };
                 let o = fixed_point::solve(&mut pi, plain, |x, out| layout.update(x, out), pin);
                 iterations += o.map_or_else(|o| o.iterations, |o| o.iterations);

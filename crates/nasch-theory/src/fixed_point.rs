@@ -64,6 +64,7 @@ pub fn solve(
     let len = x.len();
     let depth = settings.depth.max(1);
     let mut g = vec![0.0; len];
+    let mut f = vec![0.0; len];
     // Differences of successive residuals f = G(x) − x and of successive G(x).
     let mut df: Vec<Vec<f64>> = Vec::with_capacity(depth);
     let mut dg: Vec<Vec<f64>> = Vec::with_capacity(depth);
@@ -79,7 +80,9 @@ pub fn solve(
     loop {
         map(x, &mut g);
         iterations += 1;
-        let f: Vec<f64> = g.iter().zip(x.iter()).map(|(a, b)| a - b).collect();
+        f.iter_mut()
+            .zip(g.iter().zip(x.iter()))
+            .for_each(|(r, (a, b))| *r = a - b);
         let residual = f.iter().fold(0.0f64, |m, r| m.max(r.abs()));
         if residual < settings.tolerance {
             std::mem::swap(x, &mut g);
@@ -122,15 +125,23 @@ pub fn solve(
             best_x.clone_from(x);
         }
         if !f_prev.is_empty() {
-            if df.len() == depth {
-                df.remove(0);
-                dg.remove(0);
+            // The oldest columns' storage is reused for the new ones.
+            let (mut column, mut gcol) = if df.len() == depth {
                 gram.remove(0);
                 gram.iter_mut().for_each(|row| {
                     row.remove(0);
                 });
-            }
-            let column: Vec<f64> = f.iter().zip(&f_prev).map(|(a, b)| a - b).collect();
+                (df.remove(0), dg.remove(0))
+            } else {
+                (vec![0.0; len], vec![0.0; len])
+            };
+            column
+                .iter_mut()
+                .zip(f.iter().zip(&f_prev))
+                .for_each(|(c, (a, b))| *c = a - b);
+            gcol.iter_mut()
+                .zip(g.iter().zip(&g_prev))
+                .for_each(|(c, (a, b))| *c = a - b);
             let products: Vec<f64> = df.iter().map(|d| dot(d, &column)).collect();
             for (row, &pr) in gram.iter_mut().zip(&products) {
                 row.push(pr);
@@ -139,7 +150,7 @@ pub fn solve(
             last.push(dot(&column, &column));
             gram.push(last);
             df.push(column);
-            dg.push(g.iter().zip(&g_prev).map(|(a, b)| a - b).collect());
+            dg.push(gcol);
         }
         f_prev.clone_from(&f);
         g_prev.clone_from(&g);
@@ -149,10 +160,13 @@ pub fn solve(
         // no entry goes negative instead stalls the mixing wherever a tail entry near zero wants
         // to; clipping at zero empties states G(x) holds, which a map defined by conditional
         // laws then sees as unreached (a jump the mixing cannot follow).
-        for (i, xi) in x.iter_mut().enumerate() {
-            let mixed = g[i] - dg.iter().zip(&gamma).map(|(d, c)| c * d[i]).sum::<f64>();
-            *xi = mixed.max(FLOOR * g[i]);
+        x.copy_from_slice(&g);
+        for (d, c) in dg.iter().zip(&gamma) {
+            x.iter_mut().zip(d).for_each(|(xi, di)| *xi -= c * di);
         }
+        x.iter_mut()
+            .zip(&g)
+            .for_each(|(xi, gi)| *xi = xi.max(FLOOR * gi));
         project(x);
     }
 }
@@ -388,7 +402,12 @@ mod tests {
             }
         }
         let mut mixed = start;
-        let out = solve(&mut mixed, Anderson::default(), map, |_| {}).unwrap();
+        // The bound on the mixed point can break the total, which the projection restores.
+        let normalise = |x: &mut [f64]| {
+            let total: f64 = x.iter().sum();
+            x.iter_mut().for_each(|v| *v /= total);
+        };
+        let out = solve(&mut mixed, Anderson::default(), map, normalise).unwrap();
         assert!(out.iterations * 20 < steps, "{} vs {steps}", out.iterations);
         for (a, b) in mixed.iter().zip(&plain) {
             // A residual of 1e-14 on a chain this slow leaves errors up to ~1e-10.
