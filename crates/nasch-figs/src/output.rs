@@ -403,6 +403,7 @@ fn theory_line_json(l: &crate::sweep::TheoryLine, sw: &crate::sweep::SweepResult
         .iter()
         .filter_map(|pt| Some((pt.density, pt.tv?)))
         .max_by(|a, b| a.1.mean.total_cmp(&b.1.mean));
+    let agreement = l.regime_agreement(sw);
     json!({
         "label": l.label(),
         "source": l.theory.as_str(),
@@ -417,6 +418,9 @@ fn theory_line_json(l: &crate::sweep::TheoryLine, sw: &crate::sweep::SweepResult
         "largest_relative_flux_error": worst.map(|w| json!({"c": w.0, "error": w.1})),
         "largest_relative_gap_zero_error": zero.map(|w| json!({"c": w.0, "error": w.1, "where": "Monte Carlo P(0) >= 0.01"})),
         "largest_gap_tv": tv.map(|w| json!({"c": w.0, "tv": estimate(&w.1)})),
+        "jammed_and_free_densities": l.regime_densities(crate::config::Regime::JammedAndFree),
+        "two_peaks_off_zero_densities": l.regime_densities(crate::config::Regime::TwoPeaksOffZero),
+        "regime_as_monte_carlo": json!({"same": agreement.0, "of": agreement.1}),
     })
 }
 

@@ -141,6 +141,13 @@ pub struct TheoryPoint {
     pub peaks: Vec<u64>,
 }
 
+impl TheoryPoint {
+    /// What the theory's local maxima say (the regime rule of the Monte Carlo points).
+    pub fn regime(&self) -> Regime {
+        crate::checks::claims::regime(&self.peaks)
+    }
+}
+
 impl TheoryLine {
     /// The legend's name for the line ("4-cluster, vmax = 2, p = 0.5").
     pub fn label(&self) -> String {
@@ -149,6 +156,26 @@ impl TheoryLine {
             Some(p) => format!("{name}, vmax = {}, p = {p}", self.vmax),
             None => format!("{name}, vmax = {}", self.vmax),
         }
+    }
+
+    /// The densities of the line's points in `regime`, increasing.
+    pub fn regime_densities(&self, regime: Regime) -> Vec<f64> {
+        self.points
+            .iter()
+            .filter(|pt| pt.regime() == regime)
+            .map(|pt| pt.density)
+            .collect()
+    }
+
+    /// At how many of the densities it shares with the grid the line's regime is the Monte
+    /// Carlo's, and how many it shares.
+    pub fn regime_agreement(&self, sw: &SweepResult) -> (usize, usize) {
+        let shared: Vec<bool> = self
+            .points
+            .iter()
+            .filter_map(|pt| Some(self.mc_at(sw, pt.density)?.regime() == pt.regime()))
+            .collect();
+        (shared.iter().filter(|&&same| same).count(), shared.len())
     }
 
     /// The Monte Carlo point of `sw` at this line's model and density, if the grid has one.

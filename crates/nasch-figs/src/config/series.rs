@@ -24,12 +24,7 @@ pub(super) fn all(
                  into another config",
             ));
         }
-        let plot = raw
-            .figure
-            .plot
-            .as_ref()
-            .map_or(super::SweepPlot::FundamentalDiagram, |p| *p.get_ref());
-        let (points, grids) = super::sweep::grid(src, sweep.as_slice(), defaults, plot)?;
+        let (points, grids) = super::sweep::grid(src, sweep.as_slice(), defaults)?;
         let items: Vec<(String, &Spanned<RawSeries>)> =
             points.iter().map(|(n, s)| (n.clone(), s)).collect();
         return Ok((build(src, raw, defaults, &items)?, grids));

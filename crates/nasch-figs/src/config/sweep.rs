@@ -117,7 +117,6 @@ pub(super) fn grid(
     src: &Source,
     tables: &[RawSweep],
     defaults: &Defaults,
-    plot: SweepPlot,
 ) -> Result<(Vec<NamedSeries>, Vec<Grid>), ConfigError> {
     if tables.is_empty() {
         return Err(src.error(None, "sweep", "[[sweep]] has no tables: give at least one"));
@@ -185,8 +184,7 @@ pub(super) fn grid(
     for (i, ((t, g), axes)) in tables.iter().zip(grids.iter_mut()).zip(&axes).enumerate() {
         for (j, line) in t.theory.iter().enumerate() {
             let name = format!("sweep[{i}].theory[{j}]");
-            let (series, resolved) =
-                theory_line(src, &name, t, axes, line.get_ref(), defaults, plot)?;
+            let (series, resolved) = theory_line(src, &name, t, axes, line.get_ref(), defaults)?;
             if out.len() + series.len() > MAX_GRID_POINTS {
                 return Err(src.at(
                     line,
@@ -240,18 +238,9 @@ fn theory_line(
     (vmax, p, table_density): &Axes,
     line: &RawSweepTheory,
     defaults: &Defaults,
-    plot: SweepPlot,
 ) -> Result<(Vec<Spanned<RawSeries>>, GridTheory), ConfigError> {
     let source = *line.source.get_ref();
     let field = |k: &str| format!("{name}.{k}");
-    if plot != SweepPlot::FundamentalDiagram {
-        return Err(src.at(
-            &line.source,
-            field("source"),
-            "theory lines are drawn on the fundamental diagram (figure.plot = \
-             \"fundamental_diagram\"); a coexistence map has none",
-        ));
-    }
     let why = match source {
         SourceName::Comf | SourceName::Comf2 | SourceName::NCluster => None,
         SourceName::Mc => Some(

@@ -6,7 +6,7 @@
 use super::{draw_theory, err, legend_position, marker_strokes, Figure, COLORS};
 use crate::config::{Marker, ModelKind, Regime, SweepPlot};
 use crate::runner::PanelResult;
-use crate::sweep::{Curve, SweepResult};
+use crate::sweep::{Curve, SweepResult, TheoryLine};
 use crate::Error;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -171,6 +171,8 @@ impl SweepFigure<'_> {
         vmaxes.dedup();
         vmaxes.sort_unstable();
         vmaxes.dedup();
+        // One legend entry per theory and vmax, however many p-rows it frames.
+        let mut framed: Vec<String> = Vec::new();
         for (k, &vmax) in vmaxes.iter().enumerate() {
             let color = COLORS[(k + 1) % COLORS.len()];
             let curves: Vec<&Curve> = sw.curves.iter().filter(|c| c.vmax == vmax).collect();
@@ -202,6 +204,29 @@ impl SweepFigure<'_> {
                         Regime::TwoPeaksOffZero.label()
                     ))
                     .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], outline));
+            }
+            // Where a theory's gap distribution has a jammed and a free peak: a black frame
+            // around each run of such densities in the band, over the Monte Carlo's cells.
+            for line in sw.lines.iter().filter(|l| l.vmax == vmax) {
+                let runs = theory_runs(line, bottom, band);
+                if runs.is_empty() {
+                    continue;
+                }
+                let frame = BLACK.stroke_width(1);
+                let label = format!(
+                    "vmax = {vmax}: {}, {}",
+                    crate::config::theory_label(line.theory, line.n),
+                    Regime::JammedAndFree.label()
+                );
+                let series = chart
+                    .draw_series(runs.into_iter().map(|c| Rectangle::new(c, frame)))
+                    .map_err(err("theory cells"))?;
+                if !framed.contains(&label) {
+                    series
+                        .label(label.clone())
+                        .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], frame));
+                    framed.push(label);
+                }
             }
             let cm: Vec<(f64, f64, f64)> = curves
                 .iter()
@@ -263,6 +288,31 @@ fn regime_cells(
                     ])
                 })
                 .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// The theory line's runs of consecutive densities (by its own step) where it has a jammed and
+/// a free peak, each as one rectangle in the band `bottom … bottom + band` of its p-row.
+fn theory_runs(line: &TheoryLine, bottom: f64, band: f64) -> Vec<[(f64, f64); 2]> {
+    let Some(p) = line.p else {
+        return Vec::new();
+    };
+    let dc = step(line.points.iter().map(|pt| pt.density).collect(), 0.01);
+    let inside: Vec<f64> = line.regime_densities(Regime::JammedAndFree);
+    let mut runs: Vec<(f64, f64)> = Vec::new();
+    for c in inside {
+        match runs.last_mut() {
+            Some(run) if c - run.1 < 1.5 * dc => run.1 = c,
+            _ => runs.push((c, c)),
+        }
+    }
+    runs.into_iter()
+        .map(|(a, b)| {
+            [
+                (a - dc / 2.0, p + bottom),
+                (b + dc / 2.0, p + bottom + band),
+            ]
         })
         .collect()
 }
