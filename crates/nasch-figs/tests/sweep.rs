@@ -320,6 +320,8 @@ fn bad_theory_lines_are_config_errors_naming_line_and_field() {
     }
     let map = panel(&format!("{grid}theory = [{{ source = \"comf\" }}]\n"));
     assert!(map.is_ok());
+    // A coexistence map takes theory entries too (drawn as frames where the theory has a
+    // jammed and a free peak): one theory series per grid point.
     let coexistence = Panel::from_toml(
         Path::new("sweep.toml"),
         &format!(
@@ -327,12 +329,10 @@ fn bad_theory_lines_are_config_errors_naming_line_and_field() {
             HEAD.replace("x_max = 40", "x_max = 40\nplot = \"coexistence\"")
         ),
     )
-    .unwrap_err()
-    .to_string();
-    assert!(
-        coexistence.contains("sweep[0].theory[0].source") && coexistence.contains("fundamental"),
-        "{coexistence}"
-    );
+    .unwrap();
+    let theory = coexistence.series.iter().filter(|s| !s.is_mc()).count();
+    let mc = coexistence.series.iter().filter(|s| s.is_mc()).count();
+    assert_eq!(theory, mc, "one theory point per grid point");
 }
 
 #[test]
@@ -394,4 +394,46 @@ fn theory_lines_are_written_beside_the_grid_and_claims_ignore_them() {
     let lines = json["theory_lines"].as_array().unwrap();
     assert_eq!(lines[0]["densities_shared_with_mc"], 3);
     assert_eq!(lines[1]["points"], 1);
+}
+
+/// The theory-lines table's numbers: per shared density the relative flux and P(0) errors and
+/// the gap TV to the grid point, and the count of densities where the line beats the naive
+/// COMF. Each is recomputed here from the grid points and theory points it is made of.
+#[test]
+fn theory_line_errors_are_those_of_their_points() {
+    let body = "[[sweep]]\nvmax = 2\ndensity = [0.2, 0.3]\n\
+                theory = [{ source = \"comf\" }, { source = \"comf2\" }]\n";
+    let p = panel(body).unwrap();
+    let r = run_panel(&p, false).unwrap();
+    let sw = nasch_figs::sweep::analyse(&r).unwrap();
+    let rows = nasch_figs::accuracy::line_rows("t", &sw);
+    assert_eq!(rows.len(), 2);
+    let (naive, pair) = (&rows[0], &rows[1]);
+    assert_eq!(naive.beats_comf, None, "COMF is not compared with itself");
+    let mut flux_wins = 0;
+    let mut tv_wins = 0;
+    for (k, mc) in sw.points.iter().enumerate() {
+        let (a, b) = (&sw.lines[0].points[k], &sw.lines[1].points[k]);
+        let row = pair.points[k];
+        assert_eq!(row.0, mc.density);
+        assert_eq!(row.1, b.flux / mc.flux.mean - 1.0);
+        assert_eq!(
+            row.2,
+            Some(b.gap_zero / mc.gap_zero.mean - 1.0),
+            "P(0) >= 0.01 here"
+        );
+        let tv = row.3.unwrap();
+        assert!(tv.mean > 0.0 && tv.mean < 0.1, "{tv:?}");
+        flux_wins +=
+            usize::from((b.flux / mc.flux.mean - 1.0).abs() < (a.flux / mc.flux.mean - 1.0).abs());
+        tv_wins += usize::from(b.tv.unwrap().mean < a.tv.unwrap().mean);
+    }
+    assert_eq!(pair.beats_comf, Some((flux_wins, tv_wins, 2)));
+    // At vmax = 2, p = 0.5, c = 0.2 and 0.3 the pair theory is the closer one in TV.
+    assert_eq!(tv_wins, 2);
+    let table = nasch_figs::accuracy::lines_markdown(&rows);
+    assert!(
+        table.contains("| t | pair COMF | 2 | 0.5 | 0.2 … 0.3 (2) |"),
+        "{table}"
+    );
 }

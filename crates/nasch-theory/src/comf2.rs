@@ -16,20 +16,20 @@
 //! the naive COMF drops, that a vehicle close behind another mostly follows a slow one.
 //!
 //! Successive vehicles form a Markov chain (vehicle → its leader's capped state → its full state
-//! by the closure), whose first passages give the distance between jams. The fixed point is
-//! found by Anderson mixing ([`crate::fixed_point`]).
+//! by the closure), whose first passages give the distance between jams.
 //!
-//! Accuracy (flux against the Monte Carlo of the README's accuracy table, `p = 0.5`): vmax = 2
-//! −0.5 %, +0.2 %, +0.4 % at `c = 0.1, 0.2, 0.5` (naive COMF +0.1 %, +6.9 %, +1.7 %); vmax = 5
-//! −2.2 %, −1.4 % at `c = 0.1, 0.2` (naive +38 %, +10 %).
-//!
-//! **Solver limits** (`cargo run --release -p nasch-theory --example comf2 -- VMAX P C...`):
-//! at `p = 0.5` and `c ≥ 0.1` it converges to 1e-13 in 0.01–0.4 s (vmax = 2) and 0.2–2.5 s
-//! (vmax = 5). Below `c ≈ 0.1` the gap tail relaxes over thousands of evaluations (vmax = 2,
-//! `c = 0.06`: 2.5 s; vmax = 5, `c = 0.06`: 18–30 s or no convergence); at `p = 0.9` the map
-//! has a slowly decaying mode near the fixed point and the residual stalls at 1e-12 – 1e-10,
-//! where the clipping of the mixing's negative entries moves the density by up to 3e-5. Such
-//! solves are refused (a density check to 1e-8), not shown.
+//! **Solver.** Plain iteration of the update relaxes the gap tail of a dilute road like a random
+//! walk over hundreds of sites. The solver iterates a preconditioned update instead (the
+//! follower's marginal replaced by the exact stationary vector of its chain, computed by state
+//! reduction, [`crate::fixed_point::BandedChain`]), mixed by Anderson acceleration
+//! ([`crate::fixed_point`]) with the mean gap pinned between steps, and accepts a point on the
+//! plain update's residual (below 1e-9, mostly 1e-13 – 1e-12). Where the preconditioned mixing
+//! stalls (p = 0.9, vmax ≥ 3, c around 0.3 – 0.5) the plain one takes over. Cost per density
+//! (`cargo run --release -p nasch-theory --example comf2 -- VMAX P C...`, 2-core machine):
+//! vmax = 2, p = 0.5: 0.002 – 0.05 s from c = 0.06 (0.2 s at 0.02); p = 0.9: 0.01 – 0.8 s (2.6 s
+//! at 0.02; refused at 0.01). vmax = 3, p = 0.5: 0.004 – 0.2 s; p = 0.9: 0.2 – 4 s. vmax = 5,
+//! p = 0.5: 0.02 – 1.5 s; p = 0.25: 0.04 – 1.5 s; p = 0.9: 0.15 – 6 s above c = 0.35, 6 – 74 s
+//! below. A point that does not converge is refused, not shown.
 
 use crate::comf::outcomes as moves;
 use crate::error::{check_density, check_p};
@@ -306,7 +306,7 @@ fn pin_mean_gap(x: &mut [f64], row: usize, mean: f64) {
     let mut lambda = 0.0f64;
     for _ in 0..50 {
         let (_, m, var) = moments(lambda);
-        if !(var > 0.0) {
+        if var.is_nan() || var <= 0.0 {
             break;
         }
         let step = ((mean - m) / var).clamp(-0.5, 0.5);
@@ -384,7 +384,7 @@ impl Comf2 {
             );
             iterations += o.map_or_else(|o| o.iterations, |o| o.iterations);
             residual = layout.residual(&pi);
-            if !(residual < ACCEPTED) {
+            if residual.is_nan() || residual >= ACCEPTED {
                 // At p = 0.9 and high density (vmax >= 3) the preconditioned mixing stalls near
                 // 1e-8 where the plain one, slower, goes on: it takes over from the best point.
                 let plain = Anderson {
@@ -396,7 +396,7 @@ impl Comf2 {
                 iterations += o.map_or_else(|o| o.iterations, |o| o.iterations);
                 residual = layout.residual(&pi);
             }
-            if !(residual < ACCEPTED) {
+            if residual.is_nan() || residual >= ACCEPTED {
                 return Err(domain(
                     "c",
                     c,

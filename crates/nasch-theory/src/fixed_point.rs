@@ -4,10 +4,13 @@
 //! long gap tail diffusively (thousands of steps at low density); the mixing needs tens.
 //!
 //! The combination's weights sum to 1, so every linear constraint that `G` keeps (total mass,
-//! mean gap, the consistency of a pair measure's two marginals) is kept by the mixed iterate
-//! too. Where the mixing would push an entry below zero, the step goes from `G(x)` towards the
-//! mixed point only as far as every entry stays non-negative, which keeps the constraints; if
-//! the residual grows, the history is dropped and the step is a plain one.
+//! mean gap) is kept by the mixed point too, until positivity is imposed: no entry of the mixed
+//! point falls below a fraction of `G(x)`'s, and a caller's projection restores what that
+//! broke (the mean gap, by an exponential tilt in `comf2`).
+//!
+//! [`BandedChain`] is the other half: the exact stationary vector of a chain whose states move
+//! by a bounded amount (a vehicle's gap changes by at most `vmax` per step), by state
+//! reduction, for preconditioners that replace the diffusive part of `G` by its exact answer.
 
 /// The smallest fraction of an entry of `G(x)` the mixed point keeps.
 const FLOOR: f64 = 0.01;
@@ -51,9 +54,10 @@ impl Default for Anderson {
     }
 }
 
-/// Iterates `map(x, out)` (which writes `G(x)` into `out`) from `x` to its fixed point. On
+/// Iterates `map(x, out)` (which writes `G(x)` into `out`) from `x` to its fixed point, applying
+/// `project` to every mixed point (to restore the constraints the positivity bound broke). On
 /// success `x` holds the last `G(x)`; when the tolerance was not reached (too many evaluations,
-/// or no progress: the residual not halved in 400 evaluations) `x` holds the best point seen
+/// or no progress: the residual not halved in 1000 evaluations) `x` holds the best point seen
 /// and `Err` its residual, for the caller to accept or refuse.
 pub fn solve(
     x: &mut Vec<f64>,
@@ -340,14 +344,16 @@ mod tests {
         let mut chain = BandedChain::new(n, band);
         let mut rates = vec![vec![0.0; n]; n];
         let mut seed = 12345u64;
-        for i in 0..n {
-            for j in i.saturating_sub(band)..(i + band + 1).min(n) {
+        for (i, row) in rates.iter_mut().enumerate() {
+            let lo = i.saturating_sub(band);
+            let hi = (i + band + 1).min(n);
+            for (j, r) in row.iter_mut().enumerate().take(hi).skip(lo) {
                 seed = seed
                     .wrapping_mul(6364136223846793005)
                     .wrapping_add(1442695040888963407);
                 let w = (seed >> 11) as f64 / (1u64 << 53) as f64;
                 chain.add(i, j, w);
-                rates[i][j] = w;
+                *r = w;
             }
         }
         let pi = chain.stationary().unwrap();

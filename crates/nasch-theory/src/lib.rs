@@ -13,7 +13,7 @@
 //! | [`comf`] | car-oriented mean field: (gap, speed) of a vehicle, the vehicle ahead moving by the stationary speed distribution; any `vmax`, equal to Eq. (12) for `vmax = 1` | — |
 //! | [`comf2`] | pair car-oriented mean field: the leader's move conditioned on the leader's own state (a pair closure over successive vehicles); gaps, speeds, flux, jam distances; exact for `vmax = 1`; `source = "comf2"`; its solver's limits in its docs | — |
 //! | [`n_cluster`] | the n-cluster approximation over site states; gaps, speeds and (a first passage of its Markov measure) jam distances | — |
-//! | [`fixed_point`] | Anderson mixing for the theories' fixed points | — |
+//! | [`fixed_point`] | Anderson mixing and exact stationary vectors of banded chains, for the theories' fixed points | — |
 //! | [`time_headway`] | time headways at a fixed bond, NaSch `vmax = 1`: a chain on (gap, hops still needed) built on Eq. (12) (not in the paper) | — |
 //! | [`finite_ring`] | NaSch `vmax = 1` on a ring of `L` sites, exactly: stationary measure, gaps, jam distances, flux, jammed fraction (not in the paper) | — |
 //!
