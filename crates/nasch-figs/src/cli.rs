@@ -431,6 +431,19 @@ fn summary_line(r: &PanelResult, dir: &Path) -> String {
             100.0 * worst
         );
     }
+    let refused: Vec<&str> = r
+        .series
+        .iter()
+        .filter(|s| s.refused.is_some())
+        .map(|s| s.series.label.as_str())
+        .collect();
+    if let Some(first) = refused.first() {
+        line += &format!(
+            "\n  warning: {} theory point(s) refused, not drawn (e.g. \"{first}\"; the \
+             reasons are under refused_theory_points in the JSON)",
+            refused.len()
+        );
+    }
     line
 }
 

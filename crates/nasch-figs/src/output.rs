@@ -371,6 +371,11 @@ pub fn sweep_json(r: &PanelResult, sw: &crate::sweep::SweepResult, commit: Optio
         "car_updates": car_updates.to_string(),
         "curves": curves,
         "theory_lines": lines,
+        "refused_theory_points": r
+            .series
+            .iter()
+            .filter_map(|s| Some(json!({"series": s.series.label, "reason": s.refused.as_ref()?})))
+            .collect::<Vec<_>>(),
     });
     finish_json(doc, r, commit)
 }

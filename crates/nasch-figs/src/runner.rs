@@ -48,6 +48,9 @@ pub struct SeriesResult {
     /// A theory series' flux and jammed fraction, where the theory gives them.
     pub theory_flux: Option<f64>,
     pub theory_jammed_fraction: Option<f64>,
+    /// Why a sweep's theory point has no values (its solve did not converge there): a sweep
+    /// of hundreds of points keeps going and lists it; any other panel stops with the error.
+    pub refused: Option<String>,
 }
 
 /// A panel's data.
@@ -258,10 +261,22 @@ pub fn assemble(panel: &Panel, results: Vec<RunResult>) -> Result<PanelResult, E
                 summarise_mc(panel, s, mc, chunk)
             }
             SeriesSource::Theory(_) => {
-                let curve = curve
-                    .take()
-                    .expect("evaluated above")
-                    .map_err(|e| Error::Run(format!("series \"{}\": {e}", s.label)))?;
+                let curve = match curve.take().expect("evaluated above") {
+                    Ok(c) => c,
+                    Err(e) if panel.sweep.is_some() => {
+                        series.push(SeriesResult {
+                            series: s.clone(),
+                            points: Vec::new(),
+                            per_replica: Vec::new(),
+                            mc: None,
+                            theory_flux: None,
+                            theory_jammed_fraction: None,
+                            refused: Some(e.to_string()),
+                        });
+                        continue;
+                    }
+                    Err(e) => return Err(Error::Run(format!("series \"{}\": {e}", s.label))),
+                };
                 SeriesResult {
                     series: s.clone(),
                     points: curve
@@ -273,6 +288,7 @@ pub fn assemble(panel: &Panel, results: Vec<RunResult>) -> Result<PanelResult, E
                     mc: None,
                     theory_flux: curve.flux,
                     theory_jammed_fraction: curve.jammed_fraction,
+                    refused: None,
                 }
             }
         };
@@ -325,6 +341,7 @@ pub fn run_space_time(panel: &Panel) -> Result<PanelResult, Error> {
             mc: None,
             theory_flux: None,
             theory_jammed_fraction: None,
+            refused: None,
         })
         .collect();
     Ok(PanelResult {
@@ -386,5 +403,6 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
         }),
         theory_flux: None,
         theory_jammed_fraction: None,
+        refused: None,
     }
 }

@@ -437,3 +437,31 @@ fn theory_line_errors_are_those_of_their_points() {
         "{table}"
     );
 }
+
+/// A theory point whose solve does not converge (the pair COMF at vmax = 2, p = 0.9,
+/// c = 0.01) leaves a gap in its sweep line, listed with its reason in the JSON, instead of
+/// stopping a sweep of hundreds of points; the same series in a panel of [[series]] is a run
+/// error naming it.
+#[test]
+fn a_refused_theory_point_is_a_gap_in_its_sweep_line_and_an_error_elsewhere() {
+    let body = "[[sweep]]\nvmax = 2\np = 0.9\ndensity = [0.01, 0.05]\nsteps = 2000\n\
+                theory = [{ source = \"comf2\" }]\n";
+    let r = run_panel(&panel(body).unwrap(), false).unwrap();
+    let sw = nasch_figs::sweep::analyse(&r).unwrap();
+    assert_eq!(sw.lines.len(), 1);
+    let densities: Vec<f64> = sw.lines[0].points.iter().map(|p| p.density).collect();
+    assert_eq!(densities, vec![0.05]);
+    let csv = nasch_figs::output::sweep_csv(&r, &sw);
+    assert_eq!(csv.lines().filter(|l| l.starts_with("comf2,")).count(), 1);
+    let json: serde_json::Value =
+        serde_json::from_str(&nasch_figs::output::sweep_json(&r, &sw, None)).unwrap();
+    let refused = json["refused_theory_points"].as_array().unwrap();
+    assert_eq!(refused.len(), 1, "{refused:?}");
+    assert!(refused[0]["series"].as_str().unwrap().contains("0.01"));
+    assert!(refused[0]["reason"].as_str().unwrap().contains("converge"));
+    let single = "[[series]]\ndensity = 0.01\nsource = \"comf2\"\n";
+    let text = HEAD.replace("p = 0.5", "vmax = 2\np = 0.9") + single;
+    let p = Panel::from_toml(Path::new("s.toml"), &text).unwrap();
+    let e = run_panel(&p, false).unwrap_err().to_string();
+    assert!(e.contains("c = 0.01") && e.contains("converge"), "{e}");
+}
