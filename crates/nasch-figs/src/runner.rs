@@ -53,6 +53,21 @@ pub struct SeriesResult {
     pub refused: Option<String>,
 }
 
+impl SeriesResult {
+    /// `series` with no data (a space-time panel's series, a refused theory point).
+    fn bare(series: &Series) -> SeriesResult {
+        SeriesResult {
+            series: series.clone(),
+            points: Vec::new(),
+            per_replica: Vec::new(),
+            mc: None,
+            theory_flux: None,
+            theory_jammed_fraction: None,
+            refused: None,
+        }
+    }
+}
+
 /// A panel's data.
 #[derive(Clone, Debug)]
 pub struct PanelResult {
@@ -265,13 +280,8 @@ pub fn assemble(panel: &Panel, results: Vec<RunResult>) -> Result<PanelResult, E
                     Ok(c) => c,
                     Err(e) if panel.sweep.is_some() => {
                         series.push(SeriesResult {
-                            series: s.clone(),
-                            points: Vec::new(),
-                            per_replica: Vec::new(),
-                            mc: None,
-                            theory_flux: None,
-                            theory_jammed_fraction: None,
                             refused: Some(e.to_string()),
+                            ..SeriesResult::bare(s)
                         });
                         continue;
                     }
@@ -331,19 +341,7 @@ pub fn run_space_time(panel: &Panel) -> Result<PanelResult, Error> {
                 .map_err(|e| Error::Run(format!("series \"{}\": {e}", s.label)))
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let series = panel
-        .series
-        .iter()
-        .map(|s| SeriesResult {
-            series: s.clone(),
-            points: Vec::new(),
-            per_replica: Vec::new(),
-            mc: None,
-            theory_flux: None,
-            theory_jammed_fraction: None,
-            refused: None,
-        })
-        .collect();
+    let series = panel.series.iter().map(SeriesResult::bare).collect();
     Ok(PanelResult {
         panel: panel.clone(),
         series,

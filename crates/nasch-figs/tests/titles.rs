@@ -121,7 +121,19 @@ fn copied_configs_with_new_model_values_say_so_in_title_and_legend() {
         }
         for (s, o) in r.series.iter().zip(&original.series) {
             let label = &s.series.label;
-            assert!(svg.contains(label.as_str()), "{name}: legend lacks {label}");
+            if r.panel.space_time.is_some() {
+                // Each diagram is titled by its series' label.
+                assert!(svg.contains(label.as_str()), "{name}: no title {label}");
+            } else {
+                // The legend names each density and each source once (plot::encoding).
+                let density = format!("c = {}", s.series.density_requested);
+                assert!(svg.contains(&density), "{name}: legend lacks {density}");
+                let source = match &s.series.source {
+                    SeriesSource::MonteCarlo(_) => "Monte Carlo".to_string(),
+                    SeriesSource::Theory(t) => nasch_figs::config::theory_label(t.theory, t.n),
+                };
+                assert!(svg.contains(&source), "{name}: legend lacks {source}");
+            }
             // A label states vmax or p only when the series sets them itself.
             if o.label.contains("vmax = ") || o.label.contains("p = ") {
                 assert_eq!(label, &o.label);

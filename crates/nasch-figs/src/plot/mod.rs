@@ -1,6 +1,7 @@
-//! Drawing a panel with plotters, as PNG and SVG, in the paper's manner: one symbol per density
-//! (+, □, ◇, ×, △), points joined by thin lines, theory as solid / dashed / dash-dotted lines,
-//! error bars on the Monte Carlo points.
+//! Drawing a panel with plotters, as PNG and SVG: one colour per density shared by every source
+//! there (`encoding`), Monte Carlo as the paper's symbols (+, □, ◇, ×, △) with error bars joined
+//! by thin lines, each theory in its own line style; the legend names each density once and each
+//! source once.
 //!
 //! Text is rendered with the embedded DejaVu Sans (see `fonts/DejaVuSans-LICENSE.txt`), so a
 //! machine without system fonts draws the same picture. Every drawing `Result` is checked; the
@@ -56,6 +57,7 @@ pub(crate) fn marker_strokes(m: Marker, s: i32) -> [Vec<(i32, i32)>; 2] {
     }
 }
 
+mod encoding;
 pub mod space_time;
 pub mod sweep;
 
@@ -205,24 +207,59 @@ where
     } else {
         f64::NEG_INFINITY
     };
-    // Monte Carlo and theory series each cycle through the colours from the first.
-    let (mut mc_i, mut th_i) = (0usize, 0usize);
-    for s in &r.series {
-        let counter = if s.series.is_mc() {
-            &mut mc_i
-        } else {
-            &mut th_i
-        };
-        let k = *counter;
-        *counter += 1;
-        let color = COLORS[k % COLORS.len()];
+    // One colour per density, shared by its sources; the legend names densities and sources.
+    let enc = encoding::Encoding::of(&r.series.iter().map(|s| &s.series).collect::<Vec<_>>());
+    for (s, &(colour, style)) in r.series.iter().zip(&enc.series) {
+        let color = encoding::PALETTE[colour % encoding::PALETTE.len()];
         let pts: Vec<(f64, f64)> = points(s)
             .filter(|&(_, y)| y > floor && !(log && y <= 0.0))
             .collect();
-        if s.series.is_mc() {
-            draw_mc(&mut chart, s, &pts, color, log.then_some(floor))?;
-        } else {
-            draw_theory(&mut chart, &s.series.label, &pts, color, k % 3)?;
+        match style {
+            None => draw_mc(&mut chart, s, &pts, color, log.then_some(floor))?,
+            Some(style) => draw_theory_line(&mut chart, &pts, color, style)?,
+        }
+    }
+    for (label, colour, mc) in &enc.densities {
+        let color = encoding::PALETTE[colour % encoding::PALETTE.len()];
+        // The density's colour, with its Monte Carlo symbol where it has one.
+        let [a, b] = mc.map_or([vec![], vec![]], |i| {
+            marker_strokes(r.series[i].series.marker, 5)
+        });
+        chart
+            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+            .map_err(err("legend"))?
+            .label(label)
+            .legend(move |(x, y)| {
+                EmptyElement::at((x + 10, y))
+                    + PathElement::new(vec![(-10, 0), (10, 0)], color.stroke_width(3))
+                    + PathElement::new(a.clone(), color.stroke_width(2))
+                    + PathElement::new(b.clone(), color.stroke_width(2))
+            });
+    }
+    for (label, style) in &enc.sources {
+        let entry = chart
+            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+            .map_err(err("legend"))?
+            .label(label);
+        match *style {
+            Err(i) => {
+                let [a, b] = marker_strokes(r.series[i].series.marker, 5);
+                entry.legend(move |(x, y)| {
+                    EmptyElement::at((x + 10, y))
+                        + PathElement::new(vec![(0, -7), (0, 7)], BLACK.stroke_width(1))
+                        + PathElement::new(a.clone(), BLACK.stroke_width(2))
+                        + PathElement::new(b.clone(), BLACK.stroke_width(2))
+                });
+            }
+            Ok(style) => {
+                let [a, b, c] = theory_strokes(style);
+                entry.legend(move |(x, y)| {
+                    EmptyElement::at((x, y))
+                        + PathElement::new(a.clone(), BLACK.stroke_width(2))
+                        + PathElement::new(b.clone(), BLACK.stroke_width(2))
+                        + PathElement::new(c.clone(), BLACK.stroke_width(2))
+                });
+            }
         }
     }
     chart
@@ -271,20 +308,83 @@ where
             }))
             .map_err(err("markers"))?;
     }
-    chart
-        .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
-        .map_err(err("legend"))?
-        .label(&s.series.label)
-        .legend(move |(x, y)| {
-            EmptyElement::at((x + 10, y))
-                + PathElement::new(vec![(-10, 0), (10, 0)], color.stroke_width(1))
-                + PathElement::new(strokes[0].clone(), color.stroke_width(2))
-                + PathElement::new(strokes[1].clone(), color.stroke_width(2))
-        });
     Ok(())
 }
 
-/// Theory: dots joined by solid (`dash` 0), dashed (1) or dash-dotted (2) lines.
+/// Theory: dots joined by a line in one of [`encoding::LINE_STYLES`] styles: solid, dashed,
+/// dash-dotted, dotted, long dashes, short dashes, dash-dot-dotted, long dash and dot.
+pub(crate) fn draw_theory_line<'a, DB: DrawingBackend + 'a, Y>(
+    chart: &mut Chart<'a, DB, Y>,
+    pts: &[(f64, f64)],
+    color: RGBColor,
+    style: usize,
+) -> Result<(), Error>
+where
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let stroke = color.stroke_width(2);
+    let line = || pts.iter().copied();
+    let dashed = |chart: &mut Chart<'a, DB, Y>, on: i32, off: i32| {
+        chart
+            .draw_series(DashedLineSeries::new(line(), on, off, stroke))
+            .map(|_| ())
+            .map_err(err("theory"))
+    };
+    let dots = |chart: &mut Chart<'a, DB, Y>, shift: i32, spacing: i32| {
+        chart
+            .draw_series(DottedLineSeries::new(line(), shift, spacing, move |c| {
+                Circle::new(c, 1, stroke.filled())
+            }))
+            .map(|_| ())
+            .map_err(err("theory"))
+    };
+    match style % encoding::LINE_STYLES {
+        0 => {
+            chart
+                .draw_series(LineSeries::new(line(), stroke))
+                .map_err(err("theory"))?;
+        }
+        1 => dashed(chart, 9, 6)?,
+        2 => {
+            dashed(chart, 12, 8)?;
+            dots(chart, 16, 20)?;
+        }
+        3 => dots(chart, 0, 5)?,
+        4 => dashed(chart, 20, 6)?,
+        5 => dashed(chart, 4, 4)?,
+        6 => {
+            dashed(chart, 12, 12)?;
+            dots(chart, 15, 24)?;
+            dots(chart, 20, 24)?;
+        }
+        _ => {
+            dashed(chart, 18, 10)?;
+            dots(chart, 23, 28)?;
+        }
+    }
+    chart
+        .draw_series(pts.iter().map(|&p| Circle::new(p, 2, color.filled())))
+        .map_err(err("theory dots"))?;
+    Ok(())
+}
+
+/// A theory line style's legend swatch: up to three strokes over 24 pixels.
+fn theory_strokes(style: usize) -> [Stroke; 3] {
+    let seg = |a: i32, b: i32| vec![(a, 0), (b, 0)];
+    let dot = |a: i32| vec![(a, 0), (a + 1, 0)];
+    match style % encoding::LINE_STYLES {
+        0 => [seg(0, 24), vec![], vec![]],
+        1 => [seg(0, 8), seg(13, 21), vec![]],
+        2 => [seg(0, 10), dot(14), seg(18, 24)],
+        3 => [dot(0), dot(6), dot(12)],
+        4 => [seg(0, 17), seg(21, 24), vec![]],
+        5 => [seg(0, 4), seg(8, 12), seg(16, 20)],
+        6 => [seg(0, 10), dot(14), dot(19)],
+        _ => [seg(0, 15), dot(19), vec![]],
+    }
+}
+
+/// A theory line with its own legend entry (the fundamental diagram's lines): styles 0, 1, 2.
 pub(crate) fn draw_theory<'a, DB: DrawingBackend + 'a, Y>(
     chart: &mut Chart<'a, DB, Y>,
     label: &str,
@@ -295,46 +395,17 @@ pub(crate) fn draw_theory<'a, DB: DrawingBackend + 'a, Y>(
 where
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
-    let style = color.stroke_width(2);
-    let line = pts.iter().copied();
-    match dash {
-        0 => {
-            chart
-                .draw_series(LineSeries::new(line, style))
-                .map_err(err("theory"))?;
-        }
-        1 => {
-            chart
-                .draw_series(DashedLineSeries::new(line, 9, 6, style))
-                .map_err(err("theory"))?;
-        }
-        _ => {
-            chart
-                .draw_series(DashedLineSeries::new(line.clone(), 12, 8, style))
-                .map_err(err("theory"))?;
-            chart
-                .draw_series(DottedLineSeries::new(line, 16, 20, move |c| {
-                    Circle::new(c, 1, style.filled())
-                }))
-                .map_err(err("theory"))?;
-        }
-    }
-    chart
-        .draw_series(pts.iter().map(|&p| Circle::new(p, 2, color.filled())))
-        .map_err(err("theory dots"))?;
-    let (first, second): (Stroke, Stroke) = match dash {
-        0 => (vec![(0, 0), (20, 0)], vec![]),
-        1 => (vec![(0, 0), (8, 0)], vec![(12, 0), (20, 0)]),
-        _ => (vec![(0, 0), (9, 0)], vec![(13, 0), (14, 0)]),
-    };
+    draw_theory_line(chart, pts, color, dash)?;
+    let [a, b, c] = theory_strokes(dash);
     chart
         .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
         .map_err(err("legend"))?
         .label(label)
         .legend(move |(x, y)| {
             EmptyElement::at((x, y))
-                + PathElement::new(first.clone(), color.stroke_width(2))
-                + PathElement::new(second.clone(), color.stroke_width(2))
+                + PathElement::new(a.clone(), color.stroke_width(2))
+                + PathElement::new(b.clone(), color.stroke_width(2))
+                + PathElement::new(c.clone(), color.stroke_width(2))
         });
     Ok(())
 }

@@ -12,7 +12,7 @@ use plotters::prelude::*;
 const LEFT: u32 = 80;
 const RIGHT: u32 = 30;
 const TOP: u32 = 80;
-const BOTTOM: u32 = 90;
+const BOTTOM: u32 = 110;
 const GAP: u32 = 50;
 
 /// Speed colours from jammed (red) to free (blue).
@@ -72,7 +72,13 @@ pub fn render(r: &PanelResult) -> Result<(Vec<u8>, String), Error> {
     let labels = labels(r, (w, t), vmax, width);
     // The SVG embeds the raster without text; the PNG gets the text drawn in.
     let raster = encode(&rgb, width, height)?;
-    let svg = svg(&raster, width, height, &labels, vmax);
+    let svg = svg(
+        &raster,
+        (width, height),
+        &labels,
+        vmax,
+        (TOP + t) as i32 + 52,
+    );
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
         for l in &labels {
@@ -83,7 +89,7 @@ pub fn render(r: &PanelResult) -> Result<(Vec<u8>, String), Error> {
             ))
             .map_err(|e| Error::Plot(format!("labels: {e}")))?;
         }
-        legend_boxes(&root, vmax, height)?;
+        legend_boxes(&root, vmax, (TOP + t) as i32 + 52)?;
         root.present()
             .map_err(|e| Error::Plot(format!("drawing the PNG: {e}")))?;
     }
@@ -115,6 +121,26 @@ fn blit(rgb: &mut [u8], width: u32, (x0, y0): (u32, u32), st: &SpaceTime, vmax: 
         px(x0 - 1, y);
         px(x0 + w, y);
     }
+    // Tick marks outside the frame: sites below, steps to the left.
+    for x in ticks(w) {
+        for d in 1..=6 {
+            px(x0 + x, y0 + h + d);
+        }
+    }
+    for y in ticks(h) {
+        for d in 1..=6 {
+            px(x0 - 1 - d, y0 + y);
+        }
+    }
+}
+
+/// Tick positions `0, step, 2 step, … < n` with a round step giving at most 6 intervals.
+fn ticks(n: u32) -> Vec<u32> {
+    let step = [10, 20, 25, 50, 100, 200, 250, 500, 1000, 2000, 5000, 10_000]
+        .into_iter()
+        .find(|&s| n / s <= 6)
+        .unwrap_or(n.max(1));
+    (0..n).step_by(step as usize).collect()
 }
 
 fn labels(r: &PanelResult, (w, t): (u32, u32), vmax: u32, width: u32) -> Vec<Label> {
@@ -133,69 +159,86 @@ fn labels(r: &PanelResult, (w, t): (u32, u32), vmax: u32, width: u32) -> Vec<Lab
             size: 17,
             text: s.series.label.clone(),
         });
-        let bottom = (TOP + t) as i32 + 6;
+        let bottom = (TOP + t) as i32 + 9;
+        for x in ticks(w) {
+            let text = (win + x as u64).to_string();
+            out.push(Label {
+                x: x0 + x as i32 - 4 * text.len() as i32,
+                y: bottom,
+                size: 13,
+                text,
+            });
+        }
         out.push(Label {
-            x: x0,
-            y: bottom,
-            size: 13,
-            text: format!("site {win}"),
-        });
-        out.push(Label {
-            x: x0 + w as i32 - 70,
-            y: bottom,
-            size: 13,
-            text: format!("site {}", win + w as u64 - 1),
-        });
-        out.push(Label {
-            x: x0 + w as i32 / 2 - 80,
-            y: bottom + 16,
+            x: x0 + w as i32 / 2 - 110,
+            y: bottom + 18,
             size: 14,
-            text: "space → (direction of motion)".into(),
+            text: "site (vehicles move to the right) →".into(),
+        });
+    }
+    for y in ticks(t) {
+        let text = (y + 1).to_string();
+        out.push(Label {
+            x: LEFT as i32 - 12 - 8 * text.len() as i32,
+            y: (TOP + y) as i32 - 7,
+            size: 13,
+            text,
         });
     }
     out.push(Label {
-        x: 6,
-        y: TOP as i32,
-        size: 13,
-        text: "t = 1".into(),
-    });
-    out.push(Label {
-        x: 6,
-        y: (TOP + t) as i32 - 14,
-        size: 13,
-        text: format!("t = {t}"),
-    });
-    out.push(Label {
-        x: 6,
-        y: (TOP + t / 2) as i32,
+        x: 4,
+        y: TOP as i32 - 28,
         size: 14,
-        text: "time ↓".into(),
+        text: "time step ↓".into(),
     });
+    // The colour key: one swatch per speed with the speed written under it.
+    let key_y = (TOP + t) as i32 + 52;
     out.push(Label {
         x: LEFT as i32,
-        y: (TOP + t) as i32 + 48,
-        size: 14,
-        text: format!("speed: {}", legend_text(vmax)),
+        y: key_y + 2,
+        size: 15,
+        text: "speed of the last move:".into(),
+    });
+    for v in 0..=vmax.min(KEY_MAX) {
+        out.push(Label {
+            x: key_x(v) + KEY_W as i32 / 2 - 4 * v.to_string().len() as i32,
+            y: key_y + KEY_H as i32 + 3,
+            size: 13,
+            text: v.to_string(),
+        });
+    }
+    out.push(Label {
+        x: key_x(vmax.min(KEY_MAX) + 1) + 6,
+        y: key_y + 2,
+        size: 15,
+        text: legend_text(vmax),
     });
     out
 }
 
-fn legend_text(vmax: u32) -> String {
-    format!("0 (red, jammed) … {vmax} (blue); white: empty site")
+/// Swatches of the colour key, their size and where speed `v`'s starts.
+const KEY_W: u32 = 30;
+const KEY_H: u32 = 18;
+const KEY_MAX: u32 = 20;
+fn key_x(v: u32) -> i32 {
+    LEFT as i32 + 190 + v as i32 * (KEY_W as i32 + 6)
 }
 
-/// Colour swatches for the speeds, right of the legend text.
+fn legend_text(vmax: u32) -> String {
+    format!("(0 jammed … {vmax} free); white: empty site")
+}
+
+/// Colour swatches of the key, one per speed (their numbers are labels).
 fn legend_boxes<DB: DrawingBackend>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
     vmax: u32,
-    height: u32,
+    key_y: i32,
 ) -> Result<(), Error> {
-    let y = height as i32 - 26;
-    for v in 0..=vmax.min(40) {
+    for v in 0..=vmax.min(KEY_MAX) {
         let (r, g, b) = speed_color(v as u8, vmax);
-        let x = LEFT as i32 + 420 + v as i32 * 22;
+        let x = key_x(v);
         root.draw(&Rectangle::new(
-            [(x, y), (x + 18, y + 14)],
+            [(x, key_y), (x + KEY_W as i32, key_y + KEY_H as i32)],
             RGBColor(r, g, b).filled(),
         ))
         .map_err(|e| Error::Plot(format!("legend: {e}")))?;
@@ -218,7 +261,13 @@ fn escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-fn svg(raster: &[u8], width: u32, height: u32, labels: &[Label], vmax: u32) -> String {
+fn svg(
+    raster: &[u8],
+    (width, height): (u32, u32),
+    labels: &[Label],
+    vmax: u32,
+    key_y: i32,
+) -> String {
     let mut s = format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" \
          viewBox=\"0 0 {width} {height}\">\n<image x=\"0\" y=\"0\" width=\"{width}\" \
@@ -235,12 +284,11 @@ fn svg(raster: &[u8], width: u32, height: u32, labels: &[Label], vmax: u32) -> S
             escape(&l.text)
         );
     }
-    let y = height as i32 - 26;
-    for v in 0..=vmax.min(40) {
+    for v in 0..=vmax.min(KEY_MAX) {
         let (r, g, b) = speed_color(v as u8, vmax);
         s += &format!(
-            "<rect x=\"{}\" y=\"{y}\" width=\"18\" height=\"14\" fill=\"rgb({r},{g},{b})\"/>\n",
-            LEFT as i32 + 420 + v as i32 * 22
+            "<rect x=\"{}\" y=\"{key_y}\" width=\"{KEY_W}\" height=\"{KEY_H}\" fill=\"rgb({r},{g},{b})\"/>\n",
+            key_x(v)
         );
     }
     s + "</svg>\n"

@@ -1,0 +1,200 @@
+//! What a distributions panel's colours and line styles mean: one colour per density, shared by
+//! every source at that density, and the source told by the mark (Monte Carlo: symbols with
+//! error bars; each theory its own line style), so that the legend names each density once and
+//! each source once instead of every series.
+
+use crate::config::{theory_label, ModelKind, Series, SeriesSource};
+use plotters::style::RGBColor;
+
+/// The Okabe–Ito palette (distinguishable with the common colour-vision deficiencies), without
+/// its yellow, which is too pale on white; black last, as the eighth density.
+pub(crate) const PALETTE: [RGBColor; 7] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+];
+
+/// Line styles of the theories, in the order a panel's sources appear (see
+/// [`super::draw_theory_line`]).
+pub(crate) const LINE_STYLES: usize = 8;
+
+/// A series' `(model, vmax, p)`.
+type Columns = (ModelKind, u32, Option<f64>);
+
+/// A panel's encoding: per series its colour and (for theory) line style, and the legend.
+pub(crate) struct Encoding {
+    /// Per series: index into [`PALETTE`] (cycling), and the theory's line style.
+    pub series: Vec<(usize, Option<usize>)>,
+    /// Legend entries for the densities: label, colour index, the Monte Carlo marker drawn there
+    /// (the first Monte Carlo series of that density), if any.
+    pub densities: Vec<(String, usize, Option<usize>)>,
+    /// Legend entries for the sources: label and line style (`None`: Monte Carlo, with the
+    /// index of a series to take its marker from).
+    pub sources: Vec<(String, Result<usize, usize>)>,
+}
+
+impl Encoding {
+    /// The encoding of a panel's series, in order.
+    pub(crate) fn of(all: &[&Series]) -> Encoding {
+        let columns: Vec<Columns> = all.iter().map(|s| s.model_columns()).collect();
+        // The panel's own model: the most common vmax and p; only what differs is written.
+        let common = |f: &dyn Fn(&Columns) -> String| {
+            let mut counts: Vec<(String, usize)> = Vec::new();
+            for c in &columns {
+                let k = f(c);
+                match counts.iter_mut().find(|(x, _)| *x == k) {
+                    Some((_, n)) => *n += 1,
+                    None => counts.push((k, 1)),
+                }
+            }
+            counts
+                .into_iter()
+                .max_by_key(|&(_, n)| n)
+                .map(|(k, _)| k)
+                .unwrap_or_default()
+        };
+        let vmax_of = |c: &Columns| c.1.to_string();
+        let p_of = |c: &Columns| c.2.map_or(String::new(), |p| p.to_string());
+        let (vmax, p) = (common(&vmax_of), common(&p_of));
+        let mut densities: Vec<(String, usize, Option<usize>)> = Vec::new();
+        let mut density_keys: Vec<u64> = Vec::new();
+        let mut sources: Vec<(String, Result<usize, usize>)> = Vec::new();
+        let mut source_keys: Vec<String> = Vec::new();
+        let mut styles = 0;
+        let mut series = Vec::new();
+        for (i, s) in all.iter().enumerate() {
+            let key = s.density_requested.to_bits();
+            let colour = match density_keys.iter().position(|&k| k == key) {
+                Some(k) => k,
+                None => {
+                    density_keys.push(key);
+                    densities.push((String::new(), density_keys.len() - 1, None));
+                    density_keys.len() - 1
+                }
+            };
+            if s.is_mc() && densities[colour].2.is_none() {
+                densities[colour].2 = Some(i);
+            }
+            let (kind, v, _) = columns[i];
+            let mut source = match &s.source {
+                SeriesSource::MonteCarlo(_) => match kind {
+                    ModelKind::Asep => "ASEP Monte Carlo".to_string(),
+                    _ => "Monte Carlo".to_string(),
+                },
+                SeriesSource::Theory(t) => theory_label(t.theory, t.n),
+            };
+            // A theory for another model than the panel's (Fig. 6's vmax = 1 law) says which.
+            if !s.is_mc() && v.to_string() != vmax {
+                source += &format!(", vmax = {v}");
+            }
+            let style = match source_keys.iter().position(|k| *k == source) {
+                Some(k) => sources[k].1.ok(),
+                None => {
+                    let style = if s.is_mc() {
+                        Err(i)
+                    } else {
+                        styles += 1;
+                        Ok((styles - 1) % LINE_STYLES)
+                    };
+                    source_keys.push(source.clone());
+                    sources.push((source, style));
+                    style.ok()
+                }
+            };
+            series.push((colour, style));
+        }
+        // A density's label, with the vmax or p its Monte Carlo series has where that is not
+        // the panel's (the time-headway panel's c = 0.3 at p = 0.25).
+        for (k, entry) in densities.iter_mut().enumerate() {
+            let i = all
+                .iter()
+                .position(|s| s.density_requested.to_bits() == density_keys[k])
+                .unwrap_or(0);
+            let at = entry.2.unwrap_or(i);
+            let (_, v, q) = columns[at];
+            let mut label = format!("c = {}", all[at].density_requested);
+            if v.to_string() != vmax {
+                label += &format!(", vmax = {v}");
+            }
+            if let Some(q) = q {
+                if q.to_string() != p {
+                    label += &format!(", p = {q}");
+                }
+            }
+            entry.0 = label;
+        }
+        // Monte Carlo first among the sources.
+        sources.sort_by_key(|(_, s)| s.is_ok());
+        Encoding {
+            series,
+            densities,
+            sources,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Panel;
+
+    /// Every distributions panel in `configs/` has a legend of at most 12 entries (densities
+    /// plus sources), however many series it draws.
+    #[test]
+    fn every_panel_legend_has_at_most_12_entries() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        let mut checked = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_none_or(|e| e != "toml") {
+                continue;
+            }
+            let panel = Panel::load(&path).unwrap();
+            if panel.sweep.is_some() || panel.space_time.is_some() {
+                continue;
+            }
+            let series: Vec<&Series> = panel.series.iter().collect();
+            let enc = Encoding::of(&series);
+            let entries = enc.densities.len() + enc.sources.len();
+            assert!(
+                entries <= 12,
+                "{}: {entries} legend entries",
+                path.display()
+            );
+            checked += 1;
+        }
+        assert!(checked >= 15, "{checked} panels");
+    }
+
+    /// Sources at one density share its colour; a source keeps its line style across densities.
+    #[test]
+    fn colour_follows_density_and_style_follows_source() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        let panel = Panel::load(&dir.join("fig2a.toml")).unwrap();
+        let series: Vec<&Series> = panel.series.iter().collect();
+        let enc = Encoding::of(&series);
+        assert_eq!(enc.densities.len(), 5);
+        assert_eq!(enc.sources.len(), 3);
+        assert_eq!(enc.sources[0].0, "Monte Carlo");
+        for (i, a) in series.iter().enumerate() {
+            for (j, b) in series.iter().enumerate() {
+                let same_c = a.density_requested == b.density_requested;
+                assert_eq!(
+                    enc.series[i].0 == enc.series[j].0,
+                    same_c,
+                    "{} / {}",
+                    a.label,
+                    b.label
+                );
+                if a.source_name() == b.source_name() {
+                    assert_eq!(enc.series[i].1, enc.series[j].1);
+                }
+            }
+        }
+        assert_eq!(enc.densities[0].0, "c = 0.2");
+    }
+}
