@@ -465,3 +465,35 @@ fn a_refused_theory_point_is_a_gap_in_its_sweep_line_and_an_error_elsewhere() {
     let e = run_panel(&p, false).unwrap_err().to_string();
     assert!(e.contains("c = 0.01") && e.contains("converge"), "{e}");
 }
+
+/// `figure.layout = "facets"` splits a panel of distributions by density and is refused, naming
+/// the field, for a sweep.
+#[test]
+fn facets_are_for_distributions_only() {
+    let grid = "[[sweep]]\nvmax = 2\ndensity = [0.1, 0.2]\n";
+    let e = Panel::from_toml(
+        Path::new("sweep.toml"),
+        &format!(
+            "{}{grid}",
+            HEAD.replace("x_max = 40", "x_max = 40\nlayout = \"facets\"")
+        ),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("sweep.toml:") && e.contains("figure.layout"),
+        "{e}"
+    );
+    let body = "[[series]]\ndensity = 0.1\n[[series]]\ndensity = 0.2\n\
+                [[series]]\ndensity = 0.1\nsource = \"comf\"\nvmax = 2\n";
+    let text = HEAD
+        .replace("x_max = 40", "x_max = 40\nlayout = \"facets\"")
+        .replace("p = 0.5", "vmax = 2\np = 0.5")
+        + body;
+    let p = Panel::from_toml(Path::new("f.toml"), &text).unwrap();
+    let r = run_panel(&p, false).unwrap();
+    let (_, svg) = nasch_figs::plot::render_panel(&r).unwrap();
+    for caption in ["c = 0.1", "c = 0.2", "Monte Carlo", "COMF"] {
+        assert!(svg.contains(caption), "no {caption}");
+    }
+}

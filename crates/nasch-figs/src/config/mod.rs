@@ -14,6 +14,7 @@
 //! | `figure.title` | built from the observable, model, `vmax` and `p` (see [`title`]) |
 //! | `figure.y_scale` | `"linear"` |
 //! | `figure.y_min` | `1e-5` (lower end of a log axis) |
+//! | `figure.layout` | `"single"` (or `"facets"`: one facet per density, shared axes) |
 //! | `figure.legend` | `"upper_right"` (or `upper_left`, `upper_middle`, `middle_left`, `middle_right`, `lower_left`, `lower_middle`, `lower_right`) |
 //! | `model.kind` | `"nasch"` |
 //! | `run.length` | 10000 |
@@ -49,8 +50,8 @@ pub mod title;
 pub use curve::{theory_label, McRun, ModelSpec, TheoryCurve};
 pub use expect::{Bound, Claim, Expectation, AGREE_SIGMAS, PEAK_SIGMAS};
 pub use names::{
-    LegendPosition, Marker, ModelKind, ObservableName, Regime, SourceName, SweepPlot, TheoryName,
-    YScale,
+    Layout, LegendPosition, Marker, ModelKind, ObservableName, Regime, SourceName, SweepPlot,
+    TheoryName, YScale,
 };
 pub use space_time::{Window, MAX_DIAGRAMS};
 pub use span::{ConfigError, Source};
@@ -172,6 +173,7 @@ pub struct Panel {
     pub y_scale: YScale,
     pub y_min: f64,
     pub legend: LegendPosition,
+    pub layout: Layout,
     pub run: RunConfig,
     pub series: Vec<Series>,
     /// A sweep panel's plot and grids (its series are the grid points); `None` for a panel of
@@ -246,6 +248,20 @@ impl Panel {
             y_scale: f.y_scale.unwrap_or(YScale::Linear),
             y_min: run::y_min(&src, f.y_min.as_ref())?,
             legend: f.legend.unwrap_or(LegendPosition::UpperRight),
+            layout: match &f.layout {
+                None => Layout::Single,
+                Some(l)
+                    if *l.get_ref() == Layout::Facets && (sweep.is_some() || window.is_some()) =>
+                {
+                    return Err(src.at(
+                        l,
+                        "figure.layout",
+                        "layout = \"facets\" splits a panel of distributions by density; a \
+                         sweep or a space-time panel has its own layout (use \"single\")",
+                    ))
+                }
+                Some(l) => *l.get_ref(),
+            },
             run,
             series,
             sweep,

@@ -56,6 +56,14 @@ pub enum YScale {
     Log,
 }
 
+/// `figure.layout`: all series on one axis, or one facet per density (shared axes).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Layout {
+    Single,
+    Facets,
+}
+
 /// `figure.legend`: where the legend box goes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]

@@ -2,7 +2,8 @@
 //! value keeps its span so that validation can point at it.
 
 use super::names::{
-    LegendPosition, Marker, ModelKind, ObservableName, Regime, SourceName, SweepPlot, YScale,
+    Layout, LegendPosition, Marker, ModelKind, ObservableName, Regime, SourceName, SweepPlot,
+    YScale,
 };
 use serde::Deserialize;
 use toml::Spanned;
@@ -31,6 +32,7 @@ pub(super) struct RawFigure {
     pub y_scale: Option<YScale>,
     pub y_min: Option<Spanned<f64>>,
     pub legend: Option<LegendPosition>,
+    pub layout: Option<Spanned<Layout>>,
     pub plot: Option<Spanned<SweepPlot>>,
     pub fit_half_width: Option<Spanned<u64>>,
 }

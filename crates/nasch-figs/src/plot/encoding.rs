@@ -18,6 +18,12 @@ pub(crate) const PALETTE: [RGBColor; 7] = [
     RGBColor(0, 0, 0),
 ];
 
+/// A theory's colour in a faceted panel, where the facet names the density and the Monte Carlo
+/// is black: the palette without its black (beyond six sources the line style tells them apart).
+pub(crate) fn source_colour(style: usize) -> RGBColor {
+    PALETTE[style % (PALETTE.len() - 1)]
+}
+
 /// Line styles of the theories, in the order a panel's sources appear (see
 /// [`super::draw_theory_line`]).
 pub(crate) const LINE_STYLES: usize = 8;

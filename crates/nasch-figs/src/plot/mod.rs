@@ -7,7 +7,7 @@
 //! machine without system fonts draws the same picture. Every drawing `Result` is checked; the
 //! bitmap is drawn in memory and encoded here, so nothing is written before drawing succeeded.
 
-use crate::config::{LegendPosition, Marker, ObservableName, YScale};
+use crate::config::{Layout, LegendPosition, Marker, ObservableName, YScale};
 use crate::runner::{PanelResult, SeriesResult};
 use crate::Error;
 use plotters::coord::combinators::LogCoord;
@@ -19,6 +19,9 @@ use std::sync::Once;
 
 /// Picture size in pixels.
 pub const SIZE: (u32, u32) = (900, 640);
+
+/// Picture size of a faceted panel.
+pub const FACETS_SIZE: (u32, u32) = (1200, 900);
 
 static FONT: &[u8] = include_bytes!("../../fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
@@ -84,7 +87,11 @@ impl Figure for Distributions<'_> {
 
 /// Renders a panel of distributions to PNG bytes and an SVG document.
 pub fn render(r: &PanelResult) -> Result<(Vec<u8>, String), Error> {
-    render_figure(&Distributions(r))
+    let size = match r.panel.layout {
+        Layout::Single => SIZE,
+        Layout::Facets => FACETS_SIZE,
+    };
+    render_sized(&Distributions(r), size)
 }
 
 /// Renders any panel, by its kind: a sweep, a space-time panel or distributions.
@@ -100,11 +107,16 @@ pub fn render_panel(r: &PanelResult) -> Result<(Vec<u8>, String), Error> {
 
 /// Renders `f` to PNG bytes and an SVG document of [`SIZE`].
 pub(crate) fn render_figure(f: &impl Figure) -> Result<(Vec<u8>, String), Error> {
+    render_sized(f, SIZE)
+}
+
+/// Renders `f` to PNG bytes and an SVG document of `size` pixels.
+fn render_sized(f: &impl Figure, size: (u32, u32)) -> Result<(Vec<u8>, String), Error> {
     register_font()?;
-    let (w, h) = SIZE;
+    let (w, h) = size;
     let mut rgb = vec![255u8; (w * h * 3) as usize];
     {
-        let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
         f.draw(&root)?;
         root.present()
             .map_err(|e| Error::Plot(format!("drawing the PNG: {e}")))?;
@@ -116,7 +128,7 @@ pub(crate) fn render_figure(f: &impl Figure) -> Result<(Vec<u8>, String), Error>
         .map_err(|e| Error::Plot(format!("encoding the PNG: {e}")))?;
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         f.draw(&root)?;
         root.present()
             .map_err(|e| Error::Plot(format!("drawing the SVG: {e}")))?;
@@ -145,18 +157,73 @@ fn draw<DB: DrawingBackend>(
     r: &PanelResult,
 ) -> Result<(), Error> {
     root.fill(&WHITE).map_err(err("background"))?;
+    let enc = encoding::Encoding::of(&r.series.iter().map(|s| &s.series).collect::<Vec<_>>());
+    if r.panel.layout == Layout::Single {
+        return draw_area(root, r, &enc, None, &r.panel.title);
+    }
+    // Facets: the title over a grid of one chart per density, on shared axes; the first facet
+    // carries the legend of the sources, each facet's caption names its density.
+    let (head, body) = root.split_vertically(40);
+    head.draw(&Text::new(
+        r.panel.title.as_str(),
+        (
+            (FACETS_SIZE.0 as i32 - 10 * r.panel.title.chars().count() as i32) / 2,
+            10,
+        ),
+        ("sans-serif", 22).into_font(),
+    ))
+    .map_err(err("title"))?;
+    let n = enc.densities.len().max(1);
+    let cols = if n <= 4 { n.min(2) } else { 3 };
+    let rows = n.div_ceil(cols);
+    for (k, area) in body.split_evenly((rows, cols)).iter().enumerate().take(n) {
+        let caption = enc.densities[k].0.clone();
+        draw_area(area, r, &enc, Some(k), &caption)?;
+    }
+    Ok(())
+}
+
+/// One chart on `area`: every series, or (`facet`) those of one density, on the panel's axes.
+fn draw_area<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    r: &PanelResult,
+    enc: &encoding::Encoding,
+    facet: Option<usize>,
+    caption: &str,
+) -> Result<(), Error> {
     let x_range: RangedCoordf64 = (-0.5..r.panel.x_max as f64 + 0.5).into();
     let top = y_top(r);
     match r.panel.y_scale {
         YScale::Linear => {
             let y: RangedCoordf64 = (0.0..top * 1.08).into();
-            draw_chart(root, r, x_range, y)
+            draw_chart(area, r, enc, facet, caption, x_range, y)
         }
         YScale::Log => {
             let lo = r.panel.y_min;
             let y: LogCoord<f64> = (lo..(top * 2.0).max(lo * 10.0)).log_scale().into();
-            draw_chart(root, r, x_range, y)
+            draw_chart(area, r, enc, facet, caption, x_range, y)
         }
+    }
+}
+
+/// A log axis' tick value as a power of ten, `10⁻³` or `2·10⁻³`.
+fn power_of_ten(y: f64) -> String {
+    if y <= 0.0 || !y.is_finite() {
+        return format!("{y}");
+    }
+    let e = y.log10().floor();
+    let mantissa = y / 10f64.powf(e);
+    let sup: String = format!("{}", e as i64)
+        .chars()
+        .map(|c| match c {
+            '-' => '⁻',
+            d => ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'][d as usize - '0' as usize],
+        })
+        .collect();
+    if (mantissa - 1.0).abs() < 1e-9 {
+        format!("10{sup}")
+    } else {
+        format!("{}·10{sup}", (mantissa * 10.0).round() / 10.0)
     }
 }
 
@@ -168,6 +235,9 @@ type Chart<'a, DB, Y> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>;
 fn draw_chart<DB: DrawingBackend, Y>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
     r: &PanelResult,
+    enc: &encoding::Encoding,
+    facet: Option<usize>,
+    caption: &str,
     x_range: RangedCoordf64,
     y_range: Y,
 ) -> Result<(), Error>
@@ -185,32 +255,45 @@ where
         ),
     };
     let mut chart = ChartBuilder::on(root)
-        .caption(&r.panel.title, ("sans-serif", 22))
+        .caption(
+            caption,
+            ("sans-serif", if facet.is_some() { 18 } else { 22 }),
+        )
         .margin(14)
         .x_label_area_size(48)
         .y_label_area_size(70)
         .build_cartesian_2d(x_range, y_range)
         .map_err(err("axes"))?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
+    let log = r.panel.y_scale == YScale::Log;
+    let y_format = |y: &f64| power_of_ten(*y);
+    let mut mesh = chart.configure_mesh();
+    mesh.disable_mesh()
         .x_desc(x_label)
         .x_label_formatter(&|x| format!("{x:.0}"))
         .y_desc(y_label)
         .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .draw()
-        .map_err(err("mesh"))?;
-    let log = r.panel.y_scale == YScale::Log;
+        .axis_desc_style(("sans-serif", 17));
+    if log {
+        mesh.y_label_formatter(&y_format);
+    }
+    mesh.draw().map_err(err("mesh"))?;
     let floor = if log {
         r.panel.y_min
     } else {
         f64::NEG_INFINITY
     };
-    // One colour per density, shared by its sources; the legend names densities and sources.
-    let enc = encoding::Encoding::of(&r.series.iter().map(|s| &s.series).collect::<Vec<_>>());
+    // One colour per density, shared by its sources; the legend names densities and sources
+    // (a facet's caption names its density, and only the first facet lists the sources).
     for (s, &(colour, style)) in r.series.iter().zip(&enc.series) {
-        let color = encoding::PALETTE[colour % encoding::PALETTE.len()];
+        if facet.is_some_and(|k| k != colour) {
+            continue;
+        }
+        // In a facet the density is the facet: there the colour names the source instead.
+        let color = match (facet, style) {
+            (None, _) => encoding::PALETTE[colour % encoding::PALETTE.len()],
+            (Some(_), None) => BLACK,
+            (Some(_), Some(style)) => encoding::source_colour(style),
+        };
         let pts: Vec<(f64, f64)> = points(s)
             .filter(|&(_, y)| y > floor && !(log && y <= 0.0))
             .collect();
@@ -219,7 +302,12 @@ where
             Some(style) => draw_theory_line(&mut chart, &pts, color, style)?,
         }
     }
-    for (label, colour, mc) in &enc.densities {
+    let densities = if facet.is_none() {
+        &enc.densities[..]
+    } else {
+        &[]
+    };
+    for (label, colour, mc) in densities {
         let color = encoding::PALETTE[colour % encoding::PALETTE.len()];
         // The density's colour, with its Monte Carlo symbol where it has one.
         let [a, b] = mc.map_or([vec![], vec![]], |i| {
@@ -236,7 +324,12 @@ where
                     + PathElement::new(b.clone(), color.stroke_width(2))
             });
     }
-    for (label, style) in &enc.sources {
+    let sources = if facet.is_none_or(|k| k == 0) {
+        &enc.sources[..]
+    } else {
+        &[]
+    };
+    for (label, style) in sources {
         let entry = chart
             .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
             .map_err(err("legend"))?
@@ -244,23 +337,32 @@ where
         match *style {
             Err(i) => {
                 let [a, b] = marker_strokes(r.series[i].series.marker, 5);
+                let ink = BLACK;
                 entry.legend(move |(x, y)| {
                     EmptyElement::at((x + 10, y))
-                        + PathElement::new(vec![(0, -7), (0, 7)], BLACK.stroke_width(1))
-                        + PathElement::new(a.clone(), BLACK.stroke_width(2))
-                        + PathElement::new(b.clone(), BLACK.stroke_width(2))
+                        + PathElement::new(vec![(0, -7), (0, 7)], ink.stroke_width(1))
+                        + PathElement::new(a.clone(), ink.stroke_width(2))
+                        + PathElement::new(b.clone(), ink.stroke_width(2))
                 });
             }
             Ok(style) => {
                 let [a, b, c] = theory_strokes(style);
+                let ink = if facet.is_some() {
+                    encoding::source_colour(style)
+                } else {
+                    BLACK
+                };
                 entry.legend(move |(x, y)| {
                     EmptyElement::at((x, y))
-                        + PathElement::new(a.clone(), BLACK.stroke_width(2))
-                        + PathElement::new(b.clone(), BLACK.stroke_width(2))
-                        + PathElement::new(c.clone(), BLACK.stroke_width(2))
+                        + PathElement::new(a.clone(), ink.stroke_width(2))
+                        + PathElement::new(b.clone(), ink.stroke_width(2))
+                        + PathElement::new(c.clone(), ink.stroke_width(2))
                 });
             }
         }
+    }
+    if densities.is_empty() && sources.is_empty() {
+        return Ok(());
     }
     chart
         .configure_series_labels()
