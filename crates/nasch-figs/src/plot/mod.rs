@@ -37,15 +37,6 @@ pub(crate) fn register_font() -> Result<(), Error> {
     result
 }
 
-pub(crate) const COLORS: [RGBColor; 6] = [
-    RGBColor(0, 0, 0),
-    RGBColor(200, 30, 30),
-    RGBColor(30, 80, 200),
-    RGBColor(20, 140, 60),
-    RGBColor(150, 50, 170),
-    RGBColor(200, 120, 0),
-];
-
 /// The marker's strokes, in pixels around the point (two strokes, the second possibly empty).
 pub(crate) fn marker_strokes(m: Marker, s: i32) -> [Vec<(i32, i32)>; 2] {
     match m {
@@ -60,7 +51,7 @@ pub(crate) fn marker_strokes(m: Marker, s: i32) -> [Vec<(i32, i32)>; 2] {
     }
 }
 
-mod encoding;
+pub(crate) mod encoding;
 pub mod space_time;
 pub mod sweep;
 

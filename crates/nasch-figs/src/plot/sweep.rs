@@ -3,7 +3,8 @@
 //! (the grid cells whose gap distribution has two significant peaks, one colour per `vmax`, with
 //! `c_m(p)` over them).
 
-use super::{draw_theory, err, legend_position, marker_strokes, Figure, COLORS};
+use super::encoding::PALETTE;
+use super::{draw_theory, err, legend_position, marker_strokes, Figure};
 use crate::config::{Marker, ModelKind, Regime, SweepPlot};
 use crate::runner::PanelResult;
 use crate::sweep::{Curve, SweepResult, TheoryLine};
@@ -122,7 +123,7 @@ impl SweepFigure<'_> {
         )?;
         let mut exact_drawn: Vec<f64> = Vec::new();
         for (k, curve) in sw.curves.iter().enumerate() {
-            let color = COLORS[(k + 1) % COLORS.len()];
+            let color = PALETTE[k % PALETTE.len()];
             if let (ModelKind::Nasch, 1, Some(p)) = (curve.kind, curve.vmax, curve.p) {
                 if !exact_drawn.contains(&p) {
                     exact_drawn.push(p);
@@ -174,7 +175,7 @@ impl SweepFigure<'_> {
         // One legend entry per theory and vmax, however many p-rows it frames.
         let mut framed: Vec<String> = Vec::new();
         for (k, &vmax) in vmaxes.iter().enumerate() {
-            let color = COLORS[(k + 1) % COLORS.len()];
+            let color = PALETTE[k % PALETTE.len()];
             let curves: Vec<&Curve> = sw.curves.iter().filter(|c| c.vmax == vmax).collect();
             // Each p-row of cells is split into one band per vmax, so that regions of different
             // vmax side by side stay visible where they overlap.
