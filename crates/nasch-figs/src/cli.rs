@@ -26,6 +26,7 @@ commands:
   bench     engine throughput in car-updates per second
   merge     merge shard files (or directories of them) into the panels' four files
   slurm     write (and with --submit, submit) a Slurm job array of shards and a merge job
+  svg-check draw every figures/*.svg in headless Chromium and compare it with its PNG
 
 options (figures, check):
   --only ID         only the panel with this figure.id (repeatable)
@@ -49,6 +50,7 @@ options (slurm):  --shards N --out DIR [--config FILE | --only ID] [--quick]
   --submit          submit the array and the merge job (default: only write the scripts)
   --wait            with --submit: block until the merge ends; non-zero if anything failed
   --update-readme   put the scripts in the README's sample block instead of writing them
+options (svg-check):  cargo xtask svg-check [--out DIR]   (NASCH_BROWSER: another browser)
 options (check):
   --seed N          use seed N instead of each config's run.seed
   --seeds K         repeat with K seeds (seed, seed+1, ...); every claim must hold for all
@@ -108,6 +110,7 @@ fn flags(command: &str) -> Result<Vec<&'static str>, String> {
         "check" => [&SHARED[..], &["--seed", "--seeds", "--render"]].concat(),
         "bench" => vec!["--length", "--steps", "--threads", "--update-readme"],
         "merge" => vec!["--out", "--threads", "--check"],
+        "svg-check" => vec!["--out"],
         "slurm" => vec![
             "--shards",
             "--out",
@@ -299,11 +302,50 @@ pub fn main(args: &[String], root: &Path) -> ExitCode {
             "bench" => bench(&opts, root, &mut status),
             "merge" => merge(&opts, root, &mut status),
             "slurm" => slurm(&opts, root, &mut status),
+            "svg-check" => svg_check(&opts, root, &mut status),
             _ => unreachable!("parse_options knows the commands"),
         }),
         Err(e) => status.fail(Error::Run(format!("cannot start the worker threads: {e}"))),
     }
     status.exit()
+}
+
+/// `svg-check`: every SVG of the figures directory (`--out`, default `figures/`) drawn by
+/// headless Chromium (`NASCH_BROWSER` names another) and compared with its PNG.
+fn svg_check(opts: &Options, root: &Path, status: &mut Status) {
+    let dir = opts.out.clone().unwrap_or_else(|| root.join("figures"));
+    let browser = std::env::var("NASCH_BROWSER").unwrap_or_else(|_| "chromium".into());
+    match crate::svgcheck::check_dir(&dir, &browser) {
+        Ok(all) => {
+            for c in &all {
+                println!(
+                    "{} {}: block luminance off by {:.4} on average, {:.3} at most \
+                     (a blank page: {:.4}, {:.3})",
+                    if c.passed() { "PASS" } else { "FAIL" },
+                    c.svg.display(),
+                    c.mean,
+                    c.largest,
+                    c.blank.0,
+                    c.blank.1
+                );
+            }
+            let failed = all.iter().filter(|c| !c.passed()).count();
+            println!(
+                "{} of {} SVGs drawn by {browser} as their PNGs (limit: {} of a blank page's \
+                 difference, on blocks of {} pixels)",
+                all.len() - failed,
+                all.len(),
+                crate::svgcheck::RELATIVE_LIMIT,
+                crate::svgcheck::BLOCK
+            );
+            if failed > 0 {
+                status.fail(Error::Run(format!(
+                    "{failed} SVG(s) differ from their PNGs"
+                )));
+            }
+        }
+        Err(e) => status.fail(e),
+    }
 }
 
 /// The config files to use: `--config` ones, else `configs/*.toml` in name order.

@@ -29,6 +29,7 @@ pub mod readme;
 pub mod runner;
 pub mod shard;
 pub mod slurm;
+pub mod svgcheck;
 pub mod sweep;
 
 pub use error::{exit_code, Error};
