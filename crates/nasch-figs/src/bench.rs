@@ -115,6 +115,90 @@ pub const ROUNDS: usize = 5;
 /// One engine of a case: its row name, threads, car-updates and how to run it.
 type Contender<'a> = (String, usize, u128, Box<dyn Fn() -> Result<(), Error> + 'a>);
 
+/// What is timed for one case: the engine on one thread and on all, on every other kernel the
+/// machine has, the baseline, the brake-bit draw alone, the memory-bandwidth control, and (for
+/// `vmax = 1`) the multi-spin engine.
+fn contenders<'a>(
+    one: &'a RunParams,
+    units: &'a [RunParams],
+    (vmax, p): (u32, f64),
+    steps: u64,
+    threads: usize,
+    best: Isa,
+) -> Vec<Contender<'a>> {
+    let updates = one.car_updates();
+    let mut contenders: Vec<Contender> = vec![
+        (
+            format!("engine ({})", best.name()),
+            1,
+            updates,
+            Box::new(move || run(one).map(|_| ()).map_err(bad)),
+        ),
+        (
+            format!("engine ({})", best.name()),
+            threads,
+            updates * threads as u128,
+            Box::new(move || {
+                units
+                    .par_iter()
+                    .map(|u| run(u).map(|_| ()))
+                    .collect::<Result<Vec<()>, _>>()
+                    .map(|_| ())
+                    .map_err(bad)
+            }),
+        ),
+    ];
+    for isa in Isa::available().into_iter().rev().filter(|&i| i != best) {
+        contenders.push((
+            format!("engine ({})", isa.name()),
+            1,
+            updates,
+            Box::new(move || run_on(one, isa, &mut |_| {}).map(|_| ()).map_err(bad)),
+        ));
+    }
+    contenders.push((
+        "baseline".into(),
+        1,
+        updates,
+        Box::new(move || baseline::run(one).map(|_| ()).map_err(bad)),
+    ));
+    let blocks = (one.vehicles as usize).div_ceil(64);
+    contenders.push((
+        DRAW.into(),
+        1,
+        updates,
+        Box::new(move || {
+            let brake = BrakeMasks::new(p);
+            let (mut rng, mut masks) = (unit_rng(2024, 0), Vec::new());
+            for _ in 0..steps {
+                brake.draw_step(&mut rng, best, &mut masks, blocks);
+            }
+            std::hint::black_box(&masks);
+            Ok(())
+        }),
+    ));
+    for n in [1, threads] {
+        contenders.push((
+            CONTROL.into(),
+            n,
+            (CONTROL_BYTES * n as u64) as u128,
+            Box::new(move || {
+                control(n);
+                Ok(())
+            }),
+        ));
+    }
+    if vmax == 1 {
+        contenders.push((
+            MULTISPIN.into(),
+            1,
+            updates,
+            Box::new(move || multispin::run(one).map(|_| ()).map_err(bad)),
+        ));
+    }
+    contenders
+}
+
 /// Runs the benchmark; `steps` per ring for the engines (the reference does `steps / 20`).
 /// `progress` hears what is being timed.
 pub fn run_bench(
@@ -133,77 +217,7 @@ pub fn run_bench(
             .collect();
         // Untimed warm-up of caches and page tables.
         run(&params(vmax, p, c, length, 20, 99)).map_err(bad)?;
-        let updates = one.car_updates();
-        let mut contenders: Vec<Contender> = vec![
-            (
-                format!("engine ({})", best.name()),
-                1,
-                updates,
-                Box::new(|| run(&one).map(|_| ()).map_err(bad)),
-            ),
-            (
-                format!("engine ({})", best.name()),
-                threads,
-                updates * threads as u128,
-                Box::new(|| {
-                    units
-                        .par_iter()
-                        .map(|u| run(u).map(|_| ()))
-                        .collect::<Result<Vec<()>, _>>()
-                        .map(|_| ())
-                        .map_err(bad)
-                }),
-            ),
-        ];
-        for isa in Isa::available().into_iter().rev().filter(|&i| i != best) {
-            let one = &one;
-            contenders.push((
-                format!("engine ({})", isa.name()),
-                1,
-                updates,
-                Box::new(move || run_on(one, isa, &mut |_| {}).map(|_| ()).map_err(bad)),
-            ));
-        }
-        contenders.push((
-            "baseline".into(),
-            1,
-            updates,
-            Box::new(|| baseline::run(&one).map(|_| ()).map_err(bad)),
-        ));
-        let blocks = (one.vehicles as usize).div_ceil(64);
-        contenders.push((
-            DRAW.into(),
-            1,
-            updates,
-            Box::new(move || {
-                let brake = BrakeMasks::new(p);
-                let (mut rng, mut masks) = (unit_rng(2024, 0), Vec::new());
-                for _ in 0..steps {
-                    brake.draw_step(&mut rng, best, &mut masks, blocks);
-                }
-                std::hint::black_box(&masks);
-                Ok(())
-            }),
-        ));
-        for n in [1, threads] {
-            contenders.push((
-                CONTROL.into(),
-                n,
-                (CONTROL_BYTES * n as u64) as u128,
-                Box::new(move || {
-                    control(n);
-                    Ok(())
-                }),
-            ));
-        }
-        if vmax == 1 {
-            contenders.push((
-                MULTISPIN.into(),
-                1,
-                updates,
-                Box::new(|| multispin::run(&one).map(|_| ()).map_err(bad)),
-            ));
-        }
+        let contenders = contenders(&one, &units, (vmax, p), steps, threads, best);
         let mut seconds = vec![f64::INFINITY; contenders.len()];
         for round in 1..=ROUNDS {
             progress(&format!("{case}: round {round} of {ROUNDS}"));
