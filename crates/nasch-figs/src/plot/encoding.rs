@@ -38,8 +38,8 @@ pub(crate) struct Encoding {
     /// Legend entries for the densities: label, colour index, the Monte Carlo marker drawn there
     /// (the first Monte Carlo series of that density), if any.
     pub densities: Vec<(String, usize, Option<usize>)>,
-    /// Legend entries for the sources: label and line style (`None`: Monte Carlo, with the
-    /// index of a series to take its marker from).
+    /// Legend entries for the sources: label and `Ok(line style)` for a theory, `Err(i)` for
+    /// the Monte Carlo (series `i` lends its marker).
     pub sources: Vec<(String, Result<usize, usize>)>,
 }
 
