@@ -7,14 +7,15 @@ use crate::config::{theory_label, ModelKind, Series, SeriesSource};
 use plotters::style::RGBColor;
 
 /// The Okabe–Ito palette (distinguishable with the common colour-vision deficiencies), without
-/// its yellow, which is too pale on white; black last, as the eighth density.
-pub(crate) const PALETTE: [RGBColor; 7] = [
+/// its yellow, which is too pale on white, and a mid grey in its place; black last.
+pub(crate) const PALETTE: [RGBColor; 8] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
     RGBColor(204, 121, 167),
     RGBColor(230, 159, 0),
     RGBColor(86, 180, 233),
+    RGBColor(120, 120, 120),
     RGBColor(0, 0, 0),
 ];
 
@@ -67,13 +68,21 @@ impl Encoding {
         let p_of = |c: &Columns| c.2.map_or(String::new(), |p| p.to_string());
         let (vmax, p) = (common(&vmax_of), common(&p_of));
         let mut densities: Vec<(String, usize, Option<usize>)> = Vec::new();
-        let mut density_keys: Vec<u64> = Vec::new();
+        // A density with several Monte Carlo series (rings of other lengths, other labels)
+        // gives each its own colour and its own label; its theories share one colour apart.
+        let mc_at = |c: f64| {
+            all.iter()
+                .filter(|s| s.is_mc() && s.density_requested.to_bits() == c.to_bits())
+                .count()
+        };
+        let mut density_keys: Vec<(u64, Option<usize>)> = Vec::new();
         let mut sources: Vec<(String, Result<usize, usize>)> = Vec::new();
         let mut source_keys: Vec<String> = Vec::new();
         let mut styles = 0;
         let mut series = Vec::new();
         for (i, s) in all.iter().enumerate() {
-            let key = s.density_requested.to_bits();
+            let own = s.is_mc() && mc_at(s.density_requested) > 1;
+            let key = (s.density_requested.to_bits(), own.then_some(i));
             let colour = match density_keys.iter().position(|&k| k == key) {
                 Some(k) => k,
                 None => {
@@ -116,9 +125,13 @@ impl Encoding {
         // A density's label, with the vmax or p its Monte Carlo series has where that is not
         // the panel's (the time-headway panel's c = 0.3 at p = 0.25).
         for (k, entry) in densities.iter_mut().enumerate() {
+            if let (_, Some(own)) = density_keys[k] {
+                entry.0 = all[own].label.clone();
+                continue;
+            }
             let i = all
                 .iter()
-                .position(|s| s.density_requested.to_bits() == density_keys[k])
+                .position(|s| (s.density_requested.to_bits(), None) == density_keys[k])
                 .unwrap_or(0);
             let at = entry.2.unwrap_or(i);
             let (_, v, q) = columns[at];
@@ -202,5 +215,24 @@ mod tests {
             }
         }
         assert_eq!(enc.densities[0].0, "c = 0.2");
+    }
+
+    /// Monte Carlo series at one density that differ otherwise (rings of 10^3 … 10^5 sites)
+    /// keep their own colours and labels; the theory at that density has a colour of its own.
+    #[test]
+    fn several_runs_at_one_density_stay_apart() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/long");
+        let panel = Panel::load(&dir.join("fig6-rings.toml")).unwrap();
+        let series: Vec<&Series> = panel.series.iter().collect();
+        let enc = Encoding::of(&series);
+        let labels: Vec<&str> = enc.densities.iter().map(|d| d.0.as_str()).collect();
+        assert_eq!(enc.densities.len(), 8, "{labels:?}");
+        assert!(labels.contains(&"c = 0.05, L = 10^3"), "{labels:?}");
+        assert!(labels.contains(&"c = 0.05"), "{labels:?}");
+        let colours: Vec<usize> = enc.series.iter().map(|s| s.0).collect();
+        let mut distinct = colours.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        assert_eq!(distinct.len(), 8, "{colours:?}");
     }
 }
