@@ -10,12 +10,13 @@ use crate::checks::report::{self, Checked};
 use crate::config::Panel;
 use crate::output::{prepare_dir, write_panel};
 use crate::readme::{replace_block, update_readme};
-use crate::runner::{run_panel, PanelResult};
+use crate::runner::{run_panel_with, PanelResult, Solves};
 use crate::shard::ShardSpec;
 use crate::slurm::{check_partition, check_time, SlurmJob};
 use crate::Error;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
 
 const USAGE: &str = "\
 usage: cargo xtask <command> [options]
@@ -503,8 +504,9 @@ fn figures(opts: &Options, root: &Path, status: &mut Status) {
     let mut rows = Vec::new();
     let mut accuracy = Vec::new();
     let mut lines = Vec::new();
+    let solves = Arc::default();
     for panel in &panels {
-        match run_panel(panel, true).and_then(|r| write_panel(&r, &dir).map(|_| r)) {
+        match run_panel_with(panel, true, &solves).and_then(|r| write_panel(&r, &dir).map(|_| r)) {
             Ok(r) => {
                 println!("{}", summary_line(&r, &dir));
                 rows.push((r.panel.id.clone(), r.wall_time_s));
@@ -558,6 +560,7 @@ fn figures(opts: &Options, root: &Path, status: &mut Status) {
 fn check_panel(
     opts: &Options,
     panel: &Panel,
+    solves: &Arc<Solves>,
     dir: Option<&Path>,
     status: &mut Status,
 ) -> (Vec<Checked>, Vec<(u64, crate::sweep::SweepResult)>) {
@@ -573,7 +576,7 @@ fn check_panel(
         .collect();
     for k in 0..opts.seeds {
         let seed = panel.run.seed + k;
-        let r = match run_panel(&panel.clone().with_seed(seed), true) {
+        let r = match run_panel_with(&panel.clone().with_seed(seed), true, solves) {
             Ok(r) => r,
             Err(e) => {
                 status.fail(e.in_panel(&panel.id));
@@ -615,8 +618,9 @@ fn check(opts: &Options, root: &Path, status: &mut Status) {
         }
     }
     let mut all = Vec::new();
+    let solves = Arc::default();
     for panel in &panels {
-        let (checked, sweeps) = check_panel(opts, panel, dir.as_deref(), status);
+        let (checked, sweeps) = check_panel(opts, panel, &solves, dir.as_deref(), status);
         for c in checked {
             println!("{}", c.report(&panel.path));
             if !c.holds() {

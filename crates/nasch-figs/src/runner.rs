@@ -6,13 +6,16 @@
 //! current rayon pool; their results are collected in unit order and combined in that order, so
 //! the data are bit-identical whatever the number of threads and whichever panels run.
 
-use crate::config::{McRun, ObservableName, Panel, Series, SeriesSource};
+use crate::config::{McRun, ObservableName, Panel, Series, SeriesSource, TheoryCurve};
 use crate::Error;
 use indicatif::{ProgressBar, ProgressStyle};
 use nasch_core::{histogram_estimates, Estimate, Histogram, RunParams, RunResult};
+use nasch_theory::Theory;
 use rayon::prelude::*;
+use std::collections::HashMap;
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
 
 /// Bins with at least this probability are the ones whose relative error the configs control.
@@ -77,6 +80,61 @@ pub struct PanelResult {
     pub diagrams: Vec<nasch_core::SpaceTime>,
     pub wall_time_s: f64,
     pub threads: usize,
+    /// The theory solves the panel's curves came from, which its claims read again.
+    pub solves: Arc<Solves>,
+}
+
+/// The stationary states of the iterated theories (COMF, pair COMF, n-cluster) solved in one
+/// run, each once: the panels of a run share many (a density of Fig. 2(b) is also one of the
+/// cluster panels', a jam-distance panel's solve is its gap panel's), and a panel's claims
+/// read its curves' again. Keyed by the exact theory, `vmax` and density, and filled by pure
+/// functions, so a value does not depend on which panel solved it first: numbers stay the
+/// same whatever panels run, in whatever order, on however many threads. Lives as long as
+/// the run (nothing is kept across runs).
+#[derive(Debug, Default)]
+pub struct Solves {
+    solved: Mutex<HashMap<SolveKey, Arc<OnceLock<SolveResult>>>>,
+}
+
+type SolveResult = Result<Option<nasch_theory::Solved>, nasch_theory::DomainError>;
+
+/// A theory with its parameters, `vmax` and density, `f64`s by their bits.
+type SolveKey = (u8, u64, u32, u32, u64);
+
+impl Solves {
+    /// `curve`'s `P(x)` of `observable` for `x = 0..=x_max`, with its flux and jammed fraction
+    /// where the theory has them: the numbers [`TheoryCurve::evaluate`] gives, from a solve
+    /// made once per run.
+    pub fn curve(
+        &self,
+        curve: &TheoryCurve,
+        observable: ObservableName,
+        x_max: u64,
+    ) -> Result<nasch_theory::Curve, nasch_theory::DomainError> {
+        let theory = curve.computed();
+        let key = match theory {
+            Theory::Comf { p } => (0, p.to_bits(), 0, curve.vmax, curve.density.to_bits()),
+            Theory::Comf2 { p } => (1, p.to_bits(), 0, curve.vmax, curve.density.to_bits()),
+            Theory::NCluster { p, n } => (2, p.to_bits(), n, curve.vmax, curve.density.to_bits()),
+            Theory::MeanField | Theory::TwoCluster { .. } | Theory::ExactRing { .. } => {
+                return curve.evaluate(observable, x_max);
+            }
+        };
+        let Some(theory_observable) = observable.theory() else {
+            return curve.evaluate(observable, x_max);
+        };
+        nasch_theory::check(theory, theory_observable, curve.vmax, curve.density)?;
+        let cell = {
+            let mut solved = self.solved.lock().unwrap_or_else(|e| e.into_inner());
+            solved.entry(key).or_default().clone()
+        };
+        // Outside the lock: other solves go on; a second asker of this one waits for it.
+        match cell.get_or_init(|| nasch_theory::solve(theory, curve.vmax, curve.density)) {
+            Ok(Some(solved)) => Ok(solved.curve(theory_observable, x_max)),
+            Ok(None) => curve.evaluate(observable, x_max),
+            Err(e) => Err(e.clone()),
+        }
+    }
 }
 
 /// One unit of work: replica `replica` of Monte Carlo series `series`.
@@ -238,6 +296,15 @@ pub fn run_units(
 
 /// Runs every series of `panel`. `progress` shows car-updates done with an ETA.
 pub fn run_panel(panel: &Panel, progress: bool) -> Result<PanelResult, Error> {
+    run_panel_with(panel, progress, &Arc::default())
+}
+
+/// [`run_panel`] with the theory solves of a run that several panels share.
+pub fn run_panel_with(
+    panel: &Panel,
+    progress: bool,
+    solves: &Arc<Solves>,
+) -> Result<PanelResult, Error> {
     let start = Instant::now();
     if panel.space_time.is_some() {
         let mut r = run_space_time(panel)?;
@@ -246,7 +313,7 @@ pub fn run_panel(panel: &Panel, progress: bool) -> Result<PanelResult, Error> {
     }
     let all = units(panel);
     let results = run_units(panel, &all, &Progress::new(panel, &all, progress))?;
-    let mut r = assemble(panel, results)?;
+    let mut r = assemble_with(panel, results, solves)?;
     r.wall_time_s = start.elapsed().as_secs_f64();
     Ok(r)
 }
@@ -254,6 +321,15 @@ pub fn run_panel(panel: &Panel, progress: bool) -> Result<PanelResult, Error> {
 /// The panel's data from the results of all its units, given in the order of [`units`];
 /// theory series are tabulated here.
 pub fn assemble(panel: &Panel, results: Vec<RunResult>) -> Result<PanelResult, Error> {
+    assemble_with(panel, results, &Arc::default())
+}
+
+/// [`assemble`] with the theory solves of a run that several panels share.
+pub fn assemble_with(
+    panel: &Panel,
+    results: Vec<RunResult>,
+    solves: &Arc<Solves>,
+) -> Result<PanelResult, Error> {
     let replicas = panel.run.replicas as usize;
     let mut runs = results.chunks(replicas.max(1));
     // Theory curves are pure functions (COMF iterates for seconds): computed in parallel, used
@@ -262,7 +338,7 @@ pub fn assemble(panel: &Panel, results: Vec<RunResult>) -> Result<PanelResult, E
         .series
         .par_iter()
         .map(|s| match &s.source {
-            SeriesSource::Theory(t) => Some(t.evaluate(panel.observable, panel.x_max)),
+            SeriesSource::Theory(t) => Some(solves.curve(t, panel.observable, panel.x_max)),
             SeriesSource::MonteCarlo(_) => None,
         })
         .collect();
@@ -310,6 +386,7 @@ pub fn assemble(panel: &Panel, results: Vec<RunResult>) -> Result<PanelResult, E
         diagrams: Vec::new(),
         wall_time_s: 0.0,
         threads: rayon::current_num_threads(),
+        solves: solves.clone(),
     })
 }
 
@@ -348,6 +425,7 @@ pub fn run_space_time(panel: &Panel) -> Result<PanelResult, Error> {
         diagrams,
         wall_time_s: 0.0,
         threads: rayon::current_num_threads(),
+        solves: Arc::default(),
     })
 }
 

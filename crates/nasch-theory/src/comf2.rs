@@ -288,40 +288,6 @@ impl Layout {
     }
 }
 
-/// Tilts `x` (entries in rows of `row` per gap, `0, 1, …`) to total 1 and mean gap `mean`,
-/// `x_g ∝ x_g e^{λ g}`: it keeps zeros and signs, and is the identity on a vector that has both.
-fn pin_mean_gap(x: &mut [f64], row: usize, mean: f64) {
-    let by_gap: Vec<f64> = x.chunks(row).map(|r| r.iter().sum()).collect();
-    let moments = |lambda: f64| {
-        let (mut z, mut m1, mut m2) = (0.0, 0.0, 0.0);
-        for (g, &w) in by_gap.iter().enumerate() {
-            let (g, e) = (g as f64, w * (lambda * g as f64).exp());
-            z += e;
-            m1 += e * g;
-            m2 += e * g * g;
-        }
-        (z, m1 / z, m2 / z - (m1 / z) * (m1 / z))
-    };
-    // Newton on λ: the mean is increasing in λ with slope the variance.
-    let mut lambda = 0.0f64;
-    for _ in 0..50 {
-        let (_, m, var) = moments(lambda);
-        if var.is_nan() || var <= 0.0 {
-            break;
-        }
-        let step = ((mean - m) / var).clamp(-0.5, 0.5);
-        lambda += step;
-        if step.abs() < 1e-17 {
-            break;
-        }
-    }
-    let (z, _, _) = moments(lambda);
-    for (g, r) in x.chunks_mut(row).enumerate() {
-        let f = (lambda * g as f64).exp() / z;
-        r.iter_mut().for_each(|e| *e *= f);
-    }
-}
-
 impl Comf2 {
     /// Solves the pair theory for NaSch with `vmax` at density `c`, braking probability `p`.
     pub fn solve(vmax: u32, c: f64, p: f64) -> Result<Comf2, DomainError> {
@@ -361,7 +327,7 @@ impl Comf2 {
             max_iterations: 5_000,
         };
         let mean_gap = (1.0 - c) / c;
-        let pin = |x: &mut [f64]| pin_mean_gap(x, v * ny, mean_gap);
+        let pin = |x: &mut [f64]| fixed_point::pin_mean_gap(x, v * ny, mean_gap);
         let mut iterations = 0;
         let mut residual;
         loop {

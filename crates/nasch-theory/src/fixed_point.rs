@@ -175,6 +175,62 @@ pub fn solve(
     }
 }
 
+/// Tilts `x` (entries in rows of `row` per gap, `0, 1, …`) to total 1 and mean gap `mean`,
+/// `x_g ∝ x_g e^{λ g}`: it keeps zeros and signs, and is the identity on a vector that has both.
+pub fn pin_mean_gap(x: &mut [f64], row: usize, mean: f64) {
+    let by_gap: Vec<f64> = x.chunks(row).map(|r| r.iter().sum()).collect();
+    let factors = tilt(&by_gap, mean);
+    for (r, f) in x.chunks_mut(row).zip(factors) {
+        r.iter_mut().for_each(|e| *e *= f);
+    }
+}
+
+/// Tilts `x` to total 1 and mean `mean` of `count` (entry `i` counting `count[i]`, an integer
+/// `0, 1, …`), `x_i ∝ x_i e^{λ count_i}`: the n-cluster measure's vehicles per cluster.
+pub fn pin_mean_count(x: &mut [f64], count: &[usize], mean: f64) {
+    let groups = count.iter().max().map_or(0, |m| m + 1);
+    let mut by_count = vec![0.0; groups];
+    for (&w, &k) in x.iter().zip(count) {
+        by_count[k] += w;
+    }
+    let factors = tilt(&by_count, mean);
+    for (e, &k) in x.iter_mut().zip(count) {
+        *e *= factors[k];
+    }
+}
+
+/// The factors `e^{λ g} / Z` that give weights `by_group` (group `g = 0, 1, …`) total 1 and
+/// mean group `mean`.
+fn tilt(by_group: &[f64], mean: f64) -> Vec<f64> {
+    let moments = |lambda: f64| {
+        let (mut z, mut m1, mut m2) = (0.0, 0.0, 0.0);
+        for (g, &w) in by_group.iter().enumerate() {
+            let (g, e) = (g as f64, w * (lambda * g as f64).exp());
+            z += e;
+            m1 += e * g;
+            m2 += e * g * g;
+        }
+        (z, m1 / z, m2 / z - (m1 / z) * (m1 / z))
+    };
+    // Newton on λ: the mean is increasing in λ with slope the variance.
+    let mut lambda = 0.0f64;
+    for _ in 0..50 {
+        let (_, m, var) = moments(lambda);
+        if var.is_nan() || var <= 0.0 {
+            break;
+        }
+        let step = ((mean - m) / var).clamp(-0.5, 0.5);
+        lambda += step;
+        if step.abs() < 1e-17 {
+            break;
+        }
+    }
+    let (z, _, _) = moments(lambda);
+    (0..by_group.len())
+        .map(|g| (lambda * g as f64).exp() / z)
+        .collect()
+}
+
 /// A Markov chain on states `0..n` whose transitions move a state by at most `band` places
 /// (a vehicle's (gap, speed) chain, the gap changing by at most `vmax` per step), with its
 /// stationary vector computed exactly, not by iteration: a diffusive gap tail that iteration
@@ -216,8 +272,17 @@ impl BandedChain {
     /// the chain cannot come back below it (a trap of a truncated chain) gets weight 0: the
     /// vector is the stationary law of the class of state 0. `None` for an empty chain.
     pub fn stationary(&self) -> Option<Vec<f64>> {
+        self.stationary_from(0)
+    }
+
+    /// As [`BandedChain::stationary`], the law of the class of state `reference` instead of
+    /// state 0: states above it are eliminated from the last down, then those below it from
+    /// state 0 up, both keeping the band. A chain whose low states are out of reach (a gap of
+    /// 0 in free flow) is solved from a state it does reach. `None` for an empty chain or a
+    /// reference outside it.
+    pub fn stationary_from(&self, reference: usize) -> Option<Vec<f64>> {
         let (n, b) = (self.n, self.band);
-        if n == 0 {
+        if reference >= n {
             return None;
         }
         let mut a = self.weights.clone();
@@ -229,42 +294,57 @@ impl BandedChain {
                 row.iter_mut().for_each(|w| *w /= total);
             }
         }
-        let mut out_below = vec![0.0; n];
-        for k in (1..n).rev() {
-            let lo = k.saturating_sub(b);
-            let s: f64 = (lo..k).map(|j| a[self.at(k, j)]).sum();
-            out_below[k] = s;
-            if s <= 0.0 {
-                // k leads nowhere below: it and what it leads to are not reached from state 0
-                // and back, and get no weight.
-                continue;
-            }
-            for i in lo..k {
-                let into = a[self.at(i, k)];
-                if into == 0.0 {
-                    continue;
-                }
-                let f = into / s;
-                for j in lo..k {
-                    let kj = a[self.at(k, j)];
-                    if kj != 0.0 {
-                        let ij = self.at(i, j);
-                        a[ij] += f * kj;
-                    }
-                }
-            }
+        // `out[k]`: k's weight into the states left when it was eliminated.
+        let mut out = vec![0.0; n];
+        for k in (reference + 1..n).rev() {
+            self.eliminate(&mut a, &mut out, k, k.saturating_sub(b)..k);
+        }
+        for k in 0..reference {
+            self.eliminate(&mut a, &mut out, k, k + 1..(k + b + 1).min(reference + 1));
         }
         let mut pi = vec![0.0; n];
-        pi[0] = 1.0;
-        for k in 1..n {
-            if out_below[k] > 0.0 {
+        pi[reference] = 1.0;
+        for k in (0..reference).rev() {
+            if out[k] > 0.0 {
+                let left = k + 1..(k + b + 1).min(reference + 1);
+                pi[k] = left.map(|i| pi[i] * a[self.at(i, k)]).sum::<f64>() / out[k];
+            }
+        }
+        for k in reference + 1..n {
+            if out[k] > 0.0 {
                 let lo = k.saturating_sub(b);
-                pi[k] = (lo..k).map(|i| pi[i] * a[self.at(i, k)]).sum::<f64>() / out_below[k];
+                pi[k] = (lo..k).map(|i| pi[i] * a[self.at(i, k)]).sum::<f64>() / out[k];
             }
         }
         let total: f64 = pi.iter().sum();
         pi.iter_mut().for_each(|x| *x /= total);
         Some(pi)
+    }
+
+    /// Eliminates state `k`, the states `left` remaining around it: its weight into each is
+    /// spread over the paths through it.
+    fn eliminate(&self, a: &mut [f64], out: &mut [f64], k: usize, left: std::ops::Range<usize>) {
+        let s: f64 = left.clone().map(|j| a[self.at(k, j)]).sum();
+        out[k] = s;
+        if s <= 0.0 {
+            // k leads nowhere left: it and what it leads to are not reached from the reference
+            // and back, and get no weight.
+            return;
+        }
+        for i in left.clone() {
+            let into = a[self.at(i, k)];
+            if into == 0.0 {
+                continue;
+            }
+            let f = into / s;
+            for j in left.clone() {
+                let kj = a[self.at(k, j)];
+                if kj != 0.0 {
+                    let ij = self.at(i, j);
+                    a[ij] += f * kj;
+                }
+            }
+        }
     }
 }
 
@@ -357,6 +437,15 @@ mod tests {
             }
         }
         let pi = chain.stationary().unwrap();
+        // From any reference state of this irreducible chain: the same vector.
+        for reference in [1, 150, n - 1] {
+            let other = chain.stationary_from(reference).unwrap();
+            let diff = pi
+                .iter()
+                .zip(&other)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(diff < 1e-15, "reference {reference}: {diff}");
+        }
         for j in 0..n {
             let inflow: f64 = (0..n)
                 .map(|i| pi[i] * rates[i][j] / rates[i].iter().sum::<f64>())
@@ -373,6 +462,16 @@ mod tests {
         trap.add(1, 2, 1.0);
         trap.add(2, 2, 1.0);
         assert_eq!(trap.stationary().unwrap(), vec![1.0, 0.0, 0.0]);
+        // Solved from the trap instead: all its weight; a state out of the chain is refused.
+        assert_eq!(trap.stationary_from(2).unwrap(), vec![0.0, 0.0, 1.0]);
+        assert_eq!(trap.stationary_from(3), None);
+        // State 0 transient (it leads to 1, which never comes back): from state 1, the law
+        // of the class {1, 2}.
+        let mut drain = BandedChain::new(3, 1);
+        drain.add(0, 1, 1.0);
+        drain.add(1, 2, 1.0);
+        drain.add(2, 1, 1.0);
+        assert_eq!(drain.stationary_from(1).unwrap(), vec![0.0, 0.5, 0.5]);
     }
 
     /// A slowly mixing linear chain (a lazy random walk on 40 states with a drift back to 0):

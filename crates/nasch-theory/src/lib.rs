@@ -212,46 +212,10 @@ pub fn evaluate(
                 jammed_fraction: Some(jammed),
             });
         }
-        Theory::Comf { p } => {
+        Theory::Comf { .. } | Theory::Comf2 { .. } | Theory::NCluster { .. } => {
             check(theory, observable, vmax, c)?;
-            let m = comf::Comf::solve(vmax, c, p)?;
-            let p = match observable {
-                Observable::Speed => padded(m.speeds(), x_max),
-                _ => m.gap_distribution(x_max),
-            };
-            return Ok(Curve {
-                p,
-                flux: Some(m.flux()),
-                jammed_fraction: Some(m.jammed_fraction()),
-            });
-        }
-        Theory::Comf2 { p } => {
-            check(theory, observable, vmax, c)?;
-            let m = comf2::Comf2::solve(vmax, c, p)?;
-            let p = match observable {
-                Observable::Speed => padded(&m.speeds(), x_max),
-                Observable::JamDistance => m.jam_distance_distribution(x_max),
-                _ => m.gap_distribution(x_max),
-            };
-            return Ok(Curve {
-                p,
-                flux: Some(m.flux()),
-                jammed_fraction: Some(m.jammed_fraction()),
-            });
-        }
-        Theory::NCluster { p, n } => {
-            check(theory, observable, vmax, c)?;
-            let m = n_cluster::NCluster::solve(vmax, n, c, p)?;
-            let p = match observable {
-                Observable::Speed => padded(&m.speeds(), x_max),
-                Observable::JamDistance => m.jam_distance_distribution(x_max),
-                _ => m.gap_distribution(x_max),
-            };
-            return Ok(Curve {
-                p,
-                flux: Some(m.flux()),
-                jammed_fraction: Some(m.jammed_fraction()),
-            });
+            let solved = solve(theory, vmax, c)?.expect("an iterated theory");
+            return Ok(solved.curve(observable, x_max));
         }
     };
     Ok(Curve {
@@ -259,6 +223,70 @@ pub fn evaluate(
         flux: scalars.map(|s| s.0),
         jammed_fraction: scalars.map(|s| s.1),
     })
+}
+
+/// The stationary state of a theory that is solved by iteration (COMF, pair COMF, n-cluster),
+/// from which every observable it has is read: one solve serves a gap panel and a jam-distance
+/// panel alike.
+#[derive(Clone, Debug)]
+pub enum Solved {
+    Comf(comf::Comf),
+    Comf2(comf2::Comf2),
+    NCluster(n_cluster::NCluster),
+}
+
+impl Solved {
+    /// `P(x)` of `observable` for `x = 0..=x_max`, with the flux and jammed fraction; the
+    /// observable must be one the theory has ([`check`]: COMF reads gaps for jam distances).
+    pub fn curve(&self, observable: Observable, x_max: u64) -> Curve {
+        let (p, flux, jammed) = match self {
+            Solved::Comf(m) => (
+                match observable {
+                    Observable::Speed => padded(m.speeds(), x_max),
+                    _ => m.gap_distribution(x_max),
+                },
+                m.flux(),
+                m.jammed_fraction(),
+            ),
+            Solved::Comf2(m) => (
+                match observable {
+                    Observable::Speed => padded(&m.speeds(), x_max),
+                    Observable::JamDistance => m.jam_distance_distribution(x_max),
+                    _ => m.gap_distribution(x_max),
+                },
+                m.flux(),
+                m.jammed_fraction(),
+            ),
+            Solved::NCluster(m) => (
+                match observable {
+                    Observable::Speed => padded(&m.speeds(), x_max),
+                    Observable::JamDistance => m.jam_distance_distribution(x_max),
+                    _ => m.gap_distribution(x_max),
+                },
+                m.flux(),
+                m.jammed_fraction(),
+            ),
+        };
+        Curve {
+            p,
+            flux: Some(flux),
+            jammed_fraction: Some(jammed),
+        }
+    }
+}
+
+/// Solves `theory` at `(vmax, c)` where it is iterated (`Ok(None)` for the closed forms and
+/// the finite ring, which [`evaluate`] computes directly), or the reason it is not defined or
+/// did not converge there. Pure: callers may keep a solve and read several observables off it.
+pub fn solve(theory: Theory, vmax: u32, c: f64) -> Result<Option<Solved>, DomainError> {
+    Ok(Some(match theory {
+        Theory::Comf { p } => Solved::Comf(comf::Comf::solve(vmax, c, p)?),
+        Theory::Comf2 { p } => Solved::Comf2(comf2::Comf2::solve(vmax, c, p)?),
+        Theory::NCluster { p, n } => Solved::NCluster(n_cluster::NCluster::solve(vmax, n, c, p)?),
+        Theory::MeanField | Theory::TwoCluster { .. } | Theory::ExactRing { .. } => {
+            return Ok(None)
+        }
+    }))
 }
 
 /// `P(x)` for `x = 0..=x_max` of `theory` at density `c` (unused by [`Theory::ExactRing`], whose

@@ -26,6 +26,7 @@
 //! after the first step, as they should.
 
 use crate::error::{check_density, check_p};
+use crate::fixed_point::{self, Anderson};
 use crate::DomainError;
 
 /// Most window configurations `(vmax + 2)^(n + 2 vmax)` a solve may list (memory about 40
@@ -233,42 +234,51 @@ impl Solver {
                 })
             })
             .collect();
-        let mut next = vec![0.0; size];
-        for iteration in 1..=MAX_ITERATIONS {
-            next.fill(0.0);
-            match &mut self.update {
-                Update::Listed {
-                    transitions,
-                    window,
-                } => {
-                    window_measure(&probs, k, n, w, window);
-                    for &(from, to, pr) in &transitions.list {
-                        next[to as usize] += window[from as usize] * pr;
+        // Vehicles in each cluster state: the update keeps their mean, n·c; the mixing's
+        // positivity floor can break it, which a tilt by that count restores.
+        let cars: Vec<usize> = (0..size)
+            .map(|i| (0..n).filter(|&j| (i / k.pow(j as u32)) % k != 0).count())
+            .collect();
+        let settings = Anderson {
+            depth: 8,
+            tolerance: TOLERANCE,
+            max_iterations: MAX_ITERATIONS,
+        };
+        let update = &mut self.update;
+        let outcome = fixed_point::solve(
+            &mut probs,
+            settings,
+            |x, next| {
+                next.fill(0.0);
+                match &mut *update {
+                    Update::Listed {
+                        transitions,
+                        window,
+                    } => {
+                        window_measure(x, k, n, w, window);
+                        for &(from, to, pr) in &transitions.list {
+                            next[to as usize] += window[from as usize] * pr;
+                        }
                     }
+                    Update::Scanned(scan) => scan.apply(x, next),
                 }
-                Update::Scanned(scan) => scan.apply(&probs, &mut next),
-            }
-            let change = next
-                .iter()
-                .zip(&probs)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
-            std::mem::swap(&mut probs, &mut next);
-            if change < TOLERANCE {
-                return Ok(NCluster {
-                    vmax,
-                    n,
-                    c,
-                    probs,
-                    iterations: iteration,
-                });
-            }
+            },
+            |x| fixed_point::pin_mean_count(x, &cars, n as f64 * c),
+        );
+        match outcome {
+            Ok(o) => Ok(NCluster {
+                vmax,
+                n,
+                c,
+                probs,
+                iterations: o.iterations,
+            }),
+            Err(_) => Err(domain(
+                "c",
+                c,
+                "densities where the n-cluster iteration converges within 100000 steps",
+            )),
         }
-        Err(domain(
-            "c",
-            c,
-            "densities where the n-cluster iteration converges within 100000 steps",
-        ))
     }
 }
 

@@ -144,8 +144,9 @@ fn curve_for(
     s: &SeriesResult,
     curve: Result<TheoryCurve, String>,
 ) -> Result<Vec<f64>, String> {
-    curve?
-        .tabulate(r.panel.observable, r.panel.x_max)
+    r.solves
+        .curve(&curve?, r.panel.observable, r.panel.x_max)
+        .map(|c| c.p)
         .map_err(|e| format!("{}: {e}", name(s)))
 }
 
@@ -459,7 +460,11 @@ pub fn flux_agrees_with(r: &PanelResult, e: &Expectation, t: TheoryName) -> Outc
             return Outcome::failed(format!("{}: not a Monte Carlo series", name(s)));
         };
         let theory = TheoryCurve::for_run(t, r.panel.observable, run)
-            .and_then(|c| c.evaluate(r.panel.observable, 0).map_err(|e| e.to_string()))
+            .and_then(|c| {
+                r.solves
+                    .curve(&c, r.panel.observable, 0)
+                    .map_err(|e| e.to_string())
+            })
             .and_then(|c| {
                 c.flux
                     .ok_or_else(|| format!("{} gives no flux", t.as_str()))

@@ -1,6 +1,6 @@
 //! What a series is: a Monte Carlo run of a fully specified model, or a theory curve whose
-//! domain was checked when it was built. [`TheoryCurve::tabulate`] is the one place a theory
-//! curve is computed, for series and claims alike.
+//! domain was checked when it was built. [`TheoryCurve::evaluate`] computes a theory curve
+//! (`runner::Solves` shares the solves behind it among the panels and claims of a run).
 
 use super::names::{ModelKind, ObservableName, TheoryName};
 use nasch_theory::Theory;
@@ -240,18 +240,14 @@ impl TheoryCurve {
         TheoryCurve::new(theory, observable, model, run.density(), run.length, None)
     }
 
+    /// The theory computed, with its parameters.
+    pub fn computed(&self) -> Theory {
+        self.computed
+    }
+
     /// What a legend calls the curve ("5-cluster" for an n-cluster curve of n = 5).
     pub fn label(&self) -> String {
         theory_label(self.theory, self.n)
-    }
-
-    /// `P(x)` for `x = 0..=x_max`.
-    pub fn tabulate(
-        &self,
-        observable: ObservableName,
-        x_max: u64,
-    ) -> Result<Vec<f64>, nasch_theory::DomainError> {
-        self.evaluate(observable, x_max).map(|c| c.p)
     }
 
     /// `P(x)` for `x = 0..=x_max`, with the flux and jammed fraction where the theory has them.
