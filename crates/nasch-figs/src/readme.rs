@@ -1,5 +1,7 @@
 //! Generated blocks of Markdown files: the text between `<!-- NAME:start -->` and
-//! `<!-- NAME:end -->` is replaced by a command's output (README tables, `docs/claims.md`).
+//! `<!-- NAME:end -->` is replaced by a command's output (tables and samples in the README and
+//! the `docs/` pages). A block's name is unique across those files, so a command finds its
+//! block wherever the docs keep it.
 
 use crate::output::write_atomic;
 use crate::Error;
@@ -22,7 +24,38 @@ pub fn replace_block(path: &Path, name: &str, body: &str) -> Result<(), Error> {
     write_atomic(path, new.as_bytes())
 }
 
-/// Replaces block `name` of the repository's README.md.
-pub fn update_readme(root: &Path, name: &str, body: &str) -> Result<(), Error> {
-    replace_block(&root.join("README.md"), name, body)
+/// Replaces block `name` in whichever of the repository's README.md and `docs/*.md` holds it
+/// (exactly one must).
+pub fn update_block(root: &Path, name: &str, body: &str) -> Result<(), Error> {
+    let start = format!("<!-- {name}:start -->");
+    let docs = root.join("docs");
+    let mut files = vec![root.join("README.md")];
+    let mut pages: Vec<_> = std::fs::read_dir(&docs)
+        .map_err(|e| Error::io(&docs, e))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "md"))
+        .collect();
+    pages.sort();
+    files.extend(pages);
+    let mut holders = Vec::new();
+    for path in files {
+        let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+        if text.contains(&start) {
+            holders.push(path);
+        }
+    }
+    match holders.as_slice() {
+        [path] => replace_block(path, name, body),
+        [] => Err(Error::io(
+            root.join("README.md"),
+            format!("no {start} block in README.md or docs/*.md to update"),
+        )),
+        [first, ..] => Err(Error::io(
+            first,
+            format!(
+                "{start} is in {} files; a block must be in one",
+                holders.len()
+            ),
+        )),
+    }
 }

@@ -7,11 +7,15 @@
 //! For `vmax = 1` the COMF gap distribution is Eq. (12) exactly (tested): the 2-cluster theory
 //! and COMF are two exact descriptions of the same stationary state. For `vmax ≥ 2` COMF is an
 //! approximation: it neglects the correlation between a vehicle's move and that of the vehicle
-//! ahead (accuracy against Monte Carlo in the README).
+//! ahead (accuracy against Monte Carlo in docs/theory.md).
 //!
 //! The mean gap `(1 − c)/c` is conserved by the update once the speed distribution is
-//! self-consistent, so iterating from a geometric start of that mean converges to the state at
-//! density `c`. Gaps are kept up to a bound where the geometric tail of the start is below 1e-16;
+//! self-consistent, so the fixed point reached from a geometric start of that mean is the state
+//! at density `c`. Plain iteration gets there slowly on a dilute road (the gap tail relaxes like
+//! a random walk); the solver iterates instead the exact stationary law of one vehicle's chain
+//! with the move ahead frozen (banded, [`crate::fixed_point::BandedChain`]), mixed by Anderson
+//! acceleration, the mean gap pinned between steps, and accepts the point on the plain update's
+//! residual. Gaps are kept up to a bound where the geometric tail of the start is below 1e-16;
 //! the mass one step pushes beyond it at the fixed point is reported ([`Comf::lost_mass`]).
 
 use crate::error::{check_density, check_p};

@@ -49,7 +49,8 @@ const ALLOWED_N: &str = "n ≤ 11 for vmax = 1, n ≤ 6 for vmax = 2, n ≤ 4 fo
 /// Iterations before the solver gives up.
 const MAX_ITERATIONS: u64 = 100_000;
 
-/// Largest change of any cluster probability in the last iteration when converged.
+/// Largest change of any cluster probability under one update at the solution (the update is
+/// iterated with Anderson mixing, `fixed_point`).
 const TOLERANCE: f64 = 1e-13;
 
 /// The n-cluster stationary state at one `(vmax, n, c, p)`.
