@@ -7,7 +7,7 @@
 //! every gap, speed and distance between jams to its histogram one at a time.
 
 use crate::observe::Accumulator;
-use crate::run::{drive, Sampler};
+use crate::run::drive;
 use crate::simd::EXPAND;
 use crate::{BrakeMasks, Model, ParamError, Ring, RunParams, RunResult};
 use rand::RngCore;
@@ -56,7 +56,7 @@ pub fn nasch_step(
 }
 
 /// One sample, every observation added to its histogram on its own.
-pub(crate) fn sample(acc: &mut Accumulator, ring: &Ring, displacement: Option<u64>) {
+fn sample(acc: &mut Accumulator, ring: &Ring, displacement: Option<u64>) {
     acc.samples += 1;
     for &g in &ring.gaps {
         acc.gap.add(g as u64);
@@ -100,7 +100,7 @@ pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
     };
     let brake = BrakeMasks::new(p);
     let mut masks = Vec::new();
-    let r = drive(params, &mut |_| {}, Sampler::Baseline, |ring, rng| {
+    let r = drive(params, &mut |_| {}, sample, |ring, rng| {
         nasch_step(ring, vmax as u8, &brake, rng, &mut masks);
         None
     });

@@ -5,7 +5,7 @@
 //! brake bits exactly as the fast engine does (one [`BrakeMasks::mask`] per 64 vehicles, in
 //! vehicle order), so for the same `(seed, stream)` both produce the same trajectory.
 
-use crate::run::{drive, Sampler};
+use crate::run::{drive, fast_sampler};
 use crate::{BrakeMasks, Model, ParamError, Ring, RunParams, RunResult};
 use rand::RngCore;
 
@@ -116,7 +116,7 @@ pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
     let r = drive(
         params,
         &mut |_| {},
-        Sampler::Fast(crate::Isa::Portable),
+        fast_sampler(crate::Isa::Portable),
         |ring, rng| {
             let s = state.get_or_insert_with(|| ReferenceRing::from_ring(ring));
             s.step(vmax, &brake, rng);

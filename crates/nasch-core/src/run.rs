@@ -89,7 +89,7 @@ pub fn run_on(
             let vmax = vmax as u8;
             let mut ahead = crate::dynamics::Ahead::default();
             let (total, mut t) = (params.warmup + params.steps, 0);
-            let r = drive(params, progress, Sampler::Fast(isa), |ring, rng| {
+            let r = drive(params, progress, fast_sampler(isa), |ring, rng| {
                 t += 1;
                 crate::dynamics::nasch_step_ahead(
                     ring,
@@ -107,18 +107,16 @@ pub fn run_on(
                 ..r
             })
         }
-        Model::Asep => Ok(drive(params, progress, Sampler::Fast(isa), |ring, rng| {
+        Model::Asep => Ok(drive(params, progress, fast_sampler(isa), |ring, rng| {
             Some(ring.step_asep(rng))
         })),
     }
 }
 
-/// How [`drive`] takes its samples (both give the same result).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Sampler {
-    /// [`Accumulator::sample`], compiled for this instruction set.
-    Fast(Isa),
-    Baseline,
+/// The engine's sampler on kernel `isa`, for [`drive`] (the baseline engine passes its own,
+/// which gives the same result).
+pub(crate) fn fast_sampler(isa: Isa) -> impl FnMut(&mut Accumulator, &Ring, Option<u64>) {
+    move |acc, ring, displacement| acc.sample(isa, ring, displacement)
 }
 
 /// The time loop shared by every engine (the reference one included): `step` advances the ring
@@ -126,7 +124,7 @@ pub(crate) enum Sampler {
 pub(crate) fn drive(
     params: &RunParams,
     progress: &mut dyn FnMut(u64),
-    sampler: Sampler,
+    mut sample: impl FnMut(&mut Accumulator, &Ring, Option<u64>),
     mut step: impl FnMut(&mut Ring, &mut ChaCha8Rng) -> Option<u64>,
 ) -> RunResult {
     let mut rng = unit_rng(params.seed, params.stream);
@@ -146,10 +144,7 @@ pub(crate) fn drive(
             d.after_step(&ring, moved, t - params.warmup);
         }
         if measuring && (t - params.warmup + 1).is_multiple_of(params.sample_every) {
-            match sampler {
-                Sampler::Fast(isa) => acc.sample(isa, &ring, displacement),
-                Sampler::Baseline => crate::baseline::sample(&mut acc, &ring, displacement),
-            }
+            sample(&mut acc, &ring, displacement);
         }
         unreported += 1;
         if unreported == report_every {

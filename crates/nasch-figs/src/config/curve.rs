@@ -106,48 +106,7 @@ impl TheoryCurve {
         n: Option<u32>,
     ) -> Result<TheoryCurve, String> {
         let vehicles = (c * length as f64).round() as u64;
-        let computed = match (theory, model, p) {
-            (TheoryName::MeanField, _, _) => Theory::MeanField,
-            (TheoryName::TwoCluster, ModelKind::Nasch, Some(p)) => Theory::TwoCluster { p },
-            (TheoryName::ExactRing, ModelKind::Nasch, Some(p)) => Theory::ExactRing {
-                length,
-                vehicles,
-                p,
-            },
-            (TheoryName::TwoCluster, _, _) => {
-                return Err(
-                    "the 2-cluster results are for the NaSch model (kind = \"nasch\") \
-                            with vmax = 1"
-                        .into(),
-                )
-            }
-            (TheoryName::Comf, ModelKind::Nasch, Some(p)) => Theory::Comf { p },
-            (TheoryName::Comf, _, _) => {
-                return Err("COMF is for the NaSch model (kind = \"nasch\")".into())
-            }
-            (TheoryName::Comf2, ModelKind::Nasch, Some(p)) => Theory::Comf2 { p },
-            (TheoryName::Comf2, _, _) => {
-                return Err("the pair COMF is for the NaSch model (kind = \"nasch\")".into())
-            }
-            (TheoryName::NCluster, ModelKind::Nasch, Some(p)) => match n {
-                Some(n) => Theory::NCluster { p, n },
-                None => {
-                    return Err("source = \"n_cluster\" needs n, the cluster size \
-                                (n <= 6 for vmax = 2, n <= 3 for vmax = 3)"
-                        .into())
-                }
-            },
-            (TheoryName::NCluster, _, _) => {
-                return Err(
-                    "the n-cluster approximation is for the NaSch model (kind = \"nasch\")".into(),
-                )
-            }
-            (TheoryName::ExactRing, _, _) => {
-                return Err("the exact finite-ring results are for the NaSch model \
-                            (kind = \"nasch\") with vmax = 1"
-                    .into())
-            }
-        };
+        let computed = computed_theory(theory, model, p, n, length, vehicles)?;
         let ring = matches!(computed, Theory::ExactRing { .. });
         if ring && (vehicles == 0 || vehicles > length) {
             return Err(format!(
@@ -177,44 +136,8 @@ impl TheoryCurve {
                     .into(),
             );
         };
-        nasch_theory::check(curve.computed, theory_observable, vmax, curve.density).map_err(
-            |e| match (theory, e.parameter) {
-                (TheoryName::TwoCluster, "vmax") if observable == ObservableName::TimeHeadway => {
-                    format!(
-                        "the time-headway theory (source = \"two_cluster\") is for vmax = 1, \
-                         but this series has vmax = {vmax}"
-                    )
-                }
-                (TheoryName::TwoCluster, "vmax") => format!(
-                    "source = \"two_cluster\" needs vmax = 1, but this series has vmax = {vmax}: \
-                     the 2-cluster results (Eqs. 12, 49-50) hold for vmax = 1 only"
-                ),
-                (TheoryName::ExactRing, "vmax") => format!(
-                    "source = \"exact_ring\" needs vmax = 1, but this series has vmax = {vmax}: \
-                     the finite-ring stationary state is known exactly for vmax = 1 only"
-                ),
-                (TheoryName::NCluster, "observable") => "source = \"n_cluster\" gives gap, \
-                     jam-distance and speed distributions; it needs figure.observable = \"gap\", \
-                     \"jam_distance\" or \"speed\""
-                    .to_string(),
-                (TheoryName::NCluster, "n" | "vmax") => format!(
-                    "n = {} for vmax = {vmax} is out of reach: {}",
-                    n.unwrap_or(0),
-                    e.allowed
-                ),
-                (TheoryName::Comf, "observable") => "source = \"comf\": COMF gives gap and speed \
-                     distributions only; it needs figure.observable = \"gap\" or \"speed\""
-                    .to_string(),
-                (TheoryName::Comf2, "observable") => "source = \"comf2\" gives gap, \
-                     jam-distance and speed distributions; it needs figure.observable = \"gap\", \
-                     \"jam_distance\" or \"speed\""
-                    .to_string(),
-                (TheoryName::MeanField, "observable") => "source = \"mean_field\" is a gap \
-                     distribution (Eq. 2); it needs figure.observable = \"gap\""
-                    .to_string(),
-                _ => e.to_string(),
-            },
-        )?;
+        nasch_theory::check(curve.computed, theory_observable, vmax, curve.density)
+            .map_err(|e| domain_message(&e, theory, observable, vmax, n))?;
         Ok(curve)
     }
 
@@ -270,5 +193,105 @@ impl TheoryCurve {
             self.density,
             x_max,
         )
+    }
+}
+
+/// The `nasch_theory` result `theory` names for a model `(model, p)`, or why the model has
+/// none (`n`: the cluster size of an n-cluster curve; `length`, `vehicles`: an exact ring's).
+fn computed_theory(
+    theory: TheoryName,
+    model: ModelKind,
+    p: Option<f64>,
+    n: Option<u32>,
+    length: u64,
+    vehicles: u64,
+) -> Result<Theory, String> {
+    Ok(match (theory, model, p) {
+        (TheoryName::MeanField, _, _) => Theory::MeanField,
+        (TheoryName::TwoCluster, ModelKind::Nasch, Some(p)) => Theory::TwoCluster { p },
+        (TheoryName::ExactRing, ModelKind::Nasch, Some(p)) => Theory::ExactRing {
+            length,
+            vehicles,
+            p,
+        },
+        (TheoryName::TwoCluster, _, _) => {
+            return Err(
+                "the 2-cluster results are for the NaSch model (kind = \"nasch\") \
+                        with vmax = 1"
+                    .into(),
+            )
+        }
+        (TheoryName::Comf, ModelKind::Nasch, Some(p)) => Theory::Comf { p },
+        (TheoryName::Comf, _, _) => {
+            return Err("COMF is for the NaSch model (kind = \"nasch\")".into())
+        }
+        (TheoryName::Comf2, ModelKind::Nasch, Some(p)) => Theory::Comf2 { p },
+        (TheoryName::Comf2, _, _) => {
+            return Err("the pair COMF is for the NaSch model (kind = \"nasch\")".into())
+        }
+        (TheoryName::NCluster, ModelKind::Nasch, Some(p)) => match n {
+            Some(n) => Theory::NCluster { p, n },
+            None => {
+                return Err("source = \"n_cluster\" needs n, the cluster size \
+                            (n <= 6 for vmax = 2, n <= 3 for vmax = 3)"
+                    .into())
+            }
+        },
+        (TheoryName::NCluster, _, _) => {
+            return Err(
+                "the n-cluster approximation is for the NaSch model (kind = \"nasch\")".into(),
+            )
+        }
+        (TheoryName::ExactRing, _, _) => {
+            return Err("the exact finite-ring results are for the NaSch model \
+                        (kind = \"nasch\") with vmax = 1"
+                .into())
+        }
+    })
+}
+
+/// A theory's domain error for a series, in the config's words (which key, what is allowed).
+fn domain_message(
+    e: &nasch_theory::DomainError,
+    theory: TheoryName,
+    observable: ObservableName,
+    vmax: u32,
+    n: Option<u32>,
+) -> String {
+    match (theory, e.parameter) {
+        (TheoryName::TwoCluster, "vmax") if observable == ObservableName::TimeHeadway => {
+            format!(
+                "the time-headway theory (source = \"two_cluster\") is for vmax = 1, \
+                 but this series has vmax = {vmax}"
+            )
+        }
+        (TheoryName::TwoCluster, "vmax") => format!(
+            "source = \"two_cluster\" needs vmax = 1, but this series has vmax = {vmax}: \
+             the 2-cluster results (Eqs. 12, 49-50) hold for vmax = 1 only"
+        ),
+        (TheoryName::ExactRing, "vmax") => format!(
+            "source = \"exact_ring\" needs vmax = 1, but this series has vmax = {vmax}: \
+             the finite-ring stationary state is known exactly for vmax = 1 only"
+        ),
+        (TheoryName::NCluster, "observable") => "source = \"n_cluster\" gives gap, \
+             jam-distance and speed distributions; it needs figure.observable = \"gap\", \
+             \"jam_distance\" or \"speed\""
+            .to_string(),
+        (TheoryName::NCluster, "n" | "vmax") => format!(
+            "n = {} for vmax = {vmax} is out of reach: {}",
+            n.unwrap_or(0),
+            e.allowed
+        ),
+        (TheoryName::Comf, "observable") => "source = \"comf\": COMF gives gap and speed \
+             distributions only; it needs figure.observable = \"gap\" or \"speed\""
+            .to_string(),
+        (TheoryName::Comf2, "observable") => "source = \"comf2\" gives gap, \
+             jam-distance and speed distributions; it needs figure.observable = \"gap\", \
+             \"jam_distance\" or \"speed\""
+            .to_string(),
+        (TheoryName::MeanField, "observable") => "source = \"mean_field\" is a gap \
+             distribution (Eq. 2); it needs figure.observable = \"gap\""
+            .to_string(),
+        _ => e.to_string(),
     }
 }
