@@ -83,14 +83,20 @@ pub(crate) fn outcomes(n: usize, v: usize, vmax: usize, p: f64) -> [(usize, f64)
     }
 }
 
+/// The law of the move of the vehicle ahead: the speeds vehicles move with in the coming step,
+/// normalised.
+fn law_ahead(state: &[f64], vmax: usize, p: f64) -> Vec<f64> {
+    let moved = speeds_moved(state, vmax, p);
+    let total: f64 = moved.iter().sum();
+    moved.iter().map(|m| m / total).collect()
+}
+
 /// One step of every vehicle's (gap, speed) chain into `next`, the vehicle ahead moving like
 /// every vehicle does in this very step (so the mean gap is conserved and the iteration stays
 /// at density c).
 fn step(state: &[f64], next: &mut [f64], vmax: usize, p: f64) {
     let row = vmax + 1;
-    let moved = speeds_moved(state, vmax, p);
-    let total: f64 = moved.iter().sum();
-    let ahead: Vec<f64> = moved.iter().map(|m| m / total).collect();
+    let ahead = law_ahead(state, vmax, p);
     let n_max = state.len() / row;
     next.fill(0.0);
     for (n, r) in state.chunks(row).enumerate() {
@@ -139,9 +145,7 @@ fn solved(state: &[f64], plain: &mut [f64], vmax: usize, c: f64, p: f64) -> bool
 /// at it, so the chain loses no mass.
 fn step_preconditioned(state: &[f64], next: &mut [f64], vmax: usize, p: f64) {
     let row = vmax + 1;
-    let moved = speeds_moved(state, vmax, p);
-    let total: f64 = moved.iter().sum();
-    let ahead: Vec<f64> = moved.iter().map(|m| m / total).collect();
+    let ahead = law_ahead(state, vmax, p);
     let n_max = state.len() / row;
     let mut chain = BandedChain::new(state.len(), (vmax + 1) * row);
     for n in 0..n_max {
