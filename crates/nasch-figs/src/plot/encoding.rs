@@ -1,7 +1,8 @@
 //! What a distributions panel's colours and line styles mean: one colour per density, shared by
 //! every source at that density, and the source told by the mark (Monte Carlo: symbols with
 //! error bars; each theory its own line style), so that the legend names each density once and
-//! each source once instead of every series.
+//! each source once instead of every series. Where one density is drawn (a facet, a panel of
+//! one density) the colour names the source too ([`source_colour`]).
 
 use crate::config::{theory_label, ModelKind, Series, SeriesSource};
 use plotters::style::RGBColor;
@@ -19,8 +20,9 @@ pub(crate) const PALETTE: [RGBColor; 8] = [
     RGBColor(0, 0, 0),
 ];
 
-/// A theory's colour in a faceted panel, where the facet names the density and the Monte Carlo
-/// is black: the palette without its black (beyond six sources the line style tells them apart).
+/// A theory's colour where one density is drawn (a facet, or a panel of one density) and the
+/// Monte Carlo is black: the palette without its black (beyond seven sources the line style
+/// tells them apart).
 pub(crate) fn source_colour(style: usize) -> RGBColor {
     PALETTE[style % (PALETTE.len() - 1)]
 }

@@ -275,15 +275,17 @@ where
     };
     // One colour per density, shared by its sources; the legend names densities and sources
     // (a facet's caption names its density, and only the first facet lists the sources).
+    // Where one density is drawn (a facet, or a panel of one density) the colour is free to
+    // name the source as well, which line styles alone do poorly beyond three or four.
+    let by_source = facet.is_some() || enc.densities.len() == 1;
     for (s, &(colour, style)) in r.series.iter().zip(&enc.series) {
         if facet.is_some_and(|k| k != colour) {
             continue;
         }
-        // In a facet the density is the facet: there the colour names the source instead.
-        let color = match (facet, style) {
-            (None, _) => encoding::PALETTE[colour % encoding::PALETTE.len()],
-            (Some(_), None) => BLACK,
-            (Some(_), Some(style)) => encoding::source_colour(style),
+        let color = match (by_source, style) {
+            (false, _) => encoding::PALETTE[colour % encoding::PALETTE.len()],
+            (true, None) => BLACK,
+            (true, Some(style)) => encoding::source_colour(style),
         };
         let pts: Vec<(f64, f64)> = points(s)
             .filter(|&(_, y)| y > floor && !(log && y <= 0.0))
@@ -299,7 +301,11 @@ where
         &[]
     };
     for (label, colour, mc) in densities {
-        let color = encoding::PALETTE[colour % encoding::PALETTE.len()];
+        let color = if by_source {
+            BLACK
+        } else {
+            encoding::PALETTE[colour % encoding::PALETTE.len()]
+        };
         // The density's colour, with its Monte Carlo symbol where it has one.
         let [a, b] = mc.map_or([vec![], vec![]], |i| {
             marker_strokes(r.series[i].series.marker, 5)
@@ -338,7 +344,7 @@ where
             }
             Ok(style) => {
                 let [a, b, c] = theory_strokes(style);
-                let ink = if facet.is_some() {
+                let ink = if by_source {
                     encoding::source_colour(style)
                 } else {
                     BLACK
