@@ -1,7 +1,7 @@
 //! The update rules: NaSch parallel update and ASEP random-sequential update, on [`Ring`].
 
 use crate::keystream::Keystream;
-use crate::{BrakeMasks, Isa, Ring};
+use crate::{BrakeMasks, Isa, Ring, SlowStart};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -34,6 +34,75 @@ pub(crate) fn nasch_step(
     crate::simd::step(isa, &mut ring.gaps, &mut ring.speeds, masks, vmax);
 }
 
+/// One slow-to-start (VDR) step on the `isa` kernel: NaSch's brake words at `p` into `masks`,
+/// then their correction for the vehicles that can start (speed 0 now, at the start of the
+/// step, and a gap of at least 1), as [`SlowStart`] documents; then steps 1–4 as NaSch.
+pub(crate) fn vdr_step(
+    ring: &mut Ring,
+    isa: Isa,
+    vmax: u8,
+    slow: &SlowStart,
+    rng: &mut ChaCha8Rng,
+    scratch: &mut [Vec<u64>; 2],
+) {
+    let m = ring.gaps.len().div_ceil(64);
+    let [masks, words] = scratch;
+    draw_masks(&slow.brake, rng, isa, masks, m);
+    correct(slow, ring, isa, masks, rng, words);
+    crate::simd::step(isa, &mut ring.gaps, &mut ring.speeds, masks, vmax);
+}
+
+/// Step 2 of the [`SlowStart`] draw on `ring` as it is at the start of the step; on long rings
+/// the words come from a [`Keystream`] (into `words`, scratch space) and `rng` is moved on past
+/// the words used.
+fn correct(
+    slow: &SlowStart,
+    ring: &Ring,
+    isa: Isa,
+    masks: &mut [u64],
+    rng: &mut ChaCha8Rng,
+    words: &mut Vec<u64>,
+) {
+    if slow.is_nasch() {
+        return;
+    }
+    let lanes = |k| can_start(isa, &ring.gaps, &ring.speeds, k);
+    if masks.len() < BULK_MASKS {
+        for (k, mask) in masks.iter_mut().enumerate() {
+            let x = slow.correction.mask_among(lanes(k), rng);
+            *mask = if slow.adds { *mask | x } else { *mask & !x };
+        }
+        return;
+    }
+    let mut stream = Keystream::at(rng, isa);
+    words.clear();
+    let (mut done, mut used) = (0, 0);
+    loop {
+        used += slow.correct_from_words(masks, &mut done, lanes, &words[used..]);
+        if done == masks.len() {
+            break;
+        }
+        stream.extend(words, WORDS_PER_ROUND);
+    }
+    stream.advance(rng, used);
+}
+
+/// Bit `j` set for vehicle `64 k + j` if it is at rest and can start: speed 0 and at least one
+/// empty site ahead (the lanes past the last vehicle clear). Only these vehicles' brake bits
+/// can differ from NaSch's: a vehicle at rest with gap 0 stays at rest whatever it draws.
+#[inline]
+fn can_start(isa: Isa, gaps: &[u32], speeds: &[u8], k: usize) -> u64 {
+    let lo = 64 * k;
+    match (gaps.get(lo..lo + 64), speeds.get(lo..lo + 64)) {
+        (Some(g), Some(s)) => {
+            crate::simd::can_start(isa, g.try_into().unwrap(), s.try_into().unwrap())
+        }
+        _ => (lo..speeds.len()).fold(0, |m, i| {
+            m | ((speeds[i] == 0 && gaps[i] > 0) as u64) << (i - lo)
+        }),
+    }
+}
+
 /// Scratch space of [`nasch_step_ahead`], kept by the caller between steps.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Ahead {
@@ -44,7 +113,8 @@ pub(crate) struct Ahead {
     ready: bool,
 }
 
-/// [`nasch_step`] that, when `another` step follows and `p` needs the long draw, decides the
+/// [`nasch_step`] (or [`vdr_step`]: `slow` is NaSch's draw when `p0 = p`) that, when
+/// `another` step follows and `p` needs the long draw, decides the
 /// next step's masks inside this step's update: they do not depend on the ring, and deciding
 /// them is a serial chain of scalar loads and ANDs that can run on the scalar ports while the
 /// vector units update the ring. The next step's words are made before the update. Same masks
@@ -54,16 +124,20 @@ pub(crate) fn nasch_step_ahead(
     ring: &mut Ring,
     isa: Isa,
     vmax: u8,
-    brake: &BrakeMasks,
+    slow: &SlowStart,
     rng: &mut ChaCha8Rng,
     ahead: &mut Ahead,
     another: bool,
 ) {
     let m = ring.gaps.len().div_ceil(64);
+    let brake = &slow.brake;
     if !ahead.ready {
         draw_masks(brake, rng, isa, &mut ahead.masks, m);
     }
     ahead.ready = false;
+    // `rng` is now just past this step's NaSch words: the slow-to-start correction comes next
+    // (none for NaSch), and the next step's words after it.
+    correct(slow, ring, isa, &mut ahead.masks, rng, &mut ahead.next);
     if !(another && brake.is_long() && m >= BULK_MASKS) {
         crate::simd::step(isa, &mut ring.gaps, &mut ring.speeds, &ahead.masks, vmax);
         return;

@@ -14,7 +14,7 @@
 //! also the time headways at fixed detectors ([`RunParams::detectors`]).
 //!
 //! ```
-//! use nasch_core::{run, Model, RunParams};
+//! use nasch_core::{run, Initial, Model, RunParams};
 //! let params = RunParams {
 //!     model: Model::Nasch { vmax: 5, p: 0.5 },
 //!     length: 1000,
@@ -25,6 +25,7 @@
 //!     seed: 1997,
 //!     stream: 0,
 //!     detectors: None,
+//!     initial: Initial::Random,
 //! };
 //! let result = run(&params).unwrap();
 //! assert_eq!(result.samples, 100);
@@ -55,10 +56,10 @@ mod simd;
 mod stats;
 
 pub use histogram::Histogram;
-pub use model::Model;
+pub use model::{Initial, Model};
 pub use params::{ParamError, RunParams, MAX_DETECTORS, MAX_LENGTH, MAX_VMAX};
 pub use ring::Ring;
-pub use rng::{unit_rng, BrakeMasks, P_RESOLUTION_BITS};
+pub use rng::{unit_rng, BrakeMasks, SlowStart, P_RESOLUTION_BITS};
 pub use run::{
     run, run_on, run_with_progress, space_time, RunResult, SpaceTime, MAX_SPACE_TIME_CELLS,
 };

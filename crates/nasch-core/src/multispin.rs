@@ -137,7 +137,8 @@ fn count(gap: u64, h: &mut Histogram, small: &mut [u64]) {
 }
 
 /// Runs `params` (NaSch with `vmax = 1`, no detectors) on the multi-spin engine: the start is
-/// [`Ring::random`] on the unit's stream, the brake words come from the same stream after it.
+/// [`RunParams::initial`] (a random one drawn from the unit's stream), the brake words come from
+/// the same stream after it.
 pub fn run(params: &RunParams) -> Result<BitRunResult, ParamError> {
     params.validate()?;
     let Model::Nasch { vmax: 1, p } = params.model else {
@@ -153,7 +154,7 @@ pub fn run(params: &RunParams) -> Result<BitRunResult, ParamError> {
         });
     }
     let mut rng = unit_rng(params.seed, params.stream);
-    let mut ring = BitRing::from_ring(&Ring::random(params.length, params.vehicles, &mut rng));
+    let mut ring = BitRing::from_ring(&crate::run::initial_ring(params, &mut rng));
     let brake = BrakeMasks::new(p);
     let isa = Isa::detect();
     let m = ring.words.len();

@@ -1,6 +1,6 @@
 //! Plain run parameters and their validation.
 
-use crate::Model;
+use crate::{Initial, Model};
 use std::fmt;
 
 /// Largest ring length: gaps are stored as `u32`, so `L − 1` must fit in one.
@@ -29,6 +29,8 @@ pub struct RunParams {
     /// Time headways: the number of detectors, on the bonds `k·L/n → k·L/n + 1` (`n` must
     /// divide `L`); `None` measures none. Every step of the measurement is observed.
     pub detectors: Option<u64>,
+    /// The configuration the ring starts from.
+    pub initial: Initial,
 }
 
 /// Most time-headway detectors one ring may have (8 bytes each).
@@ -75,7 +77,7 @@ impl RunParams {
                 ),
             );
         }
-        if let Model::Nasch { vmax, p } = self.model {
+        if let Model::Nasch { vmax, p } | Model::Vdr { vmax, p, .. } = self.model {
             if vmax == 0 || vmax > MAX_VMAX {
                 return err(
                     "vmax",
@@ -86,6 +88,16 @@ impl RunParams {
                 return err(
                     "p",
                     format!("braking probability p must be in [0, 1], got {p}"),
+                );
+            }
+        }
+        if let Model::Vdr { p0, .. } = self.model {
+            if !(0.0..=1.0).contains(&p0) {
+                return err(
+                    "p0",
+                    format!(
+                        "braking probability p0 of a vehicle at rest must be in [0, 1], got {p0}"
+                    ),
                 );
             }
         }

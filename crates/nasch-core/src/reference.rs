@@ -1,4 +1,5 @@
-//! A plain, obviously-correct NaSch implementation: the test oracle for the fast engine.
+//! A plain, obviously-correct NaSch (and slow-to-start) implementation: the test oracle for the
+//! fast engine.
 //!
 //! Site-oriented: an occupancy lattice plus each vehicle's position and speed, updated literally
 //! as §2.2 states the four steps, with gaps found by walking the lattice. It draws its random
@@ -6,7 +7,7 @@
 //! vehicle order), so for the same `(seed, stream)` both produce the same trajectory.
 
 use crate::run::{drive, fast_sampler};
-use crate::{BrakeMasks, Model, ParamError, Ring, RunParams, RunResult};
+use crate::{BrakeMasks, Model, ParamError, Ring, RunParams, RunResult, SlowStart};
 use rand::RngCore;
 
 /// Vehicles on a lattice of sites, vehicle `n` keeping its identity.
@@ -55,6 +56,45 @@ impl ReferenceRing {
         let n = self.positions.len();
         let mut masks = vec![0u64; n.div_ceil(64)];
         brake.fill(rng, &mut masks);
+        let bits: Vec<bool> = (0..n)
+            .map(|i| (masks[i / 64] >> (i % 64)) & 1 == 1)
+            .collect();
+        self.update(vmax, &bits);
+    }
+
+    /// One slow-to-start (VDR) time step: a vehicle at rest before step 1 brakes in step 3
+    /// with `p0`, the others with `p`; the words as [`SlowStart`] documents them: NaSch's
+    /// brake words at `p`, then block by block the correction for the block's vehicles at rest
+    /// with an empty site ahead (the others' brake bits do not matter).
+    pub fn step_vdr(&mut self, vmax: u32, slow: &SlowStart, rng: &mut impl RngCore) {
+        let n = self.positions.len();
+        // At rest and with an empty site ahead: the vehicles whose start p0 decides.
+        let can_start: Vec<bool> = (0..n)
+            .map(|i| self.speeds[i] == 0 && self.gap_up_to(i, 1) == 1)
+            .collect();
+        let mut masks = vec![0u64; n.div_ceil(64)];
+        slow.brake.fill(rng, &mut masks);
+        let mut correction = vec![0u64; masks.len()];
+        for (k, x) in correction.iter_mut().enumerate() {
+            let lanes = (64 * k..(64 * k + 64).min(n))
+                .filter(|&i| can_start[i])
+                .fold(0u64, |m, i| m | 1 << (i % 64));
+            *x = slow.correction.mask_among(lanes, rng);
+        }
+        let bit = |w: &[u64], i: usize| (w[i / 64] >> (i % 64)) & 1 == 1;
+        let bits: Vec<bool> = (0..n)
+            .map(|i| match (can_start[i], slow.adds) {
+                (false, _) => bit(&masks, i),
+                (true, true) => bit(&masks, i) || bit(&correction, i),
+                (true, false) => bit(&masks, i) && !bit(&correction, i),
+            })
+            .collect();
+        self.update(vmax, &bits);
+    }
+
+    /// Steps 1 to 4 with the brake bit of each vehicle given.
+    fn update(&mut self, vmax: u32, brake_bits: &[bool]) {
+        let n = self.positions.len();
         let l = self.occupied.len() as u64;
         // Step 1: acceleration.
         for v in &mut self.speeds {
@@ -70,9 +110,9 @@ impl ReferenceRing {
             }
         }
         // Step 3: randomisation.
-        for i in 0..n {
-            if self.speeds[i] > 0 && (masks[i / 64] >> (i % 64)) & 1 == 1 {
-                self.speeds[i] -= 1;
+        for (v, &brake) in self.speeds.iter_mut().zip(brake_bits) {
+            if *v > 0 && brake {
+                *v -= 1;
             }
         }
         // Step 4: movement.
@@ -101,17 +141,21 @@ impl ReferenceRing {
     }
 }
 
-/// A whole NaSch run on the reference implementation; same result as [`crate::run`] for the
-/// same parameters. Returns an error for the ASEP (it has no parallel update to check).
+/// A whole NaSch or slow-to-start run on the reference implementation; same result as
+/// [`crate::run`] for the same parameters. Returns an error for the ASEP (it has no parallel
+/// update to check).
 pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
     params.validate()?;
-    let Model::Nasch { vmax, p } = params.model else {
-        return Err(ParamError {
-            field: "model",
-            message: "the reference implementation is NaSch only".into(),
-        });
+    let (vmax, slow) = match params.model {
+        Model::Nasch { vmax, p } => (vmax, SlowStart::new(p, p)),
+        Model::Vdr { vmax, p, p0 } => (vmax, SlowStart::new(p, p0)),
+        Model::Asep => {
+            return Err(ParamError {
+                field: "model",
+                message: "the reference implementation is NaSch and VDR only".into(),
+            })
+        }
     };
-    let brake = BrakeMasks::new(p);
     let mut state: Option<ReferenceRing> = None;
     let r = drive(
         params,
@@ -119,13 +163,13 @@ pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
         fast_sampler(crate::Isa::Portable),
         |ring, rng| {
             let s = state.get_or_insert_with(|| ReferenceRing::from_ring(ring));
-            s.step(vmax, &brake, rng);
+            s.step_vdr(vmax, &slow, rng);
             *ring = s.to_ring();
             None
         },
     );
     Ok(RunResult {
-        effective_p: brake.effective_p(),
+        effective_p: slow.effective_p(),
         ..r
     })
 }

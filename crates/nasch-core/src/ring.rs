@@ -48,6 +48,34 @@ impl Ring {
         }
     }
 
+    /// `N` vehicles as equally spaced as `L` sites allow, all at speed `vmax`: vehicle `n` on
+    /// site `⌊n L / N⌋`, so the gaps are `⌊L / N⌋ − 1` or one more ([`crate::Initial::Homogeneous`]).
+    /// Callers guarantee `0 < vehicles ≤ length ≤ MAX_LENGTH`.
+    pub fn homogeneous(length: u64, vehicles: u64, vmax: u8) -> Ring {
+        let site = |n: u64| (n as u128 * length as u128 / vehicles as u128) as u64;
+        let gaps = (0..vehicles)
+            .map(|n| (site(n + 1) - site(n) - 1) as u32)
+            .collect();
+        Ring {
+            length,
+            gaps,
+            speeds: vec![vmax; vehicles as usize],
+        }
+    }
+
+    /// `N` vehicles on sites `0..N`, all at speed 0: one jam with the empty road of `L − N`
+    /// sites ahead of its front vehicle `N − 1` ([`crate::Initial::Megajam`]). Callers guarantee
+    /// `0 < vehicles ≤ length ≤ MAX_LENGTH`.
+    pub fn megajam(length: u64, vehicles: u64) -> Ring {
+        let mut gaps = vec![0u32; vehicles as usize];
+        gaps[vehicles as usize - 1] = (length - vehicles) as u32;
+        Ring {
+            length,
+            gaps,
+            speeds: vec![0; vehicles as usize],
+        }
+    }
+
     /// A ring from sorted, distinct site indices in `0..length`; speeds 0.
     pub fn from_positions(length: u64, positions: &[u64]) -> Ring {
         let n = positions.len();
@@ -125,6 +153,20 @@ impl Ring {
         masks: &mut Vec<u64>,
     ) {
         crate::dynamics::nasch_step(self, isa, vmax, brake, rng, masks)
+    }
+
+    /// One slow-to-start (VDR) time step on the kernel for `isa`: NaSch, but a vehicle at rest
+    /// at the start of the step brakes with `p0` ([`crate::SlowStart`] says which random words
+    /// decide what). `masks` is scratch space for the two kinds of brake word.
+    pub fn step_vdr_on(
+        &mut self,
+        isa: crate::Isa,
+        vmax: u8,
+        slow: &crate::SlowStart,
+        rng: &mut rand_chacha::ChaCha8Rng,
+        masks: &mut [Vec<u64>; 2],
+    ) {
+        crate::dynamics::vdr_step(self, isa, vmax, slow, rng, masks)
     }
 
     /// One ASEP time unit (`N` random-sequential picks); returns the number of hops.

@@ -200,6 +200,141 @@ impl BrakeMasks {
     }
 }
 
+/// The brake draw of the slow-to-start (VDR) model: every vehicle brakes with probability `p`,
+/// a vehicle at rest (speed 0 at the start of the step) with `p0`.
+///
+/// The draw is NaSch's plus a correction for the vehicles that can start, so that `p0 = p`
+/// draws exactly NaSch's words. Per step, from the unit's stream:
+///
+/// 1. NaSch's brake words at `p`, one per block of 64 vehicles in vehicle order (bit `j` of
+///    word `k` for vehicle `64k + j`), exactly as [`BrakeMasks`] draws them;
+/// 2. then, block by block, a correction for the block's vehicles that can start: speed 0 at
+///    the start of the step and at least one empty site ahead (a vehicle at rest with gap 0
+///    stays at rest whatever it draws). Its bits are 1 with probability
+///    `q = (p0 − p) / (1 − p)` if `p0 > p` (such a vehicle also brakes where its bit is 1:
+///    `p + (1 − p) q = p0`) or `r = 1 − p0 / p` if `p0 < p` (it does not brake there:
+///    `p (1 − r) = p0`), decided for those vehicles only, digit by digit from the first
+///    binary digit of `q` (or `r`) down, one word per digit, until each of them is decided
+///    ([`BrakeMasks::mask_among`]): about `log2(k) + 1.3` words for `k` of them (in a jam,
+///    its front vehicle), none for a block without, and none at all when `p0 = p`.
+///
+/// So each vehicle's brake is an independent Bernoulli(`p` or `p0`) bit. How many words a
+/// step takes depends on the ring (on who can start), which the reference engine follows word
+/// for word; `q` and `r` are realised to 64 binary digits, as `p` is.
+#[derive(Clone, Debug)]
+pub struct SlowStart {
+    pub(crate) brake: BrakeMasks,
+    pub(crate) correction: BrakeMasks,
+    /// Whether the correction adds brakes (`p0 > p`) or removes them (`p0 < p`).
+    pub(crate) adds: bool,
+}
+
+impl SlowStart {
+    pub fn new(p: f64, p0: f64) -> Self {
+        let (p, p0) = (p.clamp(0.0, 1.0), p0.clamp(0.0, 1.0));
+        let (q, adds) = if p0 > p {
+            ((p0 - p) / (1.0 - p), true)
+        } else if p0 < p {
+            ((p - p0) / p, false)
+        } else {
+            (0.0, true)
+        };
+        SlowStart {
+            brake: BrakeMasks::new(p),
+            correction: BrakeMasks::new(q),
+            adds,
+        }
+    }
+
+    /// Whether vehicles at rest brake as the others do (`p0 = p`, or a difference below the
+    /// correction's resolution): the run is then NaSch's, word for word.
+    pub fn is_nasch(&self) -> bool {
+        self.correction.draw == Draw::Never
+    }
+
+    /// The braking probability of a moving vehicle actually simulated.
+    pub fn effective_p(&self) -> f64 {
+        self.brake.effective_p()
+    }
+
+    /// The braking probability of a vehicle at rest actually simulated.
+    pub fn effective_p0(&self) -> f64 {
+        let (p, x) = (self.brake.effective_p(), self.correction.effective_p());
+        if self.adds {
+            p + (1.0 - p) * x
+        } else {
+            p * (1.0 - x)
+        }
+    }
+
+    /// Step 2 of the draw from the random words `words` already drawn: corrects `masks`
+    /// (step 1's words, one per block) from block `*done` on for the vehicles that can start,
+    /// `can_start(k)` those of block `k`, until all are done or `words` may run short. Returns
+    /// the words used; `*done` is the blocks corrected so far.
+    #[inline]
+    pub(crate) fn correct_from_words(
+        &self,
+        masks: &mut [u64],
+        done: &mut usize,
+        mut can_start: impl FnMut(usize) -> u64,
+        words: &[u64],
+    ) -> usize {
+        let mut used = 0;
+        while *done < masks.len() {
+            let Some((x, n)) = self.correction.among(can_start(*done), &words[used..]) else {
+                break;
+            };
+            let mask = &mut masks[*done];
+            *mask = if self.adds { *mask | x } else { *mask & !x };
+            used += n;
+            *done += 1;
+        }
+        used
+    }
+}
+
+impl BrakeMasks {
+    /// Bernoulli(`p`) bits for the lanes `lanes` only (the others 0), drawn from `rng` one word
+    /// per binary digit of `p`, first digit first, until every lane of `lanes` is decided or
+    /// `p` has no 1 digit left: no word for no lane. The digit loop of
+    /// [`BrakeMasks::long_mask`] (telescoped, no branch on the digits of `p`), started from
+    /// `lanes` instead of all lanes.
+    pub fn mask_among(&self, lanes: u64, rng: &mut impl RngCore) -> u64 {
+        let mut words = [0u64; 64];
+        let mut n = 0;
+        loop {
+            if let Some((mask, _)) = self.among(lanes, &words[..n]) {
+                return mask;
+            }
+            words[n] = rng.next_u64();
+            n += 1;
+        }
+    }
+
+    /// [`BrakeMasks::mask_among`] on words already drawn: `(mask, words used)`, or `None` if
+    /// `words` may not be enough.
+    #[inline]
+    pub(crate) fn among(&self, lanes: u64, words: &[u64]) -> Option<(u64, usize)> {
+        match self.draw {
+            Draw::Never => return Some((0, 0)),
+            Draw::Always => return Some((lanes, 0)),
+            _ if lanes == 0 => return Some((0, 0)),
+            _ => {}
+        }
+        // After the last 1 digit of p no lane can brake.
+        let digits = 64 - self.fixed.trailing_zeros() as usize;
+        let (mut undecided, mut mask) = (lanes, lanes & self.digits[0]);
+        for i in 0..digits {
+            undecided &= words.get(i)? ^ self.agree[i];
+            mask ^= undecided & self.change[i];
+            if undecided == 0 {
+                return Some((mask, i + 1));
+            }
+        }
+        Some((mask, digits))
+    }
+}
+
 /// The short draw of [`BrakeMasks::mask`]: `words` holds one word per binary digit of `p`, the
 /// last digit's first.
 #[inline]

@@ -1,7 +1,9 @@
 //! Running one unit of work: initial state, warm-up, measurement.
 
 use crate::observe::{Accumulator, Detectors, Frame};
-use crate::{unit_rng, BrakeMasks, Histogram, Isa, Model, ParamError, Ring, RunParams};
+use crate::{
+    unit_rng, BrakeMasks, Histogram, Initial, Isa, Model, ParamError, Ring, RunParams, SlowStart,
+};
 use rand_chacha::ChaCha8Rng;
 
 /// What one run measured. All sums are exact integers; the methods turn them into averages.
@@ -64,7 +66,7 @@ pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
     run_with_progress(params, &mut |_| {})
 }
 
-/// Runs `params`: a uniformly random initial state with all speeds 0, `warmup` discarded steps,
+/// Runs `params`: the initial state [`RunParams::initial`], `warmup` discarded steps,
 /// then `steps` measured steps with a sample after every `sample_every`-th (after step 4).
 /// `progress` is told, every million car-updates or so, how many steps were done since its last
 /// call; the counts add up to `warmup + steps`.
@@ -85,31 +87,51 @@ pub fn run_on(
     params.validate()?;
     match params.model {
         Model::Nasch { vmax, p } => {
-            let brake = BrakeMasks::new(p);
-            let vmax = vmax as u8;
-            let mut ahead = crate::dynamics::Ahead::default();
-            let (total, mut t) = (params.warmup + params.steps, 0);
-            let r = drive(params, progress, fast_sampler(isa), |ring, rng| {
-                t += 1;
-                crate::dynamics::nasch_step_ahead(
-                    ring,
-                    isa,
-                    vmax,
-                    &brake,
-                    rng,
-                    &mut ahead,
-                    t < total,
-                );
-                None
-            });
-            Ok(RunResult {
-                effective_p: brake.effective_p(),
-                ..r
-            })
+            Ok(run_nasch(params, isa, vmax, SlowStart::new(p, p), progress))
         }
+        Model::Vdr { vmax, p, p0 } => Ok(run_nasch(
+            params,
+            isa,
+            vmax,
+            SlowStart::new(p, p0),
+            progress,
+        )),
         Model::Asep => Ok(drive(params, progress, fast_sampler(isa), |ring, rng| {
             Some(ring.step_asep(rng))
         })),
+    }
+}
+
+/// A NaSch or slow-to-start run: `slow` is the brake draw (NaSch's when `p0 = p`).
+fn run_nasch(
+    params: &RunParams,
+    isa: Isa,
+    vmax: u32,
+    slow: SlowStart,
+    progress: &mut dyn FnMut(u64),
+) -> RunResult {
+    let vmax = vmax as u8;
+    let mut ahead = crate::dynamics::Ahead::default();
+    let (total, mut t) = (params.warmup + params.steps, 0);
+    let r = drive(params, progress, fast_sampler(isa), |ring, rng| {
+        t += 1;
+        crate::dynamics::nasch_step_ahead(ring, isa, vmax, &slow, rng, &mut ahead, t < total);
+        None
+    });
+    RunResult {
+        effective_p: slow.effective_p(),
+        ..r
+    }
+}
+
+/// The ring a unit starts from ([`RunParams::initial`]); only the random start draws words.
+pub(crate) fn initial_ring(params: &RunParams, rng: &mut ChaCha8Rng) -> Ring {
+    match params.initial {
+        Initial::Random => Ring::random(params.length, params.vehicles, rng),
+        Initial::Homogeneous => {
+            Ring::homogeneous(params.length, params.vehicles, params.model.vmax() as u8)
+        }
+        Initial::Megajam => Ring::megajam(params.length, params.vehicles),
     }
 }
 
@@ -128,7 +150,7 @@ pub(crate) fn drive(
     mut step: impl FnMut(&mut Ring, &mut ChaCha8Rng) -> Option<u64>,
 ) -> RunResult {
     let mut rng = unit_rng(params.seed, params.stream);
-    let mut ring = Ring::random(params.length, params.vehicles, &mut rng);
+    let mut ring = initial_ring(params, &mut rng);
     let mut acc = Accumulator::new(params.steps / params.sample_every / 2);
     let mut detectors = params.detectors.map(|n| Detectors::new(params.length, n));
     let report_every = (1u64 << 20).div_ceil(params.vehicles).max(1);
@@ -242,6 +264,14 @@ pub fn space_time(
                 None
             })
         }
+        Model::Vdr { vmax, p, p0 } => {
+            let slow = SlowStart::new(p, p0);
+            let mut masks = Default::default();
+            record(params, window, |ring, rng| {
+                ring.step_vdr_on(Isa::detect(), vmax as u8, &slow, rng, &mut masks);
+                None
+            })
+        }
         Model::Asep => record(params, window, |ring, rng| Some(ring.step_asep(rng))),
     })
 }
@@ -252,7 +282,7 @@ fn record(
     mut step: impl FnMut(&mut Ring, &mut ChaCha8Rng) -> Option<u64>,
 ) -> SpaceTime {
     let mut rng = unit_rng(params.seed, params.stream);
-    let mut ring = Ring::random(params.length, params.vehicles, &mut rng);
+    let mut ring = initial_ring(params, &mut rng);
     for _ in 0..params.warmup {
         step(&mut ring, &mut rng);
     }

@@ -189,6 +189,29 @@ fn gaps_block_scalar(gaps: &mut [u32], speeds: &[u8], lo: usize) {
     }
 }
 
+/// The vehicles of one block that are at rest and can start (speed 0, gap at least 1), bit `j`
+/// for vehicle `j`: the lanes the slow-to-start correction is drawn for. The gaps are read only
+/// when some speed is 0.
+#[inline]
+pub(crate) fn can_start(isa: Isa, gaps: &[u32; 64], speeds: &[u8; 64]) -> u64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: the CPU has the instructions (SSE2 is part of x86-64); one block of 64 gaps
+        // and 64 speeds.
+        unsafe {
+            if isa == Isa::Avx512 && isa.supported() {
+                return x86::can_start_avx512(gaps, speeds);
+            }
+            x86::can_start_sse2(gaps, speeds)
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = isa;
+        (0..64).fold(0, |m, j| m | ((speeds[j] == 0 && gaps[j] > 0) as u64) << j)
+    }
+}
+
 /// `EXPAND[b]` holds bit j of `b` in byte j: turns 8 brake bits into 8 byte-lanes at once.
 pub(crate) const EXPAND: [u64; 256] = {
     let mut t = [0u64; 256];
@@ -268,6 +291,41 @@ mod x86 {
                 gaps_block_avx512(g, s, lo - 64);
             }
         }
+    }
+
+    #[target_feature(enable = "avx512f,avx512bw")]
+    pub(super) unsafe fn can_start_avx512(gaps: &[u32; 64], speeds: &[u8; 64]) -> u64 {
+        let v = _mm512_loadu_si512(speeds.as_ptr() as _);
+        let stopped = _mm512_testn_epi8_mask(v, v);
+        if stopped == 0 {
+            return 0;
+        }
+        let free = |i: usize| {
+            let g = _mm512_loadu_si512(gaps.as_ptr().add(16 * i) as _);
+            (_mm512_test_epi32_mask(g, g) as u64) << (16 * i)
+        };
+        stopped & (free(0) | free(1) | free(2) | free(3))
+    }
+
+    /// [`super::can_start`] with SSE2 only: signed saturation keeps every non-zero gap
+    /// non-zero when the gaps are packed into bytes.
+    pub(super) unsafe fn can_start_sse2(gaps: &[u32; 64], speeds: &[u8; 64]) -> u64 {
+        let zero = _mm_setzero_si128();
+        let stopped = |i: usize| {
+            let v = _mm_loadu_si128(speeds.as_ptr().add(16 * i) as *const __m128i);
+            _mm_movemask_epi8(_mm_cmpeq_epi8(v, zero)) as u16 as u64
+        };
+        let stopped = stopped(0) | stopped(1) << 16 | stopped(2) << 32 | stopped(3) << 48;
+        if stopped == 0 {
+            return 0;
+        }
+        let g = |i: usize| _mm_loadu_si128(gaps.as_ptr().add(4 * i) as *const __m128i);
+        let blocked = |i: usize| {
+            let g16 = |j: usize| _mm_packs_epi32(g(4 * i + 2 * j), g(4 * i + 2 * j + 1));
+            let g8 = _mm_packs_epi16(g16(0), g16(1));
+            _mm_movemask_epi8(_mm_cmpeq_epi8(g8, zero)) as u16 as u64
+        };
+        stopped & !(blocked(0) | blocked(1) << 16 | blocked(2) << 32 | blocked(3) << 48)
     }
 
     #[target_feature(enable = "avx512f,avx512bw")]

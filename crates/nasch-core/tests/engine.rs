@@ -2,7 +2,7 @@
 
 use nasch_core::baseline;
 use nasch_core::reference::{self, ReferenceRing};
-use nasch_core::{run, run_on, unit_rng, BrakeMasks, Isa, Model, Ring, RunParams};
+use nasch_core::{run, run_on, unit_rng, BrakeMasks, Initial, Isa, Model, Ring, RunParams};
 
 fn params(vmax: u32, p: f64, length: u64, vehicles: u64) -> RunParams {
     RunParams {
@@ -15,6 +15,7 @@ fn params(vmax: u32, p: f64, length: u64, vehicles: u64) -> RunParams {
         seed: 42,
         stream: 0,
         detectors: None,
+        initial: Initial::Random,
     }
 }
 
@@ -277,6 +278,7 @@ fn results_do_not_depend_on_thread_count() {
         .map(|s| RunParams {
             stream: s,
             detectors: None,
+            initial: Initial::Random,
             ..params(3, 0.5, 3000, 400)
         })
         .collect();
@@ -426,6 +428,7 @@ fn jam_distances_of_a_hand_made_ring() {
         seed: 0,
         stream: 0,
         detectors: None,
+        initial: Initial::Random,
     };
     // A lone jammed vehicle: distance L − 1 = 9.
     let r = run(&p).unwrap();

@@ -1,6 +1,6 @@
 //! Large rings and long runs: memory stays at 5 bytes per vehicle, counters stay exact.
 
-use nasch_core::{run, Model, RunParams};
+use nasch_core::{run, Initial, Model, RunParams};
 
 /// Σ_x count(x) · (x + 1) over the gap histogram: every sample covers the ring once.
 fn sites_covered(r: &nasch_core::RunResult) -> u128 {
@@ -20,6 +20,7 @@ fn ring_of_10_to_8_sites_runs() {
         seed: 8,
         stream: 0,
         detectors: None,
+        initial: Initial::Random,
     };
     let r = run(&p).unwrap();
     assert_eq!(r.samples, 2);
@@ -41,6 +42,7 @@ fn ten_to_the_ten_car_updates_keep_exact_counts() {
         seed: 10,
         stream: 0,
         detectors: None,
+        initial: Initial::Random,
     };
     assert_eq!(p.car_updates(), 10_000_000_000);
     let r = run(&p).unwrap();

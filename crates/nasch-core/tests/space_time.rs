@@ -1,7 +1,7 @@
 //! Space–time windows: every vehicle is drawn once per row, each one where its recorded move
 //! took it, the same params give the same window, and a bad window is an error.
 
-use nasch_core::{space_time, Model, RunParams, SpaceTime};
+use nasch_core::{space_time, Initial, Model, RunParams, SpaceTime};
 
 fn params(model: Model, length: u64, vehicles: u64) -> RunParams {
     RunParams {
@@ -14,6 +14,7 @@ fn params(model: Model, length: u64, vehicles: u64) -> RunParams {
         seed: 5,
         stream: 3,
         detectors: None,
+        initial: Initial::Random,
     }
 }
 

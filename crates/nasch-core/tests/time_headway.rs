@@ -2,7 +2,7 @@
 //! no one-step headway for vmax = 1, particle–hole symmetry for vmax = 1), independence of the
 //! detector set within the error bars, and no effect on the trajectory.
 
-use nasch_core::{run, Estimate, Model, RunParams, RunResult};
+use nasch_core::{run, Estimate, Initial, Model, RunParams, RunResult};
 
 fn params(model: Model, length: u64, c: f64, detectors: Option<u64>, stream: u64) -> RunParams {
     RunParams {
@@ -15,6 +15,7 @@ fn params(model: Model, length: u64, c: f64, detectors: Option<u64>, stream: u64
         seed: 99,
         stream,
         detectors,
+        initial: Initial::Random,
     }
 }
 

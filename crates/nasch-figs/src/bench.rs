@@ -14,7 +14,8 @@
 
 use crate::Error;
 use nasch_core::{
-    baseline, multispin, reference, run, run_on, unit_rng, BrakeMasks, Isa, Model, Ring, RunParams,
+    baseline, multispin, reference, run, run_on, unit_rng, BrakeMasks, Initial, Isa, Model, Ring,
+    RunParams,
 };
 use rand::RngCore;
 use rayon::prelude::*;
@@ -47,6 +48,7 @@ fn params(vmax: u32, p: f64, c: f64, length: u64, steps: u64, stream: u64) -> Ru
         seed: 2024,
         stream,
         detectors: None,
+        initial: Initial::Random,
     }
 }
 

@@ -95,19 +95,56 @@ fn csv_field(s: &str) -> String {
     }
 }
 
+/// The columns a panel with a slow-to-start model or a non-random start has after the others:
+/// `p0` (empty unless the model is VDR) and `initial`.
+pub const START_COLUMNS: &str = ",p0,initial";
+
+/// Whether `r`'s CSV has the [`START_COLUMNS`]: only if some series needs them, so that every
+/// other panel's CSV keeps its columns.
+fn has_start_columns(r: &PanelResult) -> bool {
+    r.series.iter().any(|s| {
+        let (p0, initial) = s.series.source.start_columns();
+        p0.is_some() || !initial.is_random()
+    })
+}
+
+/// The [`START_COLUMNS`] cells of series `d` (with their leading comma), or nothing.
+fn start_cells(with: bool, d: &crate::config::Series) -> String {
+    if !with {
+        return String::new();
+    }
+    let (p0, initial) = d.source.start_columns();
+    let p0 = p0.map(|p| p.to_string()).unwrap_or_default();
+    match &d.source {
+        crate::config::SeriesSource::MonteCarlo(_) => format!(",{p0},{}", initial.as_str()),
+        crate::config::SeriesSource::Theory(_) => ",,".into(),
+    }
+}
+
+/// A CSV header, with the [`START_COLUMNS`] if `with`.
+fn header(base: &str, with: bool) -> String {
+    let mut h = String::from(base);
+    if with {
+        h += START_COLUMNS;
+    }
+    h.push('\n');
+    h
+}
+
 /// One row per (series, x) for every x in `0..=x_max`, zeros included.
 pub fn csv(r: &PanelResult) -> String {
-    let mut out = String::from(CSV_HEADER);
-    out.push('\n');
+    let with = has_start_columns(r);
+    let mut out = header(CSV_HEADER, with);
     for s in &r.series {
         let d = &s.series;
         let (model, vmax, p) = d.model_columns();
         let p = p.map(|p| p.to_string()).unwrap_or_default();
         let length = d.length().map(|l| l.to_string()).unwrap_or_default();
+        let extra = start_cells(with, d);
         for (x, e) in s.points.iter().enumerate() {
             let _ = writeln!(
                 out,
-                "{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{}{extra}",
                 csv_field(&d.label),
                 d.source_name(),
                 r.panel.observable.as_str(),
@@ -156,6 +193,14 @@ fn series_json(i: usize, s: &crate::runner::SeriesResult) -> Value {
         "vmax": vmax,
         "p": p,
     });
+    let (p0, initial) = s.series.source.start_columns();
+    if let Some(p0) = p0 {
+        v["p0"] = json!(p0);
+        v["effective_p0"] = json!(nasch_core::SlowStart::new(p.unwrap_or(0.0), p0).effective_p0());
+    }
+    if !initial.is_random() {
+        v["initial"] = json!(initial.as_str());
+    }
     if s.mc.is_none() {
         v["flux"] = json!(s.theory_flux);
         v["jammed_fraction"] = json!(s.theory_jammed_fraction);
@@ -183,10 +228,11 @@ pub const SPACE_TIME_CSV_HEADER: &str = "series,model,vmax,p,density,length,firs
 /// site, `.` for an empty site, else the vehicle's speed in base 36 (`0`–`9`, `a`–`z`; `+` above
 /// 35).
 pub fn space_time_csv(r: &PanelResult) -> String {
-    let mut out = String::from(SPACE_TIME_CSV_HEADER);
-    out.push('\n');
+    let with = has_start_columns(r);
+    let mut out = header(SPACE_TIME_CSV_HEADER, with);
     for (s, d) in r.series.iter().zip(&r.diagrams) {
         let (model, vmax, p) = s.series.model_columns();
+        let extra = start_cells(with, &s.series);
         let head = format!(
             "{},{},{vmax},{},{},{},{}",
             csv_field(&s.series.label),
@@ -205,7 +251,7 @@ pub fn space_time_csv(r: &PanelResult) -> String {
                     v => char::from_digit(v as u32, 36).unwrap_or('+'),
                 })
                 .collect();
-            let _ = writeln!(out, "{head},{},{cells}", t + 1);
+            let _ = writeln!(out, "{head},{},{cells}{extra}", t + 1);
         }
     }
     out
@@ -262,10 +308,11 @@ exact_ring_flux";
 /// half of the measurement minus the first (consistent with 0 if the warm-up sufficed).
 /// `exact_ring_flux` is the exact flux of the point's own ring for NaSch `vmax = 1`.
 pub fn sweep_csv(r: &PanelResult, sw: &crate::sweep::SweepResult) -> String {
-    let mut out = String::from(SWEEP_CSV_HEADER);
-    out.push('\n');
+    let with = has_start_columns(r);
+    let mut out = header(SWEEP_CSV_HEADER, with);
     for pt in &sw.points {
         let s = &r.series[pt.series].series;
+        let extra = start_cells(with, s);
         let opt = |x: Option<String>| x.unwrap_or_default();
         let second = pt.second.as_ref();
         let exact = match (pt.kind, pt.vmax, pt.p, s.vehicles()) {
@@ -279,7 +326,7 @@ pub fn sweep_csv(r: &PanelResult, sw: &crate::sweep::SweepResult) -> String {
         let positions: Vec<String> = pt.peaks.iter().map(|x| x.to_string()).collect();
         let _ = writeln!(
             out,
-            "mc,,{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "mc,,{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}{extra}",
             pt.kind.as_str(),
             pt.vmax,
             opt(pt.p.map(|p| p.to_string())),
@@ -305,7 +352,7 @@ pub fn sweep_csv(r: &PanelResult, sw: &crate::sweep::SweepResult) -> String {
             let positions: Vec<String> = pt.peaks.iter().map(|x| x.to_string()).collect();
             let _ = writeln!(
                 out,
-                "{},{},{},{},{},{},,,{},,{},,{},{},,,,,,",
+                "{},{},{},{},{},{},,,{},,{},,{},{},,,,,,{}",
                 line.theory.as_str(),
                 line.n.map(|n| n.to_string()).unwrap_or_default(),
                 line.kind.as_str(),
@@ -316,6 +363,7 @@ pub fn sweep_csv(r: &PanelResult, sw: &crate::sweep::SweepResult) -> String {
                 pt.jammed_fraction,
                 pt.peaks.len(),
                 positions.join(";"),
+                if with { ",," } else { "" },
             );
         }
     }
@@ -340,6 +388,21 @@ pub fn sweep_json(r: &PanelResult, sw: &crate::sweep::SweepResult, commit: Optio
                 "p": c.p,
                 "grid_points": c.points.len(),
             });
+            if let Some(p0) = c.p0 {
+                v["p0"] = json!(p0);
+            }
+            if !c.initial.is_random() {
+                v["initial"] = json!(c.initial.as_str());
+                v["length"] = json!(c.length);
+                v["warmup"] = json!(c.warmup);
+            }
+            if let Some(e) = c.branch_end(&sw.points) {
+                v["branch_end"] = json!({
+                    "jammed_fraction_threshold": crate::sweep::JAMMED_FRACTION,
+                    "free_up_to": e.free_up_to,
+                    "jammed_from": e.jammed_from,
+                });
+            }
             match &c.maximum {
                 Ok(m) => {
                     v["c_m"] = estimate(&m.c_m);

@@ -176,6 +176,7 @@ pub fn unit_params(panel: &Panel, mc: &McRun, unit: Unit) -> RunParams {
         seed: panel.run.seed,
         stream: unit.stream(),
         detectors: mc.detectors,
+        initial: mc.initial.engine(),
     }
 }
 

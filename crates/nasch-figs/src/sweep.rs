@@ -14,7 +14,7 @@
 //! parabola is not concave.
 
 use crate::checks::{find_peaks, Peak, PEAK_SIGMAS};
-use crate::config::{ModelKind, Regime, SeriesSource, Sweep, TheoryName};
+use crate::config::{InitialName, ModelKind, Regime, SeriesSource, Sweep, TheoryName};
 use crate::runner::PanelResult;
 use nasch_core::Estimate;
 
@@ -26,8 +26,12 @@ pub struct Point {
     pub kind: ModelKind,
     pub vmax: u32,
     pub p: Option<f64>,
+    pub p0: Option<f64>,
+    pub initial: InitialName,
     pub density: f64,
     pub length: u64,
+    /// Steps discarded before measuring.
+    pub warmup: u64,
     pub flux: Estimate,
     pub jammed_fraction: Estimate,
     /// `P(0)`, the chance of a zero gap.
@@ -60,6 +64,14 @@ pub struct Curve {
     pub kind: ModelKind,
     pub vmax: u32,
     pub p: Option<f64>,
+    /// The slow-to-start braking at rest and the start of the curve's rings.
+    pub p0: Option<f64>,
+    pub initial: InitialName,
+    /// Ring length and warm-up of the curve's points, and whether the legend names them (when
+    /// another curve of the same model differs in them).
+    pub length: u64,
+    pub warmup: u64,
+    pub names_ring: (bool, bool),
     /// Indices into [`SweepResult::points`].
     pub points: Vec<usize>,
     pub maximum: Result<FluxMax, String>,
@@ -83,11 +95,62 @@ impl Curve {
 
     /// The legend's name for the curve.
     pub fn label(&self) -> String {
-        match (self.kind, self.p) {
+        let mut l = match (self.kind, self.p) {
             (ModelKind::Asep, _) => "ASEP".to_string(),
-            (ModelKind::Nasch, Some(p)) => format!("vmax = {}, p = {p}", self.vmax),
-            (ModelKind::Nasch, None) => format!("vmax = {}", self.vmax),
+            (_, Some(p)) => format!("vmax = {}, p = {p}", self.vmax),
+            (_, None) => format!("vmax = {}", self.vmax),
+        };
+        if let Some(p0) = self.p0 {
+            l += &format!(", p0 = {p0}");
         }
+        if !self.initial.is_random() {
+            l += &format!(", {} start", self.initial.as_str());
+        }
+        if self.names_ring.0 {
+            l += &format!(", L = {}", self.length);
+        }
+        if self.names_ring.1 {
+            l += &format!(", warm-up {}", self.warmup);
+        }
+        l
+    }
+
+    /// The legend's name for the curve among `all`: its label without the model parameters
+    /// every curve shares (the title states them).
+    pub fn legend_label(&self, all: &[Curve]) -> String {
+        let same = |f: &dyn Fn(&Curve) -> String| all.iter().all(|c| f(c) == f(self));
+        let mut parts: Vec<String> = Vec::new();
+        if self.kind == ModelKind::Asep {
+            parts.push("ASEP".into());
+        }
+        if self.kind != ModelKind::Asep && !same(&|c| c.vmax.to_string()) {
+            parts.push(format!("vmax = {}", self.vmax));
+        }
+        if let Some(p) = self.p.filter(|_| !same(&|c| format!("{:?}", c.p))) {
+            parts.push(format!("p = {p}"));
+        }
+        if let Some(p0) = self.p0.filter(|_| !same(&|c| format!("{:?}", c.p0))) {
+            parts.push(format!("p0 = {p0}"));
+        }
+        if !self.initial.is_random() {
+            parts.push(format!("{} start", self.initial.as_str()));
+        }
+        if self.names_ring.0 {
+            parts.push(format!("L = {}", self.length));
+        }
+        if self.names_ring.1 {
+            parts.push(format!("warm-up {}", self.warmup));
+        }
+        if parts.is_empty() {
+            self.label()
+        } else {
+            parts.join(", ")
+        }
+    }
+
+    /// The model of the curve, without its ring.
+    fn model_key(&self) -> (ModelKind, u32, Option<f64>, Option<f64>, InitialName) {
+        (self.kind, self.vmax, self.p, self.p0, self.initial)
     }
 }
 
@@ -196,6 +259,7 @@ pub fn analyse(r: &PanelResult) -> Option<SweepResult> {
         .filter_map(|(i, s)| {
             let mc = s.mc.as_ref()?;
             let (kind, vmax, p) = s.series.model_columns();
+            let (p0, initial) = s.series.source.start_columns();
             let all = find_peaks(&s.points, &s.per_replica, PEAK_SIGMAS);
             let mut by_prominence: Vec<&Peak> = all.iter().collect();
             by_prominence.sort_by(|a, b| b.prominence.total_cmp(&a.prominence));
@@ -204,8 +268,11 @@ pub fn analyse(r: &PanelResult) -> Option<SweepResult> {
                 kind,
                 vmax,
                 p,
+                p0,
+                initial,
                 density: s.series.density(),
                 length: s.series.length().unwrap_or(0),
+                warmup: s.series.mc().map_or(0, |m| m.warmup),
                 flux: mc.flux,
                 jammed_fraction: mc.jammed_fraction,
                 gap_zero: s.points.first().copied().unwrap_or(Estimate {
@@ -291,24 +358,42 @@ fn theory_lines(r: &PanelResult) -> Vec<TheoryLine> {
 fn curves(points: &[Point], sweep: &Sweep) -> Vec<Curve> {
     let mut out: Vec<Curve> = Vec::new();
     for (i, pt) in points.iter().enumerate() {
-        let same = |c: &Curve| c.kind == pt.kind && c.vmax == pt.vmax && c.p == pt.p;
+        let key = (pt.kind, pt.vmax, pt.p, pt.p0, pt.initial);
+        let same =
+            |c: &Curve| c.model_key() == key && (c.length, c.warmup) == (pt.length, pt.warmup);
         match out.iter_mut().find(|c| same(c)) {
             Some(c) => c.points.push(i),
             None => out.push(Curve {
                 kind: pt.kind,
                 vmax: pt.vmax,
                 p: pt.p,
+                p0: pt.p0,
+                initial: pt.initial,
+                length: pt.length,
+                warmup: pt.warmup,
+                names_ring: (false, false),
                 points: vec![i],
                 maximum: Err(String::new()),
             }),
         }
     }
-    // Curves by model, vmax and p, whatever the order of the tables.
+    // Curves by model, vmax, p, p0 and start, whatever the order of the tables.
     out.sort_by(|a, b| {
         (a.kind.as_str(), a.vmax)
             .cmp(&(b.kind.as_str(), b.vmax))
             .then(a.p.unwrap_or(0.0).total_cmp(&b.p.unwrap_or(0.0)))
+            .then(a.p0.unwrap_or(0.0).total_cmp(&b.p0.unwrap_or(0.0)))
+            .then(a.initial.as_str().cmp(b.initial.as_str()))
+            .then((a.length, a.warmup).cmp(&(b.length, b.warmup)))
     });
+    for i in 0..out.len() {
+        let others = || out.iter().filter(|c| c.model_key() == out[i].model_key());
+        let names_ring = (
+            others().any(|c| c.length != out[i].length),
+            others().any(|c| c.warmup != out[i].warmup),
+        );
+        out[i].names_ring = names_ring;
+    }
     for c in &mut out {
         c.points
             .sort_by(|&a, &b| points[a].density.total_cmp(&points[b].density));
@@ -317,7 +402,13 @@ fn curves(points: &[Point], sweep: &Sweep) -> Vec<Curve> {
             .iter()
             .map(|&i| (points[i].density, points[i].flux))
             .collect();
-        c.maximum = flux_maximum(&xy, sweep.fit_half_width);
+        c.maximum = if c.initial.is_random() {
+            flux_maximum(&xy, sweep.fit_half_width)
+        } else {
+            // A branch followed from a prepared start ends where its state does not survive;
+            // its largest flux is that end, not a maximum of J(c).
+            Err("a branch from a prepared start: no maximum fitted (see branch_end)".into())
+        };
     }
     out
 }
@@ -439,6 +530,78 @@ pub fn exact_vmax1_flux(p: f64) -> Option<Vec<(f64, f64)>> {
 
 /// A curve's label and the lowest and highest density of its coexistence region, if any.
 pub type Edges = (String, Option<(f64, f64)>);
+
+/// A point counts as jammed for [`Curve::branch_end`] from this jammed fraction on: in free
+/// flow at small `p` almost no vehicle is at rest, a jam holds a finite fraction of them.
+pub const JAMMED_FRACTION: f64 = 0.01;
+
+/// Where a curve started from a prepared state leaves its branch, in increasing density: the
+/// last density of the free branch before the first jammed point (homogeneous start), or the
+/// last free density before the jammed points that follow (megajam start). `None`: the curve
+/// has no such point (its grid does not reach the end).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BranchEnd {
+    pub free_up_to: Option<f64>,
+    pub jammed_from: Option<f64>,
+}
+
+impl Curve {
+    /// Where the curve leaves its branch; `None` for a random start (no branch to leave).
+    pub fn branch_end(&self, points: &[Point]) -> Option<BranchEnd> {
+        let jammed: Vec<(f64, bool)> = self
+            .points
+            .iter()
+            .map(|&i| {
+                (
+                    points[i].density,
+                    points[i].jammed_fraction.mean >= JAMMED_FRACTION,
+                )
+            })
+            .collect();
+        let k = match self.initial {
+            InitialName::Random => return None,
+            // The first jammed point ends the free branch.
+            InitialName::Homogeneous => jammed.iter().position(|j| j.1),
+            // The jam survives from the point after the last free one.
+            InitialName::Megajam => jammed.iter().rposition(|j| !j.1).map(|k| k + 1),
+        }
+        .unwrap_or(if self.initial == InitialName::Homogeneous {
+            jammed.len()
+        } else {
+            0
+        });
+        Some(BranchEnd {
+            free_up_to: k.checked_sub(1).map(|i| jammed[i].0),
+            jammed_from: jammed.get(k).map(|j| j.0),
+        })
+    }
+}
+
+/// The branch ends of every curve started from a prepared state, one Markdown row each:
+/// `runs` holds each panel's id and sweep.
+pub fn branch_table(runs: &[(String, SweepResult)]) -> String {
+    let fmt = |x: Option<f64>| x.map_or("beyond the grid".to_string(), |x| format!("{x}"));
+    let mut out = String::from(
+        "| panel | curve | start | L | warm-up | free up to c | jammed from c |\n|---|---|---|---|---|---|---|\n",
+    );
+    for (id, sw) in runs {
+        for c in &sw.curves {
+            let Some(e) = c.branch_end(&sw.points) else {
+                continue;
+            };
+            out += &format!(
+                "| {id} | {} | {} | {} | {} | {} | {} |\n",
+                c.label(),
+                c.initial.as_str(),
+                c.length,
+                c.warmup,
+                fmt(e.free_up_to),
+                fmt(e.jammed_from)
+            );
+        }
+    }
+    out
+}
 
 /// The densities where each curve's points coexist (lowest and highest), per curve in order.
 pub fn coexistence_edges(sw: &SweepResult) -> Vec<Edges> {

@@ -23,6 +23,7 @@ fn main() {
                         seed: 3,
                         stream: s,
                         detectors: None,
+                        initial: Initial::Random,
                     })
                     .unwrap()
                 })

@@ -3,7 +3,7 @@
 //! `cargo run --release -p nasch-theory --example time_headway [L [c p]]` (default L = 10^4 and
 //! four (c, p)).
 
-use nasch_core::{run, Estimate, Model, RunParams};
+use nasch_core::{run, Estimate, Initial, Model, RunParams};
 
 fn main() {
     let args: Vec<f64> = std::env::args()
@@ -28,6 +28,7 @@ fn main() {
                     seed: 42,
                     stream: s,
                     detectors: Some(length),
+                    initial: Initial::Random,
                 })
                 .unwrap()
             })

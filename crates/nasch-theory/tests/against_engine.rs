@@ -7,7 +7,9 @@
 //! against the finite ring in `tests/finite_ring.rs`. The ASEP is compared with `c(1 − c)^j`
 //! within `5 σ + 1/L` (its finite-ring difference is O(1/L)).
 
-use nasch_core::{histogram_estimates, run, Estimate, Histogram, Model, RunParams, RunResult};
+use nasch_core::{
+    histogram_estimates, run, Estimate, Histogram, Initial, Model, RunParams, RunResult,
+};
 use nasch_theory::finite_ring::FiniteRing;
 use rayon::prelude::*;
 
@@ -30,6 +32,7 @@ fn replicas(c: f64) -> (f64, Vec<RunResult>) {
                 seed: 11,
                 stream: s,
                 detectors: None,
+                initial: Initial::Random,
             })
             .unwrap()
         })
@@ -115,6 +118,7 @@ fn asep_gap_distribution_is_geometric() {
                 seed: 5,
                 stream: s,
                 detectors: None,
+                initial: Initial::Random,
             })
             .unwrap()
         })
@@ -160,6 +164,7 @@ fn multispin_vmax1_agrees_with_the_exact_finite_ring() {
                     seed: 12,
                     stream: s,
                     detectors: None,
+                    initial: Initial::Random,
                 })
                 .unwrap()
             })

@@ -3,7 +3,7 @@
 
 use super::peaks::{peaks, Peak};
 use super::Outcome;
-use crate::config::{Bound, Expectation, Regime, TheoryCurve, TheoryName};
+use crate::config::{Bound, Expectation, McRun, Regime, TheoryCurve, TheoryName};
 use crate::runner::{PanelResult, SeriesResult};
 use nasch_core::Estimate;
 
@@ -450,6 +450,57 @@ pub const FLUX_FAMILY_ALPHA: f64 = 1e-4;
 /// `flux_agrees_with = theory`, over the expectation's series: each Monte Carlo flux equals the
 /// theory's at its density (and ring, for `exact_ring`).
 pub fn flux_agrees_with(r: &PanelResult, e: &Expectation, t: TheoryName) -> Outcome {
+    let slack = t.infinite_ring();
+    let theory = |run: &McRun| {
+        TheoryCurve::for_run(t, r.panel.observable, run)
+            .and_then(|c| {
+                r.solves
+                    .curve(&c, r.panel.observable, 0)
+                    .map_err(|e| e.to_string())
+            })
+            .and_then(|c| {
+                c.flux
+                    .ok_or_else(|| format!("{} gives no flux", t.as_str()))
+            })
+    };
+    flux_within(
+        r,
+        e,
+        &format!("flux_agrees_with = {}", t.as_str()),
+        slack,
+        &theory,
+    )
+}
+
+/// `flux_on_jam_branch`: the flux of each slow-to-start run equals the jammed branch's
+/// `J = (1 − p0)(1 − c)` (an infinite-ring result: `+ 1/L`), as [`flux_agrees_with`] checks a
+/// theory.
+pub fn flux_on_jam_branch(r: &PanelResult, e: &Expectation) -> Outcome {
+    let theory = |run: &McRun| {
+        run.model
+            .p0()
+            .map(|p0| jam_branch_flux(p0, run.density()))
+            .ok_or_else(|| "not the slow-to-start model".to_string())
+    };
+    flux_within(r, e, "flux_on_jam_branch = (1 − p0)(1 − c)", true, &theory)
+}
+
+/// The jammed branch of the slow-to-start model on an infinite ring: one jam whose front
+/// recedes at `1 − p0` sites per step, so `J = (1 − p0)(1 − c)` (README, "Slow to start").
+pub fn jam_branch_flux(p0: f64, c: f64) -> f64 {
+    (1.0 - p0) * (1.0 - c)
+}
+
+/// Each selected Monte Carlo series' flux within `threshold` standard errors (`+ 1/L` if
+/// `slack`: an infinite-ring prediction) of `theory(run)`; the threshold is `e.sigmas` or, when
+/// not given, the Student-t quantile for a family-wise error rate of `FLUX_FAMILY_ALPHA`.
+fn flux_within(
+    r: &PanelResult,
+    e: &Expectation,
+    what: &str,
+    slack: bool,
+    theory: &dyn Fn(&McRun) -> Result<f64, String>,
+) -> Outcome {
     let n = e.series.len();
     let mut worst = (f64::NAN, 0.0f64);
     let mut bad = Vec::new();
@@ -459,17 +510,7 @@ pub fn flux_agrees_with(r: &PanelResult, e: &Expectation, t: TheoryName) -> Outc
         let (Some(run), Some(mc)) = (s.series.mc(), s.mc.as_ref()) else {
             return Outcome::failed(format!("{}: not a Monte Carlo series", name(s)));
         };
-        let theory = TheoryCurve::for_run(t, r.panel.observable, run)
-            .and_then(|c| {
-                r.solves
-                    .curve(&c, r.panel.observable, 0)
-                    .map_err(|e| e.to_string())
-            })
-            .and_then(|c| {
-                c.flux
-                    .ok_or_else(|| format!("{} gives no flux", t.as_str()))
-            });
-        let tv = match theory {
+        let tv = match theory(run) {
             Ok(v) => v,
             Err(why) => return Outcome::failed(format!("{}: {why}", name(s))),
         };
@@ -477,11 +518,7 @@ pub fn flux_agrees_with(r: &PanelResult, e: &Expectation, t: TheoryName) -> Outc
             let nu = r.panel.run.replicas as f64 - 1.0;
             threshold = super::student::two_sided_quantile(FLUX_FAMILY_ALPHA / n as f64, nu);
         }
-        let allowance = if t.infinite_ring() {
-            1.0 / run.length as f64
-        } else {
-            0.0
-        };
+        let allowance = if slack { 1.0 / run.length as f64 } else { 0.0 };
         let d = (mc.flux.mean - tv).abs();
         let z = d / mc.flux.stderr;
         // NaN (no error bar) counts as the worst and as a failure.
@@ -498,15 +535,13 @@ pub fn flux_agrees_with(r: &PanelResult, e: &Expectation, t: TheoryName) -> Outc
             ));
         }
     }
-    let slack = if t.infinite_ring() { " + 1/L" } else { "" };
+    let slack = if slack { " + 1/L" } else { "" };
     Outcome {
         passed: bad.is_empty(),
         summary: format!(
-            "{n} series: flux_agrees_with = {} within {threshold:.2}σ{slack} each (largest \
-             deviation {:.1}σ at c = {})",
-            t.as_str(),
-            worst.1,
-            worst.0
+            "{n} series: {what} within {threshold:.2}σ{slack} each (largest deviation {:.1}σ at \
+             c = {})",
+            worst.1, worst.0
         ),
         details: bad.join("; "),
     }

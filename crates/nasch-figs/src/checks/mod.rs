@@ -118,6 +118,7 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
         Claim::Regime(g) => claims::regime_claim(one, *g, e.sigmas),
         Claim::CoexistenceSomewhere(b) => claims::coexistence_somewhere(r, e, *b),
         Claim::FluxAgreesWith(t) => claims::flux_agrees_with(r, e, *t),
+        Claim::FluxOnJamBranch => claims::flux_on_jam_branch(r, e),
     }
 }
 

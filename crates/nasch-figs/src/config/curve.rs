@@ -2,7 +2,7 @@
 //! domain was checked when it was built. [`TheoryCurve::evaluate`] computes a theory curve
 //! (`runner::Solves` shares the solves behind it among the panels and claims of a run).
 
-use super::names::{ModelKind, ObservableName, TheoryName};
+use super::names::{InitialName, ModelKind, ObservableName, TheoryName};
 use nasch_theory::Theory;
 use serde::Serialize;
 
@@ -11,6 +11,7 @@ use serde::Serialize;
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum ModelSpec {
     Nasch { vmax: u32, p: f64 },
+    Vdr { vmax: u32, p: f64, p0: f64 },
     Asep,
 }
 
@@ -19,6 +20,7 @@ impl ModelSpec {
     pub fn engine(self) -> nasch_core::Model {
         match self {
             ModelSpec::Nasch { vmax, p } => nasch_core::Model::Nasch { vmax, p },
+            ModelSpec::Vdr { vmax, p, p0 } => nasch_core::Model::Vdr { vmax, p, p0 },
             ModelSpec::Asep => nasch_core::Model::Asep,
         }
     }
@@ -26,7 +28,16 @@ impl ModelSpec {
     pub fn kind(self) -> ModelKind {
         match self {
             ModelSpec::Nasch { .. } => ModelKind::Nasch,
+            ModelSpec::Vdr { .. } => ModelKind::Vdr,
             ModelSpec::Asep => ModelKind::Asep,
+        }
+    }
+
+    /// Braking probability of a vehicle at rest; only the slow-to-start model has one.
+    pub fn p0(self) -> Option<f64> {
+        match self {
+            ModelSpec::Vdr { p0, .. } => Some(p0),
+            _ => None,
         }
     }
 
@@ -38,7 +49,7 @@ impl ModelSpec {
     /// Braking probability; the ASEP has none.
     pub fn p(self) -> Option<f64> {
         match self {
-            ModelSpec::Nasch { p, .. } => Some(p),
+            ModelSpec::Nasch { p, .. } | ModelSpec::Vdr { p, .. } => Some(p),
             ModelSpec::Asep => None,
         }
     }
@@ -56,6 +67,10 @@ pub struct McRun {
     pub steps: u64,
     /// Time-headway detectors on the ring (`figure.observable = "time_headway"` only).
     pub detectors: Option<u64>,
+    /// The configuration each replica starts from (left out of the JSON when random, so a
+    /// panel that does not name it keeps its fingerprint).
+    #[serde(skip_serializing_if = "InitialName::is_random")]
+    pub initial: InitialName,
 }
 
 impl McRun {
@@ -208,6 +223,14 @@ fn computed_theory(
 ) -> Result<Theory, String> {
     Ok(match (theory, model, p) {
         (TheoryName::MeanField, _, _) => Theory::MeanField,
+        (_, ModelKind::Vdr, _) => {
+            return Err(format!(
+                "no {} for the slow-to-start model (kind = \"vdr\"): nasch-theory has only \
+                 Eq. (2), source = \"mean_field\", for it; its jammed branch's flux is checked \
+                 by the claim flux_on_jam_branch",
+                theory.label()
+            ))
+        }
         (TheoryName::TwoCluster, ModelKind::Nasch, Some(p)) => Theory::TwoCluster { p },
         (TheoryName::ExactRing, ModelKind::Nasch, Some(p)) => Theory::ExactRing {
             length,

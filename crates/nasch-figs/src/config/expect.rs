@@ -44,6 +44,8 @@ pub enum Claim {
     Regime(Regime),
     CoexistenceSomewhere(bool),
     FluxAgreesWith(TheoryName),
+    /// The slow-to-start model's jammed branch, `J = (1 − p0)(1 − c)`.
+    FluxOnJamBranch,
 }
 
 impl Claim {
@@ -63,7 +65,7 @@ impl Claim {
         self.is_ordering()
             || matches!(
                 self,
-                Claim::CoexistenceSomewhere(_) | Claim::FluxAgreesWith(_)
+                Claim::CoexistenceSomewhere(_) | Claim::FluxAgreesWith(_) | Claim::FluxOnJamBranch
             )
     }
 
@@ -75,6 +77,7 @@ impl Claim {
                 | Claim::DiffersMoreAtLowerDensity(_)
                 | Claim::Stationary
                 | Claim::FluxAgreesWith(_)
+                | Claim::FluxOnJamBranch
         )
     }
 
@@ -155,33 +158,45 @@ impl Table<'_> {
         }
     }
 
-    /// Whether series `j` has the `vmax` and `p` the table selects (every series if it names
-    /// neither). A sweep's claims are about its Monte Carlo grid points, not its theory lines.
+    /// Whether series `j` has the `vmax`, `p`, `initial` and `length` the table selects (every
+    /// series if it names none). A sweep's claims are about its Monte Carlo grid points, not its
+    /// theory lines.
     fn in_filter(&self, j: usize) -> bool {
-        let (_, vmax, p) = self.panel.series[j].model_columns();
-        (self.panel.sweep.is_none() || self.panel.series[j].is_mc())
-            && self
-                .r
-                .vmax
+        let s = &self.panel.series[j];
+        let (_, vmax, p) = s.model_columns();
+        let (_, initial) = s.source.start_columns();
+        let r = self.r;
+        (self.panel.sweep.is_none() || s.is_mc())
+            && r.vmax.as_ref().is_none_or(|v| *v.get_ref() == vmax as u64)
+            && r.p.as_ref().is_none_or(|q| p == Some(*q.get_ref()))
+            && r.initial.as_ref().is_none_or(|i| *i.get_ref() == initial)
+            && r.length
                 .as_ref()
-                .is_none_or(|v| *v.get_ref() == vmax as u64)
-            && self.r.p.as_ref().is_none_or(|q| p == Some(*q.get_ref()))
+                .is_none_or(|l| s.length() == Some(*l.get_ref()))
     }
 
-    /// `series = …`, `vmax = …` and `p = …` resolved to indices; `None` when the table selects
-    /// nothing explicitly.
+    /// `series = …` and the filters `vmax`, `p`, `initial`, `length` resolved to indices;
+    /// `None` when the table selects nothing explicitly.
     fn selection(&self) -> Result<Option<Vec<usize>>, ConfigError> {
-        let filtered = self.r.vmax.is_some() || self.r.p.is_some();
+        let r = self.r;
+        let filters = [
+            ("vmax", r.vmax.is_some()),
+            ("p", r.p.is_some()),
+            ("initial", r.initial.is_some()),
+            ("length", r.length.is_some()),
+        ];
         let Some(v) = &self.r.series else {
-            if !filtered {
+            let Some(&(key, _)) = filters.iter().find(|f| f.1) else {
                 return Ok(None);
-            }
+            };
             let all: Vec<usize> = (0..self.panel.series.len())
                 .filter(|&j| self.in_filter(j))
                 .collect();
             if all.is_empty() {
-                let key = if self.r.vmax.is_some() { "vmax" } else { "p" };
-                return Err(self.error(key, "no series has the vmax and p selected"));
+                return Err(self.error(
+                    key,
+                    "no series has the vmax, p, initial and length selected",
+                ));
             }
             return Ok(Some(all));
         };
@@ -277,6 +292,11 @@ impl Table<'_> {
                 "outer_peak_decreasing",
             ),
             (r.stationary, Claim::Stationary, "stationary"),
+            (
+                r.flux_on_jam_branch,
+                Claim::FluxOnJamBranch,
+                "flux_on_jam_branch",
+            ),
         ] {
             match set {
                 Some(true) => push(Some(claim), key),
@@ -299,8 +319,8 @@ impl Table<'_> {
                 Some(self.start),
                 format!("expect[{}]", self.i),
                 "no claim: give one of peaks, peak_at, mode_at, mode_at_least, mode_at_most, \
-                 mass_below, mass_at, agrees_with, flux_agrees_with, stationary, \
-                 increasing_at, outer_peak_decreasing, differs_more_at_lower_density, \
+                 mass_below, mass_at, agrees_with, flux_agrees_with, flux_on_jam_branch, \
+                 stationary, increasing_at, outer_peak_decreasing, differs_more_at_lower_density, \
                  coexistence, regime, coexistence_somewhere",
             ));
         }
@@ -349,7 +369,7 @@ impl Table<'_> {
         let sigmas = sigmas.unwrap_or(match claim {
             Claim::AgreesWith(_) => AGREE_SIGMAS,
             // Set from the family-wise error rate and the replicas at evaluation (0: not given).
-            Claim::FluxAgreesWith(_) => 0.0,
+            Claim::FluxAgreesWith(_) | Claim::FluxOnJamBranch => 0.0,
             _ => PEAK_SIGMAS,
         });
         let line = self.src.line(self.start);
@@ -386,6 +406,16 @@ impl Table<'_> {
         for &j in series {
             let s = &self.panel.series[j];
             let Some(run) = s.mc() else { continue };
+            if *claim == Claim::FluxOnJamBranch && run.model.p0().is_none() {
+                return Err(self.error(
+                    key,
+                    format!(
+                        "series \"{}\" is not the slow-to-start model (kind = \"vdr\"), whose \
+                         jammed branch this claim checks",
+                        s.label
+                    ),
+                ));
+            }
             let curve = match *claim {
                 Claim::AgreesWith(t) => TheoryCurve::for_run(t, self.panel.observable, run),
                 Claim::FluxAgreesWith(t) => TheoryCurve::for_run(t, self.panel.observable, run),

@@ -50,8 +50,8 @@ pub mod title;
 pub use curve::{theory_label, McRun, ModelSpec, TheoryCurve};
 pub use expect::{Bound, Claim, Expectation, AGREE_SIGMAS, PEAK_SIGMAS};
 pub use names::{
-    Layout, LegendPosition, Marker, ModelKind, ObservableName, Regime, SourceName, SweepPlot,
-    TheoryName, YScale,
+    InitialName, Layout, LegendPosition, Marker, ModelKind, ObservableName, Regime, SourceName,
+    SweepPlot, TheoryName, YScale,
 };
 pub use space_time::{Window, MAX_DIAGRAMS};
 pub use span::{ConfigError, Source};
@@ -95,6 +95,15 @@ impl SeriesSource {
         match self {
             SeriesSource::MonteCarlo(m) => (m.model.kind(), m.model.vmax(), m.model.p()),
             SeriesSource::Theory(t) => (t.model, t.vmax, t.p),
+        }
+    }
+
+    /// `(p0, initial)` of a run: the slow-to-start braking at rest (`None` unless the model is
+    /// VDR) and the initial state; a theory curve has neither (`None`, random).
+    pub fn start_columns(&self) -> (Option<f64>, InitialName) {
+        match self {
+            SeriesSource::MonteCarlo(m) => (m.model.p0(), m.initial),
+            SeriesSource::Theory(_) => (None, InitialName::Random),
         }
     }
 }

@@ -83,6 +83,8 @@ pub enum LegendPosition {
 #[serde(rename_all = "snake_case")]
 pub enum ModelKind {
     Nasch,
+    /// The slow-to-start NaSch model (velocity-dependent randomisation, `p0` at rest).
+    Vdr,
     Asep,
 }
 
@@ -90,6 +92,7 @@ impl ModelKind {
     pub fn as_str(self) -> &'static str {
         match self {
             ModelKind::Nasch => "nasch",
+            ModelKind::Vdr => "vdr",
             ModelKind::Asep => "asep",
         }
     }
@@ -98,7 +101,46 @@ impl ModelKind {
     pub fn title(self) -> &'static str {
         match self {
             ModelKind::Nasch => "NS model",
+            ModelKind::Vdr => "VDR model",
             ModelKind::Asep => "ASEP",
+        }
+    }
+
+    /// Whether the model has `vmax` and `p` (NaSch and its slow-to-start variant).
+    pub fn has_vmax_and_p(self) -> bool {
+        self != ModelKind::Asep
+    }
+}
+
+/// `run.initial` / `series.initial` / `sweep.initial`: the configuration a ring starts from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InitialName {
+    #[default]
+    Random,
+    Homogeneous,
+    Megajam,
+}
+
+impl InitialName {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            InitialName::Random => "random",
+            InitialName::Homogeneous => "homogeneous",
+            InitialName::Megajam => "megajam",
+        }
+    }
+
+    pub fn is_random(&self) -> bool {
+        *self == InitialName::Random
+    }
+
+    /// The engine's initial state.
+    pub fn engine(self) -> nasch_core::Initial {
+        match self {
+            InitialName::Random => nasch_core::Initial::Random,
+            InitialName::Homogeneous => nasch_core::Initial::Homogeneous,
+            InitialName::Megajam => nasch_core::Initial::Megajam,
         }
     }
 }

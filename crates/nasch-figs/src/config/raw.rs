@@ -2,8 +2,8 @@
 //! value keeps its span so that validation can point at it.
 
 use super::names::{
-    Layout, LegendPosition, Marker, ModelKind, ObservableName, Regime, SourceName, SweepPlot,
-    YScale,
+    InitialName, Layout, LegendPosition, Marker, ModelKind, ObservableName, Regime, SourceName,
+    SweepPlot, YScale,
 };
 use serde::Deserialize;
 use toml::Spanned;
@@ -43,6 +43,7 @@ pub(super) struct RawModel {
     pub kind: Option<ModelKind>,
     pub vmax: Option<Spanned<u64>>,
     pub p: Option<Spanned<f64>>,
+    pub p0: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize, Default)]
@@ -55,6 +56,7 @@ pub(super) struct RawRun {
     pub replicas: Option<Spanned<u64>>,
     pub seed: Option<u64>,
     pub detectors: Option<Spanned<u64>>,
+    pub initial: Option<Spanned<InitialName>>,
 }
 
 /// `[space_time]`: the window of a space–time panel.
@@ -117,6 +119,8 @@ pub(super) struct RawSweep {
     pub p: Option<Spanned<toml::Value>>,
     pub vmax: Option<Spanned<toml::Value>>,
     pub kind: Option<ModelKind>,
+    pub p0: Option<Spanned<f64>>,
+    pub initial: Option<Spanned<InitialName>>,
     pub length: Option<Spanned<u64>>,
     pub warmup: Option<u64>,
     pub steps: Option<Spanned<u64>>,
@@ -146,6 +150,8 @@ pub(super) struct RawSeries {
     pub kind: Option<ModelKind>,
     pub vmax: Option<Spanned<u64>>,
     pub p: Option<Spanned<f64>>,
+    pub p0: Option<Spanned<f64>>,
+    pub initial: Option<Spanned<InitialName>>,
     pub length: Option<Spanned<u64>>,
     pub warmup: Option<u64>,
     pub steps: Option<Spanned<u64>>,
@@ -158,11 +164,14 @@ pub(super) struct RawExpect {
     pub series: Option<Spanned<toml::Value>>,
     pub vmax: Option<Spanned<u64>>,
     pub p: Option<Spanned<f64>>,
+    pub initial: Option<Spanned<InitialName>>,
+    pub length: Option<Spanned<u64>>,
     pub peaks: Option<u64>,
     pub coexistence: Option<bool>,
     pub regime: Option<Regime>,
     pub coexistence_somewhere: Option<bool>,
     pub flux_agrees_with: Option<SourceName>,
+    pub flux_on_jam_branch: Option<bool>,
     pub peak_at: Option<u64>,
     pub mode_at: Option<u64>,
     pub mode_at_least: Option<u64>,

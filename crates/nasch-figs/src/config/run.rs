@@ -1,7 +1,7 @@
 //! Validation of `[figure]` scalars, `[model]` and `[run]`: the panel-wide defaults every series
 //! starts from.
 
-use super::names::ModelKind;
+use super::names::{InitialName, ModelKind};
 use super::raw::{RawConfig, RawRun};
 use super::span::{ConfigError, Source};
 use super::{RunConfig, MAX_CONFIG_LENGTH};
@@ -13,6 +13,9 @@ pub(super) struct Defaults {
     pub kind: ModelKind,
     pub vmax: Option<u32>,
     pub p: Option<f64>,
+    /// `model.p0`, the braking probability at rest of the slow-to-start model.
+    pub p0: Option<f64>,
+    pub initial: InitialName,
     pub length: u64,
     pub warmup: u64,
     pub steps: u64,
@@ -71,6 +74,23 @@ pub(super) fn check_p(src: &Source, v: &Spanned<f64>, field: &str) -> Result<f64
     }
 }
 
+pub(super) fn check_p0(src: &Source, v: &Spanned<f64>, field: &str) -> Result<f64, ConfigError> {
+    let x = *v.get_ref();
+    if (0.0..=1.0).contains(&x) {
+        Ok(x)
+    } else {
+        Err(src.at(
+            v,
+            field,
+            format!("p0 (the braking probability of a vehicle at rest) must be in [0, 1], got {x}"),
+        ))
+    }
+}
+
+/// Why `p0` is refused outside the slow-to-start model.
+pub(super) const P0_ONLY_VDR: &str = "p0 is the braking probability at rest of the slow-to-start \
+     model: set kind = \"vdr\" (p0 = p is NaSch) or remove the key";
+
 pub(super) fn check_length(
     src: &Source,
     v: &Spanned<u64>,
@@ -112,10 +132,20 @@ pub(super) fn model_and_run(
     let kind = model.and_then(|m| m.kind).unwrap_or(ModelKind::Nasch);
     let vmax = model.and_then(|m| m.vmax.as_ref());
     let p = model.and_then(|m| m.p.as_ref());
+    let p0 = model.and_then(|m| m.p0.as_ref());
+    if let Some(v) = p0.filter(|_| kind != ModelKind::Vdr) {
+        return Err(src.at(v, "model.p0", P0_ONLY_VDR));
+    }
     let defaults = Defaults {
         kind,
         vmax: vmax.map(|v| check_vmax(src, v, "model.vmax")).transpose()?,
         p: p.map(|v| check_p(src, v, "model.p")).transpose()?,
+        p0: p0.map(|v| check_p0(src, v, "model.p0")).transpose()?,
+        initial: raw
+            .run
+            .as_ref()
+            .and_then(|r| r.initial.as_ref())
+            .map_or(InitialName::Random, |v| *v.get_ref()),
         length: run.length,
         warmup: run.warmup,
         steps: run.steps,

@@ -4,7 +4,7 @@
 use super::curve::{McRun, ModelSpec, TheoryCurve};
 use super::names::{Marker, ModelKind, SourceName};
 use super::raw::{RawConfig, RawSeries};
-use super::run::{check_length, check_p, check_vmax, Defaults};
+use super::run::{check_length, check_p, check_p0, check_vmax, Defaults, P0_ONLY_VDR};
 use super::span::{ConfigError, Source};
 use super::{Series, SeriesSource};
 use toml::Spanned;
@@ -166,6 +166,7 @@ impl Ctx<'_> {
                 "warmup + steps must fit in 64 bits",
             ));
         }
+        self.p0(kind)?;
         Ok(Resolved {
             source,
             kind,
@@ -201,9 +202,9 @@ impl Ctx<'_> {
                 self.field("vmax"),
                 "the ASEP has no vmax; remove the key",
             )),
-            (Some(v), ModelKind::Nasch) => check_vmax(self.src, v, &self.field("vmax")),
+            (Some(v), _) => check_vmax(self.src, v, &self.field("vmax")),
             (None, ModelKind::Asep) => Ok(1),
-            (None, ModelKind::Nasch) => match self.defaults.vmax {
+            (None, _) => match self.defaults.vmax {
                 Some(v) => Ok(v),
                 // Eq. (2) does not depend on vmax; the CSV records it as 1.
                 None if source == SourceName::MeanField => Ok(1),
@@ -223,9 +224,9 @@ impl Ctx<'_> {
                 self.field("p"),
                 "the ASEP has no braking probability; remove the key",
             )),
-            (Some(v), ModelKind::Nasch) => check_p(self.src, v, &self.field("p")).map(Some),
+            (Some(v), _) => check_p(self.src, v, &self.field("p")).map(Some),
             (None, ModelKind::Asep) => Ok(None),
-            (None, ModelKind::Nasch) => match self.defaults.p {
+            (None, _) => match self.defaults.p {
                 Some(p) => Ok(Some(p)),
                 None if source == SourceName::MeanField => Ok(None),
                 None => Err(self.src.at(
@@ -237,11 +238,37 @@ impl Ctx<'_> {
         }
     }
 
+    /// `series.p0` or `model.p0`: the slow-to-start model's braking at rest (required there,
+    /// refused elsewhere).
+    fn p0(&self, kind: ModelKind) -> Result<Option<f64>, ConfigError> {
+        match (&self.s.get_ref().p0, kind) {
+            (Some(v), ModelKind::Vdr) => check_p0(self.src, v, &self.field("p0")).map(Some),
+            (Some(v), _) => Err(self.src.at(v, self.field("p0"), P0_ONLY_VDR)),
+            (None, ModelKind::Vdr) => match self.defaults.p0 {
+                Some(p0) => Ok(Some(p0)),
+                None => Err(self.src.at(
+                    self.s,
+                    self.field("p0"),
+                    "the slow-to-start model needs p0, the braking probability of a vehicle \
+                     at rest: set model.p0 or series.p0 (0 to 1)",
+                )),
+            },
+            (None, _) => Ok(None),
+        }
+    }
+
     fn source(&self, m: &Resolved) -> Result<SeriesSource, ConfigError> {
         let r = self.s.get_ref();
         let Some(theory) = m.source.theory() else {
             return self.mc_run(m).map(SeriesSource::MonteCarlo);
         };
+        if let Some(v) = &r.initial {
+            return Err(self.src.at(
+                v,
+                self.field("initial"),
+                "a theory curve is a stationary state and has no initial state; remove the key",
+            ));
+        }
         // Only an exact finite-ring curve has a ring; no theory curve has measured steps.
         let extra = [
             (&r.steps, "steps", true),
@@ -333,8 +360,13 @@ impl Ctx<'_> {
         }
         let model = match (m.kind, m.p) {
             (ModelKind::Nasch, Some(p)) => ModelSpec::Nasch { vmax: m.vmax, p },
+            (ModelKind::Vdr, Some(p)) => ModelSpec::Vdr {
+                vmax: m.vmax,
+                p,
+                p0: self.p0(m.kind)?.unwrap_or(p),
+            },
             // `p` resolves to None for NaSch only for mean-field curves, never for Monte Carlo.
-            (ModelKind::Nasch, None) => {
+            (ModelKind::Nasch | ModelKind::Vdr, None) => {
                 return Err(self.src.at(
                     self.s,
                     self.field("p"),
@@ -350,6 +382,10 @@ impl Ctx<'_> {
             warmup: r.warmup.unwrap_or(self.defaults.warmup),
             steps: self.steps()?,
             detectors: self.detectors(l)?,
+            initial: r
+                .initial
+                .as_ref()
+                .map_or(self.defaults.initial, |v| *v.get_ref()),
         })
     }
 

@@ -10,7 +10,7 @@
 //! Grid points are in table order, then `vmax`, then `p`, then `c`; the `k`-th point is series `k`
 //! (its stream). `length`, `warmup` and `steps` of a table override `[run]` for its points.
 
-use super::names::{ModelKind, SourceName, SweepPlot};
+use super::names::{InitialName, ModelKind, SourceName, SweepPlot};
 use super::raw::{RawConfig, RawSeries, RawSweep, RawSweepTheory};
 use super::run::Defaults;
 use super::span::{ConfigError, Source};
@@ -42,6 +42,12 @@ pub struct Grid {
     pub kind: ModelKind,
     pub vmax: Vec<u32>,
     pub p: Vec<f64>,
+    /// The slow-to-start model's braking at rest (`sweep.p0` or `model.p0`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p0: Option<f64>,
+    /// The start of every ring of the table (`sweep.initial` or `run.initial`).
+    #[serde(skip_serializing_if = "InitialName::is_random")]
+    pub initial: InitialName,
     pub density: Vec<f64>,
     /// The table's theory lines.
     pub theory: Vec<GridTheory>,
@@ -153,8 +159,21 @@ pub(super) fn grid(
             ));
         }
         let kind = t.kind.unwrap_or(defaults.kind);
+        let p0 = match &t.p0 {
+            Some(v) if kind != ModelKind::Vdr => {
+                return Err(src.at(v, field("p0"), super::run::P0_ONLY_VDR))
+            }
+            Some(v) => Some(super::run::check_p0(src, v, &field("p0"))?),
+            None => defaults.p0.filter(|_| kind == ModelKind::Vdr),
+        };
+        let initial = t
+            .initial
+            .as_ref()
+            .map_or(defaults.initial, |v| *v.get_ref());
         grids.push(Grid {
             kind,
+            p0,
+            initial,
             vmax: vmax
                 .iter()
                 .filter_map(|v| v.or(defaults.vmax.map(u64::from)))
@@ -171,8 +190,9 @@ pub(super) fn grid(
                         kind,
                         v.or(defaults.vmax.map(u64::from)),
                         q.or(defaults.p),
+                        (p0, initial),
                         c,
-                    );
+                    ) + &ring_tag(t);
                     let span = t.density.span();
                     let series = point_series(t, &span, v, q, c, label);
                     out.push((name.clone(), Spanned::new(span, series)));
@@ -222,6 +242,8 @@ fn point_series(
         kind: t.kind,
         vmax: v.map(|v| Spanned::new(t.vmax.as_ref().map_or(span.clone(), |a| a.span()), v)),
         p: q.map(|q| Spanned::new(t.p.as_ref().map_or(span.clone(), |a| a.span()), q)),
+        p0: t.p0.clone(),
+        initial: t.initial.clone(),
         length: t.length.clone(),
         warmup: t.warmup,
         steps: t.steps.clone(),
@@ -280,6 +302,7 @@ fn theory_line(
                     kind,
                     v.or(defaults.vmax.map(u64::from)),
                     q.or(defaults.p),
+                    (None, InitialName::Random),
                     c,
                 );
                 let series = RawSeries {
@@ -303,20 +326,47 @@ fn theory_line(
 }
 
 /// The label of a grid point: unique within a sweep, so it names the point in claims and CSVs.
-pub fn point_label(kind: ModelKind, vmax: Option<u64>, p: Option<f64>, c: f64) -> String {
+/// `(p0, initial)` are the slow-to-start braking at rest and the initial state, named when
+/// they are not NaSch's and random.
+pub fn point_label(
+    kind: ModelKind,
+    vmax: Option<u64>,
+    p: Option<f64>,
+    (p0, initial): (Option<f64>, InitialName),
+    c: f64,
+) -> String {
+    let mut l = String::new();
     match kind {
-        ModelKind::Asep => format!("ASEP, c = {c}"),
-        ModelKind::Nasch => {
-            let mut l = String::new();
+        ModelKind::Asep => l += "ASEP, ",
+        ModelKind::Nasch | ModelKind::Vdr => {
             if let Some(v) = vmax {
                 l += &format!("vmax = {v}, ");
             }
             if let Some(p) = p {
                 l += &format!("p = {p}, ");
             }
-            l + &format!("c = {c}")
+            if let Some(p0) = p0 {
+                l += &format!("p0 = {p0}, ");
+            }
         }
     }
+    if !initial.is_random() {
+        l += &format!("{} start, ", initial.as_str());
+    }
+    l + &format!("c = {c}")
+}
+
+/// What a table's grid points set of their ring (`, L = 1000`, `, warm-up 5000`): part of
+/// their labels, so that tables differing only in these do not collide.
+fn ring_tag(t: &RawSweep) -> String {
+    let mut tag = String::new();
+    if let Some(l) = &t.length {
+        tag += &format!(", L = {}", l.get_ref());
+    }
+    if let Some(w) = t.warmup {
+        tag += &format!(", warm-up {w}");
+    }
+    tag
 }
 
 fn whole(src: &Source, v: &Spanned<toml::Value>, field: &str, x: f64) -> Result<u64, ConfigError> {

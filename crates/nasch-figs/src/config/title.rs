@@ -6,17 +6,18 @@
 //! | placeholder | value |
 //! |---|---|
 //! | `{observable}` | `Distance-headway distribution`, `Distance between jams`, `Speed distribution`; for a sweep `Fundamental diagram` or `Coexistence of free flow and jams` |
-//! | `{model}` | `NS model` or `ASEP` (`model.kind`) |
+//! | `{model}` | `NS model`, `VDR model` or `ASEP` (`model.kind`) |
 //! | `{vmax}` | `model.vmax`; without it, the distinct `vmax` of the series (`2, 3`) |
 //! | `{p}` | `model.p`; without it, the distinct `p` of the series |
+//! | `{p0}` | `model.p0` (slow-to-start model only); without it, the distinct `p0` of the series |
 //!
 //! `{{` and `}}` stand for literal braces. A placeholder with no value (`{p}` for the ASEP) or an
 //! unknown one is a config error. Without `figure.title` the title is
-//! `{observable}, {model}, vmax = {vmax}, p = {p}` (the parts that have a value).
+//! `{observable}, {model}, vmax = {vmax}, p = {p}, p0 = {p0}` (the parts that have a value).
 //!
 //! A series without `label` is labelled `c = <density>`, followed in brackets by what it sets
-//! differently from `[model]`/`[run]` (kind, `vmax`, `p`, `L`) and its source (`mean field`,
-//! `2-cluster`; `ASEP MC` for ASEP Monte Carlo beside theory curves).
+//! differently from `[model]`/`[run]` (kind, `vmax`, `p`, `p0`, its start, `L`) and its source
+//! (`mean field`, `2-cluster`; `ASEP MC` for ASEP Monte Carlo beside theory curves).
 
 use super::names::ModelKind;
 use super::raw::RawSeries;
@@ -26,7 +27,7 @@ use super::{Series, SeriesSource};
 use toml::Spanned;
 
 /// The placeholders a title may use.
-pub const PLACEHOLDERS: [&str; 4] = ["observable", "model", "vmax", "p"];
+pub const PLACEHOLDERS: [&str; 5] = ["observable", "model", "vmax", "p", "p0"];
 
 /// The panel's title: `figure.title` with its placeholders filled in, or the generated one.
 pub(super) fn panel_title(
@@ -49,6 +50,7 @@ struct Values {
     kind: ModelKind,
     vmax: Option<String>,
     p: Option<String>,
+    p0: Option<String>,
 }
 
 impl Values {
@@ -58,7 +60,7 @@ impl Values {
         let relevant: Vec<(u32, Option<f64>)> = series
             .iter()
             .filter(|s| match &s.source {
-                SeriesSource::MonteCarlo(m) => m.model.kind() == ModelKind::Nasch,
+                SeriesSource::MonteCarlo(m) => m.model.kind().has_vmax_and_p(),
                 SeriesSource::Theory(t) => t.theory != super::TheoryName::MeanField,
             })
             .map(|s| {
@@ -75,7 +77,15 @@ impl Values {
             }
             (!seen.is_empty()).then(|| seen.join(", "))
         };
-        let nasch = d.kind == ModelKind::Nasch;
+        let nasch = d.kind.has_vmax_and_p();
+        let p0 = d.p0.map(|p| p.to_string()).or_else(|| {
+            distinct(
+                series
+                    .iter()
+                    .filter_map(|s| s.mc()?.model.p0().map(|p| p.to_string()))
+                    .collect(),
+            )
+        });
         let vmax = d
             .vmax
             .map(|v| v.to_string())
@@ -93,13 +103,17 @@ impl Values {
             kind: d.kind,
             vmax: vmax.filter(|_| nasch),
             p: p.filter(|_| nasch),
+            p0: p0.filter(|_| d.kind == ModelKind::Vdr),
         }
     }
 
     fn get(&self, name: &str) -> Result<String, String> {
         let missing = |what: &str| match self.kind {
             ModelKind::Asep => format!("{{{name}}} has no value: the ASEP has no {what}"),
-            ModelKind::Nasch => {
+            ModelKind::Nasch if name == "p0" => format!(
+                "{{p0}} has no value: only the slow-to-start model (kind = \"vdr\") has {what}"
+            ),
+            ModelKind::Nasch | ModelKind::Vdr => {
                 format!("{{{name}}} has no value: set model.{name} (or {name} in every series)")
             }
         };
@@ -108,6 +122,10 @@ impl Values {
             "model" => Ok(self.kind.title().to_string()),
             "vmax" => self.vmax.clone().ok_or_else(|| missing("vmax")),
             "p" => self.p.clone().ok_or_else(|| missing("braking probability")),
+            "p0" => self
+                .p0
+                .clone()
+                .ok_or_else(|| missing("braking probability at rest")),
             _ => Err(format!(
                 "unknown placeholder {{{name}}}: a title may use {}; write {{{{ and }}}} for \
                  literal braces",
@@ -123,6 +141,9 @@ impl Values {
         }
         if let Some(p) = &self.p {
             t += &format!(", p = {p}");
+        }
+        if let Some(p0) = &self.p0 {
+            t += &format!(", p0 = {p0}");
         }
         t
     }
@@ -179,6 +200,13 @@ pub(super) fn default_label(
     }
     if let (Some(_), Some(p)) = (&r.p, p) {
         tags.push(format!("p = {p}"));
+    }
+    let (p0, initial) = source.start_columns();
+    if let (Some(_), Some(p0)) = (&r.p0, p0) {
+        tags.push(format!("p0 = {p0}"));
+    }
+    if r.initial.is_some() {
+        tags.push(format!("{} start", initial.as_str()));
     }
     if let Some(l) = &r.length {
         tags.push(format!("L = {}", l.get_ref()));

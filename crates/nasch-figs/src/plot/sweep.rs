@@ -122,6 +122,7 @@ impl SweepFigure<'_> {
             ),
         )?;
         let mut exact_drawn: Vec<f64> = Vec::new();
+        let mut jam_drawn: Vec<f64> = Vec::new();
         for (k, curve) in sw.curves.iter().enumerate() {
             let color = PALETTE[k % PALETTE.len()];
             if let (ModelKind::Nasch, 1, Some(p)) = (curve.kind, curve.vmax, curve.p) {
@@ -129,6 +130,10 @@ impl SweepFigure<'_> {
                     exact_drawn.push(p);
                     draw_exact(&mut chart, p, c_top(sw))?;
                 }
+            }
+            if let Some(p0) = curve.p0.filter(|p0| !jam_drawn.contains(p0)) {
+                jam_drawn.push(p0);
+                draw_jam_branch(&mut chart, p0, c_top(sw))?;
             }
             let marker = Marker::CYCLE[k % Marker::CYCLE.len()];
             draw_flux_curve(&mut chart, sw, curve, color, marker)?;
@@ -338,6 +343,20 @@ fn draw_exact<'a, DB: DrawingBackend + 'a>(
     Ok(())
 }
 
+/// The slow-to-start model's jammed branch `J = (1 − p0)(1 − c)`, a dashed black line.
+fn draw_jam_branch<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    p0: f64,
+    c_max: f64,
+) -> Result<(), Error> {
+    let line: Vec<(f64, f64)> = [0.0, c_max]
+        .iter()
+        .map(|&c| (c, crate::checks::claims::jam_branch_flux(p0, c)))
+        .collect();
+    let label = format!("jammed branch (1 − p0)(1 − c), p0 = {p0}");
+    draw_theory(chart, &label, &line, BLACK, 1)
+}
+
 /// One curve's points with error bars and markers, and its fitted maximum as a filled circle
 /// with error bars in both directions.
 fn draw_flux_curve<'a, DB: DrawingBackend + 'a>(
@@ -375,16 +394,14 @@ fn draw_flux_curve<'a, DB: DrawingBackend + 'a>(
             }))
             .map_err(err("markers"))?;
     }
+    let name = curve.legend_label(&sw.curves);
     let label = match &curve.maximum {
         Ok(m) => format!(
-            "{}: c_m = {:.4} ± {:.4}, J_max = {:.4} ± {:.4}",
-            curve.label(),
-            m.c_m.mean,
-            m.c_m.stderr,
-            m.j_max.mean,
-            m.j_max.stderr
+            "{name}: c_m = {:.4} ± {:.4}, J_max = {:.4} ± {:.4}",
+            m.c_m.mean, m.c_m.stderr, m.j_max.mean, m.j_max.stderr
         ),
-        Err(_) => format!("{}: no maximum in the grid", curve.label()),
+        Err(_) if !curve.initial.is_random() => name,
+        Err(_) => format!("{name}: no maximum in the grid"),
     };
     chart
         .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
