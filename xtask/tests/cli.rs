@@ -180,6 +180,45 @@ fn bad_cases() -> Vec<(&'static str, String, &'static str, &'static str)> {
             "time-headway theory",
         ),
         (
+            "bad initial state",
+            g.replace("seed = 7", "seed = 7\ninitial = \"jammed\""),
+            "run.initial",
+            "expected one of `random`, `homogeneous`, `megajam`",
+        ),
+        (
+            "p0 without the slow-to-start model",
+            g.replace("p = 0.5", "p = 0.5\np0 = 0.7"),
+            "model.p0",
+            "set kind = \"vdr\"",
+        ),
+        (
+            "p0 out of range",
+            g.replace("p = 0.5", "kind = \"vdr\"\np = 0.5\np0 = 1.5"),
+            "model.p0",
+            "must be in [0, 1], got 1.5",
+        ),
+        (
+            "slow-to-start without p0",
+            g.replace("p = 0.5", "kind = \"vdr\"\np = 0.5"),
+            "series[0].p0",
+            "needs p0",
+        ),
+        (
+            "theory of the slow-to-start model",
+            g.replace("p = 0.5", "kind = \"vdr\"\np = 0.5\np0 = 0.7"),
+            "series[2].source",
+            "for the slow-to-start model",
+        ),
+        (
+            "initial state of a theory curve",
+            g.replace(
+                "source = \"two_cluster\"",
+                "source = \"two_cluster\"\ninitial = \"megajam\"",
+            ),
+            "series[2].initial",
+            "has no initial state",
+        ),
+        (
             "window larger than the ring",
             format!(
                 "{}[space_time]\nsites = 600\nsteps = 100\n[[series]]\ndensity = 0.2\n",

@@ -80,6 +80,40 @@ fn a_sweep_shards_and_merges_to_the_bytes_of_a_single_run_on_any_thread_count() 
 }
 
 #[test]
+fn a_slow_to_start_sweep_of_both_branches_shards_and_merges_to_the_bytes_of_a_single_run() {
+    let dir = scratch("vdr-shards");
+    let text = SWEEP
+        .replace("plot = \"coexistence\"", "plot = \"fundamental_diagram\"")
+        .replace(
+            "seed = 11",
+            "seed = 11\n\n[model]\nkind = \"vdr\"\np0 = 0.75",
+        )
+        .replace(
+            "[sweep]\nvmax = [2, 5]\np = [0.25, 0.5]\n",
+            "[[sweep]]\nvmax = 5\np = 0.015625\ninitial = \"homogeneous\"\n",
+        )
+        + "[[sweep]]\nvmax = 5\np = 0.015625\ninitial = \"megajam\"\ndensity = [0.1, 0.2]\n";
+    let cfg = write(&dir, "small.toml", &text);
+    figures_ok(&cfg, &dir.join("single"));
+    let single = pictures_and_data(&dir.join("single"));
+    let csv = String::from_utf8(single[0].clone()).unwrap();
+    assert!(
+        csv.lines().next().unwrap().ends_with(",p0,initial"),
+        "{csv}"
+    );
+    assert!(csv.contains(",0.75,megajam"), "{csv}");
+    for n in [2, 3] {
+        let sdir = dir.join(format!("s{n}"));
+        let files = shards(&cfg, n, &sdir);
+        let refs: Vec<&Path> = files.iter().rev().map(|p| p.as_path()).collect();
+        let out = dir.join(format!("merged-{n}"));
+        let o = merge(&refs, &out);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(pictures_and_data(&out), single, "merged VDR sweep differs");
+    }
+}
+
+#[test]
 fn time_headways_shard_and_merge_to_the_bytes_of_a_single_run() {
     let dir = scratch("headway-shards");
     let text = GOOD

@@ -48,28 +48,30 @@ pub(crate) fn vdr_step(
     let m = ring.gaps.len().div_ceil(64);
     let [masks, words] = scratch;
     draw_masks(&slow.brake, rng, isa, masks, m);
-    correct(slow, ring, isa, masks, rng, words);
+    if !slow.is_nasch() {
+        let mut lanes = Vec::with_capacity(m);
+        crate::simd::can_start(isa, &ring.gaps, &ring.speeds, &mut lanes);
+        correct(slow, &lanes, isa, masks, rng, words);
+    }
     crate::simd::step(isa, &mut ring.gaps, &mut ring.speeds, masks, vmax);
 }
 
-/// Step 2 of the [`SlowStart`] draw on `ring` as it is at the start of the step; on long rings
-/// the words come from a [`Keystream`] (into `words`, scratch space) and `rng` is moved on past
-/// the words used.
+/// Step 2 of the [`SlowStart`] draw: corrects `masks` for the vehicles that can start,
+/// `lanes` one word per block (as [`crate::simd::can_start`] finds them at the start of the
+/// step); on long rings the words come from a [`Keystream`] (into `words`, scratch space) and
+/// `rng` is moved on past the words used.
 fn correct(
     slow: &SlowStart,
-    ring: &Ring,
+    lanes: &[u64],
     isa: Isa,
     masks: &mut [u64],
     rng: &mut ChaCha8Rng,
     words: &mut Vec<u64>,
 ) {
-    if slow.is_nasch() {
-        return;
-    }
-    let lanes = |k| can_start(isa, &ring.gaps, &ring.speeds, k);
-    if masks.len() < BULK_MASKS {
-        for (k, mask) in masks.iter_mut().enumerate() {
-            let x = slow.correction.mask_among(lanes(k), rng);
+    let m = masks.len();
+    if m < BULK_MASKS {
+        for (mask, &lanes) in masks.iter_mut().zip(lanes) {
+            let x = slow.correction.mask_among(lanes, rng);
             *mask = if slow.adds { *mask | x } else { *mask & !x };
         }
         return;
@@ -78,29 +80,13 @@ fn correct(
     words.clear();
     let (mut done, mut used) = (0, 0);
     loop {
-        used += slow.correct_from_words(masks, &mut done, lanes, &words[used..]);
-        if done == masks.len() {
+        used += slow.correct_from_words(masks, &mut done, |k| lanes[k], &words[used..]);
+        if done == m {
             break;
         }
         stream.extend(words, WORDS_PER_ROUND);
     }
     stream.advance(rng, used);
-}
-
-/// Bit `j` set for vehicle `64 k + j` if it is at rest and can start: speed 0 and at least one
-/// empty site ahead (the lanes past the last vehicle clear). Only these vehicles' brake bits
-/// can differ from NaSch's: a vehicle at rest with gap 0 stays at rest whatever it draws.
-#[inline]
-fn can_start(isa: Isa, gaps: &[u32], speeds: &[u8], k: usize) -> u64 {
-    let lo = 64 * k;
-    match (gaps.get(lo..lo + 64), speeds.get(lo..lo + 64)) {
-        (Some(g), Some(s)) => {
-            crate::simd::can_start(isa, g.try_into().unwrap(), s.try_into().unwrap())
-        }
-        _ => (lo..speeds.len()).fold(0, |m, i| {
-            m | ((speeds[i] == 0 && gaps[i] > 0) as u64) << (i - lo)
-        }),
-    }
 }
 
 /// Scratch space of [`nasch_step_ahead`], kept by the caller between steps.
@@ -111,6 +97,10 @@ pub(crate) struct Ahead {
     /// The next step's masks, then its random words (as in [`draw_masks`]).
     next: Vec<u64>,
     ready: bool,
+    /// Slow-to-start: the vehicles that can start, one word per block, written by the
+    /// previous step's kernel when `starters_ready`.
+    starters: Vec<u64>,
+    starters_ready: bool,
 }
 
 /// [`nasch_step`] (or [`vdr_step`]: `slow` is NaSch's draw when `p0 = p`) that, when
@@ -137,9 +127,27 @@ pub(crate) fn nasch_step_ahead(
     ahead.ready = false;
     // `rng` is now just past this step's NaSch words: the slow-to-start correction comes next
     // (none for NaSch), and the next step's words after it.
-    correct(slow, ring, isa, &mut ahead.masks, rng, &mut ahead.next);
+    let slow_start = !slow.is_nasch();
+    if slow_start {
+        if !ahead.starters_ready {
+            ahead.starters.clear();
+            crate::simd::can_start(isa, &ring.gaps, &ring.speeds, &mut ahead.starters);
+        }
+        correct(
+            slow,
+            &ahead.starters,
+            isa,
+            &mut ahead.masks,
+            rng,
+            &mut ahead.next,
+        );
+    }
+    // The kernel finds the next step's vehicles that can start while each block is in L1.
+    ahead.starters_ready = slow_start && another;
+    let starters = Some(&mut ahead.starters[..]).filter(|_| ahead.starters_ready);
     if !(another && brake.is_long() && m >= BULK_MASKS) {
-        crate::simd::step(isa, &mut ring.gaps, &mut ring.speeds, &ahead.masks, vmax);
+        let (gaps, speeds) = (&mut ring.gaps, &mut ring.speeds);
+        crate::simd::step_with(isa, gaps, speeds, &ahead.masks, vmax, &mut || {}, starters);
         return;
     }
     let mut stream = Keystream::at(rng, isa);
@@ -166,6 +174,7 @@ pub(crate) fn nasch_step_ahead(
             &ahead.masks,
             vmax,
             &mut beside,
+            starters,
         );
     }
     // The masks of the partial last block, and any the words did not reach.

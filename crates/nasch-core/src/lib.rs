@@ -1,17 +1,22 @@
 //! Simulation engine for particle-hopping models of traffic on a ring.
 //!
 //! `nasch-core` runs the two models of §2 of Chowdhury, Ghosh, Majumdar, Sinha & Stinchcombe
-//! (1997) on a periodic lane of `L` sites holding `N` vehicles (density `c = N/L`):
+//! (1997), and the slow-to-start variant that followed them, on a periodic lane of `L` sites
+//! holding `N` vehicles (density `c = N/L`):
 //!
 //! * the Nagel–Schreckenberg (NaSch) model with any `vmax ≥ 1` and braking probability `p`,
 //!   updated in parallel in the paper's order 1 accelerate, 2 brake to the gap, 3 random brake,
 //!   4 move ([`Model::Nasch`]);
+//! * the slow-to-start variant of NaSch (velocity-dependent randomisation, VDR: a vehicle at
+//!   rest at the start of the step brakes with `p0` instead of `p`; [`Model::Vdr`], its random
+//!   draws documented at [`SlowStart`]);
 //! * the asymmetric simple exclusion process (ASEP) with random-sequential update, one time unit
 //!   being `N` random picks ([`Model::Asep`]);
 //!
 //! and measures the observables of §2.3: the distance-headway (gap) histogram, the
 //! distance-between-jams histogram, the flux, the jammed fraction and the mean speed; on request
-//! also the time headways at fixed detectors ([`RunParams::detectors`]).
+//! also the time headways at fixed detectors ([`RunParams::detectors`]). A run starts from a
+//! random, a homogeneous or a megajam configuration ([`Initial`]).
 //!
 //! ```
 //! use nasch_core::{run, Initial, Model, RunParams};

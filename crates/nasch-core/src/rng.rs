@@ -297,7 +297,7 @@ impl BrakeMasks {
     /// Bernoulli(`p`) bits for the lanes `lanes` only (the others 0), drawn from `rng` one word
     /// per binary digit of `p`, first digit first, until every lane of `lanes` is decided or
     /// `p` has no 1 digit left: no word for no lane. The digit loop of
-    /// [`BrakeMasks::long_mask`] (telescoped, no branch on the digits of `p`), started from
+    /// the long draw of [`BrakeMasks::mask`] (telescoped, no branch on the digits of `p`), started from
     /// `lanes` instead of all lanes.
     pub fn mask_among(&self, lanes: u64, rng: &mut impl RngCore) -> u64 {
         let mut words = [0u64; 64];

@@ -66,12 +66,14 @@ impl Isa {
 /// brake word per 64 vehicles (bit `j` of word `k` for vehicle `64k + j`). An `isa` the CPU
 /// lacks falls back to the portable kernel.
 pub(crate) fn step(isa: Isa, gaps: &mut [u32], speeds: &mut [u8], masks: &[u64], vmax: u8) {
-    step_with(isa, gaps, speeds, masks, vmax, &mut || {});
+    step_with(isa, gaps, speeds, masks, vmax, &mut || {}, None);
 }
 
 /// [`step`], calling `beside()` once per whole block inside the kernel's loop: scalar work that
 /// does not touch the ring (deciding the next step's brake masks) runs there beside the vector
-/// update instead of after it.
+/// update instead of after it. With `starters` (one word per block), it also writes the
+/// vehicles that can start after the step, as [`can_start`] would find them, each block's while
+/// it is still in L1 (the slow-to-start correction of the next step needs them).
 pub(crate) fn step_with<F: FnMut()>(
     isa: Isa,
     gaps: &mut [u32],
@@ -79,11 +81,22 @@ pub(crate) fn step_with<F: FnMut()>(
     masks: &[u64],
     vmax: u8,
     beside: &mut F,
+    mut starters: Option<&mut [u64]>,
 ) {
     assert!(gaps.len() == speeds.len() && masks.len() == gaps.len().div_ceil(64));
+    assert!(starters.as_ref().is_none_or(|s| s.len() == masks.len()));
     let n = gaps.len();
     let full = n / 64;
-    blocks(isa, gaps, speeds, masks, vmax, full, beside);
+    blocks(
+        isa,
+        gaps,
+        speeds,
+        masks,
+        vmax,
+        full,
+        beside,
+        starters.as_deref_mut(),
+    );
     // A partial last block goes through the same kernel, padded to 64 with vehicles at gap 0
     // (they stay at speed 0; their results are dropped).
     let lo = 64 * full;
@@ -101,6 +114,7 @@ pub(crate) fn step_with<F: FnMut()>(
             vmax,
             1,
             &mut || {},
+            None,
         );
         speeds[lo..].copy_from_slice(&tail_speeds[..tail]);
     }
@@ -118,9 +132,26 @@ pub(crate) fn step_with<F: FnMut()>(
         gaps_block(isa, &mut tail_gaps, &tail_speeds);
         gaps[lo..].copy_from_slice(&tail_gaps[..tail]);
     }
+    if let Some(st) = starters {
+        // The blocks the kernel's loop did not finish: the last whole one and the partial one.
+        let first = full.saturating_sub(1);
+        for (k, w) in st.iter_mut().enumerate().skip(first) {
+            *w = starters_of(gaps, speeds, k);
+        }
+    }
 }
 
-/// Steps 1–3 for blocks `0..full` of 64 vehicles and step 4 for blocks `0..full − 1`.
+/// [`can_start`] of block `k` alone, lane by lane.
+fn starters_of(gaps: &[u32], speeds: &[u8], k: usize) -> u64 {
+    let (lo, hi) = (64 * k, (64 * k + 64).min(gaps.len()));
+    (lo..hi).fold(0, |m, i| {
+        m | ((speeds[i] == 0 && gaps[i] > 0) as u64) << (i - lo)
+    })
+}
+
+/// Steps 1–3 for blocks `0..full` of 64 vehicles and step 4 for blocks `0..full − 1` (and
+/// their `starters`, if asked).
+#[allow(clippy::too_many_arguments)]
 fn blocks<F: FnMut()>(
     isa: Isa,
     gaps: &mut [u32],
@@ -129,6 +160,7 @@ fn blocks<F: FnMut()>(
     vmax: u8,
     full: usize,
     beside: &mut F,
+    starters: Option<&mut [u64]>,
 ) {
     assert!(gaps.len() >= 64 * full && speeds.len() >= 64 * full && masks.len() >= full);
     #[cfg(target_arch = "x86_64")]
@@ -138,17 +170,17 @@ fn blocks<F: FnMut()>(
         unsafe {
             match isa {
                 Isa::Avx512 if isa.supported() => {
-                    return x86::blocks_avx512(gaps, speeds, masks, vmax, full, beside)
+                    return x86::blocks_avx512(gaps, speeds, masks, vmax, full, beside, starters)
                 }
                 Isa::Avx2 if isa.supported() => {
-                    return x86::blocks_avx2(gaps, speeds, masks, vmax, full, beside)
+                    return x86::blocks_avx2(gaps, speeds, masks, vmax, full, beside, starters)
                 }
                 _ => {}
             }
         }
     }
     let _ = isa;
-    portable_blocks(gaps, speeds, masks, vmax, full, beside);
+    portable_blocks(gaps, speeds, masks, vmax, full, beside, starters);
 }
 
 /// Step 4 for one block: `speeds[j]` is the new speed of vehicle `j`, `speeds[64]` that of the
@@ -189,26 +221,35 @@ fn gaps_block_scalar(gaps: &mut [u32], speeds: &[u8], lo: usize) {
     }
 }
 
-/// The vehicles of one block that are at rest and can start (speed 0, gap at least 1), bit `j`
-/// for vehicle `j`: the lanes the slow-to-start correction is drawn for. The gaps are read only
-/// when some speed is 0.
-#[inline]
-pub(crate) fn can_start(isa: Isa, gaps: &[u32; 64], speeds: &[u8; 64]) -> u64 {
+/// The vehicles at rest that can start (speed 0, gap at least 1), one word per block of 64 in
+/// vehicle order appended to `out` (bit `j` of word `k` for vehicle `64k + j`; the lanes past
+/// the last vehicle clear): the lanes the slow-to-start correction is drawn for. A block's gaps
+/// are read only when some of its speeds is 0.
+pub(crate) fn can_start(isa: Isa, gaps: &[u32], speeds: &[u8], out: &mut Vec<u64>) {
+    assert!(gaps.len() == speeds.len());
+    let full = gaps.len() / 64;
+    out.reserve(full + 1);
     #[cfg(target_arch = "x86_64")]
     {
-        // SAFETY: the CPU has the instructions (SSE2 is part of x86-64); one block of 64 gaps
-        // and 64 speeds.
+        // SAFETY: the CPU has the instructions (SSE2 is part of x86-64); the kernels read
+        // blocks 0..full only, all inside the slices.
         unsafe {
             if isa == Isa::Avx512 && isa.supported() {
-                return x86::can_start_avx512(gaps, speeds);
+                x86::can_start_avx512(gaps, speeds, full, out);
+            } else {
+                x86::can_start_sse2(gaps, speeds, full, out);
             }
-            x86::can_start_sse2(gaps, speeds)
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
         let _ = isa;
-        (0..64).fold(0, |m, j| m | ((speeds[j] == 0 && gaps[j] > 0) as u64) << j)
+        for k in 0..full {
+            out.push(starters_of(gaps, speeds, k));
+        }
+    }
+    if 64 * full < gaps.len() {
+        out.push(starters_of(gaps, speeds, full));
     }
 }
 
@@ -235,6 +276,7 @@ fn portable_blocks<F: FnMut()>(
     vmax: u8,
     full: usize,
     beside: &mut F,
+    mut starters: Option<&mut [u64]>,
 ) {
     for k in 0..full {
         beside();
@@ -253,6 +295,9 @@ fn portable_blocks<F: FnMut()>(
         }
         if k > 0 {
             gaps_block_scalar(gaps, speeds, lo - 64);
+            if let Some(st) = starters.as_deref_mut() {
+                st[k - 1] = starters_of(gaps, speeds, k - 1);
+            }
         }
     }
 }
@@ -270,6 +315,7 @@ mod x86 {
         vmax: u8,
         full: usize,
         beside: &mut F,
+        mut starters: Option<&mut [u64]>,
     ) {
         let g = gaps.as_mut_ptr();
         let s = speeds.as_mut_ptr();
@@ -289,39 +335,71 @@ mod x86 {
             _mm512_storeu_si512(s.add(lo) as _, _mm512_mask_sub_epi8(w, brake, w, one));
             if k > 0 {
                 gaps_block_avx512(g, s, lo - 64);
+                if let Some(st) = starters.as_deref_mut() {
+                    st[k - 1] = starters_avx512(g, s, lo - 64);
+                }
             }
         }
     }
 
+    /// [`super::can_start`] with AVX-512.
     #[target_feature(enable = "avx512f,avx512bw")]
-    pub(super) unsafe fn can_start_avx512(gaps: &[u32; 64], speeds: &[u8; 64]) -> u64 {
-        let v = _mm512_loadu_si512(speeds.as_ptr() as _);
+    pub(super) unsafe fn can_start_avx512(
+        gaps: &[u32],
+        speeds: &[u8],
+        full: usize,
+        out: &mut Vec<u64>,
+    ) {
+        for k in 0..full {
+            out.push(starters_avx512(gaps.as_ptr(), speeds.as_ptr(), 64 * k));
+        }
+    }
+
+    /// The vehicles `lo .. lo + 64` that can start: one compare of 64 speeds, and of the 64
+    /// gaps (16 at a time) only when some speed is 0.
+    #[target_feature(enable = "avx512f,avx512bw")]
+    #[inline]
+    pub(super) unsafe fn starters_avx512(g: *const u32, s: *const u8, lo: usize) -> u64 {
+        let v = _mm512_loadu_si512(s.add(lo) as _);
         let stopped = _mm512_testn_epi8_mask(v, v);
         if stopped == 0 {
             return 0;
         }
         let free = |i: usize| {
-            let g = _mm512_loadu_si512(gaps.as_ptr().add(16 * i) as _);
-            (_mm512_test_epi32_mask(g, g) as u64) << (16 * i)
+            let x = _mm512_loadu_si512(g.add(lo + 16 * i) as _);
+            (_mm512_test_epi32_mask(x, x) as u64) << (16 * i)
         };
         stopped & (free(0) | free(1) | free(2) | free(3))
     }
 
-    /// [`super::can_start`] with SSE2 only: signed saturation keeps every non-zero gap
-    /// non-zero when the gaps are packed into bytes.
-    pub(super) unsafe fn can_start_sse2(gaps: &[u32; 64], speeds: &[u8; 64]) -> u64 {
+    /// [`super::can_start`] with SSE2 only.
+    pub(super) unsafe fn can_start_sse2(
+        gaps: &[u32],
+        speeds: &[u8],
+        full: usize,
+        out: &mut Vec<u64>,
+    ) {
+        for k in 0..full {
+            out.push(starters_sse2(gaps.as_ptr(), speeds.as_ptr(), 64 * k));
+        }
+    }
+
+    /// [`starters_avx512`] with SSE2: signed saturation keeps every non-zero gap non-zero when
+    /// the gaps are packed into bytes.
+    #[inline]
+    pub(super) unsafe fn starters_sse2(g: *const u32, s: *const u8, lo: usize) -> u64 {
         let zero = _mm_setzero_si128();
         let stopped = |i: usize| {
-            let v = _mm_loadu_si128(speeds.as_ptr().add(16 * i) as *const __m128i);
+            let v = _mm_loadu_si128(s.add(lo + 16 * i) as *const __m128i);
             _mm_movemask_epi8(_mm_cmpeq_epi8(v, zero)) as u16 as u64
         };
         let stopped = stopped(0) | stopped(1) << 16 | stopped(2) << 32 | stopped(3) << 48;
         if stopped == 0 {
             return 0;
         }
-        let g = |i: usize| _mm_loadu_si128(gaps.as_ptr().add(4 * i) as *const __m128i);
+        let g4 = |i: usize| _mm_loadu_si128(g.add(lo + 4 * i) as *const __m128i);
         let blocked = |i: usize| {
-            let g16 = |j: usize| _mm_packs_epi32(g(4 * i + 2 * j), g(4 * i + 2 * j + 1));
+            let g16 = |j: usize| _mm_packs_epi32(g4(4 * i + 2 * j), g4(4 * i + 2 * j + 1));
             let g8 = _mm_packs_epi16(g16(0), g16(1));
             _mm_movemask_epi8(_mm_cmpeq_epi8(g8, zero)) as u16 as u64
         };
@@ -342,6 +420,7 @@ mod x86 {
 
     /// [`super::portable_blocks`] with AVX2: two registers of 32 speeds per block.
     #[target_feature(enable = "avx2")]
+    #[allow(clippy::too_many_arguments)]
     pub(super) unsafe fn blocks_avx2<F: FnMut()>(
         gaps: &mut [u32],
         speeds: &mut [u8],
@@ -349,6 +428,7 @@ mod x86 {
         vmax: u8,
         full: usize,
         beside: &mut F,
+        mut starters: Option<&mut [u64]>,
     ) {
         let g = gaps.as_mut_ptr();
         let s = speeds.as_mut_ptr();
@@ -387,6 +467,9 @@ mod x86 {
             }
             if k > 0 {
                 gaps_block_avx2(g, s, lo - 64);
+                if let Some(st) = starters.as_deref_mut() {
+                    st[k - 1] = starters_sse2(g, s, lo - 64);
+                }
             }
         }
     }

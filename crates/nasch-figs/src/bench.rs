@@ -94,6 +94,21 @@ fn control(threads: usize) {
 /// The cases timed by [`run_bench`]: `(vmax, p, c)`.
 pub const CASES: [(u32, f64, f64); 3] = [(5, 0.5, 0.1), (5, 0.3, 0.1), (1, 0.5, 0.5)];
 
+/// The slow-to-start cases timed by [`run_bench`], each beside NaSch at the same `(vmax, p, c)`
+/// from the same start: `(vmax, p, p0, c, start)`. The first two are the runs of
+/// `configs/vdr-gaps.toml` and of the jammed branch of `configs/vdr-hysteresis.toml`, the
+/// others random starts at a `p` whose own draw is cheap (`p = 0.5`) or long (`p = 0.3`), where
+/// the vehicles that can start are many and their correction costs most.
+pub const VDR_CASES: [(u32, f64, f64, f64, Initial); 4] = [
+    (5, 0.01, 0.5, 0.15, Initial::Megajam),
+    (5, 0.015625, 0.75, 0.2, Initial::Megajam),
+    (5, 0.5, 0.75, 0.1, Initial::Random),
+    (5, 0.3, 0.6, 0.1, Initial::Random),
+];
+
+/// The row name of NaSch beside a slow-to-start case: same `(vmax, p, c)`, start and stream.
+pub const NASCH_BESIDE: &str = "NaSch at the same p";
+
 fn bad(e: nasch_core::ParamError) -> Error {
     Error::Input(format!("bench: {e}"))
 }
@@ -201,6 +216,33 @@ fn contenders<'a>(
     contenders
 }
 
+/// Times `contenders` of `case` in [`ROUNDS`] rounds, each engine once per round, keeping its
+/// best: a slow spell of the machine hits every engine alike instead of one row.
+fn in_rounds(
+    case: &str,
+    contenders: Vec<Contender>,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<BenchRow>, Error> {
+    let mut seconds = vec![f64::INFINITY; contenders.len()];
+    for round in 1..=ROUNDS {
+        progress(&format!("{case}: round {round} of {ROUNDS}"));
+        for (t, (_, _, _, f)) in seconds.iter_mut().zip(&contenders) {
+            *t = t.min(best_of(1, f)?);
+        }
+    }
+    Ok(contenders
+        .into_iter()
+        .zip(seconds)
+        .map(|((engine, threads, car_updates, _), seconds)| BenchRow {
+            case: case.to_string(),
+            engine,
+            threads,
+            car_updates,
+            seconds,
+        })
+        .collect())
+}
+
 /// Runs the benchmark; `steps` per ring for the engines (the reference does `steps / 20`).
 /// `progress` hears what is being timed.
 pub fn run_bench(
@@ -220,22 +262,7 @@ pub fn run_bench(
         // Untimed warm-up of caches and page tables.
         run(&params(vmax, p, c, length, 20, 99)).map_err(bad)?;
         let contenders = contenders(&one, &units, (vmax, p), steps, threads, best);
-        let mut seconds = vec![f64::INFINITY; contenders.len()];
-        for round in 1..=ROUNDS {
-            progress(&format!("{case}: round {round} of {ROUNDS}"));
-            for (t, (_, _, _, f)) in seconds.iter_mut().zip(&contenders) {
-                *t = t.min(best_of(1, f)?);
-            }
-        }
-        for ((engine, threads, car_updates, _), seconds) in contenders.into_iter().zip(seconds) {
-            rows.push(BenchRow {
-                case: case.clone(),
-                engine,
-                threads,
-                car_updates,
-                seconds,
-            });
-        }
+        rows.extend(in_rounds(&case, contenders, progress)?);
         let rp = params(vmax, p, c, length, (steps / 20).max(10), 0);
         progress(&format!("{case}: reference"));
         let seconds = best_of(1, || reference::run(&rp).map(|_| ()).map_err(bad))?;
@@ -246,6 +273,61 @@ pub fn run_bench(
             car_updates: rp.car_updates(),
             seconds,
         });
+    }
+    rows.extend(vdr_rows(length, steps, threads, best, progress)?);
+    Ok(rows)
+}
+
+/// [`VDR_CASES`]: the slow-to-start engine on one thread and on all, and NaSch at the same
+/// `(vmax, p, c)` and start on one thread, in rounds as [`run_bench`] times its cases.
+fn vdr_rows(
+    length: u64,
+    steps: u64,
+    threads: usize,
+    best: Isa,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<BenchRow>, Error> {
+    let mut rows = Vec::new();
+    for (vmax, p, p0, c, initial) in VDR_CASES {
+        let start = format!("{initial:?}").to_lowercase();
+        let case =
+            format!("VDR vmax = {vmax}, p = {p}, p0 = {p0}, c = {c}, {start} start, L = {length}");
+        let with = |model, stream| RunParams {
+            model,
+            initial,
+            ..params(vmax, p, c, length, steps, stream)
+        };
+        let vdr = Model::Vdr { vmax, p, p0 };
+        let one = with(vdr, 0);
+        let units: Vec<RunParams> = (0..threads as u64).map(|s| with(vdr, s)).collect();
+        let nasch = with(Model::Nasch { vmax, p }, 0);
+        let updates = one.car_updates();
+        let contenders: Vec<Contender> = vec![
+            (
+                format!("engine ({})", best.name()),
+                1,
+                updates,
+                Box::new(|| run(&one).map(|_| ()).map_err(bad)),
+            ),
+            (
+                format!("engine ({})", best.name()),
+                threads,
+                updates * threads as u128,
+                Box::new(|| {
+                    units
+                        .par_iter()
+                        .try_for_each(|u| run(u).map(|_| ()))
+                        .map_err(bad)
+                }),
+            ),
+            (
+                format!("{NASCH_BESIDE} ({})", best.name()),
+                1,
+                nasch.car_updates(),
+                Box::new(|| run(&nasch).map(|_| ()).map_err(bad)),
+            ),
+        ];
+        rows.extend(in_rounds(&case, contenders, progress)?);
     }
     Ok(rows)
 }
@@ -309,6 +391,16 @@ pub fn summary_markdown(rows: &[BenchRow]) -> String {
                 "\nThe brake draw alone (`BrakeMasks::draw_step`, time per 64 vehicles): {dd:.1} ns at `p = 0.5` (one random word), {dn:.1} ns at `p = 0.3` ({words:.2} words on average); the engine's whole step with its samples at `p = 0.5`: {e:.1} ns. Drawn apart from the update, `p = 0.3` would take {:.2}× as long (the engine decides the next step's masks inside the update, hence the ratio above); with its words costing what the dyadic one does and the deciding hidden entirely, {:.2}×: the floor this draw sets.\n",
                 (e + dn - dd) / e,
                 (e + (words - 1.0) * dd) / e
+            );
+        }
+    }
+    for case in cases.iter().filter(|c| c.starts_with("VDR")) {
+        let nasch = format!("{NASCH_BESIDE} ({})", Isa::detect().name());
+        if let (Some(v), Some(n)) = (find(case, &best, true), find(case, &nasch, true)) {
+            s += &format!(
+                "\n{case}: time per car-update against NaSch at the same `p`, `c` and start, one thread: {:.2}×; all threads / 1 thread: {}.\n",
+                n / v,
+                ratio(case, &best)
             );
         }
     }

@@ -397,10 +397,20 @@ pub fn sweep_json(r: &PanelResult, sw: &crate::sweep::SweepResult, commit: Optio
                 v["warmup"] = json!(c.warmup);
             }
             if let Some(e) = c.branch_end(&sw.points) {
+                let counts: Vec<Value> = c
+                    .points
+                    .iter()
+                    .map(|&i| {
+                        let p = &sw.points[i];
+                        json!([p.density, p.jammed_replicas, p.replicas])
+                    })
+                    .collect();
                 v["branch_end"] = json!({
-                    "jammed_fraction_threshold": crate::sweep::JAMMED_FRACTION,
+                    "rule": "the first density from which at least half the replicas have a jam at every point",
+                    "jammed_replica_zero_gap_share": crate::sweep::JAMMED_FRACTION,
                     "free_up_to": e.free_up_to,
                     "jammed_from": e.jammed_from,
+                    "density_jammed_replicas_replicas": counts,
                 });
             }
             match &c.maximum {

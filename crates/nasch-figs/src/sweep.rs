@@ -43,6 +43,10 @@ pub struct Point {
     pub peaks: Vec<u64>,
     /// The local maximum second in prominence (significant or not), if there are two maxima.
     pub second: Option<Peak>,
+    /// Replicas with a jam: a share of at least [`JAMMED_FRACTION`] of zero gaps (in free flow
+    /// at small `p` there are none, a jam holds a finite fraction of the vehicles).
+    pub jammed_replicas: usize,
+    pub replicas: usize,
 }
 
 impl Point {
@@ -282,6 +286,12 @@ pub fn analyse(r: &PanelResult) -> Option<SweepResult> {
                 flux_drift: mc.flux_drift,
                 peaks: all.iter().filter(|k| k.significant).map(|k| k.x).collect(),
                 second: by_prominence.get(1).map(|&k| k.clone()),
+                jammed_replicas: s
+                    .per_replica
+                    .iter()
+                    .filter(|h| h.first().is_some_and(|&p0| p0 >= JAMMED_FRACTION))
+                    .count(),
+                replicas: s.per_replica.len(),
             })
         })
         .collect();
@@ -531,14 +541,15 @@ pub fn exact_vmax1_flux(p: f64) -> Option<Vec<(f64, f64)>> {
 /// A curve's label and the lowest and highest density of its coexistence region, if any.
 pub type Edges = (String, Option<(f64, f64)>);
 
-/// A point counts as jammed for [`Curve::branch_end`] from this jammed fraction on: in free
-/// flow at small `p` almost no vehicle is at rest, a jam holds a finite fraction of them.
+/// A replica counts as jammed for [`Curve::branch_end`] from this share of zero gaps on.
 pub const JAMMED_FRACTION: f64 = 0.01;
 
-/// Where a curve started from a prepared state leaves its branch, in increasing density: the
-/// last density of the free branch before the first jammed point (homogeneous start), or the
-/// last free density before the jammed points that follow (megajam start). `None`: the curve
-/// has no such point (its grid does not reach the end).
+/// Where a curve started from a prepared state leaves its branch, in increasing density. A
+/// metastable state ends by a random event (a jam nucleates, or a jam dissolves), so per point
+/// the replicas are counted that have a jam ([`Point::jammed_replicas`]), and the branch ends
+/// where the majority changes side: the first density from which at least half the replicas
+/// are jammed at every point (homogeneous start: the free branch ends; megajam start: the jam
+/// survives). `None`: the curve has no such point (its grid does not reach the end).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BranchEnd {
     pub free_up_to: Option<f64>,
@@ -548,31 +559,15 @@ pub struct BranchEnd {
 impl Curve {
     /// Where the curve leaves its branch; `None` for a random start (no branch to leave).
     pub fn branch_end(&self, points: &[Point]) -> Option<BranchEnd> {
-        let jammed: Vec<(f64, bool)> = self
-            .points
-            .iter()
-            .map(|&i| {
-                (
-                    points[i].density,
-                    points[i].jammed_fraction.mean >= JAMMED_FRACTION,
-                )
-            })
-            .collect();
-        let k = match self.initial {
-            InitialName::Random => return None,
-            // The first jammed point ends the free branch.
-            InitialName::Homogeneous => jammed.iter().position(|j| j.1),
-            // The jam survives from the point after the last free one.
-            InitialName::Megajam => jammed.iter().rposition(|j| !j.1).map(|k| k + 1),
+        if self.initial.is_random() {
+            return None;
         }
-        .unwrap_or(if self.initial == InitialName::Homogeneous {
-            jammed.len()
-        } else {
-            0
-        });
+        let pts: Vec<&Point> = self.points.iter().map(|&i| &points[i]).collect();
+        let jammed = |p: &Point| 2 * p.jammed_replicas >= p.replicas.max(1);
+        let k = pts.iter().rposition(|p| !jammed(p)).map_or(0, |k| k + 1);
         Some(BranchEnd {
-            free_up_to: k.checked_sub(1).map(|i| jammed[i].0),
-            jammed_from: jammed.get(k).map(|j| j.0),
+            free_up_to: k.checked_sub(1).map(|i| pts[i].density),
+            jammed_from: pts.get(k).map(|p| p.density),
         })
     }
 }
@@ -582,21 +577,35 @@ impl Curve {
 pub fn branch_table(runs: &[(String, SweepResult)]) -> String {
     let fmt = |x: Option<f64>| x.map_or("beyond the grid".to_string(), |x| format!("{x}"));
     let mut out = String::from(
-        "| panel | curve | start | L | warm-up | free up to c | jammed from c |\n|---|---|---|---|---|---|---|\n",
+        "| panel | curve | start | L | warm-up | free up to c | jammed from c | replicas jammed, by density |\n|---|---|---|---|---|---|---|---|\n",
     );
     for (id, sw) in runs {
         for c in &sw.curves {
             let Some(e) = c.branch_end(&sw.points) else {
                 continue;
             };
+            // The counts around the end: the points from two before the end to two after.
+            let k = c
+                .points
+                .iter()
+                .position(|&i| Some(sw.points[i].density) == e.jammed_from)
+                .unwrap_or(c.points.len());
+            let near: Vec<String> = c.points[k.saturating_sub(3)..(k + 2).min(c.points.len())]
+                .iter()
+                .map(|&i| {
+                    let p = &sw.points[i];
+                    format!("{}: {}/{}", p.density, p.jammed_replicas, p.replicas)
+                })
+                .collect();
             out += &format!(
-                "| {id} | {} | {} | {} | {} | {} | {} |\n",
+                "| {id} | {} | {} | {} | {} | {} | {} | {} |\n",
                 c.label(),
                 c.initial.as_str(),
                 c.length,
                 c.warmup,
                 fmt(e.free_up_to),
-                fmt(e.jammed_from)
+                fmt(e.jammed_from),
+                near.join(", ")
             );
         }
     }

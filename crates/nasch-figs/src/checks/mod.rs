@@ -25,10 +25,11 @@
 //! | `differs_more_at_lower_density = "two_cluster"` | the total-variation distance to the `vmax = 1` theory at the same `c` and `p` (mass beyond `x_max` lumped into one bin) shrinks as `c` grows, each step significant |
 //! | `coexistence_somewhere = true` (or `false`) | at least one (none) of the series is in the coexistence region |
 //! | `flux_agrees_with = "exact_ring"` (or `"two_cluster"`, `"comf"`) | every Monte Carlo flux equals the theory's at its density (and ring) |
+//! | `flux_on_jam_branch = true` | every slow-to-start (VDR) Monte Carlo flux equals the jammed branch's `(1 − p0)(1 − c)` (an infinite-ring result: `+ 1/L`) |
 //!
 //! `series` selects by density (`series = 0.08`), by label (`series = "c = 0.08"`) or a list of
-//! either; `vmax = v` and `p = q` restrict the choice to the series of that model (in a sweep,
-//! the grid points of one curve); without any, every series (the Monte Carlo ones for `agrees_with`, `stationary` and
+//! either; `vmax = v`, `p = q`, `initial = "megajam"` and `length = L` restrict the choice to the
+//! series of that model, start and ring (in a sweep, the grid points of one curve); without any, every series (the Monte Carlo ones for `agrees_with`, `stationary` and
 //! `differs_more_at_lower_density`). A density picks the Monte Carlo series at that density if
 //! there is one, else the theory curve. `sigmas = k` overrides the significance threshold.
 //!
@@ -63,6 +64,7 @@
 //! whatever the grid. The t tail, not the normal one, because σ is itself estimated from the
 //! replicas: with 8 replicas a "5σ" deviation has probability 1.6·10^-3, not 5.7·10^-7 (see
 //! [`student`]). `sigmas = k` replaces the quantile by `k`. Infinite-ring theories get `+ 1/L`.
+//! `flux_on_jam_branch` is judged the same way.
 
 pub mod claims;
 pub mod peaks;
