@@ -1,4 +1,5 @@
-//! The update rules: NaSch parallel update and ASEP random-sequential update, on [`Ring`].
+//! The update rules: NaSch parallel update (and its slow-to-start variant, NaSch with corrected
+//! brake words) and ASEP random-sequential update, on [`Ring`].
 
 use crate::keystream::Keystream;
 use crate::{BrakeMasks, Isa, Ring, SlowStart};
@@ -34,8 +35,8 @@ pub(crate) fn nasch_step(
     crate::simd::step(isa, &mut ring.gaps, &mut ring.speeds, masks, vmax);
 }
 
-/// One slow-to-start (VDR) step on the `isa` kernel: NaSch's brake words at `p` into `masks`,
-/// then their correction for the vehicles that can start (speed 0 now, at the start of the
+/// One slow-to-start (VDR) step on the `isa` kernel: NaSch's brake words at `p` into
+/// `scratch[0]`, then their correction for the vehicles that can start (speed 0 now, at the start of the
 /// step, and a gap of at least 1), as [`SlowStart`] documents; then steps 1–4 as NaSch.
 pub(crate) fn vdr_step(
     ring: &mut Ring,
