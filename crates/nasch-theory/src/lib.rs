@@ -16,6 +16,7 @@
 //! | [`fixed_point`] | Anderson mixing and exact stationary vectors of banded chains, for the theories' fixed points | — |
 //! | [`time_headway`] | time headways at a fixed bond, NaSch `vmax = 1`: a chain on (gap, hops still needed) built on Eq. (12) (not in the paper) | — |
 //! | [`finite_ring`] | NaSch `vmax = 1` on a ring of `L` sites, exactly: stationary measure, gaps, jam distances, flux, jammed fraction (not in the paper) | — |
+//! | [`open_road`] | NaSch `vmax = 1` on an open road (entry `α`, exit `β`): the exact phase diagram's current and bulk density, and the exact stationary state of roads up to 12 sites (not in the paper's figures) | §2 |
 //!
 //! # Conventions
 //!
@@ -73,6 +74,7 @@ pub mod finite_ring;
 pub mod jams;
 pub mod mean_field;
 pub mod n_cluster;
+pub mod open_road;
 pub mod time_headway;
 pub mod two_cluster;
 
