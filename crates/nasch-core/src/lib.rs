@@ -38,6 +38,9 @@
 //! assert!(result.flux() > 0.0);
 //! ```
 //!
+//! [`open`] is an open road (vehicles enter at one end and leave at the other), NaSch
+//! `vmax = 1` with the rules of its exact solution, on a plain site-oriented engine so far.
+//!
 //! [`multispin`] is a second engine for NaSch `vmax = 1` only, 64 sites per word with its own
 //! random draws (checked against the exact finite ring statistically, not in lockstep).
 //!
@@ -52,6 +55,7 @@ mod keystream;
 mod model;
 pub mod multispin;
 mod observe;
+pub mod open;
 mod params;
 pub mod reference;
 mod ring;

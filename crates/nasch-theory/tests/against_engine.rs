@@ -193,3 +193,54 @@ fn multispin_vmax1_agrees_with_the_exact_finite_ring() {
         }
     }
 }
+
+/// The open road of `nasch_core::open` against the exact stationary state of its own road of 8
+/// sites (`nasch_theory::open_road::OpenChain`, every configuration): current and the occupation
+/// of every site within `5 σ` over 16 replicas, in each phase and on the first-order line.
+#[test]
+fn the_open_road_agrees_with_its_exact_stationary_state() {
+    use nasch_core::open::{run_open, OpenParams};
+    use nasch_theory::open_road::OpenChain;
+    const SITES: usize = 8;
+    const STEPS: u64 = 50_000;
+    for (alpha, beta, p) in [
+        (0.2, 0.8, 0.25),
+        (0.8, 0.3, 0.25),
+        (0.8, 0.8, 0.25),
+        (0.3, 0.3, 0.5),
+    ] {
+        let exact = OpenChain::new(SITES, alpha, beta, p).unwrap();
+        let runs: Vec<_> = (0..REPLICAS)
+            .into_par_iter()
+            .map(|s| {
+                run_open(&OpenParams {
+                    vmax: 1,
+                    p,
+                    alpha,
+                    beta,
+                    length: SITES as u64,
+                    warmup: 1_000,
+                    steps: STEPS,
+                    seed: 3,
+                    stream: s,
+                })
+                .unwrap()
+            })
+            .collect();
+        let at = format!("alpha {alpha}, beta {beta}, p {p}");
+        let observations = REPLICAS * STEPS;
+        let current =
+            Estimate::from_replicas(&runs.iter().map(|r| r.current()).collect::<Vec<_>>());
+        assert_agrees(
+            &format!("{at}: current"),
+            current,
+            exact.current(),
+            observations,
+        );
+        for (i, &rho) in exact.profile().iter().enumerate() {
+            let site: Vec<f64> = runs.iter().map(|r| r.profile()[i]).collect();
+            let mc = Estimate::from_replicas(&site);
+            assert_agrees(&format!("{at}: site {}", i + 1), mc, rho, observations);
+        }
+    }
+}
