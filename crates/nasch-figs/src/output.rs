@@ -23,9 +23,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
         .file_name()
         .ok_or_else(|| Error::io(path, "not a file name"))?;
     let tmp: PathBuf = dir.join(format!(
-        ".{}.{}.tmp",
+        ".{}.{}.{:x}.tmp",
         name.to_string_lossy(),
-        std::process::id()
+        std::process::id(),
+        host_tag()
     ));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
@@ -39,8 +40,41 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     })
 }
 
+/// A tag of this machine's host name (FNV-1a), part of every temporary file's name beside the
+/// process id: the shards of a job array write into one directory, from one or several nodes,
+/// and a file is only ever taken for a dead run's leftover by a process on its own host.
+fn host_tag() -> u64 {
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .or_else(|_| std::env::var("HOSTNAME"))
+        .unwrap_or_default();
+    host.trim().bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// Whether `name` is a temporary file of [`write_atomic`] that no live process will rename:
+/// written on this host by a process that has exited (Linux's `/proc` tells), or older than a
+/// day (any other host, or no `/proc`). A live writer's file, another shard's among them, is
+/// never one.
+fn is_leftover(dir: &Path, name: &str) -> bool {
+    let Some(stem) = name.strip_prefix('.').and_then(|n| n.strip_suffix(".tmp")) else {
+        return false;
+    };
+    let mut parts = stem.rsplitn(3, '.');
+    let (host, pid) = (parts.next(), parts.next());
+    let ours = host.and_then(|h| u64::from_str_radix(h, 16).ok()) == Some(host_tag());
+    if let (true, Some(pid), true) = (ours, pid, Path::new("/proc/self").exists()) {
+        return !Path::new("/proc").join(pid).exists();
+    }
+    let age = std::fs::metadata(dir.join(name))
+        .and_then(|m| m.modified())
+        .ok()
+        .and_then(|t| t.elapsed().ok());
+    age.is_some_and(|a| a.as_secs() > 24 * 3600)
+}
+
 /// Creates `dir` if needed, proves it writable, and removes temporary files an interrupted
-/// earlier run left there.
+/// earlier run left there (never one a running process is writing: [`is_leftover`]).
 pub fn prepare_dir(dir: &Path) -> Result<(), Error> {
     let bad = |what: &str, e: std::io::Error| {
         Error::Input(format!("--out {}: {what}: {e}", dir.display()))
@@ -52,7 +86,7 @@ pub fn prepare_dir(dir: &Path) -> Result<(), Error> {
     if let Ok(entries) = std::fs::read_dir(dir) {
         for e in entries.flatten() {
             let name = e.file_name().to_string_lossy().to_string();
-            if name.starts_with('.') && name.ends_with(".tmp") {
+            if is_leftover(dir, &name) {
                 let _ = std::fs::remove_file(e.path());
             }
         }
@@ -530,4 +564,33 @@ pub fn json(r: &PanelResult, commit: Option<&str>) -> String {
         "series": series,
     });
     finish_json(doc, r, commit)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shards of a job array share one output directory: a shard starting while another
+    /// writes must not remove the other's temporary file (it did, and failed that shard's
+    /// rename once in CI), but a dead run's leftover goes.
+    #[test]
+    fn preparing_a_directory_removes_only_dead_runs_temporary_files() {
+        let dir = std::env::temp_dir().join(format!("nasch-prepare-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let host = host_tag();
+        let live = format!(".a.csv.{}.{host:x}.tmp", std::process::id());
+        let dead = format!(".b.csv.{}.{host:x}.tmp", u32::MAX);
+        let elsewhere = format!(".c.csv.{}.{:x}.tmp", u32::MAX, host ^ 1);
+        for name in [&live, &dead, &elsewhere, &"d.csv".to_string()] {
+            std::fs::write(dir.join(name), b"x").unwrap();
+        }
+        prepare_dir(&dir).unwrap();
+        let left = |name: &str| dir.join(name).exists();
+        assert!(left(&live), "a live writer's file was removed");
+        assert!(!left(&dead), "a dead run's leftover stayed");
+        assert!(left(&elsewhere), "another host's fresh file was removed");
+        assert!(left("d.csv"));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
