@@ -72,8 +72,7 @@ fn correct(
     let m = masks.len();
     if m < BULK_MASKS {
         for (mask, &lanes) in masks.iter_mut().zip(lanes) {
-            let x = slow.correction.mask_among(lanes, rng);
-            *mask = if slow.adds { *mask | x } else { *mask & !x };
+            slow.apply(mask, slow.correction.mask_among(lanes, rng));
         }
         return;
     }

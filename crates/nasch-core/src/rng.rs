@@ -267,6 +267,13 @@ impl SlowStart {
         }
     }
 
+    /// Corrects one block's brake word `mask` by its correction bits `x` (vehicles that can
+    /// start only): added brakes or removed ones.
+    #[inline]
+    pub(crate) fn apply(&self, mask: &mut u64, x: u64) {
+        *mask = if self.adds { *mask | x } else { *mask & !x };
+    }
+
     /// Step 2 of the draw from the random words `words` already drawn: corrects `masks`
     /// (step 1's words, one per block) from block `*done` on for the vehicles that can start,
     /// `can_start(k)` those of block `k`, until all are done or `words` may run short. Returns
@@ -284,8 +291,7 @@ impl SlowStart {
             let Some((x, n)) = self.correction.among(can_start(*done), &words[used..]) else {
                 break;
             };
-            let mask = &mut masks[*done];
-            *mask = if self.adds { *mask | x } else { *mask & !x };
+            self.apply(&mut masks[*done], x);
             used += n;
             *done += 1;
         }

@@ -87,16 +87,11 @@ pub(crate) fn step_with<F: FnMut()>(
     assert!(starters.as_ref().is_none_or(|s| s.len() == masks.len()));
     let n = gaps.len();
     let full = n / 64;
-    blocks(
-        isa,
-        gaps,
-        speeds,
-        masks,
-        vmax,
-        full,
-        beside,
-        starters.as_deref_mut(),
-    );
+    // Two instances of the kernels, so that NaSch's has no trace of the starters.
+    match starters.as_deref_mut() {
+        None => blocks::<false, F>(isa, gaps, speeds, masks, vmax, full, beside, None),
+        st => blocks::<true, F>(isa, gaps, speeds, masks, vmax, full, beside, st),
+    }
     // A partial last block goes through the same kernel, padded to 64 with vehicles at gap 0
     // (they stay at speed 0; their results are dropped).
     let lo = 64 * full;
@@ -106,7 +101,7 @@ pub(crate) fn step_with<F: FnMut()>(
     if tail > 0 {
         tail_gaps[..tail].copy_from_slice(&gaps[lo..]);
         tail_speeds[..tail].copy_from_slice(&speeds[lo..]);
-        blocks(
+        blocks::<false, _>(
             isa,
             &mut tail_gaps,
             &mut tail_speeds[..64],
@@ -150,9 +145,9 @@ fn starters_of(gaps: &[u32], speeds: &[u8], k: usize) -> u64 {
 }
 
 /// Steps 1–3 for blocks `0..full` of 64 vehicles and step 4 for blocks `0..full − 1` (and
-/// their `starters`, if asked).
+/// their `starters` when `S`).
 #[allow(clippy::too_many_arguments)]
-fn blocks<F: FnMut()>(
+fn blocks<const S: bool, F: FnMut()>(
     isa: Isa,
     gaps: &mut [u32],
     speeds: &mut [u8],
@@ -170,17 +165,21 @@ fn blocks<F: FnMut()>(
         unsafe {
             match isa {
                 Isa::Avx512 if isa.supported() => {
-                    return x86::blocks_avx512(gaps, speeds, masks, vmax, full, beside, starters)
+                    return x86::blocks_avx512::<S, F>(
+                        gaps, speeds, masks, vmax, full, beside, starters,
+                    )
                 }
                 Isa::Avx2 if isa.supported() => {
-                    return x86::blocks_avx2(gaps, speeds, masks, vmax, full, beside, starters)
+                    return x86::blocks_avx2::<S, F>(
+                        gaps, speeds, masks, vmax, full, beside, starters,
+                    )
                 }
                 _ => {}
             }
         }
     }
     let _ = isa;
-    portable_blocks(gaps, speeds, masks, vmax, full, beside, starters);
+    portable_blocks::<S, F>(gaps, speeds, masks, vmax, full, beside, starters);
 }
 
 /// Step 4 for one block: `speeds[j]` is the new speed of vehicle `j`, `speeds[64]` that of the
@@ -269,7 +268,7 @@ pub(crate) const EXPAND: [u64; 256] = {
 };
 
 /// The block loop in plain Rust: blocks `0..full`, leaving the last block's gaps to the caller.
-fn portable_blocks<F: FnMut()>(
+fn portable_blocks<const S: bool, F: FnMut()>(
     gaps: &mut [u32],
     speeds: &mut [u8],
     masks: &[u64],
@@ -295,7 +294,7 @@ fn portable_blocks<F: FnMut()>(
         }
         if k > 0 {
             gaps_block_scalar(gaps, speeds, lo - 64);
-            if let Some(st) = starters.as_deref_mut() {
+            if let Some(st) = starters.as_deref_mut().filter(|_| S) {
                 st[k - 1] = starters_of(gaps, speeds, k - 1);
             }
         }
@@ -308,7 +307,7 @@ mod x86 {
 
     /// [`super::portable_blocks`] with AVX-512: one register holds a block's 64 speeds.
     #[target_feature(enable = "avx512f,avx512bw")]
-    pub(super) unsafe fn blocks_avx512<F: FnMut()>(
+    pub(super) unsafe fn blocks_avx512<const S: bool, F: FnMut()>(
         gaps: &mut [u32],
         speeds: &mut [u8],
         masks: &[u64],
@@ -335,7 +334,7 @@ mod x86 {
             _mm512_storeu_si512(s.add(lo) as _, _mm512_mask_sub_epi8(w, brake, w, one));
             if k > 0 {
                 gaps_block_avx512(g, s, lo - 64);
-                if let Some(st) = starters.as_deref_mut() {
+                if let Some(st) = starters.as_deref_mut().filter(|_| S) {
                     st[k - 1] = starters_avx512(g, s, lo - 64);
                 }
             }
@@ -421,7 +420,7 @@ mod x86 {
     /// [`super::portable_blocks`] with AVX2: two registers of 32 speeds per block.
     #[target_feature(enable = "avx2")]
     #[allow(clippy::too_many_arguments)]
-    pub(super) unsafe fn blocks_avx2<F: FnMut()>(
+    pub(super) unsafe fn blocks_avx2<const S: bool, F: FnMut()>(
         gaps: &mut [u32],
         speeds: &mut [u8],
         masks: &[u64],
@@ -467,7 +466,7 @@ mod x86 {
             }
             if k > 0 {
                 gaps_block_avx2(g, s, lo - 64);
-                if let Some(st) = starters.as_deref_mut() {
+                if let Some(st) = starters.as_deref_mut().filter(|_| S) {
                     st[k - 1] = starters_sse2(g, s, lo - 64);
                 }
             }

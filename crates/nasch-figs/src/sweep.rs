@@ -99,41 +99,30 @@ impl Curve {
 
     /// The legend's name for the curve.
     pub fn label(&self) -> String {
-        let mut l = match (self.kind, self.p) {
-            (ModelKind::Asep, _) => "ASEP".to_string(),
-            (_, Some(p)) => format!("vmax = {}, p = {p}", self.vmax),
-            (_, None) => format!("vmax = {}", self.vmax),
-        };
-        if let Some(p0) = self.p0 {
-            l += &format!(", p0 = {p0}");
-        }
-        if !self.initial.is_random() {
-            l += &format!(", {} start", self.initial.as_str());
-        }
-        if self.names_ring.0 {
-            l += &format!(", L = {}", self.length);
-        }
-        if self.names_ring.1 {
-            l += &format!(", warm-up {}", self.warmup);
-        }
-        l
+        self.name(&[])
     }
 
     /// The legend's name for the curve among `all`: its label without the model parameters
     /// every curve shares (the title states them).
     pub fn legend_label(&self, all: &[Curve]) -> String {
-        let same = |f: &dyn Fn(&Curve) -> String| all.iter().all(|c| f(c) == f(self));
+        self.name(all)
+    }
+
+    /// The curve's model, start and (where other curves of its model differ in them) ring, less
+    /// what every curve of `all` shares; the full label when that leaves nothing.
+    fn name(&self, all: &[Curve]) -> String {
+        let shared =
+            |f: &dyn Fn(&Curve) -> String| !all.is_empty() && all.iter().all(|c| f(c) == f(self));
         let mut parts: Vec<String> = Vec::new();
         if self.kind == ModelKind::Asep {
             parts.push("ASEP".into());
-        }
-        if self.kind != ModelKind::Asep && !same(&|c| c.vmax.to_string()) {
+        } else if !shared(&|c| c.vmax.to_string()) {
             parts.push(format!("vmax = {}", self.vmax));
         }
-        if let Some(p) = self.p.filter(|_| !same(&|c| format!("{:?}", c.p))) {
+        if let Some(p) = self.p.filter(|_| !shared(&|c| format!("{:?}", c.p))) {
             parts.push(format!("p = {p}"));
         }
-        if let Some(p0) = self.p0.filter(|_| !same(&|c| format!("{:?}", c.p0))) {
+        if let Some(p0) = self.p0.filter(|_| !shared(&|c| format!("{:?}", c.p0))) {
             parts.push(format!("p0 = {p0}"));
         }
         if !self.initial.is_random() {
@@ -146,7 +135,7 @@ impl Curve {
             parts.push(format!("warm-up {}", self.warmup));
         }
         if parts.is_empty() {
-            self.label()
+            self.name(&[])
         } else {
             parts.join(", ")
         }
