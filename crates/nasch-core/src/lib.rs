@@ -31,6 +31,7 @@
 //!     stream: 0,
 //!     detectors: None,
 //!     initial: Initial::Random,
+//!     boundary: nasch_core::Boundary::Ring,
 //! };
 //! let result = run(&params).unwrap();
 //! assert_eq!(result.samples, 100);
@@ -65,7 +66,7 @@ mod simd;
 mod stats;
 
 pub use histogram::Histogram;
-pub use model::{Initial, Model};
+pub use model::{Boundary, Initial, Model};
 pub use params::{ParamError, RunParams, MAX_DETECTORS, MAX_LENGTH, MAX_VMAX};
 pub use ring::Ring;
 pub use rng::{unit_rng, BrakeMasks, SlowStart, P_RESOLUTION_BITS};

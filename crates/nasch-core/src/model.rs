@@ -38,3 +38,12 @@ pub enum Initial {
     /// ([`crate::Ring::megajam`]). The start of the jammed branch.
     Megajam,
 }
+
+/// The road's ends: a ring (periodic), or an open road with an entry and an exit
+/// ([`crate::open`] has the rules).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Boundary {
+    #[default]
+    Ring,
+    Open(crate::open::OpenBoundary),
+}

@@ -1,227 +1,401 @@
-//! An open road of `L` sites: vehicles enter at site 1 and leave after site `L` (#24). So far
-//! NaSch `vmax = 1` only, on a plain site-oriented engine that is meant to become the reference
-//! oracle of a fast one.
+//! Open roads: `L` sites, vehicles enter at site 1 and leave after site `L` (#24), for NaSch
+//! with any `vmax` and the slow-to-start model ([`crate::Boundary::Open`]).
 //!
-//! The rules are those of the exact solution (Evans, Rajewsky & Speer 1999; de Gier & Nienhuis
-//! 1999; `nasch_theory::open_road`), all in parallel in one step, decided on the configuration
-//! at the start of the step: a vehicle on site `i < L` moves to `i + 1` with probability
-//! `q = 1 − p` if `i + 1` is empty; the vehicle on site `L` leaves with probability `β`; if
-//! site 1 is empty, a vehicle is inserted there with probability `α` (it moves from the next
-//! step on).
+//! # The boundary rules
 //!
-//! Random words, per step, from the unit's stream ([`crate::unit_rng`]): one [`BrakeMasks`] word
-//! at `p` per 64 vehicles, vehicle `n` being the `n`-th from the exit (bit `n mod 64` of word
-//! `n / 64`; a set bit brakes: the vehicle does not move), then one word at `β` (bit 0 decides
-//! the exit), then one word at `α` (bit 0 decides the entry); each probability realised to 64
-//! binary digits as `p` is.
+//! Every step is decided on the configuration at the start of the step, all in parallel:
+//!
+//! * **Exit.** With probability `β` the exit is open for this step. The front vehicle (the one
+//!   nearest the exit) then sees a free road; if its speed after step 1, `min(v + 1, vmax)`,
+//!   would carry it past site `L`, it leaves the road (no random brake: `β` decides that move).
+//!   With probability `1 − β` the exit is closed: the front vehicle sees a standing vehicle on
+//!   site `L + 1` (gap `L − x`) and goes through steps 2 to 4 as any vehicle.
+//! * **Bulk.** Every other vehicle follows steps 1 to 4 of NaSch (or of the slow-to-start
+//!   model) with its gap to the vehicle ahead.
+//! * **Entry.** If site 1 was empty at the start of the step, a vehicle is inserted there with
+//!   probability `α`, after the move, with speed `min(vmax, gap)` (its gap to the vehicle ahead
+//!   after the move; `vmax` on an empty road), as if it had driven in: it counts as having
+//!   moved that far.
+//!
+//! For `vmax = 1` these are exactly the rules of the exact solution (Evans, Rajewsky & Speer,
+//! J. Stat. Phys. 95 (1999) 45; de Gier & Nienhuis, Phys. Rev. E 59 (1999) 4899;
+//! `nasch_theory::open_road`): the vehicle on site `L` leaves with probability `β`, one on site
+//! `i < L` hops with probability `1 − p` if site `i + 1` is empty, and a vehicle is inserted on
+//! an empty site 1 with probability `α` (a `vmax = 1` vehicle's speed does not enter its
+//! dynamics). For `vmax > 1` they are a generalisation in the spirit of the buffer-site rules
+//! of Cheybani, Kertész & Schreckenberg (Phys. Rev. E 63 (2001) 016107/016108): the exit is a
+//! site `L + 1` that is free with probability `β`, the entry a vehicle arriving at speed. At
+//! most one vehicle leaves per step, and the inflow is at most 1/2 (site 1 is occupied in the
+//! step after each entry).
+//!
+//! # Random words
+//!
+//! Per step, from the unit's stream ([`crate::unit_rng`]): one [`BrakeMasks`] word at `β` (bit
+//! 0: the exit is open), one at `α` (bit 0: a vehicle may enter), then the brake words of the
+//! `N` vehicles on the road as [`SlowStart`] documents them for the ring, vehicle `n` being
+//! the `n`-th from the exit (bit `n mod 64` of word `n / 64`): NaSch's words at `p`, then, for
+//! the slow-to-start model, block by block the correction for the vehicles at rest with an
+//! empty site ahead (the front vehicle's gap as the exit word left it). Both boundary words
+//! are drawn every step, whatever the road holds.
+//!
+//! # The engine
+//!
+//! [`OpenRoad`] keeps the vehicles front first, positions and speeds, as a window over a queue:
+//! a vehicle that leaves moves the window's start, one that enters is pushed at its end, and
+//! the storage is compacted now and then. `reference::ReferenceRoad` is the site-oriented
+//! oracle it is tested against step by step.
 
-use crate::params::ParamError;
-use crate::{unit_rng, BrakeMasks};
+use crate::{unit_rng, BrakeMasks, Histogram, RunParams, RunResult, SlowStart};
+use rand::RngCore;
 
-/// One open road, one random stream.
-#[derive(Clone, Debug, PartialEq)]
-pub struct OpenParams {
-    /// Largest speed; 1 (the exact solution's rules) is the only one so far.
-    pub vmax: u32,
-    /// Braking probability.
-    pub p: f64,
-    /// Entry probability `α`, exit probability `β`.
+/// Longest open road (positions are `u32`; the density profile keeps a counter per site).
+pub const MAX_OPEN_LENGTH: u64 = 1 << 26;
+
+/// An open road's boundaries and the window its bulk observables are measured in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OpenBoundary {
+    /// Entry probability `α`.
     pub alpha: f64,
+    /// Exit probability `β`.
     pub beta: f64,
-    /// Sites `L` of the road, which starts empty.
-    pub length: u64,
-    /// Steps discarded, then steps measured (every one).
-    pub warmup: u64,
-    pub steps: u64,
-    pub seed: u64,
-    pub stream: u64,
+    /// The bulk window, sites `first_site ..= first_site + sites − 1` (sites are numbered
+    /// `1..=L` from the entry). The gap, jam-distance, speed and time-headway histograms, the
+    /// jammed fraction and the mean speed are measured there.
+    pub first_site: u64,
+    pub sites: u64,
 }
 
-/// What an open road measured, in exact integers.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct OpenResult {
+impl OpenBoundary {
+    /// The default window of a road of `length` sites: its middle half.
+    pub fn middle_half(length: u64) -> (u64, u64) {
+        let sites = (length / 2).max(1);
+        (length.saturating_sub(sites) / 2 + 1, sites)
+    }
+}
+
+/// What an open road measured beyond a ring's observables, in exact integers.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct OpenMeasure {
+    /// Measured steps (every one counts an exit or not).
     pub steps: u64,
-    /// Vehicles that left the road during the measured steps.
+    /// Vehicles that left the road during the measured steps, and during their first half.
     pub exits: u64,
-    /// Per site, the measured steps after which it was occupied.
+    pub exits_first_half: u64,
+    /// Σ over samples of the vehicles in the window.
+    pub window_vehicles: u128,
+    /// Per site `1..=L`, the samples at which it was occupied.
     pub occupied: Vec<u64>,
+    /// Vehicle updates done, warm-up included.
+    pub car_updates: u128,
 }
 
-impl OpenResult {
-    /// Vehicles per step through the exit (by stationarity, through every bond).
+impl OpenMeasure {
+    /// Vehicles per step through the exit (in the stationary state, through every bond).
     pub fn current(&self) -> f64 {
         self.exits as f64 / self.steps as f64
     }
 
-    /// Occupation of sites `1..=L`.
-    pub fn profile(&self) -> Vec<f64> {
-        let n = self.steps as f64;
-        self.occupied.iter().map(|&k| k as f64 / n).collect()
+    /// The current over the first and over the second half of the measured steps.
+    pub fn current_halves(&self) -> (f64, f64) {
+        let half = self.steps / 2;
+        (
+            self.exits_first_half as f64 / half.max(1) as f64,
+            (self.exits - self.exits_first_half) as f64 / (self.steps - half).max(1) as f64,
+        )
     }
 }
 
-/// Longest road of [`run_open`] (one byte per site).
-pub const MAX_OPEN_LENGTH: u64 = 1 << 30;
+/// Vehicles on an open road, front (nearest the exit) first.
+#[derive(Clone, Debug)]
+pub struct OpenRoad {
+    length: u64,
+    vmax: u8,
+    /// Sites `1..=L` of the vehicles in `head..`, front first; the slots before `head` are
+    /// vehicles that left.
+    x: Vec<u32>,
+    v: Vec<u8>,
+    head: usize,
+    masks: Vec<u64>,
+}
 
-impl OpenParams {
-    /// Checks every parameter; a road runs only on parameters that pass.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        let bad = |field, message: String| Err(ParamError { field, message });
-        if self.vmax != 1 {
-            return bad(
-                "vmax",
-                format!("the open road has vmax = 1 only so far, got {}", self.vmax),
-            );
+/// A vehicle's gap when nothing is ahead of it: no speed reaches it.
+const FREE: u64 = u64::MAX / 2;
+
+impl OpenRoad {
+    /// An empty road of `length` sites (2 to [`MAX_OPEN_LENGTH`], checked by the caller).
+    pub fn new(length: u64, vmax: u32) -> OpenRoad {
+        OpenRoad {
+            length,
+            vmax: vmax.min(255) as u8,
+            x: Vec::new(),
+            v: Vec::new(),
+            head: 0,
+            masks: Vec::new(),
         }
-        for (field, x) in [("p", self.p), ("alpha", self.alpha), ("beta", self.beta)] {
-            if !(0.0..=1.0).contains(&x) {
-                return bad(field, format!("{field} must be in [0, 1], got {x}"));
+    }
+
+    /// Sites of the vehicles, front first.
+    pub fn positions(&self) -> &[u32] {
+        &self.x[self.head..]
+    }
+
+    /// Speeds of the vehicles (their last move), front first.
+    pub fn speeds(&self) -> &[u8] {
+        &self.v[self.head..]
+    }
+
+    /// One step with the words [`crate::open`] documents; `crossed(a, b)` is called for every
+    /// vehicle that moved from site `a` to site `b > a` (`L + 1` for the one that left).
+    /// Returns whether a vehicle left.
+    pub fn step(
+        &mut self,
+        slow: &SlowStart,
+        exit: &BrakeMasks,
+        entry: &BrakeMasks,
+        rng: &mut impl RngCore,
+        mut crossed: impl FnMut(u64, u64),
+    ) -> bool {
+        let exit_open = exit.mask(rng) & 1 == 1;
+        let entry_word = entry.mask(rng) & 1 == 1;
+        let l = self.length;
+        let (x, v) = (&mut self.x[self.head..], &mut self.v[self.head..]);
+        let n = x.len();
+        let site_one_empty = x.last().is_none_or(|&b| b > 1);
+        let gap = |i: usize, x: &[u32]| -> u64 {
+            match i {
+                0 if exit_open => FREE,
+                0 => l - x[0] as u64,
+                _ => (x[i - 1] - x[i] - 1) as u64,
+            }
+        };
+        self.masks.clear();
+        self.masks.resize(n.div_ceil(64), 0);
+        slow.brake.fill(rng, &mut self.masks);
+        if !slow.is_nasch() {
+            for (k, mask) in self.masks.iter_mut().enumerate() {
+                let lanes = (64 * k..(64 * k + 64).min(n))
+                    .filter(|&i| v[i] == 0 && gap(i, x) >= 1)
+                    .fold(0u64, |m, i| m | 1 << (i % 64));
+                let c = slow.correction.mask_among(lanes, rng);
+                slow.apply(mask, c);
             }
         }
-        if self.length < 2 || self.length > MAX_OPEN_LENGTH {
-            return bad(
-                "length",
-                format!(
-                    "an open road has 2 to {MAX_OPEN_LENGTH} sites, got {}",
-                    self.length
-                ),
-            );
-        }
-        if self.steps == 0 || self.warmup.checked_add(self.steps).is_none() {
-            return bad(
-                "steps",
-                "at least one measured step, and warmup + steps within 64 bits".into(),
-            );
-        }
-        Ok(())
-    }
-}
-
-/// Runs an open road from empty: `warmup` steps, then `steps` measured ones.
-pub fn run_open(params: &OpenParams) -> Result<OpenResult, ParamError> {
-    params.validate()?;
-    let l = params.length as usize;
-    let mut rng = unit_rng(params.seed, params.stream);
-    let (brake, exit, entry) = (
-        BrakeMasks::new(params.p),
-        BrakeMasks::new(params.beta),
-        BrakeMasks::new(params.alpha),
-    );
-    let mut road = vec![false; l];
-    let mut next = vec![false; l];
-    let mut masks = Vec::new();
-    let mut out = OpenResult {
-        steps: params.steps,
-        exits: 0,
-        occupied: vec![0; l],
-    };
-    for t in 0..params.warmup + params.steps {
-        let vehicles = road.iter().filter(|&&o| o).count();
-        masks.resize(vehicles.div_ceil(64), 0);
-        brake.fill(&mut rng, &mut masks);
-        // Both words are drawn every step, whatever the road holds.
-        let (exit_bit, entry_bit) = (exit.mask(&mut rng) & 1, entry.mask(&mut rng) & 1);
-        let leaves = road[l - 1] && exit_bit == 1;
-        let enters = !road[0] && entry_bit == 1;
-        next.fill(false);
-        // Vehicles from the exit backwards: vehicle n is the n-th from the exit.
-        let mut n = 0;
-        for i in (0..l).rev() {
-            if !road[i] {
+        let vmax = self.vmax;
+        let mut left = false;
+        // Front to back: each gap is to the leader's position at the start of the step.
+        let mut ahead = 0u32;
+        for i in 0..n {
+            let g = if i == 0 {
+                gap(0, x)
+            } else {
+                (ahead - x[i] - 1) as u64
+            };
+            ahead = x[i];
+            let v1 = (v[i] + (v[i] < vmax) as u8) as u64;
+            if i == 0 && exit_open && x[0] as u64 + v1 > l {
+                left = true;
+                v[0] = v1 as u8;
+                crossed(x[0] as u64, l + 1);
                 continue;
             }
-            let moves = if i == l - 1 {
-                leaves
-            } else {
-                !road[i + 1] && (masks[n / 64] >> (n % 64)) & 1 == 0
-            };
-            match (moves, i == l - 1) {
-                (true, true) => {}
-                (true, false) => next[i + 1] = true,
-                (false, _) => next[i] = true,
+            let mut v2 = v1.min(g);
+            if v2 > 0 && (self.masks[i / 64] >> (i % 64)) & 1 == 1 {
+                v2 -= 1;
             }
-            n += 1;
-        }
-        if enters {
-            next[0] = true;
-        }
-        std::mem::swap(&mut road, &mut next);
-        if t >= params.warmup {
-            out.exits += leaves as u64;
-            for (k, &o) in out.occupied.iter_mut().zip(&road) {
-                *k += o as u64;
+            v[i] = v2 as u8;
+            if v2 > 0 {
+                crossed(x[i] as u64, x[i] as u64 + v2);
+                x[i] += v2 as u32;
             }
         }
+        if left {
+            self.head += 1;
+        }
+        if entry_word && site_one_empty {
+            let g = self.x[self.head..].last().map_or(FREE, |&b| (b - 2) as u64);
+            self.x.push(1);
+            self.v.push(g.min(vmax as u64) as u8);
+        }
+        // Amortised O(1) per exit; nothing observable depends on where the window starts.
+        if self.head >= 4096 && 2 * self.head >= self.x.len() {
+            self.x.drain(..self.head);
+            self.v.drain(..self.head);
+            self.head = 0;
+        }
+        left
     }
-    Ok(out)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+/// The bulk observables of one open road, sampled in its window.
+pub(crate) struct OpenSampler {
+    first: u32,
+    end: u32,
+    pub gap: Histogram,
+    pub jam: Histogram,
+    pub speed: Histogram,
+    pub samples: u64,
+    pub half: u64,
+    pub displacement: u128,
+    pub displacement_first_half: u128,
+    pub jammed: u128,
+    pub measure: OpenMeasure,
+}
 
-    fn params(alpha: f64, beta: f64, p: f64) -> OpenParams {
-        OpenParams {
-            vmax: 1,
-            p,
-            alpha,
-            beta,
-            length: 20,
-            warmup: 100,
-            steps: 1000,
-            seed: 1,
-            stream: 0,
+impl OpenSampler {
+    pub fn new(length: u64, b: &OpenBoundary, half: u64, steps: u64) -> OpenSampler {
+        OpenSampler {
+            first: b.first_site as u32,
+            end: (b.first_site + b.sites) as u32,
+            gap: Histogram::new(),
+            jam: Histogram::new(),
+            speed: Histogram::new(),
+            samples: 0,
+            half,
+            displacement: 0,
+            displacement_first_half: 0,
+            jammed: 0,
+            measure: OpenMeasure {
+                steps,
+                occupied: vec![0; length as usize],
+                ..OpenMeasure::default()
+            },
         }
     }
 
-    #[test]
-    fn a_deterministic_road_carries_one_vehicle_every_other_step() {
-        // alpha = beta = 1, p = 0: a vehicle enters whenever site 1 is empty, which it is every
-        // other step; the road fills with alternate vehicles and empty sites.
-        let r = run_open(&params(1.0, 1.0, 0.0)).unwrap();
-        assert_eq!(r.current(), 0.5);
-        assert!(r.profile().iter().all(|&x| x == 0.5));
+    /// One sample of `road` after a step: the window's histograms and sums, the profile.
+    pub fn sample(&mut self, road: &OpenRoad) {
+        self.samples += 1;
+        let (x, v) = (road.positions(), road.speeds());
+        for &s in x {
+            self.measure.occupied[s as usize - 1] += 1;
+        }
+        // Front first, so the window is the index range of sites in first .. end.
+        let lo = x.partition_point(|&s| s >= self.end);
+        let hi = x.partition_point(|&s| s >= self.first);
+        let mut moved = 0u64;
+        // Site of the nearest stopped vehicle ahead of the one looked at.
+        let mut stopped_ahead = x[..lo]
+            .iter()
+            .zip(&v[..lo])
+            .rev()
+            .find(|(_, &s)| s == 0)
+            .map(|(&s, _)| s);
+        for i in lo..hi {
+            self.speed.add(v[i] as u64);
+            moved += v[i] as u64;
+            if i > 0 {
+                self.gap.add((x[i - 1] - x[i] - 1) as u64);
+            }
+            if v[i] == 0 {
+                self.jammed += 1;
+                if let Some(a) = stopped_ahead {
+                    self.jam.add((a - x[i] - 1) as u64);
+                }
+                stopped_ahead = Some(x[i]);
+            }
+        }
+        self.measure.window_vehicles += (hi - lo) as u128;
+        self.displacement += moved as u128;
+        if self.samples <= self.half {
+            self.displacement_first_half += moved as u128;
+        }
+    }
+}
+
+/// Time headways at `n` equally spaced bonds of the window: bond `first_site − 1 + k·sites/n
+/// → + 1` for `k = 0..n` (the first is the window's entrance).
+pub(crate) struct OpenDetectors {
+    offset: u64,
+    spacing: u64,
+    last: Vec<u64>,
+    pub headways: Histogram,
+}
+
+impl OpenDetectors {
+    pub fn new(b: &OpenBoundary, n: u64) -> OpenDetectors {
+        OpenDetectors {
+            offset: b.first_site - 1,
+            spacing: b.sites / n,
+            last: vec![u64::MAX; n as usize],
+            headways: Histogram::new(),
+        }
     }
 
-    #[test]
-    fn no_entry_no_traffic_and_a_closed_exit_fills_the_road() {
-        let r = run_open(&params(0.0, 0.5, 0.3)).unwrap();
-        assert_eq!((r.exits, r.occupied.iter().sum::<u64>()), (0, 0));
-        let full = run_open(&OpenParams {
-            warmup: 2000,
-            ..params(0.5, 0.0, 0.3)
-        })
-        .unwrap();
-        assert!(full.profile().iter().all(|&x| x == 1.0));
-        assert_eq!(full.exits, 0);
+    /// A vehicle moved from site `a` to site `b` in measured step `t`.
+    pub fn crossed(&mut self, a: u64, b: u64, t: u64) {
+        let n = self.last.len() as u64;
+        // Detector k sits on bond offset + k·spacing; crossed if a ≤ bond < b.
+        let (a, b) = (a.saturating_sub(self.offset), b.saturating_sub(self.offset));
+        let mut k = a.div_ceil(self.spacing);
+        while k < n && k * self.spacing < b {
+            let prev = std::mem::replace(&mut self.last[k as usize], t);
+            if prev != u64::MAX {
+                self.headways.add(t - prev);
+            }
+            k += 1;
+        }
     }
+}
 
-    #[test]
-    fn bad_parameters_are_errors_not_panics() {
-        let field = |q: OpenParams| run_open(&q).unwrap_err().field;
-        assert_eq!(
-            field(OpenParams {
-                vmax: 2,
-                ..params(0.5, 0.5, 0.5)
-            }),
-            "vmax"
-        );
-        assert_eq!(field(params(1.5, 0.5, 0.5)), "alpha");
-        assert_eq!(field(params(0.5, -0.1, 0.5)), "beta");
-        assert_eq!(field(params(0.5, 0.5, f64::NAN)), "p");
-        assert_eq!(
-            field(OpenParams {
-                length: 1,
-                ..params(0.5, 0.5, 0.5)
-            }),
-            "length"
-        );
-        assert_eq!(
-            field(OpenParams {
-                steps: 0,
-                ..params(0.5, 0.5, 0.5)
-            }),
-            "steps"
-        );
+/// Runs an open road from empty: `warmup` steps, then `steps` measured ones, sampled after
+/// every `sample_every`-th; `progress` as for a ring, in steps.
+pub(crate) fn run(
+    params: &RunParams,
+    b: &OpenBoundary,
+    slow: SlowStart,
+    progress: &mut dyn FnMut(u64),
+) -> RunResult {
+    let mut rng = unit_rng(params.seed, params.stream);
+    let (exit, entry) = (BrakeMasks::new(b.beta), BrakeMasks::new(b.alpha));
+    let mut road = OpenRoad::new(params.length, params.model.vmax());
+    let mut sampler = OpenSampler::new(
+        params.length,
+        b,
+        params.steps / params.sample_every / 2,
+        params.steps,
+    );
+    let mut detectors = params.detectors.map(|n| OpenDetectors::new(b, n));
+    let report_every = (1u64 << 20).div_ceil(params.length).max(1);
+    let (mut unreported, mut car_updates) = (0, 0u128);
+    for t in 0..params.warmup + params.steps {
+        car_updates += road.positions().len() as u128;
+        let measuring = t >= params.warmup;
+        let tm = t.wrapping_sub(params.warmup);
+        let left = match detectors.as_mut().filter(|_| measuring) {
+            Some(d) => road.step(&slow, &exit, &entry, &mut rng, |a, c| d.crossed(a, c, tm)),
+            None => road.step(&slow, &exit, &entry, &mut rng, |_, _| {}),
+        };
+        if measuring {
+            sampler.measure.exits += left as u64;
+            if tm < params.steps / 2 {
+                sampler.measure.exits_first_half += left as u64;
+            }
+            if (tm + 1).is_multiple_of(params.sample_every) {
+                sampler.sample(&road);
+            }
+        }
+        unreported += 1;
+        if unreported == report_every {
+            progress(unreported);
+            unreported = 0;
+        }
+    }
+    if unreported > 0 {
+        progress(unreported);
+    }
+    sampler.measure.car_updates = car_updates;
+    RunResult {
+        length: params.length,
+        vehicles: 0,
+        samples: sampler.samples,
+        gap: sampler.gap,
+        jam: sampler.jam,
+        speed: sampler.speed,
+        time_headway: detectors.map(|d| d.headways).unwrap_or_default(),
+        displacement: sampler.displacement,
+        jammed: sampler.jammed,
+        displacement_first_half: sampler.displacement_first_half,
+        effective_p: slow.effective_p(),
+        open: Some(Box::new(sampler.measure)),
     }
 }

@@ -1,6 +1,6 @@
 //! Plain run parameters and their validation.
 
-use crate::{Initial, Model};
+use crate::{Boundary, Initial, Model};
 use std::fmt;
 
 /// Largest ring length: gaps are stored as `u32`, so `L − 1` must fit in one.
@@ -31,6 +31,9 @@ pub struct RunParams {
     pub detectors: Option<u64>,
     /// The configuration the ring starts from.
     pub initial: Initial,
+    /// A ring, or an open road (then `vehicles` is 0 and `initial` random: the road starts
+    /// empty; `detectors` divide the bulk window instead of the ring).
+    pub boundary: Boundary,
 }
 
 /// Most time-headway detectors one ring may have (8 bytes each).
@@ -68,6 +71,9 @@ impl RunParams {
                 ),
             );
         }
+        if let Boundary::Open(b) = self.boundary {
+            return self.validate_open(&b);
+        }
         if self.vehicles == 0 || self.vehicles > self.length {
             return err(
                 "vehicles",
@@ -77,6 +83,11 @@ impl RunParams {
                 ),
             );
         }
+        self.validate_common()
+    }
+
+    /// What rings and open roads share: the model's parameters and the schedule.
+    fn validate_common(&self) -> Result<(), ParamError> {
         if let Model::Nasch { vmax, p } | Model::Vdr { vmax, p, .. } = self.model {
             if vmax == 0 || vmax > MAX_VMAX {
                 return err(
@@ -113,7 +124,7 @@ impl RunParams {
                 ),
             );
         }
-        if let Some(n) = self.detectors {
+        if let (Some(n), Boundary::Ring) = (self.detectors, self.boundary) {
             if n == 0 {
                 return err(
                     "detectors",
@@ -136,6 +147,67 @@ impl RunParams {
             return err("warmup", "warmup + steps overflows a 64-bit counter".into());
         }
         Ok(())
+    }
+
+    /// An open road's parameters ([`crate::open`]).
+    fn validate_open(&self, b: &crate::open::OpenBoundary) -> Result<(), ParamError> {
+        use crate::open::MAX_OPEN_LENGTH;
+        if self.model == Model::Asep {
+            return err(
+                "boundary",
+                "an open road runs NaSch or the slow-to-start model, not the ASEP".into(),
+            );
+        }
+        if self.length < 2 || self.length > MAX_OPEN_LENGTH {
+            return err(
+                "length",
+                format!(
+                    "an open road has 2 to {MAX_OPEN_LENGTH} sites, got {}",
+                    self.length
+                ),
+            );
+        }
+        for (field, x, what) in [("alpha", b.alpha, "entry"), ("beta", b.beta, "exit")] {
+            if !(0.0..=1.0).contains(&x) {
+                return err(
+                    field,
+                    format!("the {what} probability {field} must be in [0, 1], got {x}"),
+                );
+            }
+        }
+        if self.vehicles != 0 || self.initial != Initial::Random {
+            return err(
+                "vehicles",
+                "an open road starts empty: no vehicles and no initial state to give".into(),
+            );
+        }
+        if b.first_site == 0
+            || b.sites == 0
+            || b.first_site.saturating_add(b.sites) > self.length + 1
+        {
+            return err(
+                "window",
+                format!(
+                    "the bulk window (first_site {}, {} sites) must lie within sites 1..={} \
+                     of the road",
+                    b.first_site, b.sites, self.length
+                ),
+            );
+        }
+        if let Some(n) = self.detectors {
+            if n == 0 || n > b.sites.min(MAX_DETECTORS) || !b.sites.is_multiple_of(n) {
+                return err(
+                    "detectors",
+                    format!(
+                        "the number of detectors must divide the window's {} sites (equal \
+                         spacing) and be 1 to {}, got {n}",
+                        b.sites,
+                        b.sites.min(MAX_DETECTORS)
+                    ),
+                );
+            }
+        }
+        self.validate_common()
     }
 
     /// Vehicle updates this run performs (warm-up included).

@@ -173,3 +173,100 @@ pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
         ..r
     })
 }
+
+/// An open road site by site ([`crate::open`] has the rules and the random words): the oracle
+/// of [`crate::open::OpenRoad`]. `sites[i]` is the speed of the vehicle on site `i + 1`.
+#[derive(Clone, Debug)]
+pub struct ReferenceRoad {
+    sites: Vec<Option<u8>>,
+}
+
+impl ReferenceRoad {
+    /// An empty road of `length` sites.
+    pub fn new(length: usize) -> Self {
+        ReferenceRoad {
+            sites: vec![None; length],
+        }
+    }
+
+    /// Sites (`1..=L`) and speeds of the vehicles, front (nearest the exit) first.
+    pub fn vehicles(&self) -> Vec<(u64, u8)> {
+        (0..self.sites.len())
+            .rev()
+            .filter_map(|i| self.sites[i].map(|v| (i as u64 + 1, v)))
+            .collect()
+    }
+
+    /// One step; returns whether a vehicle left.
+    pub fn step(
+        &mut self,
+        vmax: u32,
+        slow: &SlowStart,
+        exit: &BrakeMasks,
+        entry: &BrakeMasks,
+        rng: &mut impl RngCore,
+    ) -> bool {
+        let l = self.sites.len();
+        let exit_open = exit.mask(rng) & 1 == 1;
+        let may_enter = entry.mask(rng) & 1 == 1;
+        let cars = self.vehicles();
+        let n = cars.len();
+        // Empty sites ahead of the vehicle on site x, up to the exit (L − x), or unbounded
+        // (l + vmax, beyond any speed) for the front vehicle through an open exit.
+        let gap = |x: u64, front: bool| -> u64 {
+            let mut d = 0;
+            while (x + d) < l as u64 && self.sites[(x + d) as usize].is_none() {
+                d += 1;
+            }
+            if front && exit_open {
+                l as u64 + vmax as u64
+            } else {
+                d
+            }
+        };
+        let gaps: Vec<u64> = (0..n).map(|i| gap(cars[i].0, i == 0)).collect();
+        let mut masks = vec![0u64; n.div_ceil(64)];
+        slow.brake.fill(rng, &mut masks);
+        let bit = |w: &[u64], i: usize| (w[i / 64] >> (i % 64)) & 1 == 1;
+        let mut bits: Vec<bool> = (0..n).map(|i| bit(&masks, i)).collect();
+        for k in 0..masks.len() {
+            let lanes = (64 * k..(64 * k + 64).min(n))
+                .filter(|&i| cars[i].1 == 0 && gaps[i] >= 1)
+                .fold(0u64, |m, i| m | 1 << (i % 64));
+            let c = slow.correction.mask_among(lanes, rng);
+            for i in (64 * k..(64 * k + 64).min(n)).filter(|&i| lanes >> (i % 64) & 1 == 1) {
+                let ci = (c >> (i % 64)) & 1 == 1;
+                bits[i] = if slow.adds {
+                    bits[i] || ci
+                } else {
+                    bits[i] && !ci
+                };
+            }
+        }
+        let mut next = vec![None; l];
+        let mut left = false;
+        for (i, &(x, v)) in cars.iter().enumerate() {
+            let v1 = (v as u32 + 1).min(vmax) as u64;
+            if i == 0 && exit_open && x + v1 > l as u64 {
+                left = true;
+                continue;
+            }
+            let mut v2 = v1.min(gaps[i]);
+            if v2 > 0 && bits[i] {
+                v2 -= 1;
+            }
+            let to = (x + v2) as usize;
+            assert!(next[to - 1].is_none(), "two vehicles on site {to}");
+            next[to - 1] = Some(v2 as u8);
+        }
+        if may_enter && self.sites[0].is_none() {
+            let g = next
+                .iter()
+                .position(|s| s.is_some())
+                .map_or(u64::MAX, |j| j as u64 - 1);
+            next[0] = Some(g.min(vmax as u64) as u8);
+        }
+        self.sites = next;
+        left
+    }
+}

@@ -2,7 +2,8 @@
 
 use crate::observe::{Accumulator, Detectors, Frame};
 use crate::{
-    unit_rng, BrakeMasks, Histogram, Initial, Isa, Model, ParamError, Ring, RunParams, SlowStart,
+    unit_rng, Boundary, BrakeMasks, Histogram, Initial, Isa, Model, ParamError, Ring, RunParams,
+    SlowStart,
 };
 use rand_chacha::ChaCha8Rng;
 
@@ -31,22 +32,43 @@ pub struct RunResult {
     pub displacement_first_half: u128,
     /// The braking probability actually simulated (see [`crate::P_RESOLUTION_BITS`]); 0 for the ASEP.
     pub effective_p: f64,
+    /// An open road's current, profile and window counts (`None` on a ring). On an open road
+    /// the histograms, `displacement` and `jammed` are of the vehicles in its window, and
+    /// `vehicles` is 0.
+    pub open: Option<Box<crate::open::OpenMeasure>>,
 }
 
 impl RunResult {
-    /// Flux `J = Σ v / L`, averaged over samples.
+    /// Flux `J = Σ v / L`, averaged over samples; on an open road the current through the
+    /// exit, every measured step.
     pub fn flux(&self) -> f64 {
+        if let Some(o) = &self.open {
+            return o.current();
+        }
         self.displacement as f64 / (self.length as f64 * self.samples as f64)
+    }
+
+    /// Vehicles observed over all samples: `N` per sample on a ring, those in the window on
+    /// an open road.
+    fn vehicle_samples(&self) -> f64 {
+        match &self.open {
+            Some(o) => o.window_vehicles as f64,
+            None => self.vehicles as f64 * self.samples as f64,
+        }
     }
 
     /// Mean speed `Σ v / N`, averaged over samples.
     pub fn mean_speed(&self) -> f64 {
-        self.displacement as f64 / (self.vehicles as f64 * self.samples as f64)
+        self.displacement as f64 / self.vehicle_samples()
     }
 
-    /// Flux over the first and over the second half of the samples. A difference larger than
-    /// the error bars means the warm-up was too short.
+    /// Flux over the first and over the second half of the samples (on an open road the
+    /// current over the two halves of the steps). A difference larger than the error bars
+    /// means the warm-up was too short.
     pub fn flux_halves(&self) -> (f64, f64) {
+        if let Some(o) = &self.open {
+            return o.current_halves();
+        }
         let half = self.samples / 2;
         let l = self.length as f64;
         let first = self.displacement_first_half as f64 / (l * half.max(1) as f64);
@@ -57,7 +79,7 @@ impl RunResult {
 
     /// Fraction of vehicles with speed 0, averaged over samples.
     pub fn jammed_fraction(&self) -> f64 {
-        self.jammed as f64 / (self.vehicles as f64 * self.samples as f64)
+        self.jammed as f64 / self.vehicle_samples()
     }
 }
 
@@ -85,6 +107,20 @@ pub fn run_on(
     progress: &mut dyn FnMut(u64),
 ) -> Result<RunResult, ParamError> {
     params.validate()?;
+    if let Boundary::Open(b) = &params.boundary {
+        let (Model::Nasch { p, .. } | Model::Vdr { p, p0: _, .. }) = params.model else {
+            return Err(ParamError {
+                field: "boundary",
+                message: "an open road runs NaSch or the slow-to-start model".into(),
+            });
+        };
+        let p0 = match params.model {
+            Model::Vdr { p0, .. } => p0,
+            _ => p,
+        };
+        let slow = SlowStart::new(p, p0);
+        return Ok(crate::open::run(params, b, slow, progress));
+    }
     match params.model {
         Model::Nasch { vmax, p } => {
             Ok(run_nasch(params, isa, vmax, SlowStart::new(p, p), progress))
@@ -189,6 +225,7 @@ pub(crate) fn drive(
         jammed: acc.jammed,
         displacement_first_half: acc.displacement_first_half,
         effective_p: 0.0,
+        open: None,
     }
 }
 

@@ -16,6 +16,7 @@ fn params(vmax: u32, p: f64, length: u64, vehicles: u64) -> RunParams {
         stream: 0,
         detectors: None,
         initial: Initial::Random,
+        boundary: nasch_core::Boundary::Ring,
     }
 }
 
@@ -279,6 +280,7 @@ fn results_do_not_depend_on_thread_count() {
             stream: s,
             detectors: None,
             initial: Initial::Random,
+            boundary: nasch_core::Boundary::Ring,
             ..params(3, 0.5, 3000, 400)
         })
         .collect();
@@ -429,6 +431,7 @@ fn jam_distances_of_a_hand_made_ring() {
         stream: 0,
         detectors: None,
         initial: Initial::Random,
+        boundary: nasch_core::Boundary::Ring,
     };
     // A lone jammed vehicle: distance L − 1 = 9.
     let r = run(&p).unwrap();

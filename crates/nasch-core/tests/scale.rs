@@ -21,6 +21,7 @@ fn ring_of_10_to_8_sites_runs() {
         stream: 0,
         detectors: None,
         initial: Initial::Random,
+        boundary: nasch_core::Boundary::Ring,
     };
     let r = run(&p).unwrap();
     assert_eq!(r.samples, 2);
@@ -43,6 +44,7 @@ fn ten_to_the_ten_car_updates_keep_exact_counts() {
         stream: 0,
         detectors: None,
         initial: Initial::Random,
+        boundary: nasch_core::Boundary::Ring,
     };
     assert_eq!(p.car_updates(), 10_000_000_000);
     let r = run(&p).unwrap();

@@ -15,6 +15,7 @@ fn params(model: Model, length: u64, vehicles: u64) -> RunParams {
         stream: 3,
         detectors: None,
         initial: Initial::Random,
+        boundary: nasch_core::Boundary::Ring,
     }
 }
 

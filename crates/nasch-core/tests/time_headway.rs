@@ -16,6 +16,7 @@ fn params(model: Model, length: u64, c: f64, detectors: Option<u64>, stream: u64
         stream,
         detectors,
         initial: Initial::Random,
+        boundary: nasch_core::Boundary::Ring,
     }
 }
 

@@ -17,6 +17,7 @@ fn params(model: Model, length: u64, vehicles: u64, initial: Initial) -> RunPara
         stream: 2,
         detectors: None,
         initial,
+        boundary: nasch_core::Boundary::Ring,
     }
 }
 

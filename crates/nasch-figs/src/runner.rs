@@ -177,6 +177,7 @@ pub fn unit_params(panel: &Panel, mc: &McRun, unit: Unit) -> RunParams {
         stream: unit.stream(),
         detectors: mc.detectors,
         initial: mc.initial.engine(),
+        boundary: mc.boundary(),
     }
 }
 

@@ -87,7 +87,7 @@ fn histogram_json(h: &Histogram) -> Value {
 }
 
 fn result_json(r: &RunResult) -> Value {
-    json!({
+    let mut v = json!({
         "length": r.length,
         "vehicles": r.vehicles,
         "samples": r.samples,
@@ -99,6 +99,35 @@ fn result_json(r: &RunResult) -> Value {
         "jammed": r.jammed.to_string(),
         "displacement_first_half": r.displacement_first_half.to_string(),
         "effective_p_bits": r.effective_p.to_bits(),
+    });
+    if let Some(o) = &r.open {
+        v["open"] = json!({
+            "steps": o.steps,
+            "exits": o.exits,
+            "exits_first_half": o.exits_first_half,
+            "window_vehicles": o.window_vehicles.to_string(),
+            "occupied": o.occupied,
+            "car_updates": o.car_updates.to_string(),
+        });
+    }
+    v
+}
+
+/// An open road's counts ([`result_json`]'s `open`).
+fn open_from(v: &Value) -> Result<nasch_core::open::OpenMeasure, String> {
+    let f = Fields { v };
+    let bad = || "field \"occupied\" is not a list of whole numbers".to_string();
+    let occupied = f.get("occupied")?.as_array().ok_or_else(bad)?;
+    Ok(nasch_core::open::OpenMeasure {
+        steps: f.u64("steps")?,
+        exits: f.u64("exits")?,
+        exits_first_half: f.u64("exits_first_half")?,
+        window_vehicles: f.u128("window_vehicles")?,
+        occupied: occupied
+            .iter()
+            .map(|k| k.as_u64().ok_or_else(bad))
+            .collect::<Result<_, _>>()?,
+        car_updates: f.u128("car_updates")?,
     })
 }
 
@@ -214,6 +243,10 @@ fn result_from(v: &Value) -> Result<RunResult, String> {
         jammed: f.u128("jammed")?,
         displacement_first_half: f.u128("displacement_first_half")?,
         effective_p: f64::from_bits(f.u64("effective_p_bits")?),
+        open: match v.get("open") {
+            Some(o) => Some(Box::new(open_from(o)?)),
+            None => None,
+        },
     })
 }
 

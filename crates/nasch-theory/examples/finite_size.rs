@@ -24,6 +24,7 @@ fn main() {
                         stream: s,
                         detectors: None,
                         initial: Initial::Random,
+                        boundary: nasch_core::Boundary::Ring,
                     })
                     .unwrap()
                 })

@@ -29,6 +29,7 @@ fn main() {
                     stream: s,
                     detectors: Some(length),
                     initial: Initial::Random,
+                    boundary: nasch_core::Boundary::Ring,
                 })
                 .unwrap()
             })

@@ -33,6 +33,7 @@ fn replicas(c: f64) -> (f64, Vec<RunResult>) {
                 stream: s,
                 detectors: None,
                 initial: Initial::Random,
+                boundary: nasch_core::Boundary::Ring,
             })
             .unwrap()
         })
@@ -119,6 +120,7 @@ fn asep_gap_distribution_is_geometric() {
                 stream: s,
                 detectors: None,
                 initial: Initial::Random,
+                boundary: nasch_core::Boundary::Ring,
             })
             .unwrap()
         })
@@ -165,6 +167,7 @@ fn multispin_vmax1_agrees_with_the_exact_finite_ring() {
                     stream: s,
                     detectors: None,
                     initial: Initial::Random,
+                    boundary: nasch_core::Boundary::Ring,
                 })
                 .unwrap()
             })
@@ -199,7 +202,8 @@ fn multispin_vmax1_agrees_with_the_exact_finite_ring() {
 /// of every site within `5 σ` over 16 replicas, in each phase and on the first-order line.
 #[test]
 fn the_open_road_agrees_with_its_exact_stationary_state() {
-    use nasch_core::open::{run_open, OpenParams};
+    use nasch_core::open::OpenBoundary;
+    use nasch_core::Boundary;
     use nasch_theory::open_road::OpenChain;
     const SITES: usize = 8;
     const STEPS: u64 = 50_000;
@@ -213,18 +217,26 @@ fn the_open_road_agrees_with_its_exact_stationary_state() {
         let runs: Vec<_> = (0..REPLICAS)
             .into_par_iter()
             .map(|s| {
-                run_open(&OpenParams {
-                    vmax: 1,
-                    p,
-                    alpha,
-                    beta,
+                let r = nasch_core::run(&RunParams {
+                    model: Model::Nasch { vmax: 1, p },
                     length: SITES as u64,
+                    vehicles: 0,
                     warmup: 1_000,
                     steps: STEPS,
+                    sample_every: 1,
                     seed: 3,
                     stream: s,
+                    detectors: None,
+                    initial: Initial::Random,
+                    boundary: Boundary::Open(OpenBoundary {
+                        alpha,
+                        beta,
+                        first_site: 1,
+                        sites: SITES as u64,
+                    }),
                 })
-                .unwrap()
+                .unwrap();
+                *r.open.unwrap()
             })
             .collect();
         let at = format!("alpha {alpha}, beta {beta}, p {p}");
@@ -238,7 +250,10 @@ fn the_open_road_agrees_with_its_exact_stationary_state() {
             observations,
         );
         for (i, &rho) in exact.profile().iter().enumerate() {
-            let site: Vec<f64> = runs.iter().map(|r| r.profile()[i]).collect();
+            let site: Vec<f64> = runs
+                .iter()
+                .map(|r| r.occupied[i] as f64 / r.steps as f64)
+                .collect();
             let mc = Estimate::from_replicas(&site);
             assert_agrees(&format!("{at}: site {}", i + 1), mc, rho, observations);
         }

@@ -71,9 +71,34 @@ pub struct McRun {
     /// panel that does not name it keeps its fingerprint).
     #[serde(skip_serializing_if = "InitialName::is_random")]
     pub initial: InitialName,
+    /// An open road's entry, exit and bulk window (`None`: a ring, and left out of the JSON).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub open: Option<OpenRoad>,
+}
+
+/// The ends of an open road and the window its bulk observables are measured in.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct OpenRoad {
+    pub alpha: f64,
+    pub beta: f64,
+    pub first_site: u64,
+    pub sites: u64,
 }
 
 impl McRun {
+    /// The engine's boundary.
+    pub fn boundary(&self) -> nasch_core::Boundary {
+        match self.open {
+            None => nasch_core::Boundary::Ring,
+            Some(o) => nasch_core::Boundary::Open(nasch_core::open::OpenBoundary {
+                alpha: o.alpha,
+                beta: o.beta,
+                first_site: o.first_site,
+                sites: o.sites,
+            }),
+        }
+    }
+
     /// The realised density `N/L`.
     pub fn density(&self) -> f64 {
         self.vehicles as f64 / self.length as f64

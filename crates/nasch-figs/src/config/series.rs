@@ -386,6 +386,7 @@ impl Ctx<'_> {
                 .initial
                 .as_ref()
                 .map_or(self.defaults.initial, |v| *v.get_ref()),
+            open: None,
         })
     }
 
