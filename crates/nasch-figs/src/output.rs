@@ -155,11 +155,47 @@ fn start_cells(with: bool, d: &crate::config::Series) -> String {
     }
 }
 
-/// A CSV header, with the [`START_COLUMNS`] if `with`.
-fn header(base: &str, with: bool) -> String {
+/// The columns a panel with an open road has after all others: its entry and exit and the
+/// bulk window the histograms were measured in.
+pub const OPEN_COLUMNS: &str = ",alpha,beta,first_site,sites";
+
+/// Whether `r`'s CSV has the [`OPEN_COLUMNS`]: only a panel with an open road.
+fn has_open_columns(r: &PanelResult) -> bool {
+    r.series.iter().any(|s| s.series.source.open().is_some())
+}
+
+/// The [`OPEN_COLUMNS`] cells of series `d` (with their leading comma), or nothing.
+fn open_cells(with: bool, d: &crate::config::Series) -> String {
+    if !with {
+        return String::new();
+    }
+    match (&d.source, d.source.open()) {
+        (crate::config::SeriesSource::MonteCarlo(m), Some((a, b))) => {
+            let w = m.open.map_or((0, 0), |o| (o.first_site, o.sites));
+            format!(",{a},{b},{},{}", w.0, w.1)
+        }
+        (_, Some((a, b))) => format!(",{a},{b},,"),
+        (_, None) => ",,,,".into(),
+    }
+}
+
+/// Series `d`'s density for a CSV cell: empty for an open road without an exact bulk density
+/// (its measured one is in the JSON).
+fn density_cell(d: &crate::config::Series) -> String {
+    match (d.source.open(), d.density()) {
+        (Some(_), 0.0) => String::new(),
+        (_, x) => x.to_string(),
+    }
+}
+
+/// A CSV header, with the [`START_COLUMNS`] if `with` and the [`OPEN_COLUMNS`] if `open`.
+fn header(base: &str, with: bool, open: bool) -> String {
     let mut h = String::from(base);
     if with {
         h += START_COLUMNS;
+    }
+    if open {
+        h += OPEN_COLUMNS;
     }
     h.push('\n');
     h
@@ -167,15 +203,17 @@ fn header(base: &str, with: bool) -> String {
 
 /// One row per (series, x) for every x in `0..=x_max`, zeros included.
 pub fn csv(r: &PanelResult) -> String {
-    let with = has_start_columns(r);
-    let mut out = header(CSV_HEADER, with);
+    let (with, open) = (has_start_columns(r), has_open_columns(r));
+    let mut out = header(CSV_HEADER, with, open);
+    let first_x = r.panel.first_x();
     for s in &r.series {
         let d = &s.series;
         let (model, vmax, p) = d.model_columns();
         let p = p.map(|p| p.to_string()).unwrap_or_default();
         let length = d.length().map(|l| l.to_string()).unwrap_or_default();
-        let extra = start_cells(with, d);
-        for (x, e) in s.points.iter().enumerate() {
+        let extra = start_cells(with, d) + &open_cells(open, d);
+        for (i, e) in s.points.iter().enumerate() {
+            let x = i as u64 + first_x;
             let _ = writeln!(
                 out,
                 "{},{},{},{},{},{},{},{},{},{},{}{extra}",
@@ -185,7 +223,7 @@ pub fn csv(r: &PanelResult) -> String {
                 model.as_str(),
                 vmax,
                 p,
-                d.density(),
+                density_cell(d),
                 length,
                 x,
                 e.mean,
@@ -263,7 +301,7 @@ pub const SPACE_TIME_CSV_HEADER: &str = "series,model,vmax,p,density,length,firs
 /// 35).
 pub fn space_time_csv(r: &PanelResult) -> String {
     let with = has_start_columns(r);
-    let mut out = header(SPACE_TIME_CSV_HEADER, with);
+    let mut out = header(SPACE_TIME_CSV_HEADER, with, false);
     for (s, d) in r.series.iter().zip(&r.diagrams) {
         let (model, vmax, p) = s.series.model_columns();
         let extra = start_cells(with, &s.series);
@@ -342,11 +380,11 @@ exact_ring_flux";
 /// half of the measurement minus the first (consistent with 0 if the warm-up sufficed).
 /// `exact_ring_flux` is the exact flux of the point's own ring for NaSch `vmax = 1`.
 pub fn sweep_csv(r: &PanelResult, sw: &crate::sweep::SweepResult) -> String {
-    let with = has_start_columns(r);
-    let mut out = header(SWEEP_CSV_HEADER, with);
+    let (with, open) = (has_start_columns(r), has_open_columns(r));
+    let mut out = header(SWEEP_CSV_HEADER, with, open);
     for pt in &sw.points {
         let s = &r.series[pt.series].series;
-        let extra = start_cells(with, s);
+        let extra = start_cells(with, s) + &open_cells(open, s);
         let opt = |x: Option<String>| x.unwrap_or_default();
         let second = pt.second.as_ref();
         let exact = match (pt.kind, pt.vmax, pt.p, s.vehicles()) {
@@ -366,7 +404,7 @@ pub fn sweep_csv(r: &PanelResult, sw: &crate::sweep::SweepResult) -> String {
             opt(pt.p.map(|p| p.to_string())),
             pt.density,
             pt.length,
-            opt(s.vehicles().map(|n| n.to_string())),
+            opt(s.vehicles().filter(|&n| n > 0).map(|n| n.to_string())),
             pt.flux.mean,
             pt.flux.stderr,
             pt.jammed_fraction.mean,

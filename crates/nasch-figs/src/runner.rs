@@ -35,6 +35,8 @@ pub struct McSummary {
     pub observations: u64,
     pub car_updates: u128,
     pub effective_p: Option<f64>,
+    /// An open road's density in its bulk window (`None` on a ring).
+    pub window_density: Option<Estimate>,
     /// Largest `stderr / P` over bins with `P ≥ PRECISION_FLOOR`, and its `x`.
     pub max_rel_stderr: Option<(f64, u64)>,
 }
@@ -116,7 +118,10 @@ impl Solves {
             Theory::Comf { p } => (0, p.to_bits(), 0, curve.vmax, curve.density.to_bits()),
             Theory::Comf2 { p } => (1, p.to_bits(), 0, curve.vmax, curve.density.to_bits()),
             Theory::NCluster { p, n } => (2, p.to_bits(), n, curve.vmax, curve.density.to_bits()),
-            Theory::MeanField | Theory::TwoCluster { .. } | Theory::ExactRing { .. } => {
+            Theory::MeanField
+            | Theory::TwoCluster { .. }
+            | Theory::ExactRing { .. }
+            | Theory::ExactOpen { .. } => {
                 return curve.evaluate(observable, x_max);
             }
         };
@@ -370,6 +375,7 @@ pub fn assemble_with(
                     points: curve
                         .p
                         .into_iter()
+                        .skip(panel.first_x() as usize)
                         .map(|mean| Estimate { mean, stderr: 0.0 })
                         .collect(),
                     per_replica: Vec::new(),
@@ -432,21 +438,33 @@ pub fn run_space_time(panel: &Panel) -> Result<PanelResult, Error> {
 }
 
 fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> SeriesResult {
-    let hists: Vec<&Histogram> = runs
-        .iter()
-        .map(|r| match panel.observable {
-            ObservableName::Gap => &r.gap,
-            ObservableName::JamDistance => &r.jam,
-            // A space-time panel has no histogram units (see `run_space_time`).
-            ObservableName::Speed | ObservableName::SpaceTime => &r.speed,
-            ObservableName::TimeHeadway => &r.time_headway,
-        })
-        .collect();
-    let points = histogram_estimates(&hists, panel.x_max);
-    let per_replica = hists
-        .iter()
-        .map(|h| (0..=panel.x_max).map(|x| h.probability(x)).collect())
-        .collect();
+    let (points, per_replica, observations) = if panel.observable == ObservableName::DensityProfile
+    {
+        profile_estimates(runs)
+    } else {
+        let hists: Vec<&Histogram> = runs
+            .iter()
+            .map(|r| match panel.observable {
+                ObservableName::Gap => &r.gap,
+                ObservableName::JamDistance => &r.jam,
+                // A space-time panel has no histogram units (see `run_space_time`).
+                // A density profile is not a histogram (`profile_estimates` above).
+                ObservableName::Speed
+                | ObservableName::SpaceTime
+                | ObservableName::DensityProfile => &r.speed,
+                ObservableName::TimeHeadway => &r.time_headway,
+            })
+            .collect();
+        let per_replica = hists
+            .iter()
+            .map(|h| (0..=panel.x_max).map(|x| h.probability(x)).collect())
+            .collect();
+        (
+            histogram_estimates(&hists, panel.x_max),
+            per_replica,
+            hists.iter().map(|h| h.total()).sum(),
+        )
+    };
     let scalar = |f: &dyn Fn(&RunResult) -> f64| {
         Estimate::from_replicas(&runs.iter().map(f).collect::<Vec<_>>())
     };
@@ -460,7 +478,14 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
         series: 0,
         replica: 0,
     };
-    let car_updates = unit_params(panel, mc, one).car_updates() * runs.len() as u128;
+    let car_updates = match mc.open {
+        // An open road's vehicles come and go: the engine counted its updates.
+        Some(_) => runs
+            .iter()
+            .map(|r| r.open.as_ref().map_or(0, |o| o.car_updates))
+            .sum(),
+        None => unit_params(panel, mc, one).car_updates() * runs.len() as u128,
+    };
     SeriesResult {
         series: s.clone(),
         points,
@@ -474,8 +499,14 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
                 b - a
             }),
             samples_per_replica: runs[0].samples,
-            observations: hists.iter().map(|h| h.total()).sum(),
+            observations,
             car_updates,
+            window_density: mc.open.map(|o| {
+                scalar(&|r| {
+                    let w = r.open.as_ref().map_or(0, |m| m.window_vehicles);
+                    w as f64 / (o.sites as f64 * r.samples as f64)
+                })
+            }),
             effective_p: mc.model.p().map(|_| runs[0].effective_p),
             max_rel_stderr,
         }),
@@ -483,4 +514,24 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
         theory_jammed_fraction: None,
         refused: None,
     }
+}
+
+/// An open road's occupation of sites `1..=L` (point `i` is site `i + 1`) with errors from the
+/// replicas, each replica's profile, and the observations behind each point (samples summed
+/// over replicas).
+fn profile_estimates(runs: &[RunResult]) -> (Vec<Estimate>, Vec<Vec<f64>>, u64) {
+    let per_replica: Vec<Vec<f64>> = runs
+        .iter()
+        .map(|r| {
+            let n = r.samples as f64;
+            r.open.as_ref().map_or(Vec::new(), |o| {
+                o.occupied.iter().map(|&k| k as f64 / n).collect()
+            })
+        })
+        .collect();
+    let sites = per_replica.iter().map(Vec::len).min().unwrap_or(0);
+    let points = (0..sites)
+        .map(|i| Estimate::from_replicas(&per_replica.iter().map(|p| p[i]).collect::<Vec<_>>()))
+        .collect();
+    (points, per_replica, runs.iter().map(|r| r.samples).sum())
 }

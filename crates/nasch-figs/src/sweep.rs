@@ -263,7 +263,8 @@ pub fn analyse(r: &PanelResult) -> Option<SweepResult> {
                 p,
                 p0,
                 initial,
-                density: s.series.density(),
+                // An open road's density is measured in its window.
+                density: mc.window_density.map_or(s.series.density(), |w| w.mean),
                 length: s.series.length().unwrap_or(0),
                 warmup: s.series.mc().map_or(0, |m| m.warmup),
                 flux: mc.flux,
@@ -401,7 +402,10 @@ fn curves(points: &[Point], sweep: &Sweep) -> Vec<Curve> {
             .iter()
             .map(|&i| (points[i].density, points[i].flux))
             .collect();
-        c.maximum = if c.initial.is_random() {
+        c.maximum = if sweep.plot == crate::config::SweepPlot::PhaseDiagram {
+            // An open road's grid is over entry and exit: its density is an outcome.
+            Err("an open road's sweep: no maximum of J(c) fitted".into())
+        } else if c.initial.is_random() {
             flux_maximum(&xy, sweep.fit_half_width)
         } else {
             // A branch followed from a prepared start ends where its state does not survive;

@@ -62,7 +62,8 @@ fn tiny(mut p: Panel) -> Panel {
 fn theory_pins_vmax(text: &str) -> bool {
     text.split("[[series]]").skip(1).any(|s| {
         let s = s.split("[[expect]]").next().unwrap_or("");
-        s.contains("\"two_cluster\"") && !s.lines().any(|l| l.trim_start().starts_with("vmax"))
+        (s.contains("\"two_cluster\"") || s.contains("\"exact_open\""))
+            && !s.lines().any(|l| l.trim_start().starts_with("vmax"))
     })
 }
 
@@ -87,8 +88,24 @@ fn copied_configs_with_new_model_values_say_so_in_title_and_legend() {
         } else {
             set_model_key(&set_model_key(&text, "vmax", vmax), "p", "0.25")
         };
-        let panel = Panel::from_toml(&path, &edited).unwrap_or_else(|e| panic!("{e}"));
-        if panel.series == original.series {
+        let mut panel = Panel::from_toml(&path, &edited).unwrap_or_else(|e| panic!("{e}"));
+        // The same series, whatever lines the edit moved them to.
+        let same = |a: &Panel| {
+            a.series.len() == original.series.len()
+                && a.series.iter().zip(&original.series).all(|(x, y)| {
+                    (&x.label, &x.source, x.density_requested.to_bits())
+                        == (&y.label, &y.source, y.density_requested.to_bits())
+                })
+        };
+        let mut new_p = "0.25";
+        if same(&panel) && !asep {
+            // A panel pinned to vmax = 1 that already has p = 0.25: another p.
+            new_p = "0.3";
+            let edited = set_model_key(&set_model_key(&text, "vmax", vmax), "p", new_p);
+            panel = Panel::from_toml(&path, &edited).unwrap_or_else(|e| panic!("{e}"));
+        }
+        let new_p = format!("p = {new_p}");
+        if same(&panel) {
             // A sweep whose tables set vmax and p runs no [model] value: nothing to restate.
             assert!(
                 panel.sweep.is_some(),
@@ -104,19 +121,19 @@ fn copied_configs_with_new_model_values_say_so_in_title_and_legend() {
         assert!(svg.contains(title.as_str()), "{name}: title not drawn");
         assert_ne!(title, &original.title, "{name}: title did not change");
         assert!(
-            title.contains("NS model") || title.contains("p = 0.25"),
+            title.contains("NS model") || title.contains(&new_p),
             "{name}: {title}"
         );
         if title.contains("vmax") {
             assert!(title.contains(&format!("vmax = {}", if asep { "4" } else { vmax })));
         }
         if title.contains("p = ") {
-            assert!(title.contains("p = 0.25"), "{name}: {title}");
+            assert!(title.contains(&new_p), "{name}: {title}");
             assert!(!title.contains("p = 0.5"), "{name}: {title}");
         }
         if r.panel.sweep.is_some() {
             // A sweep's legend names its curves, each with its p.
-            assert!(svg.contains("p = 0.25"), "{name}: legend lacks the new p");
+            assert!(svg.contains(&new_p), "{name}: legend lacks the new p");
             continue;
         }
         for (s, o) in r.series.iter().zip(&original.series) {
@@ -126,8 +143,16 @@ fn copied_configs_with_new_model_values_say_so_in_title_and_legend() {
                 assert!(svg.contains(label.as_str()), "{name}: no title {label}");
             } else {
                 // The legend names each density and each source once (plot::encoding).
-                let density = format!("c = {}", s.series.density_requested);
-                assert!(svg.contains(&density), "{name}: legend lacks {density}");
+                // An open road is named by its Monte Carlo series' label (entry and exit),
+                // which its theory curve shares, not by a density.
+                let density = match s.series.source.open() {
+                    Some(_) if s.series.is_mc() => Some(s.series.label.clone()),
+                    Some(_) => None,
+                    None => Some(format!("c = {}", s.series.density_requested)),
+                };
+                if let Some(density) = density {
+                    assert!(svg.contains(&density), "{name}: legend lacks {density}");
+                }
                 let source = match &s.series.source {
                     SeriesSource::MonteCarlo(_) => "Monte Carlo".to_string(),
                     SeriesSource::Theory(t) => nasch_figs::config::theory_label(t.theory, t.n),

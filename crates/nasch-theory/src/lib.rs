@@ -99,6 +99,11 @@ pub enum Theory {
     /// The n-cluster approximation ([`n_cluster`]) with clusters of `n` sites; gaps, jam
     /// distances and speeds.
     NCluster { p: f64, n: u32 },
+    /// NaSch `vmax = 1` on an open road with entry `alpha` and exit `beta`, exactly in the
+    /// bulk ([`open_road::bulk`]): the current, and as a density profile the bulk density at
+    /// every site (the whole exact profile on the line `(1 − α)(1 − β) = p`, the bulk away
+    /// from the ends elsewhere). The road fixes the density (`c` is unused).
+    ExactOpen { p: f64, alpha: f64, beta: f64 },
 }
 
 /// A theory's distribution and, where the theory gives them, its flux and jammed fraction.
@@ -121,6 +126,8 @@ pub enum Observable {
     Speed,
     /// Steps between two successive vehicles crossing a fixed bond.
     TimeHeadway,
+    /// The occupation of site `x` of an open road (sites `1..=L`; `x = 0` is not a site).
+    DensityProfile,
 }
 
 /// `values` on `0..=x_max`, zeros beyond their end.
@@ -168,6 +175,23 @@ pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Resul
             }
             n_cluster::check(vmax, n, c, p)
         }
+        Theory::ExactOpen { p, alpha, beta } => {
+            check_two_cluster_vmax(vmax)?;
+            if observable != Observable::DensityProfile {
+                return Err(DomainError {
+                    parameter: "observable",
+                    value: f64::NAN,
+                    allowed: "the exact open road gives the current and the density profile; \
+                              compare the bulk's gaps with two_cluster at the bulk density",
+                });
+            }
+            open_road::bulk(alpha, beta, p).map(|_| ())
+        }
+        _ if observable == Observable::DensityProfile => Err(DomainError {
+            parameter: "observable",
+            value: f64::NAN,
+            allowed: "only exact_open gives a density profile (of an open road)",
+        }),
         _ => distribution(theory, observable, vmax, c, 0).map(|_| ()),
     }
 }
@@ -180,6 +204,9 @@ pub fn evaluate(
     c: f64,
     x_max: u64,
 ) -> Result<Curve, DomainError> {
+    if observable == Observable::DensityProfile {
+        check(theory, observable, vmax, c)?;
+    }
     let scalars = match theory {
         Theory::MeanField => None,
         Theory::TwoCluster { p } => Some((
@@ -206,12 +233,21 @@ pub fn evaluate(
                 p: match observable {
                     Observable::Gap => r.gap_distribution(x_max),
                     Observable::JamDistance => r.jam_distance_distribution(x_max),
-                    Observable::Speed | Observable::TimeHeadway => {
+                    Observable::Speed | Observable::TimeHeadway | Observable::DensityProfile => {
                         padded(&[jammed, 1.0 - jammed], x_max)
                     }
                 },
                 flux: Some(r.flux()),
                 jammed_fraction: Some(jammed),
+            });
+        }
+        Theory::ExactOpen { p, alpha, beta } => {
+            check(theory, observable, vmax, c)?;
+            let b = open_road::bulk(alpha, beta, p)?;
+            return Ok(Curve {
+                p: vec![b.density; x_max as usize + 1],
+                flux: Some(b.current),
+                jammed_fraction: None,
             });
         }
         Theory::Comf { .. } | Theory::Comf2 { .. } | Theory::NCluster { .. } => {
@@ -285,9 +321,10 @@ pub fn solve(theory: Theory, vmax: u32, c: f64) -> Result<Option<Solved>, Domain
         Theory::Comf { p } => Solved::Comf(comf::Comf::solve(vmax, c, p)?),
         Theory::Comf2 { p } => Solved::Comf2(comf2::Comf2::solve(vmax, c, p)?),
         Theory::NCluster { p, n } => Solved::NCluster(n_cluster::NCluster::solve(vmax, n, c, p)?),
-        Theory::MeanField | Theory::TwoCluster { .. } | Theory::ExactRing { .. } => {
-            return Ok(None)
-        }
+        Theory::MeanField
+        | Theory::TwoCluster { .. }
+        | Theory::ExactRing { .. }
+        | Theory::ExactOpen { .. } => return Ok(None),
     }))
 }
 
@@ -301,6 +338,11 @@ pub fn distribution(
     x_max: u64,
 ) -> Result<Vec<f64>, DomainError> {
     match (theory, observable) {
+        (Theory::ExactOpen { .. }, _) | (_, Observable::DensityProfile) => Err(DomainError {
+            parameter: "observable",
+            value: f64::NAN,
+            allowed: "a density profile is exact_open's, which has no distributions",
+        }),
         (Theory::MeanField, Observable::Gap) => {
             (0..=x_max).map(|j| mean_field::gap(c, j)).collect()
         }

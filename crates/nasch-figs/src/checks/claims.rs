@@ -451,13 +451,14 @@ pub const FLUX_FAMILY_ALPHA: f64 = 1e-4;
 /// theory's at its density (and ring, for `exact_ring`).
 pub fn flux_agrees_with(r: &PanelResult, e: &Expectation, t: TheoryName) -> Outcome {
     let slack = t.infinite_ring();
+    // The exact open road's current comes with its profile, whatever the panel draws.
+    let observable = match t {
+        TheoryName::ExactOpen => crate::config::ObservableName::DensityProfile,
+        _ => r.panel.observable,
+    };
     let theory = |run: &McRun| {
-        TheoryCurve::for_run(t, r.panel.observable, run)
-            .and_then(|c| {
-                r.solves
-                    .curve(&c, r.panel.observable, 0)
-                    .map_err(|e| e.to_string())
-            })
+        TheoryCurve::for_run(t, observable, run)
+            .and_then(|c| r.solves.curve(&c, observable, 0).map_err(|e| e.to_string()))
             .and_then(|c| {
                 c.flux
                     .ok_or_else(|| format!("{} gives no flux", t.as_str()))

@@ -86,6 +86,16 @@ pub struct OpenRoad {
 }
 
 impl McRun {
+    /// The exact bulk density of an open road, where it is known (NaSch, `vmax = 1`).
+    pub fn exact_open_density(&self) -> Option<f64> {
+        let (o, ModelSpec::Nasch { vmax: 1, p }) = (self.open?, self.model) else {
+            return None;
+        };
+        nasch_theory::open_road::bulk(o.alpha, o.beta, p)
+            .ok()
+            .map(|b| b.density)
+    }
+
     /// The engine's boundary.
     pub fn boundary(&self) -> nasch_core::Boundary {
         match self.open {
@@ -99,8 +109,12 @@ impl McRun {
         }
     }
 
-    /// The realised density `N/L`.
+    /// The realised density `N/L`; on an open road the exact bulk density where it is known
+    /// (NaSch `vmax = 1`), else 0 (unknown; the measured one is the run's window density).
     pub fn density(&self) -> f64 {
+        if self.open.is_some() {
+            return self.exact_open_density().unwrap_or(0.0);
+        }
         self.vehicles as f64 / self.length as f64
     }
 }
@@ -120,6 +134,9 @@ pub struct TheoryCurve {
     pub vehicles: Option<u64>,
     /// Cluster size of an `n_cluster` curve.
     pub n: Option<u32>,
+    /// Entry and exit of an `exact_open` curve's road.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub open: Option<(f64, f64)>,
     #[serde(skip)]
     computed: Theory,
 }
@@ -167,6 +184,7 @@ impl TheoryCurve {
             length: ring.then_some(length),
             vehicles: ring.then_some(vehicles),
             n: n.filter(|_| theory == TheoryName::NCluster),
+            open: None,
             computed,
         };
         let Some(theory_observable) = observable.theory() else {
@@ -181,12 +199,51 @@ impl TheoryCurve {
         Ok(curve)
     }
 
-    /// The curve for comparison with a Monte Carlo run at its realised density.
+    /// The exact open road's curve (`exact_open`): NaSch `vmax = 1` with braking `p`, entry
+    /// `alpha` and exit `beta`; its density is the bulk density.
+    pub fn open(
+        observable: ObservableName,
+        (model, vmax, p): (ModelKind, u32, Option<f64>),
+        alpha: f64,
+        beta: f64,
+    ) -> Result<TheoryCurve, String> {
+        let (ModelKind::Nasch, 1, Some(p)) = (model, vmax, p) else {
+            return Err(
+                "exact_open is NaSch with vmax = 1 (no exact solution is known for \
+                        vmax > 1 or the slow-to-start model): compare with the Monte Carlo"
+                    .into(),
+            );
+        };
+        let computed = Theory::ExactOpen { p, alpha, beta };
+        let bulk = nasch_theory::open_road::bulk(alpha, beta, p).map_err(|e| e.to_string())?;
+        if let Some(o) = observable.theory() {
+            nasch_theory::check(computed, o, vmax, bulk.density).map_err(|e| e.to_string())?;
+        }
+        Ok(TheoryCurve {
+            theory: TheoryName::ExactOpen,
+            density: bulk.density,
+            model,
+            vmax,
+            p: Some(p),
+            length: None,
+            vehicles: None,
+            n: None,
+            open: Some((alpha, beta)),
+            computed,
+        })
+    }
+
+    /// The curve for comparison with a Monte Carlo run at its realised density (an open
+    /// road's `exact_open` at its entry and exit).
     pub fn for_run(
         theory: TheoryName,
         observable: ObservableName,
         run: &McRun,
     ) -> Result<TheoryCurve, String> {
+        if let (TheoryName::ExactOpen, Some(o)) = (theory, run.open) {
+            let m = run.model;
+            return TheoryCurve::open(observable, (m.kind(), m.vmax(), m.p()), o.alpha, o.beta);
+        }
         let m = run.model;
         let model = (m.kind(), m.vmax(), m.p());
         TheoryCurve::new(theory, observable, model, run.density(), run.length, None)
@@ -294,6 +351,13 @@ fn computed_theory(
             return Err("the exact finite-ring results are for the NaSch model \
                         (kind = \"nasch\") with vmax = 1"
                 .into())
+        }
+        (TheoryName::ExactOpen, _, _) => {
+            return Err(
+                "exact_open is the open road's: set boundary = \"open\" with alpha \
+                        and beta (NaSch, vmax = 1)"
+                    .into(),
+            )
         }
     })
 }

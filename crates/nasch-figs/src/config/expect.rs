@@ -4,7 +4,7 @@
 //! them.
 
 use super::curve::TheoryCurve;
-use super::names::{Regime, SourceName, TheoryName};
+use super::names::{ObservableName, Regime, SourceName, TheoryName};
 use super::raw::{RawBound, RawExpect};
 use super::span::{ConfigError, Source};
 use super::Panel;
@@ -418,6 +418,9 @@ impl Table<'_> {
             }
             let curve = match *claim {
                 Claim::AgreesWith(t) => TheoryCurve::for_run(t, self.panel.observable, run),
+                Claim::FluxAgreesWith(t @ TheoryName::ExactOpen) => {
+                    TheoryCurve::for_run(t, ObservableName::DensityProfile, run)
+                }
                 Claim::FluxAgreesWith(t) => TheoryCurve::for_run(t, self.panel.observable, run),
                 Claim::DiffersMoreAtLowerDensity(t) => {
                     TheoryCurve::at_vmax_1(t, self.panel.observable, run)

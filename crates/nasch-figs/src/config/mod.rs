@@ -98,6 +98,14 @@ impl SeriesSource {
         }
     }
 
+    /// An open road's `(alpha, beta)` (`None` on a ring).
+    pub fn open(&self) -> Option<(f64, f64)> {
+        match self {
+            SeriesSource::MonteCarlo(m) => m.open.map(|o| (o.alpha, o.beta)),
+            SeriesSource::Theory(t) => t.open,
+        }
+    }
+
     /// `(p0, initial)` of a run: the slow-to-start braking at rest (`None` unless the model is
     /// VDR) and the initial state; a theory curve has neither (`None`, random).
     pub fn start_columns(&self) -> (Option<f64>, InitialName) {
@@ -233,6 +241,16 @@ impl Panel {
         let sweep = sweep::sweep_spec(&src, &raw, grids)?;
         let window = space_time::window(&src, &raw, &series)?;
         let x_max = match (&f.x_max, window) {
+            (Some(x), _) if f.observable == ObservableName::DensityProfile => {
+                return Err(src.at(
+                    x,
+                    "figure.x_max",
+                    "a density profile has one point per site of its road: remove the key",
+                ))
+            }
+            (None, _) if f.observable == ObservableName::DensityProfile => {
+                profile_length(&src, &raw, &series)?
+            }
             (Some(x), _) => *x.get_ref(),
             // A space-time panel has no x axis of values; its colours are the speeds.
             (None, Some(_)) => 0,
@@ -245,6 +263,16 @@ impl Panel {
                 ))
             }
         };
+        if let Some(o) = &raw.observe {
+            if !series.iter().any(|s| s.source.open().is_some()) {
+                return Err(src.at(
+                    o,
+                    "observe",
+                    "[observe] is the bulk window of an open road; this panel has none \
+                     (set model.boundary = \"open\") : remove the table",
+                ));
+            }
+        }
         let what = sweep
             .as_ref()
             .map_or(f.observable.title(), |s| s.plot.title());
@@ -304,8 +332,55 @@ impl Panel {
         self
     }
 
-    /// Number of distinct x values written and plotted, `0..=x_max`.
+    /// Number of distinct x values written and plotted, `first_x..=x_max`.
     pub fn bins(&self) -> usize {
-        self.x_max as usize + 1
+        (self.x_max - self.first_x()) as usize + 1
+    }
+
+    /// The first x value: site 1 of a density profile, else 0.
+    pub fn first_x(&self) -> u64 {
+        (self.observable == ObservableName::DensityProfile) as u64
+    }
+}
+
+/// A density profile's x axis, sites `1..=L`: every Monte Carlo series is an open road, all of
+/// one length.
+fn profile_length(
+    src: &Source,
+    raw: &raw::RawConfig,
+    series: &[Series],
+) -> Result<u64, ConfigError> {
+    let roads: Vec<&McRun> = series.iter().filter_map(|s| s.mc()).collect();
+    if let Some(s) = series
+        .iter()
+        .find(|s| s.is_mc() && s.source.open().is_none())
+    {
+        return Err(src.at(
+            &raw.figure.id,
+            "figure.observable",
+            format!(
+                "a density profile is an open road's; series \"{}\" (line {}) is a ring (set \
+                 boundary = \"open\" with alpha and beta)",
+                s.label, s.line
+            ),
+        ));
+    }
+    match roads.first() {
+        None => Err(src.at(
+            &raw.figure.id,
+            "figure.observable",
+            "a density profile needs at least one Monte Carlo open road to set its sites",
+        )),
+        Some(first) => match roads.iter().find(|m| m.length != first.length) {
+            Some(m) => Err(src.at(
+                &raw.figure.id,
+                "run.length",
+                format!(
+                    "a density profile's series share one road: lengths {} and {} differ",
+                    first.length, m.length
+                ),
+            )),
+            None => Ok(first.length),
+        },
     }
 }

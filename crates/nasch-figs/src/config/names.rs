@@ -11,6 +11,8 @@ pub enum ObservableName {
     Speed,
     TimeHeadway,
     SpaceTime,
+    /// The occupation of each site of an open road.
+    DensityProfile,
 }
 
 impl ObservableName {
@@ -22,6 +24,7 @@ impl ObservableName {
             ObservableName::JamDistance => nasch_theory::Observable::JamDistance,
             ObservableName::Speed => nasch_theory::Observable::Speed,
             ObservableName::TimeHeadway => nasch_theory::Observable::TimeHeadway,
+            ObservableName::DensityProfile => nasch_theory::Observable::DensityProfile,
             ObservableName::SpaceTime => return None,
         })
     }
@@ -33,6 +36,7 @@ impl ObservableName {
             ObservableName::Speed => "speed",
             ObservableName::TimeHeadway => "time_headway",
             ObservableName::SpaceTime => "space_time",
+            ObservableName::DensityProfile => "density_profile",
         }
     }
 
@@ -44,6 +48,7 @@ impl ObservableName {
             ObservableName::Speed => "Speed distribution",
             ObservableName::TimeHeadway => "Time-headway distribution",
             ObservableName::SpaceTime => "Space-time diagram",
+            ObservableName::DensityProfile => "Density profile",
         }
     }
 }
@@ -157,6 +162,7 @@ pub enum SourceName {
     Comf,
     Comf2,
     NCluster,
+    ExactOpen,
 }
 
 impl SourceName {
@@ -169,6 +175,7 @@ impl SourceName {
             SourceName::Comf => "comf",
             SourceName::Comf2 => "comf2",
             SourceName::NCluster => "n_cluster",
+            SourceName::ExactOpen => "exact_open",
         }
     }
 
@@ -182,6 +189,7 @@ impl SourceName {
             SourceName::Comf => Some(TheoryName::Comf),
             SourceName::Comf2 => Some(TheoryName::Comf2),
             SourceName::NCluster => Some(TheoryName::NCluster),
+            SourceName::ExactOpen => Some(TheoryName::ExactOpen),
         }
     }
 }
@@ -203,6 +211,8 @@ pub enum TheoryName {
     /// The n-cluster approximation, NaSch (the largest `n` depends on `vmax`): gaps, jam
     /// distances and speeds; the cluster size is the series' `n`.
     NCluster,
+    /// NaSch `vmax = 1` on an open road, exactly in the bulk: current and bulk density.
+    ExactOpen,
 }
 
 impl TheoryName {
@@ -214,10 +224,12 @@ impl TheoryName {
             TheoryName::Comf => "comf",
             TheoryName::Comf2 => "comf2",
             TheoryName::NCluster => "n_cluster",
+            TheoryName::ExactOpen => "exact_open",
         }
     }
 
-    /// Whether the result is for an infinite ring (a finite ring differs by `O(1/L)`).
+    /// Whether the result is for an infinite system (a ring or a road of `L` sites differs by
+    /// `O(1/L)`).
     pub fn infinite_ring(self) -> bool {
         self != TheoryName::ExactRing
     }
@@ -231,6 +243,7 @@ impl TheoryName {
             TheoryName::Comf => "COMF",
             TheoryName::Comf2 => "pair COMF",
             TheoryName::NCluster => "n-cluster",
+            TheoryName::ExactOpen => "exact open road",
         }
     }
 }
@@ -305,6 +318,8 @@ pub enum SweepPlot {
     FundamentalDiagram,
     /// The `(c, p)` plane: where the gap distribution has two peaks, per `vmax`, and `c_m(p)`.
     Coexistence,
+    /// An open road's current over the `(α, β)` plane, one map per table.
+    PhaseDiagram,
 }
 
 impl SweepPlot {
@@ -312,6 +327,7 @@ impl SweepPlot {
         match self {
             SweepPlot::FundamentalDiagram => "fundamental_diagram",
             SweepPlot::Coexistence => "coexistence",
+            SweepPlot::PhaseDiagram => "phase_diagram",
         }
     }
 
@@ -320,6 +336,16 @@ impl SweepPlot {
         match self {
             SweepPlot::FundamentalDiagram => "Fundamental diagram",
             SweepPlot::Coexistence => "Coexistence of free flow and jams",
+            SweepPlot::PhaseDiagram => "Open road: current over entry and exit",
         }
     }
+}
+
+/// `model.boundary` / `series.boundary`: a ring, or an open road with an entry and an exit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundaryName {
+    #[default]
+    Ring,
+    Open,
 }

@@ -2,8 +2,8 @@
 //! value keeps its span so that validation can point at it.
 
 use super::names::{
-    InitialName, Layout, LegendPosition, Marker, ModelKind, ObservableName, Regime, SourceName,
-    SweepPlot, YScale,
+    BoundaryName, InitialName, Layout, LegendPosition, Marker, ModelKind, ObservableName, Regime,
+    SourceName, SweepPlot, YScale,
 };
 use serde::Deserialize;
 use toml::Spanned;
@@ -18,6 +18,7 @@ pub(super) struct RawConfig {
     pub series: Vec<Spanned<RawSeries>>,
     pub sweep: Option<OneOrMany<RawSweep>>,
     pub space_time: Option<Spanned<RawSpaceTime>>,
+    pub observe: Option<Spanned<RawObserve>>,
     #[serde(default)]
     pub expect: Vec<Spanned<RawExpect>>,
 }
@@ -44,6 +45,17 @@ pub(super) struct RawModel {
     pub vmax: Option<Spanned<u64>>,
     pub p: Option<Spanned<f64>>,
     pub p0: Option<Spanned<f64>>,
+    pub boundary: Option<Spanned<BoundaryName>>,
+    pub alpha: Option<Spanned<f64>>,
+    pub beta: Option<Spanned<f64>>,
+}
+
+/// `[observe]`: the bulk window of an open road.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawObserve {
+    pub first_site: Option<Spanned<u64>>,
+    pub sites: Option<Spanned<u64>>,
 }
 
 #[derive(Deserialize, Default)]
@@ -115,7 +127,10 @@ impl<T> OneOrMany<T> {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawSweep {
-    pub density: Spanned<toml::Value>,
+    pub density: Option<Spanned<toml::Value>>,
+    /// An open road's entry and exit axes (instead of `density`).
+    pub alpha: Option<Spanned<toml::Value>>,
+    pub beta: Option<Spanned<toml::Value>>,
     pub p: Option<Spanned<toml::Value>>,
     pub vmax: Option<Spanned<toml::Value>>,
     pub kind: Option<ModelKind>,
@@ -142,7 +157,11 @@ pub(super) struct RawSweepTheory {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawSeries {
-    pub density: Spanned<f64>,
+    /// A ring's density (an open road has none: `alpha` and `beta` instead).
+    pub density: Option<Spanned<f64>>,
+    pub boundary: Option<Spanned<BoundaryName>>,
+    pub alpha: Option<Spanned<f64>>,
+    pub beta: Option<Spanned<f64>>,
     pub source: Option<SourceName>,
     /// Cluster size of `source = "n_cluster"`.
     pub n: Option<Spanned<u64>>,

@@ -1,7 +1,7 @@
 //! Validation of `[figure]` scalars, `[model]` and `[run]`: the panel-wide defaults every series
 //! starts from.
 
-use super::names::{InitialName, ModelKind};
+use super::names::{BoundaryName, InitialName, ModelKind};
 use super::raw::{RawConfig, RawRun};
 use super::span::{ConfigError, Source};
 use super::{RunConfig, MAX_CONFIG_LENGTH};
@@ -16,6 +16,10 @@ pub(super) struct Defaults {
     /// `model.p0`, the braking probability at rest of the slow-to-start model.
     pub p0: Option<f64>,
     pub initial: InitialName,
+    /// `model.boundary`, and an open road's `model.alpha`, `model.beta`.
+    pub boundary: BoundaryName,
+    pub alpha: Option<f64>,
+    pub beta: Option<f64>,
     pub length: u64,
     pub warmup: u64,
     pub steps: u64,
@@ -87,6 +91,26 @@ pub(super) fn check_p0(src: &Source, v: &Spanned<f64>, field: &str) -> Result<f6
     }
 }
 
+/// An open road's entry (`alpha`) or exit (`beta`) probability.
+pub(super) fn check_probability(
+    src: &Source,
+    v: &Spanned<f64>,
+    field: &str,
+) -> Result<f64, ConfigError> {
+    let x = *v.get_ref();
+    let key = field.rsplit('.').next().unwrap_or(field);
+    let what = if key == "alpha" { "entry" } else { "exit" };
+    if (0.0..=1.0).contains(&x) {
+        Ok(x)
+    } else {
+        Err(src.at(
+            v,
+            field,
+            format!("{key} (the {what} probability of the open road) must be in [0, 1], got {x}"),
+        ))
+    }
+}
+
 /// Why `p0` is refused outside the slow-to-start model.
 pub(super) const P0_ONLY_VDR: &str = "p0 is the braking probability at rest of the slow-to-start \
      model: set kind = \"vdr\" (p0 = p is NaSch) or remove the key";
@@ -136,6 +160,20 @@ pub(super) fn model_and_run(
     if let Some(v) = p0.filter(|_| kind != ModelKind::Vdr) {
         return Err(src.at(v, "model.p0", P0_ONLY_VDR));
     }
+    let boundary = model
+        .and_then(|m| m.boundary.as_ref())
+        .map_or(BoundaryName::Ring, |b| *b.get_ref());
+    let entry_exit = |v: Option<&Spanned<f64>>, key: &str| match v {
+        Some(v) if boundary == BoundaryName::Ring => Err(src.at(
+            v,
+            format!("model.{key}"),
+            format!("{key} is an open road's; set model.boundary = \"open\" or remove the key"),
+        )),
+        Some(v) => check_probability(src, v, &format!("model.{key}")).map(Some),
+        None => Ok(None),
+    };
+    let alpha = entry_exit(model.and_then(|m| m.alpha.as_ref()), "alpha")?;
+    let beta = entry_exit(model.and_then(|m| m.beta.as_ref()), "beta")?;
     let defaults = Defaults {
         kind,
         vmax: vmax.map(|v| check_vmax(src, v, "model.vmax")).transpose()?,
@@ -146,6 +184,9 @@ pub(super) fn model_and_run(
             .as_ref()
             .and_then(|r| r.initial.as_ref())
             .map_or(InitialName::Random, |v| *v.get_ref()),
+        boundary,
+        alpha,
+        beta,
         length: run.length,
         warmup: run.warmup,
         steps: run.steps,

@@ -1,10 +1,12 @@
 //! Validation of `[[series]]`: each becomes a [`Series`] whose source is either a Monte Carlo
 //! run of a fully specified model or a theory curve checked to be defined at its parameters.
 
-use super::curve::{McRun, ModelSpec, TheoryCurve};
-use super::names::{Marker, ModelKind, SourceName};
+use super::curve::{McRun, ModelSpec, OpenRoad, TheoryCurve};
+use super::names::{BoundaryName, InitialName, Marker, ModelKind, SourceName};
 use super::raw::{RawConfig, RawSeries};
-use super::run::{check_length, check_p, check_p0, check_vmax, Defaults, P0_ONLY_VDR};
+use super::run::{
+    check_length, check_p, check_p0, check_probability, check_vmax, Defaults, P0_ONLY_VDR,
+};
 use super::span::{ConfigError, Source};
 use super::{Series, SeriesSource};
 use toml::Spanned;
@@ -130,6 +132,8 @@ struct Resolved {
     c: f64,
     vmax: u32,
     p: Option<f64>,
+    /// An open road's `(alpha, beta)`; `None` on a ring.
+    open: Option<(f64, f64)>,
 }
 
 impl Ctx<'_> {
@@ -141,19 +145,45 @@ impl Ctx<'_> {
         let r = self.s.get_ref();
         let source = r.source.unwrap_or(SourceName::Mc);
         let kind = r.kind.unwrap_or(self.defaults.kind);
-        let c = *r.density.get_ref();
-        let (density_ok, allowed) = if source == SourceName::Mc {
-            (c > 0.0 && c <= 1.0, "0 < c <= 1")
-        } else {
-            (c > 0.0 && c < 1.0, "0 < c < 1 for a theory curve")
+        let open = self.entry_exit(kind)?;
+        let c = match (open, &r.density) {
+            (None, Some(d)) => {
+                let c = *d.get_ref();
+                let (density_ok, allowed) = if source == SourceName::Mc {
+                    (c > 0.0 && c <= 1.0, "0 < c <= 1")
+                } else {
+                    (c > 0.0 && c < 1.0, "0 < c < 1 for a theory curve")
+                };
+                if !density_ok {
+                    return Err(self.src.at(
+                        d,
+                        self.field("density"),
+                        format!("density must be in {allowed}, got {c}"),
+                    ));
+                }
+                c
+            }
+            (None, None) => {
+                return Err(self.src.at(
+                    self.s,
+                    self.field("density"),
+                    "missing field `density`: a ring's series needs its density c \
+                     (0 < c <= 1); an open road (boundary = \"open\") has alpha and beta \
+                     instead",
+                ))
+            }
+            (Some(_), Some(d)) => {
+                return Err(self.src.at(
+                    d,
+                    self.field("density"),
+                    "an open road has no density to set: vehicles enter with alpha and leave \
+                     with beta, and the bulk density is measured (exact_open gives it for \
+                     vmax = 1); remove the key",
+                ))
+            }
+            // Filled in below from the exact bulk density, where it is known (0: unknown).
+            (Some(_), None) => 0.0,
         };
-        if !density_ok {
-            return Err(self.src.at(
-                &r.density,
-                self.field("density"),
-                format!("density must be in {allowed}, got {c}"),
-            ));
-        }
         let steps = self.steps()?;
         if r.warmup
             .unwrap_or(self.defaults.warmup)
@@ -167,13 +197,100 @@ impl Ctx<'_> {
             ));
         }
         self.p0(kind)?;
+        let (vmax, p) = (self.vmax(source, kind)?, self.p(source, kind)?);
+        let c = match (open, kind, vmax, p) {
+            (Some((a, b)), ModelKind::Nasch, 1, Some(p)) => nasch_theory::open_road::bulk(a, b, p)
+                .map(|x| x.density)
+                .unwrap_or(0.0),
+            _ => c,
+        };
         Ok(Resolved {
             source,
             kind,
             c,
-            vmax: self.vmax(source, kind)?,
-            p: self.p(source, kind)?,
+            vmax,
+            p,
+            open,
         })
+    }
+
+    /// `boundary`, `alpha` and `beta`: `Some((alpha, beta))` on an open road, each from the
+    /// series or `[model]`; ring-only keys refused on an open road and open-road keys on a
+    /// ring.
+    fn entry_exit(&self, kind: ModelKind) -> Result<Option<(f64, f64)>, ConfigError> {
+        let r = self.s.get_ref();
+        let boundary = r
+            .boundary
+            .as_ref()
+            .map_or(self.defaults.boundary, |b| *b.get_ref());
+        if boundary == BoundaryName::Ring {
+            if let Some((v, key)) = [(&r.alpha, "alpha"), (&r.beta, "beta")]
+                .into_iter()
+                .find_map(|(v, k)| v.as_ref().map(|v| (v, k)))
+            {
+                return Err(self.src.at(
+                    v,
+                    self.field(key),
+                    format!(
+                        "{key} is an open road's; set boundary = \"open\" (in [model] or the \
+                         series) or remove the key"
+                    ),
+                ));
+            }
+            return Ok(None);
+        }
+        let at_boundary = |why: &str| {
+            let field = match &r.boundary {
+                Some(_) => self.field("boundary"),
+                None => "model.boundary".to_string(),
+            };
+            match &r.boundary {
+                Some(b) => self.src.at(b, field, why),
+                None => self.src.at(self.s, field, why),
+            }
+        };
+        if kind == ModelKind::Asep {
+            return Err(at_boundary(
+                "an open road runs NaSch or the slow-to-start model, not the ASEP",
+            ));
+        }
+        if let Some(v) = &r.initial {
+            return Err(self.src.at(
+                v,
+                self.field("initial"),
+                "an open road starts empty: initial is a ring's; remove the key",
+            ));
+        }
+        if self.defaults.initial != InitialName::Random {
+            return Err(self.src.at(
+                self.s,
+                "run.initial",
+                format!(
+                    "{} is an open road, which starts empty: run.initial is a ring's; remove \
+                     the key or give the rings their own initial",
+                    self.name
+                ),
+            ));
+        }
+        let value = |v: &Option<Spanned<f64>>, default: Option<f64>, key: &str| match v {
+            Some(v) => check_probability(self.src, v, &self.field(key)),
+            None => default.ok_or_else(|| {
+                let what = if key == "alpha" { "entry" } else { "exit" };
+                self.src.at(
+                    self.s,
+                    self.field(key),
+                    format!(
+                        "an open road needs {key}, its {what} probability: set model.{key} or \
+                         {}.{key} (0 to 1)",
+                        self.name
+                    ),
+                )
+            }),
+        };
+        Ok(Some((
+            value(&r.alpha, self.defaults.alpha, "alpha")?,
+            value(&r.beta, self.defaults.beta, "beta")?,
+        )))
     }
 
     /// Measured steps: `series.steps` (a rare-event series may need more) or `run.steps`.
@@ -290,6 +407,20 @@ impl Ctx<'_> {
         };
         let n = self.cluster_size(m.source)?;
         let observable = self.raw.figure.observable;
+        if let Some((alpha, beta)) = m.open {
+            if theory != super::TheoryName::ExactOpen {
+                return Err(self.src.at(
+                    self.s,
+                    self.field("source"),
+                    "an open road's theory is source = \"exact_open\" (NaSch, vmax = 1); for \
+                     the ring at the bulk density, add a ring series (boundary = \"ring\" with \
+                     its density)",
+                ));
+            }
+            return TheoryCurve::open(observable, (m.kind, m.vmax, m.p), alpha, beta)
+                .map(SeriesSource::Theory)
+                .map_err(|why| self.src.at(self.s, self.field("source"), why));
+        }
         TheoryCurve::new(theory, observable, (m.kind, m.vmax, m.p), m.c, length, n)
             .map(SeriesSource::Theory)
             .map_err(|why| self.src.at(self.s, self.field("source"), why))
@@ -326,10 +457,16 @@ impl Ctx<'_> {
             Some(v) => check_length(self.src, v, &self.field("length"))?,
             None => self.defaults.length,
         };
-        let n = (m.c * l as f64).round() as u64;
-        if n == 0 {
+        let n = if m.open.is_some() {
+            self.check_open_length(l)?;
+            0
+        } else {
+            (m.c * l as f64).round() as u64
+        };
+        if n == 0 && m.open.is_none() {
+            let d = r.density.as_ref().expect("a ring series has a density");
             return Err(self.src.at(
-                &r.density,
+                d,
                 self.field("density"),
                 format!(
                     "c = {} puts N = round(c·L) = 0 vehicles on a ring of L = {l} sites; \
@@ -345,6 +482,7 @@ impl Ctx<'_> {
             .x_max
             .as_ref()
             .filter(|x| *x.get_ref() > l - 1)
+            .filter(|_| self.raw.figure.observable != super::ObservableName::DensityProfile)
         {
             return Err(self.src.at(
                 x_max,
@@ -375,22 +513,86 @@ impl Ctx<'_> {
             }
             (ModelKind::Asep, _) => ModelSpec::Asep,
         };
+        let open = match m.open {
+            Some((alpha, beta)) => {
+                let (first_site, sites) = self.window(l)?;
+                Some(OpenRoad {
+                    alpha,
+                    beta,
+                    first_site,
+                    sites,
+                })
+            }
+            None => None,
+        };
+        // Time headways are counted on the ring, or on the bonds of an open road's window.
+        let detector_span = open.map_or(l, |o| o.sites);
         Ok(McRun {
             model,
             length: l,
             vehicles: n.min(l),
             warmup: r.warmup.unwrap_or(self.defaults.warmup),
             steps: self.steps()?,
-            detectors: self.detectors(l)?,
+            detectors: self.detectors(detector_span)?,
             initial: r
                 .initial
                 .as_ref()
                 .map_or(self.defaults.initial, |v| *v.get_ref()),
-            open: None,
+            open,
         })
     }
 
-    /// Time-headway detectors on a ring of `l` sites: `run.detectors`, or one on every bond.
+    /// An open road's length: 2 to [`nasch_core::open::MAX_OPEN_LENGTH`] sites.
+    fn check_open_length(&self, l: u64) -> Result<(), ConfigError> {
+        let max = nasch_core::open::MAX_OPEN_LENGTH;
+        if (2..=max).contains(&l) {
+            return Ok(());
+        }
+        let why = format!(
+            "{} is an open road of L = {l} sites; an open road has 2 to {max} sites (a counter \
+             per site for its density profile)",
+            self.name
+        );
+        Err(match &self.s.get_ref().length {
+            Some(v) => self.src.at(v, self.field("length"), why),
+            None => self.src.at(self.s, "run.length", why),
+        })
+    }
+
+    /// `[observe]`: the bulk window of an open road of `l` sites (default: its middle half),
+    /// checked to lie on the road.
+    fn window(&self, l: u64) -> Result<(u64, u64), ConfigError> {
+        let (first_default, sites_default) = nasch_core::open::OpenBoundary::middle_half(l);
+        let Some(w) = &self.raw.observe else {
+            return Ok((first_default, sites_default));
+        };
+        let w = w.get_ref();
+        let first = w
+            .first_site
+            .as_ref()
+            .map_or(first_default, |v| *v.get_ref());
+        let sites = w.sites.as_ref().map_or(sites_default, |v| *v.get_ref());
+        if first >= 1 && sites >= 1 && first.saturating_add(sites) <= l + 1 {
+            return Ok((first, sites));
+        }
+        let why = format!(
+            "the bulk window, sites {first} to {}, must lie on {}'s road of sites 1 to {l} \
+             (first_site >= 1, sites >= 1, first_site + sites - 1 <= L)",
+            first.saturating_add(sites).saturating_sub(1),
+            self.name
+        );
+        Err(match (&w.first_site, &w.sites) {
+            (Some(v), _) if first == 0 || w.sites.is_none() => {
+                self.src.at(v, "observe.first_site", why)
+            }
+            (_, Some(v)) => self.src.at(v, "observe.sites", why),
+            (Some(v), None) => self.src.at(v, "observe.first_site", why),
+            (None, None) => self.src.error(None, "observe", why),
+        })
+    }
+
+    /// Time-headway detectors on a ring of `l` sites (or an open road's window of `l` sites):
+    /// `run.detectors`, or one on every bond.
     fn detectors(&self, l: u64) -> Result<Option<u64>, ConfigError> {
         if self.raw.figure.observable != super::ObservableName::TimeHeadway {
             return Ok(None);

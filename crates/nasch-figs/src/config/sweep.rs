@@ -49,6 +49,11 @@ pub struct Grid {
     #[serde(skip_serializing_if = "InitialName::is_random")]
     pub initial: InitialName,
     pub density: Vec<f64>,
+    /// An open road's entry and exit axes (empty for a ring's table).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub alpha: Vec<f64>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub beta: Vec<f64>,
     /// The table's theory lines.
     pub theory: Vec<GridTheory>,
 }
@@ -87,6 +92,27 @@ pub(super) fn sweep_spec(
             "figure.observable",
             "a sweep counts the peaks of the gap distribution at each grid point: \
              observable must be \"gap\"",
+        ));
+    }
+    let open = grids.iter().filter(|g| !g.alpha.is_empty()).count();
+    let phase = f
+        .plot
+        .as_ref()
+        .is_some_and(|p| *p.get_ref() == SweepPlot::PhaseDiagram);
+    if open > 0 && (!phase || open < grids.len()) {
+        return Err(src.error(
+            f.plot.as_ref().map(|p| p.span().start),
+            "figure.plot",
+            "an open road's sweep (alpha and beta tables) is drawn as plot = \"phase_diagram\", \
+             and every table of it must sweep alpha and beta",
+        ));
+    }
+    if phase && open == 0 {
+        return Err(src.error(
+            f.plot.as_ref().map(|p| p.span().start),
+            "figure.plot",
+            "plot = \"phase_diagram\" draws an open road's current over alpha and beta: its \
+             tables sweep alpha and beta (and model.boundary = \"open\" is implied)",
         ));
     }
     let fit_half_width = match &f.fit_half_width {
@@ -134,7 +160,13 @@ pub(super) fn grid(
     for (i, t) in tables.iter().enumerate() {
         let name = format!("sweep[{i}]");
         let field = |k: &str| format!("{name}.{k}");
-        let density = axis(src, &t.density, &field("density"))?;
+        let (cells, density, (alpha, beta)) = cells(src, t, defaults, &field)?;
+        let table_span = t
+            .density
+            .as_ref()
+            .or(t.alpha.as_ref())
+            .or(t.beta.as_ref())
+            .map_or(0..0, |v| v.span());
         let p = match &t.p {
             Some(v) => axis(src, v, &field("p"))?.into_iter().map(Some).collect(),
             None => vec![None],
@@ -146,10 +178,10 @@ pub(super) fn grid(
                 .collect::<Result<Vec<_>, _>>()?,
             None => vec![None],
         };
-        let points = density.len() * p.len() * vmax.len();
+        let points = cells.len() * p.len() * vmax.len();
         if out.len() + points > MAX_GRID_POINTS {
-            return Err(src.at(
-                &t.density,
+            return Err(src.error(
+                Some(table_span.start),
                 name.clone(),
                 format!(
                     "the sweep has more than {MAX_GRID_POINTS} grid points ({} so far with this \
@@ -181,21 +213,21 @@ pub(super) fn grid(
                 .collect(),
             p: p.iter().filter_map(|v| v.or(defaults.p)).collect(),
             density: density.clone(),
+            alpha,
+            beta,
             theory: Vec::new(),
         });
         for &v in &vmax {
             for &q in &p {
-                for &c in &density {
-                    let label = point_label(
-                        kind,
-                        v.or(defaults.vmax.map(u64::from)),
-                        q.or(defaults.p),
-                        (p0, initial),
-                        c,
-                    ) + &ring_tag(t);
-                    let span = t.density.span();
-                    let series = point_series(t, &span, v, q, c, label);
-                    out.push((name.clone(), Spanned::new(span, series)));
+                for &cell in &cells {
+                    let (vmax, p) = (v.or(defaults.vmax.map(u64::from)), q.or(defaults.p));
+                    let label = match cell {
+                        Cell::Ring(c) => point_label(kind, vmax, p, (p0, initial), c),
+                        Cell::Open(a, b) => point_label(kind, vmax, p, (p0, initial), 0.0)
+                            .replace("c = 0", &format!("α = {a}, β = {b}")),
+                    } + &ring_tag(t);
+                    let series = point_series(t, &table_span, v, q, cell, label);
+                    out.push((name.clone(), Spanned::new(table_span.clone(), series)));
                 }
             }
         }
@@ -222,6 +254,74 @@ pub(super) fn grid(
     Ok((out, grids))
 }
 
+/// One point of a table's last axes: a ring's density, or an open road's entry and exit.
+#[derive(Clone, Copy, Debug)]
+enum Cell {
+    Ring(f64),
+    Open(f64, f64),
+}
+
+/// A table's cells: its densities (a ring), or `alpha × beta` (an open road: either axis
+/// given, the other from [model]), with the axes as resolved.
+#[allow(clippy::type_complexity)]
+fn cells(
+    src: &Source,
+    t: &RawSweep,
+    defaults: &Defaults,
+    field: &dyn Fn(&str) -> String,
+) -> Result<(Vec<Cell>, Vec<f64>, (Vec<f64>, Vec<f64>)), ConfigError> {
+    let open_axis = t.alpha.as_ref().or(t.beta.as_ref());
+    match (&t.density, open_axis) {
+        (Some(d), None) => {
+            let density = axis(src, d, &field("density"))?;
+            let cells = density.iter().map(|&c| Cell::Ring(c)).collect();
+            Ok((cells, density, (Vec::new(), Vec::new())))
+        }
+        (Some(d), Some(_)) => Err(src.at(
+            d,
+            field("density"),
+            "a table sweeps a ring's density or an open road's alpha and beta, not both: \
+             move one into another [[sweep]] table",
+        )),
+        (None, None) => Err(src.error(
+            None,
+            field("density"),
+            "missing field `density`: a sweep table needs density (a ring) or alpha and beta \
+             (an open road)",
+        )),
+        (None, Some(_)) => {
+            let one = |v: &Option<Spanned<toml::Value>>, default: Option<f64>, key: &str| match v {
+                Some(v) => {
+                    let xs = axis(src, v, &field(key))?;
+                    match xs.iter().find(|x| !(0.0..=1.0).contains(*x)) {
+                        Some(x) => {
+                            Err(src.at(v, field(key), format!("{key} must be in [0, 1], got {x}")))
+                        }
+                        None => Ok(xs),
+                    }
+                }
+                None => default.map(|x| vec![x]).ok_or_else(|| {
+                    src.error(
+                        None,
+                        field(key),
+                        format!(
+                            "an open road's table needs {key}: give the axis here or \
+                                 model.{key}"
+                        ),
+                    )
+                }),
+            };
+            let alpha = one(&t.alpha, defaults.alpha, "alpha")?;
+            let beta = one(&t.beta, defaults.beta, "beta")?;
+            let cells = alpha
+                .iter()
+                .flat_map(|&a| beta.iter().map(move |&b| Cell::Open(a, b)))
+                .collect();
+            Ok((cells, Vec::new(), (alpha, beta)))
+        }
+    }
+}
+
 /// A table's axes as written: `vmax` and `p` (`None`: from [model]) and the densities.
 type Axes = (Vec<Option<u64>>, Vec<Option<f64>>, Vec<f64>);
 
@@ -231,11 +331,26 @@ fn point_series(
     span: &std::ops::Range<usize>,
     v: Option<u64>,
     q: Option<f64>,
-    c: f64,
+    cell: Cell,
     label: String,
 ) -> RawSeries {
+    let at = |axis: &Option<Spanned<toml::Value>>, x: f64| {
+        Spanned::new(axis.as_ref().map_or(span.clone(), |a| a.span()), x)
+    };
+    let (density, boundary, alpha, beta) = match cell {
+        Cell::Ring(c) => (Some(at(&t.density, c)), None, None, None),
+        Cell::Open(a, b) => (
+            None,
+            Some(Spanned::new(span.clone(), super::names::BoundaryName::Open)),
+            Some(at(&t.alpha, a)),
+            Some(at(&t.beta, b)),
+        ),
+    };
     RawSeries {
-        density: Spanned::new(span.clone(), c),
+        density,
+        boundary,
+        alpha,
+        beta,
         source: None,
         n: None,
         label: Some(Spanned::new(span.clone(), label)),
@@ -270,6 +385,10 @@ fn theory_line(
              points are the Monte Carlo)",
         ),
         SourceName::MeanField => Some("the mean-field result (Eq. 2) has no flux to draw"),
+        SourceName::ExactOpen => Some(
+            "an open road's phase diagram draws the exact phase boundaries by itself (vmax = 1); \
+             check the current with flux_agrees_with = \"exact_open\"",
+        ),
         SourceName::TwoCluster | SourceName::ExactRing => Some(
             "every vmax = 1 curve already has the exact flux: the infinite ring's as a line, \
              each point's own ring in the CSV column exact_ring_flux",
@@ -277,6 +396,14 @@ fn theory_line(
     };
     if let Some(why) = why {
         return Err(src.at(&line.source, field("source"), why));
+    }
+    if table_density.is_empty() {
+        return Err(src.at(
+            &line.source,
+            field("source"),
+            "theory lines are drawn over a ring's densities; an open road's table has none \
+             (its phase diagram draws the exact boundaries for vmax = 1)",
+        ));
     }
     let density = match &line.density {
         Some(d) => axis(src, d, &field("density"))?,
@@ -311,7 +438,7 @@ fn theory_line(
                     length: None,
                     warmup: None,
                     steps: None,
-                    ..point_series(t, &span, v, q, c, format!("{label}, {at}"))
+                    ..point_series(t, &span, v, q, Cell::Ring(c), format!("{label}, {at}"))
                 };
                 out.push(Spanned::new(span.clone(), series));
             }

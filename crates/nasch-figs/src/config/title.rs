@@ -212,11 +212,15 @@ pub(super) fn default_label(
         tags.push(format!("L = {}", l.get_ref()));
     }
     tags.extend(source_tag);
-    let c = r.density.get_ref();
+    let head = match (&r.density, source.open()) {
+        (_, Some((alpha, beta))) => format!("α = {alpha}, β = {beta}"),
+        (Some(c), None) => format!("c = {}", c.get_ref()),
+        (None, None) => "c = ?".to_string(),
+    };
     if tags.is_empty() {
-        format!("c = {c}")
+        head
     } else {
-        format!("c = {c} ({})", tags.join(", "))
+        format!("{head} ({})", tags.join(", "))
     }
 }
 

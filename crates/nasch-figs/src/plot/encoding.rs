@@ -136,6 +136,11 @@ impl Encoding {
                 .position(|s| (s.density_requested.to_bits(), None) == density_keys[k])
                 .unwrap_or(0);
             let at = entry.2.unwrap_or(i);
+            if all[at].source.open().is_some() {
+                // An open road is named by its entry and exit, not by a density.
+                entry.0 = all[at].label.clone();
+                continue;
+            }
             let (_, v, q) = columns[at];
             let mut label = format!("c = {}", all[at].density_requested);
             if v.to_string() != vmax {

@@ -240,6 +240,7 @@ where
         ObservableName::JamDistance => ("distance k between successive jams (sites)", "P(k)"),
         ObservableName::Speed => ("speed v (sites moved in the last step)", "P(v)"),
         ObservableName::SpaceTime => ("site", "time step"),
+        ObservableName::DensityProfile => ("site x (1 = entry)", "occupation ρ(x)"),
         ObservableName::TimeHeadway => (
             "time headway t (steps between two vehicles crossing a detector)",
             "P(t)",
@@ -287,11 +288,17 @@ where
             (true, None) => BLACK,
             (true, Some(style)) => encoding::source_colour(style),
         };
-        let pts: Vec<(f64, f64)> = points(s)
+        let pts: Vec<(f64, f64)> = points(s, r.panel.first_x())
             .filter(|&(_, y)| y > floor && !(log && y <= 0.0))
             .collect();
         match style {
-            None => draw_mc(&mut chart, s, &pts, color, log.then_some(floor))?,
+            None => draw_mc(
+                &mut chart,
+                (s, r.panel.first_x()),
+                &pts,
+                color,
+                log.then_some(floor),
+            )?,
             Some(style) => draw_theory_line(&mut chart, &pts, color, style)?,
         }
     }
@@ -376,7 +383,7 @@ where
 /// of a log axis.
 fn draw_mc<'a, DB: DrawingBackend + 'a, Y>(
     chart: &mut Chart<'a, DB, Y>,
-    s: &SeriesResult,
+    (s, first_x): (&SeriesResult, u64),
     pts: &[(f64, f64)],
     color: RGBColor,
     log_floor: Option<f64>,
@@ -388,12 +395,12 @@ where
         .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(1)))
         .map_err(err("lines"))?;
     let floor = log_floor.unwrap_or(f64::NEG_INFINITY);
-    for (x, e) in s.points.iter().enumerate() {
+    for (x, e) in points(s, first_x).map(|p| p.0).zip(&s.points) {
         if e.stderr > 0.0 && e.mean > floor {
             let lo = (e.mean - e.stderr).max(log_floor.unwrap_or(0.0));
             chart
                 .draw_series(std::iter::once(PathElement::new(
-                    vec![(x as f64, lo), (x as f64, e.mean + e.stderr)],
+                    vec![(x, lo), (x, e.mean + e.stderr)],
                     color.stroke_width(1),
                 )))
                 .map_err(err("error bars"))?;
@@ -522,6 +529,10 @@ pub(crate) fn legend_position(p: LegendPosition) -> SeriesLabelPosition {
     }
 }
 
-fn points(s: &SeriesResult) -> impl Iterator<Item = (f64, f64)> + '_ {
-    s.points.iter().enumerate().map(|(x, e)| (x as f64, e.mean))
+/// A series' points at their x values (a density profile's start at site `first_x = 1`).
+fn points(s: &SeriesResult, first_x: u64) -> impl Iterator<Item = (f64, f64)> + '_ {
+    s.points
+        .iter()
+        .enumerate()
+        .map(move |(i, e)| ((i as u64 + first_x) as f64, e.mean))
 }

@@ -33,6 +33,7 @@ impl Figure for SweepFigure<'_> {
         let plot = self.r.panel.sweep.as_ref().map(|s| s.plot);
         match plot {
             Some(SweepPlot::Coexistence) => self.coexistence(root),
+            Some(SweepPlot::PhaseDiagram) => self.phase_diagram(root),
             _ => self.fundamental_diagram(root),
         }
     }
@@ -59,6 +60,113 @@ fn step(mut xs: Vec<f64>, default: f64) -> f64 {
 }
 
 impl SweepFigure<'_> {
+    /// An open road's current over `(α, β)`: one map per curve (model, `vmax`, `p`), each cell
+    /// coloured by its current relative to the map's largest (viridis) with the value written
+    /// in it, and for NaSch `vmax = 1` the exact phase boundaries: `α = β < α_c` (low / high
+    /// density, first order) and `α = α_c`, `β = α_c` above it (maximal current).
+    fn phase_diagram<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), Error> {
+        let (sw, r) = (self.sw, self.r);
+        let n = sw.curves.len().max(1);
+        let root = root
+            .titled(&r.panel.title, ("sans-serif", 22))
+            .map_err(err("title"))?;
+        for (curve, area) in sw.curves.iter().zip(root.split_evenly((1, n)).iter()) {
+            let cells: Vec<(f64, f64, f64)> = curve
+                .points
+                .iter()
+                .filter_map(|&i| {
+                    let pt = &sw.points[i];
+                    let (a, b) = r.series[pt.series].series.source.open()?;
+                    Some((a, b, pt.flux.mean))
+                })
+                .collect();
+            let da = step(cells.iter().map(|c| c.0).collect(), 0.1);
+            let db = step(cells.iter().map(|c| c.1).collect(), 0.1);
+            let top = cells.iter().map(|c| c.2).fold(0.0, f64::max).max(1e-12);
+            let lo = |xs: &mut dyn Iterator<Item = f64>| xs.fold(f64::INFINITY, f64::min);
+            let hi = |xs: &mut dyn Iterator<Item = f64>| xs.fold(f64::NEG_INFINITY, f64::max);
+            let (a0, a1) = (
+                lo(&mut cells.iter().map(|c| c.0)),
+                hi(&mut cells.iter().map(|c| c.0)),
+            );
+            let (b0, b1) = (
+                lo(&mut cells.iter().map(|c| c.1)),
+                hi(&mut cells.iter().map(|c| c.1)),
+            );
+            let mut caption = format!("vmax = {}", curve.vmax);
+            if let Some(p) = curve.p {
+                caption += &format!(", p = {p}");
+            }
+            if let Some(p0) = curve.p0 {
+                caption += &format!(", p0 = {p0}");
+            }
+            caption += &format!(" (largest J = {top:.4})");
+            let mut chart = ChartBuilder::on(area)
+                .caption(caption, ("sans-serif", 17))
+                .margin(12)
+                .x_label_area_size(44)
+                .y_label_area_size(56)
+                .build_cartesian_2d(
+                    (a0 - da / 2.0)..(a1 + da / 2.0),
+                    (b0 - db / 2.0)..(b1 + db / 2.0),
+                )
+                .map_err(err("axes"))?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_desc("entry probability α")
+                .y_desc("exit probability β")
+                .label_style(("sans-serif", 14))
+                .axis_desc_style(("sans-serif", 16))
+                .draw()
+                .map_err(err("mesh"))?;
+            for &(a, b, j) in &cells {
+                let h = (j / top).clamp(0.0, 1.0);
+                let color = viridis(h);
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(a - da / 2.0, b - db / 2.0), (a + da / 2.0, b + db / 2.0)],
+                        color.filled(),
+                    )))
+                    .map_err(err("cells"))?;
+                let ink = if h > 0.6 { BLACK } else { WHITE };
+                let font = ("sans-serif", 11).into_font().color(&ink);
+                let text = font.pos(plotters::style::text_anchor::Pos::new(
+                    plotters::style::text_anchor::HPos::Center,
+                    plotters::style::text_anchor::VPos::Center,
+                ));
+                chart
+                    .draw_series(std::iter::once(Text::new(format!("{j:.3}"), (a, b), text)))
+                    .map_err(err("cell values"))?;
+            }
+            if let (ModelKind::Nasch, 1, Some(p)) = (curve.kind, curve.vmax, curve.p) {
+                let ac = nasch_theory::open_road::alpha_c(p);
+                let (x1, y1) = (a1 + da / 2.0, b1 + db / 2.0);
+                let style = RED.stroke_width(3);
+                for path in [
+                    vec![(0.0, 0.0), (ac, ac)],
+                    vec![(ac, ac), (ac, y1)],
+                    vec![(ac, ac), (x1, ac)],
+                ] {
+                    chart
+                        .draw_series(std::iter::once(PathElement::new(path, style)))
+                        .map_err(err("phase boundaries"))?;
+                }
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        format!("exact phase boundaries (α_c = 1 − √p = {ac:.3})"),
+                        (a0 - da / 2.0 + 0.01, b1 + db / 2.0 - 0.02),
+                        ("sans-serif", 13).into_font().color(&RED),
+                    )))
+                    .map_err(err("phase boundary label"))?;
+            }
+        }
+        Ok(())
+    }
+
     fn chart<'a, DB: DrawingBackend>(
         &self,
         root: &'a DrawingArea<DB, plotters::coord::Shift>,
@@ -434,4 +542,25 @@ fn draw_flux_curve<'a, DB: DrawingBackend + 'a>(
             .map_err(err("maximum"))?;
     }
     Ok(())
+}
+
+/// Viridis (matplotlib's sequential map, readable in grey and by colour-blind readers) at
+/// `h ∈ [0, 1]`, linear between eight stops.
+fn viridis(h: f64) -> RGBColor {
+    const STOPS: [(u8, u8, u8); 8] = [
+        (68, 1, 84),
+        (70, 50, 127),
+        (54, 92, 141),
+        (39, 127, 143),
+        (31, 162, 136),
+        (74, 194, 110),
+        (160, 219, 57),
+        (254, 232, 37),
+    ];
+    let x = h.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
+    let k = (x.floor() as usize).min(STOPS.len() - 2);
+    let t = x - k as f64;
+    let mix = |a: u8, b: u8| (a as f64 + (b as f64 - a as f64) * t).round() as u8;
+    let (a, b) = (STOPS[k], STOPS[k + 1]);
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
