@@ -227,6 +227,84 @@ fn bad_cases() -> Vec<(&'static str, String, &'static str, &'static str)> {
             "space_time.sites",
             "larger than series[0]'s ring",
         ),
+        (
+            "entry probability out of range",
+            format!("{head}[[series]]\nboundary = \"open\"\nalpha = 1.5\nbeta = 0.5\n"),
+            "series[0].alpha",
+            "must be in [0, 1], got 1.5",
+        ),
+        (
+            "an open road's key on a ring",
+            g.replace("p = 0.5", "p = 0.5\nalpha = 0.3"),
+            "model.alpha",
+            "is an open road's",
+        ),
+        (
+            "a density on an open road",
+            format!(
+                "{head}[[series]]\nboundary = \"open\"\nalpha = 0.5\nbeta = 0.5\ndensity = 0.2\n"
+            ),
+            "series[0].density",
+            "has no density to set",
+        ),
+        (
+            "an initial state on an open road",
+            format!(
+                "{head}[[series]]\nboundary = \"open\"\nalpha = 0.5\nbeta = 0.5\ninitial = \"megajam\"\n"
+            ),
+            "series[0].initial",
+            "starts empty",
+        ),
+        (
+            "an open road without its exit probability",
+            format!("{head}[[series]]\nboundary = \"open\"\nalpha = 0.5\n"),
+            "series[0].beta",
+            "needs beta",
+        ),
+        (
+            "a bulk window off the road",
+            format!(
+                "{head}[observe]\nfirst_site = 400\nsites = 200\n[[series]]\nboundary = \"open\"\nalpha = 0.5\nbeta = 0.5\n"
+            ),
+            "observe.sites",
+            "must lie on series[0]'s road of sites 1 to 500",
+        ),
+        (
+            "a bulk window on a ring",
+            format!("{g}[observe]\nsites = 10\n"),
+            "observe",
+            "bulk window of an open road",
+        ),
+        (
+            "an open road of the ASEP",
+            format!(
+                "{}[[series]]\nalpha = 0.5\nbeta = 0.5\n",
+                head.replace("vmax = 1\np = 0.5", "kind = \"asep\"\nboundary = \"open\"")
+            ),
+            "model.boundary",
+            "not the ASEP",
+        ),
+        (
+            "exact_open beyond vmax = 1",
+            format!(
+                "{}[[series]]\nalpha = 0.5\nbeta = 0.5\n[[series]]\nalpha = 0.5\nbeta = 0.5\nsource = \"exact_open\"\n",
+                head.replace("vmax = 1", "vmax = 2\nboundary = \"open\"")
+                    .replace("\"gap\"", "\"density_profile\"")
+                    .replace("x_max = 15\n", "")
+            ),
+            "series[1].source",
+            "NaSch with vmax = 1",
+        ),
+        (
+            "a density profile of a ring",
+            format!(
+                "{}[[series]]\ndensity = 0.2\n",
+                head.replace("\"gap\"", "\"density_profile\"")
+                    .replace("x_max = 15\n", "")
+            ),
+            "figure.observable",
+            "a density profile is an open road's",
+        ),
     ]
 }
 

@@ -114,6 +114,66 @@ fn a_slow_to_start_sweep_of_both_branches_shards_and_merges_to_the_bytes_of_a_si
 }
 
 #[test]
+fn an_open_road_sweep_shards_and_merges_to_the_bytes_of_a_single_run() {
+    let dir = scratch("open-shards");
+    let text = r#"[figure]
+id = "small"
+observable = "gap"
+x_max = 10
+plot = "phase_diagram"
+
+[model]
+kind = "vdr"
+p = 0.25
+p0 = 0.5
+boundary = "open"
+
+[run]
+length = 60
+warmup = 100
+steps = 400
+sample_every = 5
+replicas = 3
+seed = 11
+
+[observe]
+first_site = 11
+sites = 40
+
+[[sweep]]
+vmax = [1, 3]
+alpha = [0.3, 0.9]
+beta = { from = 0.2, to = 0.8, step = 0.3 }
+"#;
+    let cfg = write(&dir, "small.toml", text);
+    figures_ok(&cfg, &dir.join("single"));
+    let single = pictures_and_data(&dir.join("single"));
+    let csv = String::from_utf8(single[0].clone()).unwrap();
+    assert!(
+        csv.lines()
+            .next()
+            .unwrap()
+            .ends_with(",p0,initial,alpha,beta,first_site,sites"),
+        "{csv}"
+    );
+    assert_eq!(
+        csv.lines().count(),
+        1 + 12,
+        "one row per grid point:\n{csv}"
+    );
+    assert!(csv.contains(",0.9,0.5,11,40"), "{csv}");
+    for n in [2, 5] {
+        let sdir = dir.join(format!("s{n}"));
+        let files = shards(&cfg, n, &sdir);
+        let refs: Vec<&Path> = files.iter().rev().map(|p| p.as_path()).collect();
+        let out = dir.join(format!("merged-{n}"));
+        let o = merge(&refs, &out);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(pictures_and_data(&out), single, "merged open sweep differs");
+    }
+}
+
+#[test]
 fn time_headways_shard_and_merge_to_the_bytes_of_a_single_run() {
     let dir = scratch("headway-shards");
     let text = GOOD

@@ -1,4 +1,4 @@
-//! Simulation engine for particle-hopping models of traffic on a ring.
+//! Simulation engine for particle-hopping models of traffic on a ring (and on an open road).
 //!
 //! `nasch-core` runs the two models of §2 of Chowdhury, Ghosh, Majumdar, Sinha & Stinchcombe
 //! (1997), and the slow-to-start variant that followed them, on a periodic lane of `L` sites
@@ -39,8 +39,10 @@
 //! assert!(result.flux() > 0.0);
 //! ```
 //!
-//! [`open`] is an open road (vehicles enter at one end and leave at the other), NaSch
-//! `vmax = 1` with the rules of its exact solution, on a plain site-oriented engine so far.
+//! [`open`] is an open road (vehicles enter at one end and leave at the other,
+//! [`RunParams::boundary`] = [`Boundary::Open`]), NaSch with any `vmax` or the slow-to-start
+//! model, with the rules of the exact solution at `vmax = 1`; its histograms are measured in a
+//! bulk window, with the density profile and the current beside them ([`RunResult::open`]).
 //!
 //! [`multispin`] is a second engine for NaSch `vmax = 1` only, 64 sites per word with its own
 //! random draws (checked against the exact finite ring statistically, not in lockstep).

@@ -107,6 +107,17 @@ pub const VDR_CASES: [(u32, f64, f64, f64, Initial); 4] = [
     (5, 0.3, 0.6, 0.1, Initial::Random),
 ];
 
+/// Open-road cases `(vmax, p, alpha, beta)`: the exact solution's maximal-current phase at
+/// `vmax = 1`, and `vmax = 5` fed as fast as the entry can. A road of [`OPEN_LENGTH`] sites,
+/// warmed up for `2 L` steps from empty, then the bench's steps.
+pub const OPEN_CASES: [(u32, f64, f64, f64); 2] = [(1, 0.25, 0.8, 0.8), (5, 0.5, 1.0, 1.0)];
+
+/// The open roads' length: long enough for a bulk, short enough to fill in the warm-up.
+pub const OPEN_LENGTH: u64 = 10_000;
+
+/// The row name of the ring beside an open road: same model, at the road's window density.
+pub const RING_BESIDE: &str = "ring at the open road's bulk density";
+
 /// The row name of NaSch beside a slow-to-start case: same `(vmax, p, c)`, start and stream.
 pub const NASCH_BESIDE: &str = "NaSch at the same p";
 
@@ -276,6 +287,79 @@ pub fn run_bench(
         });
     }
     rows.extend(vdr_rows(length, steps, threads, best, progress)?);
+    rows.extend(open_rows(steps, threads, best, progress)?);
+    Ok(rows)
+}
+
+/// [`OPEN_CASES`]: the open road on one thread and on all, and a ring of the same length at
+/// the road's measured bulk density on one thread, in rounds. An open road's car-updates are
+/// the engine's own count (its vehicles come and go).
+fn open_rows(
+    steps: u64,
+    threads: usize,
+    best: Isa,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<BenchRow>, Error> {
+    let mut rows = Vec::new();
+    let length = OPEN_LENGTH;
+    for (vmax, p, alpha, beta) in OPEN_CASES {
+        let case =
+            format!("open road vmax = {vmax}, p = {p}, α = {alpha}, β = {beta}, L = {length}");
+        let (first_site, sites) = nasch_core::open::OpenBoundary::middle_half(length);
+        let road = |stream| RunParams {
+            vehicles: 0,
+            warmup: 2 * length,
+            boundary: nasch_core::Boundary::Open(nasch_core::open::OpenBoundary {
+                alpha,
+                beta,
+                first_site,
+                sites,
+            }),
+            ..params(vmax, p, 0.5, length, steps, stream)
+        };
+        let one = road(0);
+        let units: Vec<RunParams> = (0..threads as u64).map(road).collect();
+        // One untimed run for the engine's count of car-updates and the bulk density.
+        let r = run(&one).map_err(bad)?;
+        let counted = |r: &nasch_core::RunResult| r.open.as_ref().map_or(0, |o| o.car_updates);
+        let updates = counted(&r);
+        let density = r.open.as_ref().map_or(0.5, |o| {
+            o.window_vehicles as f64 / (sites as f64 * r.samples as f64)
+        });
+        let ring = RunParams {
+            warmup: 2 * length,
+            ..params(vmax, p, density, length, steps, 0)
+        };
+        let contenders: Vec<Contender> = vec![
+            (
+                format!("engine ({})", best.name()),
+                1,
+                updates,
+                Box::new(|| run(&one).map(|_| ()).map_err(bad)),
+            ),
+            (
+                format!("engine ({})", best.name()),
+                threads,
+                units
+                    .iter()
+                    .map(|u| run(u).map(|r| counted(&r)).unwrap_or(0))
+                    .sum(),
+                Box::new(|| {
+                    units
+                        .par_iter()
+                        .try_for_each(|u| run(u).map(|_| ()))
+                        .map_err(bad)
+                }),
+            ),
+            (
+                format!("{RING_BESIDE} c = {density:.3} ({})", best.name()),
+                1,
+                ring.car_updates(),
+                Box::new(|| run(&ring).map(|_| ()).map_err(bad)),
+            ),
+        ];
+        rows.extend(in_rounds(&case, contenders, progress)?);
+    }
     Ok(rows)
 }
 

@@ -285,6 +285,9 @@ fn series_json(i: usize, s: &crate::runner::SeriesResult) -> Value {
         v["flux"] = estimate(&m.flux);
         v["jammed_fraction"] = estimate(&m.jammed_fraction);
         v["mean_speed"] = estimate(&m.mean_speed);
+        if let Some(w) = &m.window_density {
+            v["window_density"] = estimate(w);
+        }
         v["flux_drift_second_minus_first_half"] = estimate(&m.flux_drift);
         v["effective_p"] = json!(m.effective_p);
         v["max_rel_stderr_where_p_ge_1e-3"] =

@@ -354,4 +354,21 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn a_finite_road_is_within_one_over_l_of_the_infinite_roads_current() {
+        // The open-road claims allow J ± 1/L for a road of L sites. Measured (L = 4 … 12,
+        // example open_finite_size): L·(J_L − J) → +0.28 … +0.31 in the maximal-current phase,
+        // −0.08 … −0.11 on the coexistence line (slowly growing), exponentially small deep in
+        // the low- and high-density phases.
+        for p in [0.25, 0.5] {
+            for (alpha, beta) in [(0.2, 0.8), (0.8, 0.3), (0.8, 0.8), (0.3, 0.3), (1.0, 1.0)] {
+                let j = bulk(alpha, beta, p).unwrap().current;
+                for l in [4, 7, 10] {
+                    let d = l as f64 * (OpenChain::new(l, alpha, beta, p).unwrap().current() - j);
+                    assert!(d.abs() < 0.5, "p {p}, ({alpha}, {beta}), L {l}: L·ΔJ = {d}");
+                }
+            }
+        }
+    }
 }
