@@ -100,10 +100,11 @@ pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
     };
     let brake = BrakeMasks::new(p);
     let mut masks = Vec::new();
-    let r = drive(params, &mut |_| {}, sample, |ring, rng| {
+    let r = drive(params, &mut |_| true, sample, |ring, rng| {
         nasch_step(ring, vmax as u8, &brake, rng, &mut masks);
         None
     });
+    let r = r.expect("a run that is never stopped ends");
     Ok(RunResult {
         effective_p: brake.effective_p(),
         ..r

@@ -73,7 +73,8 @@ pub use params::{ParamError, RunParams, MAX_DETECTORS, MAX_LENGTH, MAX_VMAX};
 pub use ring::Ring;
 pub use rng::{unit_rng, BrakeMasks, SlowStart, P_RESOLUTION_BITS};
 pub use run::{
-    run, run_on, run_with_progress, space_time, RunResult, SpaceTime, MAX_SPACE_TIME_CELLS,
+    run, run_on, run_until, run_with_progress, space_time, RunResult, SpaceTime,
+    MAX_SPACE_TIME_CELLS,
 };
 pub use simd::Isa;
 pub use stats::{histogram_estimates, Estimate};

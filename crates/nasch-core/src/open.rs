@@ -338,13 +338,13 @@ impl OpenDetectors {
 }
 
 /// Runs an open road from empty: `warmup` steps, then `steps` measured ones, sampled after
-/// every `sample_every`-th; `progress` as for a ring, in steps.
+/// every `sample_every`-th; `progress` as for a ring, in steps (`None` if it stopped the run).
 pub(crate) fn run(
     params: &RunParams,
     b: &OpenBoundary,
     slow: SlowStart,
-    progress: &mut dyn FnMut(u64),
-) -> RunResult {
+    progress: &mut dyn FnMut(u64) -> bool,
+) -> Option<RunResult> {
     let mut rng = unit_rng(params.seed, params.stream);
     let (exit, entry) = (BrakeMasks::new(b.beta), BrakeMasks::new(b.alpha));
     let mut road = OpenRoad::new(params.length, params.model.vmax());
@@ -376,7 +376,9 @@ pub(crate) fn run(
         }
         unreported += 1;
         if unreported == report_every {
-            progress(unreported);
+            if !progress(unreported) {
+                return None;
+            }
             unreported = 0;
         }
     }
@@ -384,7 +386,7 @@ pub(crate) fn run(
         progress(unreported);
     }
     sampler.measure.car_updates = car_updates;
-    RunResult {
+    Some(RunResult {
         length: params.length,
         vehicles: 0,
         samples: sampler.samples,
@@ -397,5 +399,5 @@ pub(crate) fn run(
         displacement_first_half: sampler.displacement_first_half,
         effective_p: slow.effective_p(),
         open: Some(Box::new(sampler.measure)),
-    }
+    })
 }

@@ -210,6 +210,15 @@ impl RunParams {
         self.validate_common()
     }
 
+    /// Vehicle updates per step, for progress: `N` on a ring; on an open road, whose vehicles
+    /// come and go, half its sites (the count it reports is exact, this is a guess).
+    pub fn work_per_step(&self) -> u64 {
+        match self.boundary {
+            Boundary::Ring => self.vehicles,
+            Boundary::Open(_) => (self.length / 2).max(1),
+        }
+    }
+
     /// Vehicle updates this run performs (warm-up included).
     pub fn car_updates(&self) -> u128 {
         (self.warmup as u128 + self.steps as u128) * self.vehicles as u128

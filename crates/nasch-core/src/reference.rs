@@ -159,7 +159,7 @@ pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
     let mut state: Option<ReferenceRing> = None;
     let r = drive(
         params,
-        &mut |_| {},
+        &mut |_| true,
         fast_sampler(crate::Isa::Portable),
         |ring, rng| {
             let s = state.get_or_insert_with(|| ReferenceRing::from_ring(ring));
@@ -168,6 +168,7 @@ pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
             None
         },
     );
+    let r = r.expect("a run that is never stopped ends");
     Ok(RunResult {
         effective_p: slow.effective_p(),
         ..r

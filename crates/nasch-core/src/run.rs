@@ -99,6 +99,17 @@ pub fn run_with_progress(
     run_on(params, Isa::detect(), progress)
 }
 
+/// [`run_with_progress`] that can be stopped: `keep_going` is told the steps done, as
+/// `progress` is, and the run stops there when it returns `false` (`Ok(None)`; a few
+/// milliseconds of work after the request at most). A run that is not stopped gives the
+/// same result as [`run`].
+pub fn run_until(
+    params: &RunParams,
+    keep_going: &mut dyn FnMut(u64) -> bool,
+) -> Result<Option<RunResult>, ParamError> {
+    run_on_until(params, Isa::detect(), keep_going)
+}
+
 /// [`run_with_progress`] on the NaSch kernel for `isa` (the portable one if the CPU lacks it):
 /// the same result whatever `isa` is; the benchmark times each.
 pub fn run_on(
@@ -106,6 +117,19 @@ pub fn run_on(
     isa: Isa,
     progress: &mut dyn FnMut(u64),
 ) -> Result<RunResult, ParamError> {
+    let r = run_on_until(params, isa, &mut |n| {
+        progress(n);
+        true
+    })?;
+    Ok(r.expect("a run that is never stopped ends"))
+}
+
+/// [`run_on`] that stops when `keep_going` returns `false` ([`run_until`]).
+fn run_on_until(
+    params: &RunParams,
+    isa: Isa,
+    progress: &mut dyn FnMut(u64) -> bool,
+) -> Result<Option<RunResult>, ParamError> {
     params.validate()?;
     if let Boundary::Open(b) = &params.boundary {
         let (Model::Nasch { p, .. } | Model::Vdr { p, p0: _, .. }) = params.model else {
@@ -138,14 +162,19 @@ pub fn run_on(
     }
 }
 
+/// A run's result with the braking probability it simulated (`None`: the run was stopped).
+fn finished(r: Option<RunResult>, effective_p: f64) -> Option<RunResult> {
+    r.map(|r| RunResult { effective_p, ..r })
+}
+
 /// A NaSch or slow-to-start run: `slow` is the brake draw (NaSch's when `p0 = p`).
 fn run_nasch(
     params: &RunParams,
     isa: Isa,
     vmax: u32,
     slow: SlowStart,
-    progress: &mut dyn FnMut(u64),
-) -> RunResult {
+    progress: &mut dyn FnMut(u64) -> bool,
+) -> Option<RunResult> {
     let vmax = vmax as u8;
     let mut ahead = crate::dynamics::Ahead::default();
     let (total, mut t) = (params.warmup + params.steps, 0);
@@ -154,10 +183,7 @@ fn run_nasch(
         crate::dynamics::nasch_step_ahead(ring, isa, vmax, &slow, rng, &mut ahead, t < total);
         None
     });
-    RunResult {
-        effective_p: slow.effective_p(),
-        ..r
-    }
+    finished(r, slow.effective_p())
 }
 
 /// The ring a unit starts from ([`RunParams::initial`]); only the random start draws words.
@@ -181,10 +207,10 @@ pub(crate) fn fast_sampler(isa: Isa) -> impl FnMut(&mut Accumulator, &Ring, Opti
 /// by one time step and returns the displacement if it is not the sum of the speeds.
 pub(crate) fn drive(
     params: &RunParams,
-    progress: &mut dyn FnMut(u64),
+    progress: &mut dyn FnMut(u64) -> bool,
     mut sample: impl FnMut(&mut Accumulator, &Ring, Option<u64>),
     mut step: impl FnMut(&mut Ring, &mut ChaCha8Rng) -> Option<u64>,
-) -> RunResult {
+) -> Option<RunResult> {
     let mut rng = unit_rng(params.seed, params.stream);
     let mut ring = initial_ring(params, &mut rng);
     let mut acc = Accumulator::new(params.steps / params.sample_every / 2);
@@ -206,14 +232,16 @@ pub(crate) fn drive(
         }
         unreported += 1;
         if unreported == report_every {
-            progress(unreported);
+            if !progress(unreported) {
+                return None;
+            }
             unreported = 0;
         }
     }
     if unreported > 0 {
         progress(unreported);
     }
-    RunResult {
+    Some(RunResult {
         length: params.length,
         vehicles: params.vehicles,
         samples: acc.samples,
@@ -226,7 +254,7 @@ pub(crate) fn drive(
         displacement_first_half: acc.displacement_first_half,
         effective_p: 0.0,
         open: None,
-    }
+    })
 }
 
 /// Most cells a space–time window may have (one byte each).

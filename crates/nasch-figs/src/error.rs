@@ -21,6 +21,8 @@ pub enum Error {
     Io { path: PathBuf, message: String },
     /// Something went wrong for one panel.
     Panel { id: String, error: Box<Error> },
+    /// The caller stopped the run (a Python caller's Ctrl-C); nothing was written.
+    Interrupted,
 }
 
 impl Error {
@@ -28,7 +30,7 @@ impl Error {
     pub fn exit_code(&self) -> u8 {
         match self {
             Error::Usage(_) | Error::Config(_) | Error::Input(_) => 2,
-            Error::Run(_) | Error::Plot(_) | Error::Io { .. } => 1,
+            Error::Run(_) | Error::Plot(_) | Error::Io { .. } | Error::Interrupted => 1,
             Error::Panel { error, .. } => error.exit_code(),
         }
     }
@@ -57,6 +59,7 @@ impl fmt::Display for Error {
             Error::Plot(m) => write!(f, "plotting failed: {m}"),
             Error::Io { path, message } => write!(f, "{}: {message}", path.display()),
             Error::Panel { id, error } => write!(f, "{id}: {error}"),
+            Error::Interrupted => write!(f, "interrupted; nothing was written"),
         }
     }
 }

@@ -97,15 +97,8 @@ pub fn prepare_dir(dir: &Path) -> Result<(), Error> {
 /// Renders and writes one panel's four files; nothing is renamed into place unless all four
 /// were produced.
 pub fn write_panel(r: &PanelResult, dir: &Path) -> Result<Vec<PathBuf>, Error> {
-    let commit = git_commit();
     let (png, svg) = crate::plot::render_panel(r)?;
-    let (csv, json) = match crate::sweep::analyse(r) {
-        Some(sw) => (sweep_csv(r, &sw), sweep_json(r, &sw, commit.as_deref())),
-        None if r.panel.space_time.is_some() => {
-            (space_time_csv(r), space_time_json(r, commit.as_deref()))
-        }
-        None => (csv(r), json(r, commit.as_deref())),
-    };
+    let (csv, json) = data(r, git_commit().as_deref());
     let files = [
         ("csv", csv.into_bytes()),
         ("json", json.into_bytes()),
@@ -119,6 +112,16 @@ pub fn write_panel(r: &PanelResult, dir: &Path) -> Result<Vec<PathBuf>, Error> {
         written.push(path);
     }
     Ok(written)
+}
+
+/// A panel's CSV and JSON texts, whatever its kind (distributions, sweep, space-time): what
+/// [`write_panel`] writes and what the Python package hands back.
+pub fn data(r: &PanelResult, commit: Option<&str>) -> (String, String) {
+    match crate::sweep::analyse(r) {
+        Some(sw) => (sweep_csv(r, &sw), sweep_json(r, &sw, commit)),
+        None if r.panel.space_time.is_some() => (space_time_csv(r), space_time_json(r, commit)),
+        None => (csv(r), json(r, commit)),
+    }
 }
 
 fn csv_field(s: &str) -> String {

@@ -14,7 +14,7 @@ use nasch_theory::Theory;
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::io::IsTerminal;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
 
@@ -196,7 +196,7 @@ pub fn work(panel: &Panel, units: &[Unit]) -> u128 {
     units
         .iter()
         .filter_map(|&u| params_of(panel, u))
-        .map(|p| p.car_updates())
+        .map(|p| (p.warmup + p.steps) as u128 * p.work_per_step() as u128)
         .sum()
 }
 
@@ -286,15 +286,30 @@ pub fn run_units(
     units: &[Unit],
     progress: &Progress,
 ) -> Result<Vec<RunResult>, Error> {
+    run_units_until(panel, units, progress, &AtomicBool::new(false))
+}
+
+/// [`run_units`] that stops, within milliseconds, once `stop` is set (by another thread: a
+/// Python caller's Ctrl-C): then [`Error::Interrupted`], and no result.
+pub fn run_units_until(
+    panel: &Panel,
+    units: &[Unit],
+    progress: &Progress,
+    stop: &AtomicBool,
+) -> Result<Vec<RunResult>, Error> {
     let results = units
         .par_iter()
         .map(|&u| {
             let s = &panel.series[u.series];
             let params = params_of(panel, u)
                 .ok_or_else(|| Error::Run(format!("series \"{}\" is not Monte Carlo", s.label)))?;
-            let n = params.vehicles;
-            nasch_core::run_with_progress(&params, &mut |steps| progress.inc(steps * n))
-                .map_err(|e| Error::Run(format!("series \"{}\": {e}", s.label)))
+            let n = params.work_per_step();
+            let r = nasch_core::run_until(&params, &mut |steps| {
+                progress.inc(steps * n);
+                !stop.load(Ordering::Relaxed)
+            })
+            .map_err(|e| Error::Run(format!("series \"{}\": {e}", s.label)))?;
+            r.ok_or(Error::Interrupted)
         })
         .collect();
     progress.finish();
@@ -312,6 +327,16 @@ pub fn run_panel_with(
     progress: bool,
     solves: &Arc<Solves>,
 ) -> Result<PanelResult, Error> {
+    run_panel_until(panel, progress, solves, &AtomicBool::new(false))
+}
+
+/// [`run_panel_with`] that stops once `stop` is set ([`run_units_until`]).
+pub fn run_panel_until(
+    panel: &Panel,
+    progress: bool,
+    solves: &Arc<Solves>,
+    stop: &AtomicBool,
+) -> Result<PanelResult, Error> {
     let start = Instant::now();
     if panel.space_time.is_some() {
         let mut r = run_space_time(panel)?;
@@ -319,7 +344,7 @@ pub fn run_panel_with(
         return Ok(r);
     }
     let all = units(panel);
-    let results = run_units(panel, &all, &Progress::new(panel, &all, progress))?;
+    let results = run_units_until(panel, &all, &Progress::new(panel, &all, progress), stop)?;
     let mut r = assemble_with(panel, results, solves)?;
     r.wall_time_s = start.elapsed().as_secs_f64();
     Ok(r)

@@ -1,0 +1,79 @@
+"""Type stubs of the native module ``nasch._nasch`` (the Rust half; use ``nasch`` itself)."""
+
+from typing import Any, Dict, List, Optional, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+EMPTY: int
+
+def simulate(
+    model: str,
+    vmax: Optional[int],
+    p: Optional[float],
+    p0: Optional[float],
+    density: float,
+    length: Optional[int],
+    warmup: Optional[int],
+    steps: Optional[int],
+    sample_every: Optional[int],
+    replicas: Optional[int],
+    seed: Optional[int],
+    initial: Optional[str],
+    observables: List[str],
+    detectors: Optional[int],
+    x_max: Optional[int],
+    threads: Optional[int],
+    progress: bool,
+) -> Dict[str, Any]: ...
+def theory(
+    source: str,
+    observable: str,
+    vmax: Optional[int],
+    p: Optional[float],
+    density: Optional[float],
+    x_max: Optional[int],
+    n: Optional[int],
+    length: Optional[int],
+    alpha: Optional[float],
+    beta: Optional[float],
+) -> Dict[str, Any]: ...
+def space_time(
+    model: str,
+    vmax: Optional[int],
+    p: Optional[float],
+    p0: Optional[float],
+    density: float,
+    length: Optional[int],
+    warmup: Optional[int],
+    seed: Optional[int],
+    initial: Optional[str],
+    sites: int,
+    steps: int,
+    first_site: Optional[int],
+) -> npt.NDArray[np.uint8]: ...
+def sweep(
+    model: str,
+    vmax: Optional[List[int]],
+    p: Optional[List[float]],
+    p0: Optional[float],
+    density: List[float],
+    length: Optional[int],
+    warmup: Optional[int],
+    steps: Optional[int],
+    sample_every: Optional[int],
+    replicas: Optional[int],
+    seed: Optional[int],
+    initial: Optional[str],
+    x_max: int,
+    threads: Optional[int],
+    progress: bool,
+) -> Tuple[str, str]: ...
+def load_panel(path: str) -> str: ...
+def run_config(
+    path: str,
+    quick: bool,
+    seed: Optional[int],
+    threads: Optional[int],
+    progress: bool,
+) -> Dict[str, Any]: ...

@@ -1,0 +1,215 @@
+"""The Python package against the CLI (bit for bit), the Rust theory values, its error table,
+Ctrl-C, and the space-time array."""
+
+import csv
+import io
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+
+import nasch
+
+SMALL = dict(vmax=5, p=0.5, density=0.2, length=500, warmup=500, steps=2000, replicas=3, seed=11)
+
+
+def cli_rows(xtask, tmp_path, config_text):
+    cfg = tmp_path / "py.toml"
+    cfg.write_text(config_text)
+    out = tmp_path / "out"
+    r = xtask("figures", "--config", str(cfg), "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    return list(csv.DictReader(io.StringIO((out / "nasch-py.csv").read_text())))
+
+
+@pytest.mark.parametrize("observable", ["gap", "jam_distance", "speed", "time_headway"])
+def test_simulate_is_bit_identical_to_the_cli(xtask, tmp_path, observable):
+    r = nasch.simulate(**SMALL, observables=("gap", "jam_distance", "speed", "time_headway"))
+    d = getattr(r, observable)
+    rows = cli_rows(xtask, tmp_path, r.configs[observable])
+    assert len(rows) == len(d.x)
+    for row, x, p, e in zip(rows, d.x, d.p, d.stderr):
+        assert int(row["x"]) == x
+        # Rust writes the shortest repr that round-trips, so equality is exact.
+        assert float(row["probability"]) == p, (observable, x)
+        assert float(row["stderr"]) == e, (observable, x)
+
+
+def test_threads_and_observables_do_not_change_a_number():
+    a = nasch.simulate(**SMALL, observables=["gap"], threads=1)
+    b = nasch.simulate(**SMALL, threads=2)
+    assert np.array_equal(a.gap.p, b.gap.p) and np.array_equal(a.gap.per_replica, b.gap.per_replica)
+    assert a.flux == b.flux
+    assert a.density == 0.2 and a.vehicles == 100 and a.replicas == 3
+    assert a.gap.per_replica.shape == (3, len(a.gap.x))
+    np.testing.assert_allclose(a.gap.p.sum(), 1.0)
+    assert a.car_updates == (500 + 2000) * 100 * 3
+    assert "seed 11" in a.stream
+
+
+def test_theory_gives_the_rust_values():
+    # Eq. (12) for vmax = 1, and its flux and jammed fraction; the exact open road.
+    t = nasch.theory("two_cluster", "gap", vmax=1, p=0.5, density=0.2, x_max=10)
+    assert len(t.x) == 11 and np.asarray(t).shape == (11,)
+    c, p = 0.2, 0.5
+    # The exact vmax = 1 flux, and the mean gap (1 - c)/c of any ring state at density c.
+    assert t.flux == pytest.approx((1 - np.sqrt(1 - 4 * (1 - p) * c * (1 - c))) / 2, rel=1e-12)
+    assert t.jammed_fraction is not None
+    long = nasch.theory("two_cluster", "gap", vmax=1, p=0.5, density=0.2, x_max=400)
+    assert long.p.sum() == pytest.approx(1.0, abs=1e-12)
+    assert (long.x * long.p).sum() == pytest.approx((1 - c) / c, rel=1e-10)
+    ring = nasch.theory("exact_ring", "gap", vmax=1, p=0.5, density=0.2, x_max=10, length=100)
+    assert ring.density == 0.2 and abs(ring.p - t.p).max() < 0.01
+    o = nasch.theory("exact_open", "density_profile", vmax=1, p=0.25, alpha=0.2, beta=0.8, length=50)
+    assert len(o.p) == 50 and o.x[0] == 1
+    assert o.flux == pytest.approx(0.15492957746478875, abs=1e-15)
+    assert o.density == pytest.approx(0.16 / 0.71, abs=1e-15)
+
+
+def test_theory_matches_a_config_run(xtask, tmp_path):
+    t = nasch.theory("comf", "gap", vmax=2, p=0.5, density=0.15, x_max=12)
+    text = textwrap.dedent(
+        """
+        [figure]
+        id = "nasch-py"
+        observable = "gap"
+        x_max = 12
+        [model]
+        vmax = 2
+        p = 0.5
+        [[series]]
+        density = 0.15
+        source = "comf"
+        """
+    )
+    rows = cli_rows(xtask, tmp_path, text)
+    assert [float(r["probability"]) for r in rows] == list(t.p)
+
+
+def test_space_time_is_a_uint8_window_of_speeds():
+    a = nasch.space_time(vmax=5, p=0.5, density=0.2, length=300, warmup=100, sites=120, steps=80, seed=3)
+    assert a.shape == (80, 120) and a.dtype == np.uint8
+    occupied = a != nasch.EMPTY
+    assert set(np.unique(a[occupied])) <= set(range(6))
+    assert 0.1 < occupied.mean() < 0.3
+    assert a.flags["C_CONTIGUOUS"]
+    b = nasch.space_time(vmax=5, p=0.5, density=0.2, length=300, warmup=100, sites=120, steps=80, seed=3)
+    assert np.array_equal(a, b)
+
+
+def test_sweep_is_columnar_and_one_row_per_grid_point():
+    s = nasch.sweep(vmax=[1, 2], p=[0.25], density=[0.1, 0.3], length=200, warmup=200, steps=500, replicas=2)
+    assert len(s["flux"]) == 4
+    assert list(s["vmax"]) == [1, 1, 2, 2] and list(s["density"]) == [0.1, 0.3, 0.1, 0.3]
+    assert s["model"] == ["nasch"] * 4
+    assert np.all(s["flux"] > 0)
+    assert "[sweep]" in s["config"][0]
+
+
+def test_load_panel_and_run_config(tmp_path):
+    root = pathlib.Path(__file__).resolve().parents[3]
+    p = nasch.load_panel(root / "configs" / "fig4.toml")
+    assert p["id"] == "fig4" and len(p["series"]) > 0
+    cfg = tmp_path / "small.toml"
+    cfg.write_text(
+        textwrap.dedent(
+            """
+            [figure]
+            id = "small"
+            observable = "gap"
+            x_max = 8
+            [model]
+            vmax = 1
+            p = 0.5
+            [run]
+            length = 200
+            warmup = 200
+            steps = 1000
+            replicas = 2
+            [[series]]
+            density = 0.2
+            [[series]]
+            density = 0.2
+            source = "two_cluster"
+            """
+        )
+    )
+    d = nasch.run_config(cfg, quick=True)
+    assert [s["source"] for s in d.series] == ["mc", "two_cluster"]
+    assert len(d.columns["probability"]) == 2 * 9
+    assert d.metadata["config"]["id"] == "small" and len(d.metadata["series"]) == 2
+    assert not (tmp_path / "small.csv").exists()
+
+
+BAD = [
+    (dict(density=1.5), ValueError, "density: density must be in 0 < c <= 1, got 1.5"),
+    (dict(vmax=0), ValueError, "vmax: vmax must be between 1 and 255, got 0"),
+    (dict(p=2.0), ValueError, "p: p must be a number in [0, 1], got 2"),
+    (dict(length=-5), ValueError, "length: must be a whole number >= 0, got -5"),
+    (dict(replicas=1), ValueError, "replicas: at least 2 replicas are needed"),
+    (dict(model="bus"), ValueError, "model:"),
+    (dict(model="asep", vmax=3), ValueError, "vmax: the ASEP has no vmax"),
+    (dict(model="vdr"), ValueError, "p0: the slow-to-start model needs p0"),
+    (dict(observables=["headways"]), ValueError, "observables: unknown observable"),
+    (dict(observables=["gap"], detectors=10), ValueError, "detectors: only time headways"),
+    (dict(initial="jammed"), ValueError, "initial:"),
+    (dict(threads=0), ValueError, "threads: at least 1"),
+    (dict(steps=5, sample_every=10), ValueError, "steps: steps (5) must be at least sample_every"),
+    (dict(vmax="5"), TypeError, "vmax: expected a whole number, got str '5'"),
+    (dict(vmax=True), TypeError, "vmax: expected a whole number, got bool"),
+    (dict(density="dense"), TypeError, "density: expected a number, got str"),
+    (dict(observables=[3]), TypeError, "observables: expected a string"),
+    (dict(length=2**70), ValueError, "length"),
+]
+
+
+@pytest.mark.parametrize("kwargs, kind, words", BAD, ids=[str(b[0]) for b in BAD])
+def test_bad_arguments_raise_with_the_config_wording(kwargs, kind, words):
+    args = dict(SMALL, **kwargs)
+    with pytest.raises(kind) as e:
+        nasch.simulate(**args)
+    assert words in str(e.value), str(e.value)
+
+
+def test_bad_theory_and_panel_arguments():
+    with pytest.raises(ValueError, match="vmax = 1"):
+        nasch.theory("two_cluster", "gap", vmax=5, p=0.5, density=0.2, x_max=10)
+    with pytest.raises(ValueError, match="x_max"):
+        nasch.theory("comf", "gap", vmax=2, p=0.5, density=0.2)
+    with pytest.raises(ValueError, match="cannot read"):
+        nasch.load_panel("/nonexistent/config.toml")
+
+
+def test_ctrl_c_interrupts_a_long_run_within_a_second(tmp_path):
+    script = tmp_path / "long.py"
+    script.write_text(
+        textwrap.dedent(
+            """
+            import sys, time, nasch
+            print("start", flush=True)
+            t = time.time()
+            try:
+                nasch.simulate(vmax=5, p=0.5, density=0.2, length=10**6, steps=10**6,
+                               replicas=2, observables=["gap"])
+            except KeyboardInterrupt:
+                print("interrupted %.3f" % (time.time() - t), flush=True)
+                sys.exit(7)
+            """
+        )
+    )
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "start"
+    time.sleep(1.5)
+    sent = time.time()
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=20)
+    waited = time.time() - sent
+    assert proc.returncode == 7, out
+    assert "interrupted" in out
+    assert waited < 1.0 + 0.5, f"{waited:.2f} s from SIGINT to exit"
