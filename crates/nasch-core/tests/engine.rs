@@ -456,3 +456,48 @@ fn speed_histogram_counts_every_vehicle_and_sums_to_the_displacement() {
         assert!(r.speed.iter().all(|(v, _)| v <= p.model.vmax() as u64));
     }
 }
+
+#[test]
+fn a_run_can_be_stopped_and_an_unstopped_one_is_the_same_run() {
+    let params = RunParams {
+        model: Model::Nasch { vmax: 5, p: 0.5 },
+        length: 2000,
+        vehicles: 200,
+        warmup: 500,
+        steps: 5000,
+        sample_every: 10,
+        seed: 4,
+        stream: 1,
+        detectors: None,
+        initial: Initial::Random,
+        boundary: nasch_core::Boundary::Ring,
+    };
+    let whole = nasch_core::run(&params).unwrap();
+    let mut told = 0;
+    let same = nasch_core::run_until(&params, &mut |n| {
+        told += n;
+        true
+    })
+    .unwrap();
+    assert_eq!(same, Some(whole));
+    assert_eq!(told, 5500);
+    // Stopped at the first report: no result, and no more steps run after it.
+    let mut calls = 0;
+    let stopped = nasch_core::run_until(&params, &mut |_| {
+        calls += 1;
+        false
+    })
+    .unwrap();
+    assert_eq!((stopped, calls), (None, 1));
+    let open = RunParams {
+        vehicles: 0,
+        boundary: nasch_core::Boundary::Open(nasch_core::open::OpenBoundary {
+            alpha: 0.5,
+            beta: 0.5,
+            first_site: 1,
+            sites: 2000,
+        }),
+        ..params
+    };
+    assert_eq!(nasch_core::run_until(&open, &mut |_| false).unwrap(), None);
+}
