@@ -34,6 +34,19 @@ fn merge(paths: &[&Path], out: &Path) -> std::process::Output {
     xtask(&args)
 }
 
+/// Shards `cfg` into each of `counts`, merges them in reverse order, and requires the bytes of
+/// the single run `single`.
+fn merges_to(cfg: &Path, counts: &[u64], dir: &Path, single: &[Vec<u8>], what: &str) {
+    for &n in counts {
+        let files = shards(cfg, n, &dir.join(format!("s{n}")));
+        let refs: Vec<&Path> = files.iter().rev().map(|p| p.as_path()).collect();
+        let out = dir.join(format!("merged-{n}"));
+        let o = merge(&refs, &out);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(pictures_and_data(&out), single, "{what} ({n} shards)");
+    }
+}
+
 /// CSV, PNG and SVG of panel `small` in `dir` (the JSON differs in `run_info` only).
 fn pictures_and_data(dir: &Path) -> Vec<Vec<u8>> {
     ["csv", "png", "svg"]
@@ -102,15 +115,7 @@ fn a_slow_to_start_sweep_of_both_branches_shards_and_merges_to_the_bytes_of_a_si
         "{csv}"
     );
     assert!(csv.contains(",0.75,megajam"), "{csv}");
-    for n in [2, 3] {
-        let sdir = dir.join(format!("s{n}"));
-        let files = shards(&cfg, n, &sdir);
-        let refs: Vec<&Path> = files.iter().rev().map(|p| p.as_path()).collect();
-        let out = dir.join(format!("merged-{n}"));
-        let o = merge(&refs, &out);
-        assert!(o.status.success(), "{}", stderr(&o));
-        assert_eq!(pictures_and_data(&out), single, "merged VDR sweep differs");
-    }
+    merges_to(&cfg, &[2, 3], &dir, &single, "merged VDR sweep differs");
 }
 
 #[test]
@@ -162,15 +167,7 @@ beta = { from = 0.2, to = 0.8, step = 0.3 }
         "one row per grid point:\n{csv}"
     );
     assert!(csv.contains(",0.9,0.5,11,40"), "{csv}");
-    for n in [2, 5] {
-        let sdir = dir.join(format!("s{n}"));
-        let files = shards(&cfg, n, &sdir);
-        let refs: Vec<&Path> = files.iter().rev().map(|p| p.as_path()).collect();
-        let out = dir.join(format!("merged-{n}"));
-        let o = merge(&refs, &out);
-        assert!(o.status.success(), "{}", stderr(&o));
-        assert_eq!(pictures_and_data(&out), single, "merged open sweep differs");
-    }
+    merges_to(&cfg, &[2, 5], &dir, &single, "merged open sweep differs");
 }
 
 #[test]

@@ -355,8 +355,8 @@ pub(crate) fn run(
         params.steps,
     );
     let mut detectors = params.detectors.map(|n| OpenDetectors::new(b, n));
-    let report_every = (1u64 << 20).div_ceil(params.length).max(1);
-    let (mut unreported, mut car_updates) = (0, 0u128);
+    let mut report = crate::run::Reporter::new(params.length);
+    let mut car_updates = 0u128;
     for t in 0..params.warmup + params.steps {
         car_updates += road.positions().len() as u128;
         let measuring = t >= params.warmup;
@@ -374,17 +374,11 @@ pub(crate) fn run(
                 sampler.sample(&road);
             }
         }
-        unreported += 1;
-        if unreported == report_every {
-            if !progress(unreported) {
-                return None;
-            }
-            unreported = 0;
+        if !report.step(progress) {
+            return None;
         }
     }
-    if unreported > 0 {
-        progress(unreported);
-    }
+    report.finish(progress);
     sampler.measure.car_updates = car_updates;
     Some(RunResult {
         length: params.length,

@@ -215,8 +215,7 @@ pub(crate) fn drive(
     let mut ring = initial_ring(params, &mut rng);
     let mut acc = Accumulator::new(params.steps / params.sample_every / 2);
     let mut detectors = params.detectors.map(|n| Detectors::new(params.length, n));
-    let report_every = (1u64 << 20).div_ceil(params.vehicles).max(1);
-    let mut unreported = 0;
+    let mut report = Reporter::new(params.vehicles);
     for t in 0..params.warmup + params.steps {
         let measuring = t >= params.warmup;
         if let Some(d) = detectors.as_mut().filter(|_| measuring) {
@@ -230,17 +229,11 @@ pub(crate) fn drive(
         if measuring && (t - params.warmup + 1).is_multiple_of(params.sample_every) {
             sample(&mut acc, &ring, displacement);
         }
-        unreported += 1;
-        if unreported == report_every {
-            if !progress(unreported) {
-                return None;
-            }
-            unreported = 0;
+        if !report.step(progress) {
+            return None;
         }
     }
-    if unreported > 0 {
-        progress(unreported);
-    }
+    report.finish(progress);
     Some(RunResult {
         length: params.length,
         vehicles: params.vehicles,
@@ -255,6 +248,40 @@ pub(crate) fn drive(
         effective_p: 0.0,
         open: None,
     })
+}
+
+/// Tells a run's `progress` the steps done, about every 2^20 car-updates, and asks it whether to
+/// go on.
+pub(crate) struct Reporter {
+    every: u64,
+    unreported: u64,
+}
+
+impl Reporter {
+    /// For a run of `work_per_step` car-updates per step.
+    pub fn new(work_per_step: u64) -> Reporter {
+        Reporter {
+            every: (1u64 << 20).div_ceil(work_per_step.max(1)).max(1),
+            unreported: 0,
+        }
+    }
+
+    /// One step done; `false` if `progress` asks the run to stop.
+    pub fn step(&mut self, progress: &mut dyn FnMut(u64) -> bool) -> bool {
+        self.unreported += 1;
+        if self.unreported < self.every {
+            return true;
+        }
+        self.unreported = 0;
+        progress(self.every)
+    }
+
+    /// The steps not reported yet, at the end of the run.
+    pub fn finish(self, progress: &mut dyn FnMut(u64) -> bool) {
+        if self.unreported > 0 {
+            progress(self.unreported);
+        }
+    }
 }
 
 /// Most cells a space–time window may have (one byte each).

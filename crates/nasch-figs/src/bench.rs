@@ -330,37 +330,49 @@ fn open_rows(
             warmup: 2 * length,
             ..params(vmax, p, density, length, steps, 0)
         };
-        let contenders: Vec<Contender> = vec![
-            (
-                format!("engine ({})", best.name()),
-                1,
-                updates,
-                Box::new(|| run(&one).map(|_| ()).map_err(bad)),
-            ),
-            (
-                format!("engine ({})", best.name()),
-                threads,
-                units
-                    .iter()
-                    .map(|u| run(u).map(|r| counted(&r)).unwrap_or(0))
-                    .sum(),
-                Box::new(|| {
-                    units
-                        .par_iter()
-                        .try_for_each(|u| run(u).map(|_| ()))
-                        .map_err(bad)
-                }),
-            ),
-            (
-                format!("{RING_BESIDE} c = {density:.3} ({})", best.name()),
-                1,
-                ring.car_updates(),
-                Box::new(|| run(&ring).map(|_| ()).map_err(bad)),
-            ),
-        ];
+        let all: u128 = units
+            .iter()
+            .map(|u| run(u).map(|r| counted(&r)).unwrap_or(0))
+            .sum();
+        let mut contenders = Vec::from(engine_pair(best, &one, &units, (updates, all)));
+        contenders.push((
+            format!("{RING_BESIDE} c = {density:.3} ({})", best.name()),
+            1,
+            ring.car_updates(),
+            Box::new(|| run(&ring).map(|_| ()).map_err(bad)),
+        ));
         rows.extend(in_rounds(&case, contenders, progress)?);
     }
     Ok(rows)
+}
+
+/// The engine on one thread (`one`) and on all (`units`, one ring per thread, as the figure
+/// runner uses them), with the car-updates of each.
+fn engine_pair<'a>(
+    best: Isa,
+    one: &'a RunParams,
+    units: &'a [RunParams],
+    (updates_one, updates_all): (u128, u128),
+) -> [Contender<'a>; 2] {
+    [
+        (
+            format!("engine ({})", best.name()),
+            1,
+            updates_one,
+            Box::new(move || run(one).map(|_| ()).map_err(bad)),
+        ),
+        (
+            format!("engine ({})", best.name()),
+            units.len(),
+            updates_all,
+            Box::new(move || {
+                units
+                    .par_iter()
+                    .try_for_each(|u| run(u).map(|_| ()))
+                    .map_err(bad)
+            }),
+        ),
+    ]
 }
 
 /// [`VDR_CASES`]: the slow-to-start engine on one thread and on all, and NaSch at the same
@@ -387,31 +399,14 @@ fn vdr_rows(
         let units: Vec<RunParams> = (0..threads as u64).map(|s| with(vdr, s)).collect();
         let nasch = with(Model::Nasch { vmax, p }, 0);
         let updates = one.car_updates();
-        let contenders: Vec<Contender> = vec![
-            (
-                format!("engine ({})", best.name()),
-                1,
-                updates,
-                Box::new(|| run(&one).map(|_| ()).map_err(bad)),
-            ),
-            (
-                format!("engine ({})", best.name()),
-                threads,
-                updates * threads as u128,
-                Box::new(|| {
-                    units
-                        .par_iter()
-                        .try_for_each(|u| run(u).map(|_| ()))
-                        .map_err(bad)
-                }),
-            ),
-            (
-                format!("{NASCH_BESIDE} ({})", best.name()),
-                1,
-                nasch.car_updates(),
-                Box::new(|| run(&nasch).map(|_| ()).map_err(bad)),
-            ),
-        ];
+        let all = updates * threads as u128;
+        let mut contenders = Vec::from(engine_pair(best, &one, &units, (updates, all)));
+        contenders.push((
+            format!("{NASCH_BESIDE} ({})", best.name()),
+            1,
+            nasch.car_updates(),
+            Box::new(|| run(&nasch).map(|_| ()).map_err(bad)),
+        ));
         rows.extend(in_rounds(&case, contenders, progress)?);
     }
     Ok(rows)

@@ -205,22 +205,15 @@ fn distribution<'py>(
             .collect::<Vec<u64>>()
             .into_pyarray(py),
     )?;
-    d.set_item(
-        "p",
+    let column = |f: fn(&nasch_core::Estimate) -> f64| {
         s.points
             .iter()
-            .map(|e| e.mean)
+            .map(f)
             .collect::<Vec<f64>>()
-            .into_pyarray(py),
-    )?;
-    d.set_item(
-        "stderr",
-        s.points
-            .iter()
-            .map(|e| e.stderr)
-            .collect::<Vec<f64>>()
-            .into_pyarray(py),
-    )?;
+            .into_pyarray(py)
+    };
+    d.set_item("p", column(|e| e.mean))?;
+    d.set_item("stderr", column(|e| e.stderr))?;
     let replicas = s.per_replica.len();
     let flat: Vec<f64> = s.per_replica.iter().flatten().copied().collect();
     let per = flat

@@ -109,7 +109,8 @@ def test_sweep_is_columnar_and_one_row_per_grid_point():
     assert list(s["vmax"]) == [1, 1, 2, 2] and list(s["density"]) == [0.1, 0.3, 0.1, 0.3]
     assert s["model"] == ["nasch"] * 4
     assert np.all(s["flux"] > 0)
-    assert "[sweep]" in s["config"][0]
+    assert "[sweep]" in s.config
+    assert len({len(v) for v in s.values()}) == 1, "every column has one entry per grid point"
 
 
 def test_load_panel_and_run_config(tmp_path):

@@ -45,6 +45,7 @@ __all__ = [
     "Simulation",
     "TheoryCurve",
     "PanelData",
+    "SweepColumns",
     "EMPTY",
 ]
 
@@ -339,6 +340,13 @@ def _columns(text: str) -> Dict[str, Union[np.ndarray, List[str]]]:
     return out
 
 
+class SweepColumns(dict):
+    """The columns of a sweep CSV, name -> NumPy array (numbers) or list (text), one entry per
+    grid point; ``config`` is the equivalent config's TOML text."""
+
+    config: str
+
+
 def sweep(
     vmax: Optional[Sequence[int]] = None,
     p: Optional[Sequence[float]] = None,
@@ -355,13 +363,13 @@ def sweep(
     initial: Optional[str] = None,
     threads: Optional[int] = None,
     progress: bool = False,
-) -> Dict[str, Union[np.ndarray, List[str]]]:
+) -> SweepColumns:
     """Monte Carlo over the grid ``vmax x p x density``: a dict of columns (NumPy arrays for
     numbers, lists for text), the columns of a sweep CSV (flux and its error, jammed fraction,
     the peaks of the gap distribution in ``0..=x_max``, ...), one row per grid point, so
     ``pandas.DataFrame(nasch.sweep(...))`` works. ``vmax`` and ``p`` default to 5 and 0.5.
     Parameters otherwise as for ``simulate``; the grid point ``k`` is series ``k`` of the
-    equivalent config (its random streams), which is the ``"config"`` entry of the dict.
+    equivalent config (its random streams), whose text is the result's ``config`` attribute.
     """
     vs = None if vmax is None else [_int("vmax", v) for v in vmax]
     ps = None if p is None else [_float("p", x) for x in p]
@@ -385,8 +393,8 @@ def sweep(
         _int("threads", threads),
         bool(progress),
     )
-    out = _columns(csv_text)
-    out["config"] = [config]
+    out = SweepColumns(_columns(csv_text))
+    out.config = config
     return out
 
 
