@@ -18,13 +18,16 @@ pub struct Row {
     pub flux_mc: Estimate,
     pub flux_theory: Option<f64>,
     /// Total-variation distance over `0..=x_max` (mass beyond lumped), and its error.
-    pub tv: Estimate,
+    /// The total-variation distance of the distributions (`None` for a density profile, which
+    /// is not a distribution).
+    pub tv: Option<Estimate>,
 }
 
 /// Whether Monte Carlo series `mc` is at the density and model of theory series `th`.
 pub(crate) fn same_point(mc: &SeriesResult, th: &SeriesResult) -> bool {
     mc.series.density_requested == th.series.density_requested
         && mc.series.model_columns() == th.series.model_columns()
+        && mc.series.source.open() == th.series.source.open()
 }
 
 /// The rows of one panel, in series order; none for a sweep (its theory lines' flux errors are
@@ -64,7 +67,8 @@ pub fn rows(r: &PanelResult) -> Vec<Row> {
             p,
             flux_mc: summary.flux,
             flux_theory: th.theory_flux,
-            tv: Estimate::from_replicas(&per),
+            tv: (r.panel.observable != crate::config::ObservableName::DensityProfile)
+                .then(|| Estimate::from_replicas(&per)),
         });
     }
     out
@@ -88,8 +92,10 @@ pub fn markdown(rows: &[Row]) -> String {
             ),
             None => ("—".into(), "—".into()),
         };
+        let tv =
+            r.tv.map_or("—".into(), |e| format!("{:.4} ± {:.4}", e.mean, e.stderr));
         t += &format!(
-            "| {} | {} | {} | {} | {} | {:.5} ± {:.5} | {theory} | {diff} | {:.4} ± {:.4} |\n",
+            "| {} | {} | {} | {} | {} | {:.5} ± {:.5} | {theory} | {diff} | {tv} |\n",
             r.panel,
             r.theory,
             r.vmax,
@@ -97,8 +103,6 @@ pub fn markdown(rows: &[Row]) -> String {
             r.density,
             r.flux_mc.mean,
             r.flux_mc.stderr,
-            r.tv.mean,
-            r.tv.stderr
         );
     }
     t
