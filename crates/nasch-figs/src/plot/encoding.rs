@@ -34,6 +34,15 @@ pub(crate) const LINE_STYLES: usize = 8;
 /// A series' `(model, vmax, p)`.
 type Columns = (ModelKind, u32, Option<f64>);
 
+/// Where a series stands, for its colour: its density, and an open road's entry and exit (two
+/// roads of one exact bulk density are different curves), by their bits.
+type Point = (u64, Option<(u64, u64)>);
+
+fn point(s: &Series) -> Point {
+    let open = s.source.open().map(|(a, b)| (a.to_bits(), b.to_bits()));
+    (s.density_requested.to_bits(), open)
+}
+
 /// A panel's encoding: per series its colour and (for theory) line style, and the legend.
 pub(crate) struct Encoding {
     /// Per series: index into [`PALETTE`] (cycling), and the theory's line style.
@@ -72,19 +81,15 @@ impl Encoding {
         let mut densities: Vec<(String, usize, Option<usize>)> = Vec::new();
         // A density with several Monte Carlo series (rings of other lengths, other labels)
         // gives each its own colour and its own label; its theories share one colour apart.
-        let mc_at = |c: f64| {
-            all.iter()
-                .filter(|s| s.is_mc() && s.density_requested.to_bits() == c.to_bits())
-                .count()
-        };
-        let mut density_keys: Vec<(u64, Option<usize>)> = Vec::new();
+        let mc_at = |at: Point| all.iter().filter(|s| s.is_mc() && point(s) == at).count();
+        let mut density_keys: Vec<(Point, Option<usize>)> = Vec::new();
         let mut sources: Vec<(String, Result<usize, usize>)> = Vec::new();
         let mut source_keys: Vec<String> = Vec::new();
         let mut styles = 0;
         let mut series = Vec::new();
         for (i, s) in all.iter().enumerate() {
-            let own = s.is_mc() && mc_at(s.density_requested) > 1;
-            let key = (s.density_requested.to_bits(), own.then_some(i));
+            let own = s.is_mc() && mc_at(point(s)) > 1;
+            let key = (point(s), own.then_some(i));
             let colour = match density_keys.iter().position(|&k| k == key) {
                 Some(k) => k,
                 None => {
@@ -133,7 +138,7 @@ impl Encoding {
             }
             let i = all
                 .iter()
-                .position(|s| (s.density_requested.to_bits(), None) == density_keys[k])
+                .position(|s| (point(s), None) == density_keys[k])
                 .unwrap_or(0);
             let at = entry.2.unwrap_or(i);
             if all[at].source.open().is_some() {

@@ -407,15 +407,21 @@ where
         }
     }
     let strokes = marker_strokes(s.series.marker, 5);
+    // A density profile has a point per site: a marker on every one would bury the theory's
+    // line under them, so at most about `MARKERS` are drawn (every histogram has fewer points).
+    let every = (pts.len() / MARKERS).max(1);
     for stroke in strokes.iter().filter(|st| !st.is_empty()) {
         chart
-            .draw_series(pts.iter().map(|&p| {
+            .draw_series(pts.iter().step_by(every).map(|&p| {
                 EmptyElement::at(p) + PathElement::new(stroke.clone(), color.stroke_width(2))
             }))
             .map_err(err("markers"))?;
     }
     Ok(())
 }
+
+/// Markers a Monte Carlo curve gets at most (about; its line joins every point).
+const MARKERS: usize = 60;
 
 /// Theory: dots joined by a line in one of [`encoding::LINE_STYLES`] styles: solid, dashed,
 /// dash-dotted, dotted, long dashes, short dashes, dash-dot-dotted, long dash and dot.
