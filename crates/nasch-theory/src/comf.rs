@@ -162,7 +162,7 @@ fn step_preconditioned(state: &[f64], next: &mut [f64], vmax: usize, p: f64) {
     // Solved from the state the iterate holds most of, which the chain reaches: gap 0 may not
     // be (in free flow the law ahead can hold no standing vehicle).
     let reference = (0..state.len()).fold(0, |m, i| if state[i] > state[m] { i } else { m });
-    match chain.stationary_from(reference) {
+    match chain.into_stationary_from(reference) {
         Some(law) => next.copy_from_slice(&law),
         None => next.copy_from_slice(state),
     }

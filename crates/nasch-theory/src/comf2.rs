@@ -203,27 +203,37 @@ impl Layout {
     fn update_with(&self, pi: &[f64], next: &mut [f64], one: &[f64], h: &[f64]) {
         let (v, ny, cap) = (self.v, self.ny, self.cap);
         let lead = self.leader_moves(one, h);
+        // Each leader state's moves, decoded once (not per follower state).
+        let leader: Vec<[(usize, f64); 2]> = (0..ny)
+            .map(|y| moves(y / v, y % v, self.vmax, self.p))
+            .collect();
         next.fill(0.0);
-        for (x, row) in pi.chunks(ny).enumerate() {
-            let (g, vf) = (x / v, x % v);
-            for (y, &w) in row.iter().enumerate().filter(|(_, &w)| w > 0.0) {
-                let (gc, vl) = (y / v, y % v);
-                for (u, pu) in moves(g, vf, self.vmax, self.p) {
-                    if pu == 0.0 {
-                        continue;
-                    }
-                    for (ul, pl) in moves(gc, vl, self.vmax, self.p) {
-                        if pl == 0.0 {
+        let mut rows = pi.chunks(ny);
+        for g in 0..self.gaps {
+            for vf in 0..v {
+                let Some(row) = rows.next() else { return };
+                let follower = moves(g, vf, self.vmax, self.p);
+                for (y, &w) in row.iter().enumerate().filter(|(_, &w)| w > 0.0) {
+                    for &(u, pu) in &follower {
+                        if pu == 0.0 {
                             continue;
                         }
-                        // Gaps beyond the last kept one stay there: mass is conserved, and
-                        // the solve widens the range until that last gap holds nothing.
-                        let g2 = (g - u + ul).min(self.gaps - 1);
-                        let base = (g2 * v + u) * ny + ul;
-                        let wt = w * pu * pl;
-                        let table = &lead[(y * v + ul) * (cap + 1)..(y * v + ul + 1) * (cap + 1)];
-                        for (gl, &t) in table.iter().enumerate().filter(|(_, &t)| t > 0.0) {
-                            next[base + gl * v] += wt * t;
+                        for &(ul, pl) in &leader[y] {
+                            if pl == 0.0 {
+                                continue;
+                            }
+                            // Gaps beyond the last kept one stay there: mass is conserved, and
+                            // the solve widens the range until that last gap holds nothing.
+                            let g2 = (g - u + ul).min(self.gaps - 1);
+                            let base = (g2 * v + u) * ny + ul;
+                            let wt = w * pu * pl;
+                            let at = (y * v + ul) * (cap + 1);
+                            let table = &lead[at..at + cap + 1];
+                            // A zero entry adds +0.0 to a non-negative sum: no change, no branch.
+                            let out = &mut next[base..base + cap * v + 1];
+                            for (gl, &t) in table.iter().enumerate() {
+                                out[gl * v] += wt * t;
+                            }
                         }
                     }
                 }
@@ -268,7 +278,7 @@ impl Layout {
                 }
             }
         }
-        let Some(marginal) = chain.stationary() else {
+        let Some(marginal) = chain.into_stationary_from(0) else {
             return;
         };
         // The leader's capped state for a follower state the plain update does not reach.

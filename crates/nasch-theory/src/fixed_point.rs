@@ -87,7 +87,7 @@ pub fn solve(
         f.iter_mut()
             .zip(g.iter().zip(x.iter()))
             .for_each(|(r, (a, b))| *r = a - b);
-        let residual = f.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+        let residual = max_abs(&f);
         if residual < settings.tolerance {
             std::mem::swap(x, &mut g);
             return Ok(Outcome {
@@ -128,7 +128,15 @@ pub fn solve(
             best = residual;
             best_x.clone_from(x);
         }
-        if !f_prev.is_empty() {
+        // `b_j = ⟨ΔF_j, f⟩` over the columns kept after this step's. The inner products are
+        // taken together ([`dots`]), each in index order: the iterates are bit for bit those of
+        // one loop per product.
+        let b;
+        if f_prev.is_empty() {
+            b = Vec::new();
+            f_prev = vec![0.0; len];
+            g_prev = vec![0.0; len];
+        } else {
             // The oldest columns' storage is reused for the new ones.
             let (mut column, mut gcol) = if df.len() == depth {
                 gram.remove(0);
@@ -146,30 +154,38 @@ pub fn solve(
             gcol.iter_mut()
                 .zip(g.iter().zip(&g_prev))
                 .for_each(|(c, (a, b))| *c = a - b);
-            let products: Vec<f64> = df.iter().map(|d| dot(d, &column)).collect();
-            for (row, &pr) in gram.iter_mut().zip(&products) {
+            let m = df.len();
+            let mut pairs: Vec<(&[f64], &[f64])> =
+                df.iter().map(|d| (&d[..], &column[..])).collect();
+            pairs.push((&column, &column));
+            pairs.extend(df.iter().map(|d| (&d[..], &f[..])));
+            pairs.push((&column, &f));
+            let mut sums = dots(&pairs);
+            b = sums.split_off(m + 1);
+            let products = sums;
+            for (row, &pr) in gram.iter_mut().zip(&products[..m]) {
                 row.push(pr);
             }
-            let mut last = products;
-            last.push(dot(&column, &column));
-            gram.push(last);
+            gram.push(products);
             df.push(column);
             dg.push(gcol);
         }
-        f_prev.clone_from(&f);
-        g_prev.clone_from(&g);
-        let gamma = least_squares(&mut gram, &df, &f);
+        // This step's f and G(x) are the next one's previous: both are rewritten in full
+        // before they are read again.
+        std::mem::swap(&mut f_prev, &mut f);
+        std::mem::swap(&mut g_prev, &mut g);
+        let gamma = least_squares(&mut gram, &b);
         // The mixed point G(x) − Σ γ_j ΔG_j, no entry below a fraction of G(x)'s, and the
         // constraints that bound broke restored by `project`. Limiting the whole step so that
         // no entry goes negative instead stalls the mixing wherever a tail entry near zero wants
         // to; clipping at zero empties states G(x) holds, which a map defined by conditional
         // laws then sees as unreached (a jump the mixing cannot follow).
-        x.copy_from_slice(&g);
+        x.copy_from_slice(&g_prev);
         for (d, c) in dg.iter().zip(&gamma) {
             x.iter_mut().zip(d).for_each(|(xi, di)| *xi -= c * di);
         }
         x.iter_mut()
-            .zip(&g)
+            .zip(&g_prev)
             .for_each(|(xi, gi)| *xi = xi.max(FLOOR * gi));
         project(x);
     }
@@ -281,11 +297,17 @@ impl BandedChain {
     /// 0 in free flow) is solved from a state it does reach. `None` for an empty chain or a
     /// reference outside it.
     pub fn stationary_from(&self, reference: usize) -> Option<Vec<f64>> {
+        self.clone().into_stationary_from(reference)
+    }
+
+    /// [`BandedChain::stationary_from`], eliminating in the chain's own storage (a solver
+    /// builds a chain per step, megabytes, and needs it once).
+    pub fn into_stationary_from(mut self, reference: usize) -> Option<Vec<f64>> {
         let (n, b) = (self.n, self.band);
         if reference >= n {
             return None;
         }
-        let mut a = self.weights.clone();
+        let mut a = std::mem::take(&mut self.weights);
         // A row's weights are its transition probabilities once normalised (state reduction on
         // raw weights would give the continuous-time chain with those rates instead).
         for row in a.chunks_mut(2 * b + 1) {
@@ -331,36 +353,85 @@ impl BandedChain {
             // and back, and get no weight.
             return;
         }
+        let width = left.len();
+        // Row k's weights into `left`, contiguous in the band.
+        let from_k = self.at(k, left.start);
+        let kj: Vec<f64> = a[from_k..from_k + width].to_vec();
         for i in left.clone() {
             let into = a[self.at(i, k)];
             if into == 0.0 {
                 continue;
             }
             let f = into / s;
-            for j in left.clone() {
-                let kj = a[self.at(k, j)];
-                if kj != 0.0 {
-                    let ij = self.at(i, j);
-                    a[ij] += f * kj;
-                }
+            let from_i = self.at(i, left.start);
+            // A zero weight of k adds +0.0 to a non-negative one: no change, no branch.
+            for (ij, &w) in a[from_i..from_i + width].iter_mut().zip(&kj) {
+                *ij += f * w;
             }
         }
     }
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+/// `max_i |x_i|` (0 for an empty `x`), in four interleaved lanes: the maximum does not depend
+/// on the order, and one running maximum waits on the last.
+fn max_abs(x: &[f64]) -> f64 {
+    let mut lanes = [0.0f64; 4];
+    let mut chunks = x.chunks_exact(4);
+    for c in &mut chunks {
+        for (l, v) in lanes.iter_mut().zip(c) {
+            *l = l.max(v.abs());
+        }
+    }
+    let tail = chunks
+        .remainder()
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    lanes.iter().fold(tail, |m, &l| m.max(l))
+}
+
+/// `Σ_i a_i b_i` of every pair, each summed in index order from −0.0 as `Iterator::sum` does
+/// (so bit for bit the same), eight sums in one pass: a single sum waits on its last addition
+/// at every entry, eight independent ones keep the adders busy.
+fn dots(pairs: &[(&[f64], &[f64])]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(pairs.len());
+    for group in pairs.chunks(8) {
+        // The last group's sums by the smallest width that holds them.
+        match group.len() {
+            1 => out.extend_from_slice(&dots_of::<1>(group)),
+            2 => out.extend_from_slice(&dots_of::<2>(group)),
+            3 | 4 => out.extend_from_slice(&dots_of::<4>(group)[..group.len()]),
+            _ => out.extend_from_slice(&dots_of::<8>(group)[..group.len()]),
+        }
+    }
+    out
+}
+
+fn dots_of<const N: usize>(group: &[(&[f64], &[f64])]) -> [f64; N] {
+    let mut acc = [-0.0f64; N];
+    let Some(len) = group.iter().map(|(a, b)| a.len().min(b.len())).min() else {
+        return acc;
+    };
+    // Pairs beyond the group's own are a copy of its first, whose sums are dropped.
+    let pick = |k: usize| group.get(k).unwrap_or(&group[0]);
+    let a: [&[f64]; N] = std::array::from_fn(|k| &pick(k).0[..len]);
+    let b: [&[f64]; N] = std::array::from_fn(|k| &pick(k).1[..len]);
+    for i in 0..len {
+        for k in 0..N {
+            acc[k] += a[k][i] * b[k][i];
+        }
+    }
+    acc
 }
 
 /// `γ = argmin ‖f − Σ γ_j df_j‖₂` by the normal equations with the kept inner products `gram`
-/// (Cholesky with a small ridge: the columns are few and nearly dependent near convergence).
-fn least_squares(gram: &mut [Vec<f64>], df: &[Vec<f64>], f: &[f64]) -> Vec<f64> {
-    let m = df.len();
+/// and `b_j = ⟨df_j, f⟩` (Cholesky with a small ridge: the columns are few and nearly
+/// dependent near convergence).
+fn least_squares(gram: &mut [Vec<f64>], b: &[f64]) -> Vec<f64> {
+    let m = b.len();
     if m == 0 {
         return Vec::new();
     }
     let mut a: Vec<Vec<f64>> = gram.to_vec();
-    let b: Vec<f64> = df.iter().map(|d| dot(d, f)).collect();
     let scale = (0..m).map(|i| a[i][i]).fold(0.0f64, f64::max);
     for (i, row) in a.iter_mut().enumerate() {
         row[i] += 1e-12 * scale;
