@@ -201,7 +201,25 @@ impl Layout {
 
     /// The update with the marginal `one` and the moves ahead `h` of `pi` computed.
     fn update_with(&self, pi: &[f64], next: &mut [f64], one: &[f64], h: &[f64]) {
-        let (v, ny, cap) = (self.v, self.ny, self.cap);
+        // The leader's capped gaps, `cap + 1 = vmax + 1`, as a constant of the inner loop.
+        match self.cap + 1 {
+            2 => self.update_with_n::<2>(pi, next, one, h),
+            3 => self.update_with_n::<3>(pi, next, one, h),
+            4 => self.update_with_n::<4>(pi, next, one, h),
+            5 => self.update_with_n::<5>(pi, next, one, h),
+            6 => self.update_with_n::<6>(pi, next, one, h),
+            7 => self.update_with_n::<7>(pi, next, one, h),
+            8 => self.update_with_n::<8>(pi, next, one, h),
+            9 => self.update_with_n::<9>(pi, next, one, h),
+            10 => self.update_with_n::<10>(pi, next, one, h),
+            _ => self.update_with_n::<11>(pi, next, one, h),
+        }
+    }
+
+    /// [`Layout::update_with`] with `N = cap + 1` leader gaps.
+    fn update_with_n<const N: usize>(&self, pi: &[f64], next: &mut [f64], one: &[f64], h: &[f64]) {
+        let (v, ny) = (self.v, self.ny);
+        debug_assert_eq!(self.cap + 1, N);
         let lead = self.leader_moves(one, h);
         // Each leader state's moves, decoded once (not per follower state).
         let leader: Vec<[(usize, f64); 2]> = (0..ny)
@@ -227,12 +245,14 @@ impl Layout {
                             let g2 = (g - u + ul).min(self.gaps - 1);
                             let base = (g2 * v + u) * ny + ul;
                             let wt = w * pu * pl;
-                            let at = (y * v + ul) * (cap + 1);
-                            let table = &lead[at..at + cap + 1];
+                            let at = (y * v + ul) * N;
+                            let Ok(table) = <&[f64; N]>::try_from(&lead[at..at + N]) else {
+                                continue;
+                            };
                             // A zero entry adds +0.0 to a non-negative sum: no change, no branch.
-                            let out = &mut next[base..base + cap * v + 1];
-                            for (gl, &t) in table.iter().enumerate() {
-                                out[gl * v] += wt * t;
+                            let out = &mut next[base..=base + (N - 1) * v];
+                            for gl in 0..N {
+                                out[gl * v] += wt * table[gl];
                             }
                         }
                     }
