@@ -344,8 +344,17 @@ pub fn run_panel_until(
         return Ok(r);
     }
     let all = units(panel);
-    let results = run_units_until(panel, &all, &Progress::new(panel, &all, progress), stop)?;
-    let mut r = assemble_with(panel, results, solves)?;
+    // The theory curves are solved beside the Monte Carlo, in the same pool: a long solve
+    // (seconds to a minute) no longer leaves the other threads idle once the units are done,
+    // nor the units wait for it. Both are pure, so the order changes no number.
+    let (results, curves) = rayon::join(
+        || run_units_until(panel, &all, &Progress::new(panel, &all, progress), stop),
+        || theory_curves(panel, solves, stop),
+    );
+    if stop.load(Ordering::Relaxed) {
+        return Err(Error::Interrupted);
+    }
+    let mut r = assemble_curves(panel, results?, curves, solves)?;
     r.wall_time_s = start.elapsed().as_secs_f64();
     Ok(r)
 }
@@ -362,18 +371,40 @@ pub fn assemble_with(
     results: Vec<RunResult>,
     solves: &Arc<Solves>,
 ) -> Result<PanelResult, Error> {
-    let replicas = panel.run.replicas as usize;
-    let mut runs = results.chunks(replicas.max(1));
-    // Theory curves are pure functions (COMF iterates for seconds): computed in parallel, used
-    // in series order.
-    let mut curves: Vec<Option<Result<nasch_theory::Curve, nasch_theory::DomainError>>> = panel
+    let curves = theory_curves(panel, solves, &AtomicBool::new(false));
+    assemble_curves(panel, results, curves, solves)
+}
+
+/// A theory series' curve, or why it has none (`None` for a Monte Carlo series).
+type CurveSlot = Option<Result<nasch_theory::Curve, nasch_theory::DomainError>>;
+
+/// Every theory curve of `panel`, in series order. Theory curves are pure functions (COMF
+/// iterates for seconds): computed in parallel. Once `stop` is set no further solve starts
+/// (the caller then returns [`Error::Interrupted`], not these curves).
+fn theory_curves(panel: &Panel, solves: &Solves, stop: &AtomicBool) -> Vec<CurveSlot> {
+    panel
         .series
         .par_iter()
+        // One series a task: a panel's solves differ in cost by 10^4 (a pair-COMF line at
+        // p = 0.9 against a mean-field one), and pieces of several run one after another.
+        .with_max_len(1)
         .map(|s| match &s.source {
+            SeriesSource::Theory(_) if stop.load(Ordering::Relaxed) => None,
             SeriesSource::Theory(t) => Some(solves.curve(t, panel.observable, panel.x_max)),
             SeriesSource::MonteCarlo(_) => None,
         })
-        .collect();
+        .collect()
+}
+
+/// [`assemble_with`] with the theory curves computed.
+fn assemble_curves(
+    panel: &Panel,
+    results: Vec<RunResult>,
+    mut curves: Vec<CurveSlot>,
+    solves: &Arc<Solves>,
+) -> Result<PanelResult, Error> {
+    let replicas = panel.run.replicas as usize;
+    let mut runs = results.chunks(replicas.max(1));
     let mut series = Vec::new();
     for (s, curve) in panel.series.iter().zip(curves.iter_mut()) {
         let data = match &s.source {
@@ -384,7 +415,10 @@ pub fn assemble_with(
                 summarise_mc(panel, s, mc, chunk)
             }
             SeriesSource::Theory(_) => {
-                let curve = match curve.take().expect("evaluated above") {
+                let Some(curve) = curve.take() else {
+                    return Err(Error::Interrupted);
+                };
+                let curve = match curve {
                     Ok(c) => c,
                     Err(e) if panel.sweep.is_some() => {
                         series.push(SeriesResult {
