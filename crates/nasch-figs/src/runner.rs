@@ -81,6 +81,11 @@ pub struct PanelResult {
     /// A space-time panel's diagrams, one per series (empty for other panels).
     pub diagrams: Vec<nasch_core::SpaceTime>,
     pub wall_time_s: f64,
+    /// Thread-seconds spent in the panel's Monte Carlo units and in its theory curves (solves
+    /// shared with an earlier panel cost this one nothing): where its wall time went, the two
+    /// running side by side. Zero for a panel merged from shards.
+    pub mc_cpu_s: f64,
+    pub theory_cpu_s: f64,
     pub threads: usize,
     /// The theory solves the panel's curves came from, which its claims read again.
     pub solves: Arc<Solves>,
@@ -206,6 +211,8 @@ pub fn work(panel: &Panel, units: &[Unit]) -> u128 {
 pub struct Progress {
     bar: ProgressBar,
     log: Option<LineLog>,
+    /// Nanoseconds the units took, summed over threads.
+    busy_ns: AtomicU64,
 }
 
 struct LineLog {
@@ -223,6 +230,7 @@ impl Progress {
         let hidden = Progress {
             bar: ProgressBar::hidden(),
             log: None,
+            busy_ns: AtomicU64::new(0),
         };
         if !show {
             return hidden;
@@ -249,7 +257,7 @@ impl Progress {
             .progress_chars("=> "),
         );
         bar.set_prefix(panel.id.clone());
-        Progress { bar, log: None }
+        Progress { bar, ..hidden }
     }
 
     fn inc(&self, n: u64) {
@@ -273,6 +281,11 @@ impl Progress {
                 l.total as f64
             );
         }
+    }
+
+    /// Thread-seconds the units run so far took.
+    pub fn busy_seconds(&self) -> f64 {
+        self.busy_ns.load(Ordering::Relaxed) as f64 * 1e-9
     }
 
     fn finish(&self) {
@@ -304,11 +317,14 @@ pub fn run_units_until(
             let params = params_of(panel, u)
                 .ok_or_else(|| Error::Run(format!("series \"{}\" is not Monte Carlo", s.label)))?;
             let n = params.work_per_step();
+            let began = Instant::now();
             let r = nasch_core::run_until(&params, &mut |steps| {
                 progress.inc(steps * n);
                 !stop.load(Ordering::Relaxed)
-            })
-            .map_err(|e| Error::Run(format!("series \"{}\": {e}", s.label)))?;
+            });
+            let took = began.elapsed().as_nanos().min(u64::MAX as u128) as u64;
+            progress.busy_ns.fetch_add(took, Ordering::Relaxed);
+            let r = r.map_err(|e| Error::Run(format!("series \"{}\": {e}", s.label)))?;
             r.ok_or(Error::Interrupted)
         })
         .collect();
@@ -347,14 +363,18 @@ pub fn run_panel_until(
     // The theory curves are solved beside the Monte Carlo, in the same pool: a long solve
     // (seconds to a minute) no longer leaves the other threads idle once the units are done,
     // nor the units wait for it. Both are pure, so the order changes no number.
+    let bar = Progress::new(panel, &all, progress);
+    let theory_ns = AtomicU64::new(0);
     let (results, curves) = rayon::join(
-        || run_units_until(panel, &all, &Progress::new(panel, &all, progress), stop),
-        || theory_curves(panel, solves, stop),
+        || run_units_until(panel, &all, &bar, stop),
+        || theory_curves(panel, solves, stop, &theory_ns),
     );
     if stop.load(Ordering::Relaxed) {
         return Err(Error::Interrupted);
     }
     let mut r = assemble_curves(panel, results?, curves, solves)?;
+    r.mc_cpu_s = bar.busy_seconds();
+    r.theory_cpu_s = theory_ns.load(Ordering::Relaxed) as f64 * 1e-9;
     r.wall_time_s = start.elapsed().as_secs_f64();
     Ok(r)
 }
@@ -371,7 +391,7 @@ pub fn assemble_with(
     results: Vec<RunResult>,
     solves: &Arc<Solves>,
 ) -> Result<PanelResult, Error> {
-    let curves = theory_curves(panel, solves, &AtomicBool::new(false));
+    let curves = theory_curves(panel, solves, &AtomicBool::new(false), &AtomicU64::new(0));
     assemble_curves(panel, results, curves, solves)
 }
 
@@ -380,8 +400,14 @@ type CurveSlot = Option<Result<nasch_theory::Curve, nasch_theory::DomainError>>;
 
 /// Every theory curve of `panel`, in series order. Theory curves are pure functions (COMF
 /// iterates for seconds): computed in parallel. Once `stop` is set no further solve starts
-/// (the caller then returns [`Error::Interrupted`], not these curves).
-fn theory_curves(panel: &Panel, solves: &Solves, stop: &AtomicBool) -> Vec<CurveSlot> {
+/// (the caller then returns [`Error::Interrupted`], not these curves). `busy_ns` gathers the
+/// nanoseconds the curves took, summed over threads.
+fn theory_curves(
+    panel: &Panel,
+    solves: &Solves,
+    stop: &AtomicBool,
+    busy_ns: &AtomicU64,
+) -> Vec<CurveSlot> {
     panel
         .series
         .par_iter()
@@ -390,7 +416,13 @@ fn theory_curves(panel: &Panel, solves: &Solves, stop: &AtomicBool) -> Vec<Curve
         .with_max_len(1)
         .map(|s| match &s.source {
             SeriesSource::Theory(_) if stop.load(Ordering::Relaxed) => None,
-            SeriesSource::Theory(t) => Some(solves.curve(t, panel.observable, panel.x_max)),
+            SeriesSource::Theory(t) => {
+                let began = Instant::now();
+                let curve = solves.curve(t, panel.observable, panel.x_max);
+                let took = began.elapsed().as_nanos().min(u64::MAX as u128) as u64;
+                busy_ns.fetch_add(took, Ordering::Relaxed);
+                Some(curve)
+            }
             SeriesSource::MonteCarlo(_) => None,
         })
         .collect()
@@ -452,6 +484,8 @@ fn assemble_curves(
         series,
         diagrams: Vec::new(),
         wall_time_s: 0.0,
+        mc_cpu_s: 0.0,
+        theory_cpu_s: 0.0,
         threads: rayon::current_num_threads(),
         solves: solves.clone(),
     })
@@ -491,6 +525,8 @@ pub fn run_space_time(panel: &Panel) -> Result<PanelResult, Error> {
         series,
         diagrams,
         wall_time_s: 0.0,
+        mc_cpu_s: 0.0,
+        theory_cpu_s: 0.0,
         threads: rayon::current_num_threads(),
         solves: Arc::default(),
     })

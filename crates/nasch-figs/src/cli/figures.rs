@@ -27,7 +27,12 @@ pub(super) fn figures(opts: &Options, root: &Path, status: &mut Status) {
         match run_panel_with(panel, true, &solves).and_then(|r| write_panel(&r, &dir).map(|_| r)) {
             Ok(r) => {
                 println!("{}", summary_line(&r, &dir));
-                t.rows.push((r.panel.id.clone(), r.wall_time_s));
+                t.rows.push(Timing {
+                    id: r.panel.id.clone(),
+                    wall: r.wall_time_s,
+                    mc: r.mc_cpu_s,
+                    theory: r.theory_cpu_s,
+                });
                 t.accuracy.extend(crate::accuracy::rows(&r));
                 if let Some(sw) = crate::sweep::analyse(&r) {
                     t.lines.extend(crate::accuracy::line_rows(&r.panel.id, &sw));
@@ -54,12 +59,21 @@ pub(super) fn figures(opts: &Options, root: &Path, status: &mut Status) {
 /// What a run's panels give the generated blocks.
 #[derive(Default)]
 struct Tables {
-    /// Each panel's id and wall time.
-    rows: Vec<(String, f64)>,
+    /// Each panel's times.
+    rows: Vec<Timing>,
     accuracy: Vec<crate::accuracy::Row>,
     lines: Vec<crate::accuracy::LineRow>,
     /// The sweeps with curves from prepared starts, by panel id.
     branches: Vec<(String, crate::sweep::SweepResult)>,
+}
+
+/// A panel's row of the timing table.
+struct Timing {
+    id: String,
+    wall: f64,
+    /// Thread-seconds in Monte Carlo units and in theory curves.
+    mc: f64,
+    theory: f64,
 }
 
 /// `--update-readme`: the timing table, and after a full run the accuracy, theory-lines and
@@ -68,10 +82,17 @@ fn update_blocks(opts: &Options, root: &Path, t: &Tables, total: f64, status: &m
     let threads = rayon::current_num_threads();
     let quick = if opts.quick { " --quick" } else { "" };
     let mut table = format!(
-        "Measured by `cargo xtask figures{quick}` on {threads} thread(s): {total:.1} s in all.\n\n| panel | wall time (s) |\n|---|---|\n"
+        "Measured by `cargo xtask figures{quick}` on {threads} thread(s): {total:.1} s in all. \
+         A panel's Monte Carlo units and theory curves run side by side on the threads; the \
+         last two columns are the thread-seconds each took (a solve another panel made \
+         first costs nothing here).\n\n\
+         | panel | wall time (s) | Monte Carlo (thread-s) | theory (thread-s) |\n|---|---|---|---|\n"
     );
-    for (id, w) in &t.rows {
-        table += &format!("| {id} | {w:.2} |\n");
+    for r in &t.rows {
+        table += &format!(
+            "| {} | {:.2} | {:.2} | {:.2} |\n",
+            r.id, r.wall, r.mc, r.theory
+        );
     }
     let block = if opts.quick { "timing-quick" } else { "timing" };
     if let Err(e) = update_block(root, block, &table) {
