@@ -460,17 +460,12 @@ fn speed_histogram_counts_every_vehicle_and_sums_to_the_displacement() {
 #[test]
 fn a_run_can_be_stopped_and_an_unstopped_one_is_the_same_run() {
     let params = RunParams {
-        model: Model::Nasch { vmax: 5, p: 0.5 },
-        length: 2000,
-        vehicles: 200,
         warmup: 500,
         steps: 5000,
         sample_every: 10,
         seed: 4,
         stream: 1,
-        detectors: None,
-        initial: Initial::Random,
-        boundary: nasch_core::Boundary::Ring,
+        ..params(5, 0.5, 2000, 200)
     };
     let whole = nasch_core::run(&params).unwrap();
     let mut told = 0;
