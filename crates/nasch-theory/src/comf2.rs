@@ -102,6 +102,52 @@ pub fn check(vmax: u32, c: f64, p: f64) -> Result<(), DomainError> {
     Ok(())
 }
 
+/// One move a vehicle can make and its probabilities: one, or two where both outcomes of its
+/// rule give this move (their products are then added one after the other).
+#[derive(Clone, Copy)]
+struct Move {
+    by: usize,
+    p: [f64; 2],
+    count: usize,
+}
+
+impl Move {
+    fn probabilities(&self) -> &[f64] {
+        &self.p[..self.count]
+    }
+}
+
+/// A vehicle's outcomes `(move, probability)` with the impossible ones dropped and equal moves
+/// together, and how many distinct moves are left.
+fn grouped(outcomes: [(usize, f64); 2]) -> ([Move; 2], usize) {
+    let mut out = [Move {
+        by: usize::MAX,
+        p: [0.0; 2],
+        count: 0,
+    }; 2];
+    let mut kinds = 0;
+    for (by, p) in outcomes {
+        if p == 0.0 {
+            continue;
+        }
+        match out[..kinds].iter_mut().find(|m| m.by == by) {
+            Some(m) => {
+                m.p[m.count] = p;
+                m.count += 1;
+            }
+            None => {
+                out[kinds] = Move {
+                    by,
+                    p: [p, 0.0],
+                    count: 1,
+                };
+                kinds += 1;
+            }
+        }
+    }
+    (out, kinds)
+}
+
 /// The sizes and the leader's side of one update.
 struct Layout {
     vmax: usize,
@@ -112,6 +158,9 @@ struct Layout {
     v: usize,
     /// Leader states `(cap + 1) (vmax + 1)`.
     ny: usize,
+    /// Each leader state's two outcomes of the coming move, `(move, probability)`, decoded
+    /// once (the inner loops would divide by `v` per follower state).
+    leader: Vec<[(usize, f64); 2]>,
 }
 
 impl Layout {
@@ -135,7 +184,7 @@ impl Layout {
             }
             let out = &mut h[x * v..x * v + v];
             for (y, &w) in row.iter().enumerate().filter(|(_, &w)| w > 0.0) {
-                for (d, pd) in moves(y / v, y % v, self.vmax, self.p) {
+                for &(d, pd) in &self.leader[y] {
                     out[d] += w * pd;
                 }
             }
@@ -165,7 +214,7 @@ impl Layout {
                     .filter(|&(_, w)| w > 0.0)
                     .collect()
             };
-            for (u, pu) in moves(gc, vl, self.vmax, self.p) {
+            for &(u, pu) in &self.leader[y] {
                 if pu == 0.0 {
                     continue;
                 }
@@ -218,43 +267,63 @@ impl Layout {
     }
 
     /// [`Layout::update_with`] with `N = cap + 1` leader gaps.
+    ///
+    /// Every entry of `next` receives the same products in the same order as a loop over the
+    /// follower's states (gap, speed), then the leader's, then the follower's move, then the
+    /// leader's: a follower state's moves `u` and the leader's moves `u'` go to disjoint
+    /// entries (the new state holds both), so the loop takes one `(u, u')` at a time, its
+    /// leader states in order, and sums the `N` entries it reaches in registers.
     fn update_with_n<const N: usize>(&self, pi: &[f64], next: &mut [f64], one: &[f64], h: &[f64]) {
         let (v, ny) = (self.v, self.ny);
         debug_assert_eq!(self.cap + 1, N);
         let lead = self.leader_moves(one, h);
-        // Each leader state's moves, decoded once (not per follower state).
-        let leader: Vec<[(usize, f64); 2]> = (0..ny)
-            .map(|y| moves(y / v, y % v, self.vmax, self.p))
-            .collect();
+        // For each leader move u', the leader states that make it, in order, with their
+        // probabilities of it (two when both its outcomes are u') and their rows of `lead`.
+        let mut by_move: Vec<Vec<(usize, Move, &[f64; N])>> = vec![Vec::new(); v];
+        for y in 0..ny {
+            let (moves, kinds) = grouped(self.leader[y]);
+            for m in &moves[..kinds] {
+                let at = (y * v + m.by) * N;
+                let Ok(table) = <&[f64; N]>::try_from(&lead[at..at + N]) else {
+                    continue;
+                };
+                by_move[m.by].push((y, *m, table));
+            }
+        }
         next.fill(0.0);
         let mut rows = pi.chunks(ny);
         for g in 0..self.gaps {
             for vf in 0..v {
                 let Some(row) = rows.next() else { return };
-                let follower = moves(g, vf, self.vmax, self.p);
-                for (y, &w) in row.iter().enumerate().filter(|(_, &w)| w > 0.0) {
-                    for &(u, pu) in &follower {
-                        if pu == 0.0 {
+                let (follower, kinds) = grouped(moves(g, vf, self.vmax, self.p));
+                for m in &follower[..kinds] {
+                    let (u, pus) = (m.by, m.probabilities());
+                    for (ul, leaders) in by_move.iter().enumerate() {
+                        if leaders.is_empty() {
                             continue;
                         }
-                        for &(ul, pl) in &leader[y] {
-                            if pl == 0.0 {
-                                continue;
+                        // Gaps beyond the last kept one stay there: mass is conserved, and
+                        // the solve widens the range until that last gap holds nothing.
+                        let g2 = (g - u + ul).min(self.gaps - 1);
+                        let base = (g2 * v + u) * ny + ul;
+                        let out = &mut next[base..=base + (N - 1) * v];
+                        let mut acc: [f64; N] = std::array::from_fn(|gl| out[gl * v]);
+                        for (y, lm, table) in leaders {
+                            let w = row[*y];
+                            if w > 0.0 {
+                                for &pu in pus {
+                                    for &pl in lm.probabilities() {
+                                        let wt = w * pu * pl;
+                                        // A zero entry adds +0.0 to a non-negative sum.
+                                        for gl in 0..N {
+                                            acc[gl] += wt * table[gl];
+                                        }
+                                    }
+                                }
                             }
-                            // Gaps beyond the last kept one stay there: mass is conserved, and
-                            // the solve widens the range until that last gap holds nothing.
-                            let g2 = (g - u + ul).min(self.gaps - 1);
-                            let base = (g2 * v + u) * ny + ul;
-                            let wt = w * pu * pl;
-                            let at = (y * v + ul) * N;
-                            let Ok(table) = <&[f64; N]>::try_from(&lead[at..at + N]) else {
-                                continue;
-                            };
-                            // A zero entry adds +0.0 to a non-negative sum: no change, no branch.
-                            let out = &mut next[base..=base + (N - 1) * v];
-                            for gl in 0..N {
-                                out[gl * v] += wt * table[gl];
-                            }
+                        }
+                        for (gl, a) in acc.into_iter().enumerate() {
+                            out[gl * v] = a;
                         }
                     }
                 }
@@ -333,6 +402,9 @@ impl Comf2 {
             p,
             v: vmax + 1,
             ny: (cap + 1) * (vmax + 1),
+            leader: (0..(cap + 1) * (vmax + 1))
+                .map(|y| moves(y / (vmax + 1), y % (vmax + 1), vmax, p))
+                .collect(),
         };
         let (v, ny) = (layout.v, layout.ny);
         // Product start, every vehicle at speed 0 with a geometric gap of mean (1 − c)/c.
