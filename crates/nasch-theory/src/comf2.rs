@@ -161,6 +161,9 @@ struct Layout {
     /// Each leader state's two outcomes of the coming move, `(move, probability)`, decoded
     /// once (the inner loops would divide by `v` per follower state).
     leader: Vec<[(usize, f64); 2]>,
+    /// A follower's moves at gap `min(g, vmax)` and speed `v`, index `min(g, vmax) · v + v`
+    /// (a gap beyond `vmax` does not limit the move).
+    follower: Vec<([Move; 2], usize)>,
 }
 
 impl Layout {
@@ -295,8 +298,8 @@ impl Layout {
         for g in 0..self.gaps {
             for vf in 0..v {
                 let Some(row) = rows.next() else { return };
-                let (follower, kinds) = grouped(moves(g, vf, self.vmax, self.p));
-                for m in &follower[..kinds] {
+                let (follower, kinds) = &self.follower[g.min(self.vmax) * v + vf];
+                for m in &follower[..*kinds] {
                     let (u, pus) = (m.by, m.probabilities());
                     for (ul, leaders) in by_move.iter().enumerate() {
                         if leaders.is_empty() {
@@ -404,6 +407,9 @@ impl Comf2 {
             ny: (cap + 1) * (vmax + 1),
             leader: (0..(cap + 1) * (vmax + 1))
                 .map(|y| moves(y / (vmax + 1), y % (vmax + 1), vmax, p))
+                .collect(),
+            follower: (0..(vmax + 1) * (vmax + 1))
+                .map(|x| grouped(moves(x / (vmax + 1), x % (vmax + 1), vmax, p)))
                 .collect(),
         };
         let (v, ny) = (layout.v, layout.ny);

@@ -218,10 +218,19 @@ pub fn pin_mean_count(x: &mut [f64], count: &[usize], mean: f64) {
 /// The factors `e^{λ g} / Z` that give weights `by_group` (group `g = 0, 1, …`) total 1 and
 /// mean group `mean`.
 fn tilt(by_group: &[f64], mean: f64) -> Vec<f64> {
+    // e^{0 · g} is exactly 1: the first Newton step (and a vector already at its mean) needs
+    // no exponentials.
+    let factor = |lambda: f64, g: f64| {
+        if lambda == 0.0 {
+            1.0
+        } else {
+            (lambda * g).exp()
+        }
+    };
     let moments = |lambda: f64| {
         let (mut z, mut m1, mut m2) = (0.0, 0.0, 0.0);
         for (g, &w) in by_group.iter().enumerate() {
-            let (g, e) = (g as f64, w * (lambda * g as f64).exp());
+            let (g, e) = (g as f64, w * factor(lambda, g as f64));
             z += e;
             m1 += e * g;
             m2 += e * g * g;
@@ -243,7 +252,7 @@ fn tilt(by_group: &[f64], mean: f64) -> Vec<f64> {
     }
     let (z, _, _) = moments(lambda);
     (0..by_group.len())
-        .map(|g| (lambda * g as f64).exp() / z)
+        .map(|g| factor(lambda, g as f64) / z)
         .collect()
 }
 
