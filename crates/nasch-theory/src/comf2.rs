@@ -29,7 +29,7 @@
 //! vmax = 2, p = 0.5: 0.002 – 0.05 s from c = 0.06 (0.2 s at 0.02); p = 0.9: 0.01 – 0.8 s (2.6 s
 //! at 0.02; refused at 0.01). vmax = 3, p = 0.5: 0.004 – 0.2 s; p = 0.9: 0.2 – 4 s. vmax = 5,
 //! p = 0.5: 0.02 – 1.5 s; p = 0.25: 0.04 – 1.5 s; p = 0.9: 0.15 – 6 s above c = 0.35, 6 – 74 s
-//! below (measured before the same iterates were made about 1.6× cheaper, December 2026:
+//! below (measured before the same iterates were made about 1.8× cheaper, December 2026:
 //! `docs/speed.md`). A point that does not converge is refused, not shown.
 
 use crate::comf::outcomes as moves;

@@ -81,11 +81,13 @@ struct Timing {
 fn update_blocks(opts: &Options, root: &Path, t: &Tables, total: f64, status: &mut Status) {
     let threads = rayon::current_num_threads();
     let quick = if opts.quick { " --quick" } else { "" };
+    let mc: f64 = t.rows.iter().map(|r| r.mc).sum();
+    let theory: f64 = t.rows.iter().map(|r| r.theory).sum();
     let mut table = format!(
-        "Measured by `cargo xtask figures{quick}` on {threads} thread(s): {total:.1} s in all. \
-         A panel's Monte Carlo units and theory curves run side by side on the threads; the \
-         last two columns are the thread-seconds each took (a solve another panel made \
-         first costs nothing here).\n\n\
+        "Measured by `cargo xtask figures{quick}` on {threads} thread(s): {total:.1} s in all, \
+         {mc:.0} thread-s of Monte Carlo and {theory:.0} of theory. A panel's Monte Carlo \
+         units and theory curves run side by side on the threads; the last two columns are the \
+         thread-seconds each took (a solve another panel made first costs nothing here).\n\n\
          | panel | wall time (s) | Monte Carlo (thread-s) | theory (thread-s) |\n|---|---|---|---|\n"
     );
     for r in &t.rows {
