@@ -106,7 +106,9 @@ pub fn check(vmax: u32, c: f64, p: f64) -> Result<(), DomainError> {
 /// rule give this move (their products are then added one after the other).
 #[derive(Clone, Copy)]
 struct Move {
+    /// Sites moved.
     by: usize,
+    /// Its probabilities, the first `count` of them.
     p: [f64; 2],
     count: usize,
 }
