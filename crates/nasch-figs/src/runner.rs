@@ -317,13 +317,12 @@ pub fn run_units_until(
             let params = params_of(panel, u)
                 .ok_or_else(|| Error::Run(format!("series \"{}\" is not Monte Carlo", s.label)))?;
             let n = params.work_per_step();
-            let began = Instant::now();
-            let r = nasch_core::run_until(&params, &mut |steps| {
-                progress.inc(steps * n);
-                !stop.load(Ordering::Relaxed)
+            let r = timed(&progress.busy_ns, || {
+                nasch_core::run_until(&params, &mut |steps| {
+                    progress.inc(steps * n);
+                    !stop.load(Ordering::Relaxed)
+                })
             });
-            let took = began.elapsed().as_nanos().min(u64::MAX as u128) as u64;
-            progress.busy_ns.fetch_add(took, Ordering::Relaxed);
             let r = r.map_err(|e| Error::Run(format!("series \"{}\": {e}", s.label)))?;
             r.ok_or(Error::Interrupted)
         })
@@ -395,6 +394,15 @@ pub fn assemble_with(
     assemble_curves(panel, results, curves, solves)
 }
 
+/// `work()`, its nanoseconds added to `busy_ns` (a sum over the threads that run such work).
+fn timed<T>(busy_ns: &AtomicU64, work: impl FnOnce() -> T) -> T {
+    let began = Instant::now();
+    let out = work();
+    let took = began.elapsed().as_nanos().min(u64::MAX as u128) as u64;
+    busy_ns.fetch_add(took, Ordering::Relaxed);
+    out
+}
+
 /// A theory series' curve, or why it has none (`None` for a Monte Carlo series).
 type CurveSlot = Option<Result<nasch_theory::Curve, nasch_theory::DomainError>>;
 
@@ -416,13 +424,9 @@ fn theory_curves(
         .with_max_len(1)
         .map(|s| match &s.source {
             SeriesSource::Theory(_) if stop.load(Ordering::Relaxed) => None,
-            SeriesSource::Theory(t) => {
-                let began = Instant::now();
-                let curve = solves.curve(t, panel.observable, panel.x_max);
-                let took = began.elapsed().as_nanos().min(u64::MAX as u128) as u64;
-                busy_ns.fetch_add(took, Ordering::Relaxed);
-                Some(curve)
-            }
+            SeriesSource::Theory(t) => Some(timed(busy_ns, || {
+                solves.curve(t, panel.observable, panel.x_max)
+            })),
             SeriesSource::MonteCarlo(_) => None,
         })
         .collect()
