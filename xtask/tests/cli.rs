@@ -7,313 +7,347 @@ mod common;
 use common::*;
 use std::path::Path;
 
-/// (what, edit of GOOD, field named in the message, words of what is allowed)
-fn bad_cases() -> Vec<(&'static str, String, &'static str, &'static str)> {
-    let g = GOOD.to_string();
-    let head = g.split("[[series]]").next().unwrap().to_string();
-    vec![
-        (
-            "syntax",
-            g.replace("[model]", "[model"),
-            "",
-            "unclosed table, expected `]`",
-        ),
-        (
-            "unknown key",
-            g.replace("x_max = 15", "x_max = 15\ncolour = \"red\""),
-            "figure.colour",
-            "expected one of",
-        ),
-        (
-            "wrong type",
-            g.replace("x_max = 15", "x_max = \"fifteen\""),
-            "figure.x_max",
-            "invalid type",
-        ),
-        (
-            "missing key",
-            g.replace("x_max = 15\n", ""),
-            "figure",
-            "missing field `x_max`",
-        ),
-        (
-            "no series",
-            g.split("[[series]]").next().unwrap().to_string(),
-            "series",
-            "at least one curve",
-        ),
-        (
-            "same label",
-            g.replace("density = 0.5", "density = 0.2"),
-            "series[1].label",
-            "two series have the label",
-        ),
-        (
-            "density 0",
-            g.replace("density = 0.5", "density = 0.0"),
-            "series[1].density",
-            "0 < c <= 1",
-        ),
-        (
-            "density > 1",
-            g.replace("density = 0.5", "density = 1.5"),
-            "series[1].density",
-            "0 < c <= 1",
-        ),
-        (
-            "no vehicles",
-            g.replace("density = 0.5", "density = 0.0001"),
-            "series[1].density",
-            "smallest density is 1/L",
-        ),
-        (
-            "length 0",
-            g.replace("length = 500", "length = 0"),
-            "run.length",
-            "at least 1",
-        ),
-        (
-            "length huge",
-            g.replace("length = 500", "length = 100000000000"),
-            "run.length",
-            "between 1 and 1000000000",
-        ),
-        (
-            "vmax 0",
-            g.replace("vmax = 1", "vmax = 0"),
-            "model.vmax",
-            "between 1 and 255",
-        ),
-        (
-            "vmax huge",
-            g.replace("vmax = 1", "vmax = 100000"),
-            "model.vmax",
-            "between 1 and 255",
-        ),
-        (
-            "p < 0",
-            g.replace("p = 0.5", "p = -0.1"),
-            "model.p",
-            "in [0, 1]",
-        ),
-        (
-            "p > 1",
-            g.replace("p = 0.5", "p = 1.5"),
-            "model.p",
-            "in [0, 1]",
-        ),
-        (
-            "p nan",
-            g.replace("p = 0.5", "p = nan"),
-            "model.p",
-            "in [0, 1]",
-        ),
-        (
-            "steps 0",
-            g.replace("steps = 2000", "steps = 0"),
-            "run.steps",
-            "at least 1",
-        ),
-        (
-            "replicas 0",
-            g.replace("replicas = 4", "replicas = 0"),
-            "run.replicas",
-            "at least 1",
-        ),
-        (
-            "replicas 1",
-            g.replace("replicas = 4", "replicas = 1"),
-            "run.replicas",
-            "at least 2 replicas",
-        ),
-        (
-            "sample_every 0",
-            g.replace("sample_every = 10", "sample_every = 0"),
-            "run.sample_every",
-            "at least 1",
-        ),
-        (
-            "x_max > ring",
-            g.replace("x_max = 15", "x_max = 600"),
-            "figure.x_max",
-            "at most L − 1 = 499",
-        ),
-        (
-            "two_cluster vmax",
-            g.replace("vmax = 1", "vmax = 5"),
-            "series[2].source",
-            "needs vmax = 1",
-        ),
-        (
-            "theory c = 1",
-            g.replace("density = 0.2\nsource", "density = 1.0\nsource"),
-            "series[2].density",
-            "0 < c < 1 for a theory curve",
-        ),
-        (
-            "negative",
-            g.replace("warmup = 200", "warmup = -5"),
-            "run.warmup",
-            "expected a whole number >= 0",
-        ),
-        (
-            "sweep step 0",
+/// A config that is refused: what is wrong with it, its text made from [`GOOD`] (`g`) and the
+/// part of it before the first `[[series]]` (`head`), the field the message names and what it
+/// says is allowed.
+struct Bad {
+    what: &'static str,
+    text: fn(&str, &str) -> String,
+    field: &'static str,
+    allowed: &'static str,
+}
+
+const BAD: &[Bad] = &[
+    Bad {
+        what: "syntax",
+        text: |g, _| g.replace("[model]", "[model"),
+        field: "",
+        allowed: "unclosed table, expected `]`",
+    },
+    Bad {
+        what: "unknown key",
+        text: |g, _| g.replace("x_max = 15", "x_max = 15\ncolour = \"red\""),
+        field: "figure.colour",
+        allowed: "expected one of",
+    },
+    Bad {
+        what: "wrong type",
+        text: |g, _| g.replace("x_max = 15", "x_max = \"fifteen\""),
+        field: "figure.x_max",
+        allowed: "invalid type",
+    },
+    Bad {
+        what: "missing key",
+        text: |g, _| g.replace("x_max = 15\n", ""),
+        field: "figure",
+        allowed: "missing field `x_max`",
+    },
+    Bad {
+        what: "no series",
+        text: |g, _| g.split("[[series]]").next().unwrap().to_string(),
+        field: "series",
+        allowed: "at least one curve",
+    },
+    Bad {
+        what: "same label",
+        text: |g, _| g.replace("density = 0.5", "density = 0.2"),
+        field: "series[1].label",
+        allowed: "two series have the label",
+    },
+    Bad {
+        what: "density 0",
+        text: |g, _| g.replace("density = 0.5", "density = 0.0"),
+        field: "series[1].density",
+        allowed: "0 < c <= 1",
+    },
+    Bad {
+        what: "density > 1",
+        text: |g, _| g.replace("density = 0.5", "density = 1.5"),
+        field: "series[1].density",
+        allowed: "0 < c <= 1",
+    },
+    Bad {
+        what: "no vehicles",
+        text: |g, _| g.replace("density = 0.5", "density = 0.0001"),
+        field: "series[1].density",
+        allowed: "smallest density is 1/L",
+    },
+    Bad {
+        what: "length 0",
+        text: |g, _| g.replace("length = 500", "length = 0"),
+        field: "run.length",
+        allowed: "at least 1",
+    },
+    Bad {
+        what: "length huge",
+        text: |g, _| g.replace("length = 500", "length = 100000000000"),
+        field: "run.length",
+        allowed: "between 1 and 1000000000",
+    },
+    Bad {
+        what: "vmax 0",
+        text: |g, _| g.replace("vmax = 1", "vmax = 0"),
+        field: "model.vmax",
+        allowed: "between 1 and 255",
+    },
+    Bad {
+        what: "vmax huge",
+        text: |g, _| g.replace("vmax = 1", "vmax = 100000"),
+        field: "model.vmax",
+        allowed: "between 1 and 255",
+    },
+    Bad {
+        what: "p < 0",
+        text: |g, _| g.replace("p = 0.5", "p = -0.1"),
+        field: "model.p",
+        allowed: "in [0, 1]",
+    },
+    Bad {
+        what: "p > 1",
+        text: |g, _| g.replace("p = 0.5", "p = 1.5"),
+        field: "model.p",
+        allowed: "in [0, 1]",
+    },
+    Bad {
+        what: "p nan",
+        text: |g, _| g.replace("p = 0.5", "p = nan"),
+        field: "model.p",
+        allowed: "in [0, 1]",
+    },
+    Bad {
+        what: "steps 0",
+        text: |g, _| g.replace("steps = 2000", "steps = 0"),
+        field: "run.steps",
+        allowed: "at least 1",
+    },
+    Bad {
+        what: "replicas 0",
+        text: |g, _| g.replace("replicas = 4", "replicas = 0"),
+        field: "run.replicas",
+        allowed: "at least 1",
+    },
+    Bad {
+        what: "replicas 1",
+        text: |g, _| g.replace("replicas = 4", "replicas = 1"),
+        field: "run.replicas",
+        allowed: "at least 2 replicas",
+    },
+    Bad {
+        what: "sample_every 0",
+        text: |g, _| g.replace("sample_every = 10", "sample_every = 0"),
+        field: "run.sample_every",
+        allowed: "at least 1",
+    },
+    Bad {
+        what: "x_max > ring",
+        text: |g, _| g.replace("x_max = 15", "x_max = 600"),
+        field: "figure.x_max",
+        allowed: "at most L − 1 = 499",
+    },
+    Bad {
+        what: "two_cluster vmax",
+        text: |g, _| g.replace("vmax = 1", "vmax = 5"),
+        field: "series[2].source",
+        allowed: "needs vmax = 1",
+    },
+    Bad {
+        what: "theory c = 1",
+        text: |g, _| g.replace("density = 0.2\nsource", "density = 1.0\nsource"),
+        field: "series[2].density",
+        allowed: "0 < c < 1 for a theory curve",
+    },
+    Bad {
+        what: "negative",
+        text: |g, _| g.replace("warmup = 200", "warmup = -5"),
+        field: "run.warmup",
+        allowed: "expected a whole number >= 0",
+    },
+    Bad {
+        what: "sweep step 0",
+        text: |_, head| {
             format!(
                 "{}[sweep]\ndensity = {{ from = 0.1, to = 0.5, step = 0 }}\n",
                 head
-            ),
-            "sweep[0].density",
-            "step must be positive",
-        ),
-        (
-            "no detectors",
+            )
+        },
+        field: "sweep[0].density",
+        allowed: "step must be positive",
+    },
+    Bad {
+        what: "no detectors",
+        text: |g, _| {
             g.replace("\"gap\"", "\"time_headway\"")
-                .replace("seed = 7", "seed = 7\ndetectors = 0"),
-            "run.detectors",
-            "the detector set is empty",
-        ),
-        (
-            "time-headway theory vmax",
+                .replace("seed = 7", "seed = 7\ndetectors = 0")
+        },
+        field: "run.detectors",
+        allowed: "the detector set is empty",
+    },
+    Bad {
+        what: "time-headway theory vmax",
+        text: |g, _| {
             g.replace("\"gap\"", "\"time_headway\"")
-                .replace("vmax = 1", "vmax = 3"),
-            "series[2].source",
-            "time-headway theory",
-        ),
-        (
-            "bad initial state",
-            g.replace("seed = 7", "seed = 7\ninitial = \"jammed\""),
-            "run.initial",
-            "expected one of `random`, `homogeneous`, `megajam`",
-        ),
-        (
-            "p0 without the slow-to-start model",
-            g.replace("p = 0.5", "p = 0.5\np0 = 0.7"),
-            "model.p0",
-            "set kind = \"vdr\"",
-        ),
-        (
-            "p0 out of range",
-            g.replace("p = 0.5", "kind = \"vdr\"\np = 0.5\np0 = 1.5"),
-            "model.p0",
-            "must be in [0, 1], got 1.5",
-        ),
-        (
-            "slow-to-start without p0",
-            g.replace("p = 0.5", "kind = \"vdr\"\np = 0.5"),
-            "series[0].p0",
-            "needs p0",
-        ),
-        (
-            "theory of the slow-to-start model",
-            g.replace("p = 0.5", "kind = \"vdr\"\np = 0.5\np0 = 0.7"),
-            "series[2].source",
-            "for the slow-to-start model",
-        ),
-        (
-            "initial state of a theory curve",
+                .replace("vmax = 1", "vmax = 3")
+        },
+        field: "series[2].source",
+        allowed: "time-headway theory",
+    },
+    Bad {
+        what: "bad initial state",
+        text: |g, _| g.replace("seed = 7", "seed = 7\ninitial = \"jammed\""),
+        field: "run.initial",
+        allowed: "expected one of `random`, `homogeneous`, `megajam`",
+    },
+    Bad {
+        what: "p0 without the slow-to-start model",
+        text: |g, _| g.replace("p = 0.5", "p = 0.5\np0 = 0.7"),
+        field: "model.p0",
+        allowed: "set kind = \"vdr\"",
+    },
+    Bad {
+        what: "p0 out of range",
+        text: |g, _| g.replace("p = 0.5", "kind = \"vdr\"\np = 0.5\np0 = 1.5"),
+        field: "model.p0",
+        allowed: "must be in [0, 1], got 1.5",
+    },
+    Bad {
+        what: "slow-to-start without p0",
+        text: |g, _| g.replace("p = 0.5", "kind = \"vdr\"\np = 0.5"),
+        field: "series[0].p0",
+        allowed: "needs p0",
+    },
+    Bad {
+        what: "theory of the slow-to-start model",
+        text: |g, _| g.replace("p = 0.5", "kind = \"vdr\"\np = 0.5\np0 = 0.7"),
+        field: "series[2].source",
+        allowed: "for the slow-to-start model",
+    },
+    Bad {
+        what: "initial state of a theory curve",
+        text: |g, _| {
             g.replace(
                 "source = \"two_cluster\"",
                 "source = \"two_cluster\"\ninitial = \"megajam\"",
-            ),
-            "series[2].initial",
-            "has no initial state",
-        ),
-        (
-            "window larger than the ring",
+            )
+        },
+        field: "series[2].initial",
+        allowed: "has no initial state",
+    },
+    Bad {
+        what: "window larger than the ring",
+        text: |_, head| {
             format!(
                 "{}[space_time]\nsites = 600\nsteps = 100\n[[series]]\ndensity = 0.2\n",
                 head.replace("\"gap\"", "\"space_time\"")
-            ),
-            "space_time.sites",
-            "larger than series[0]'s ring",
-        ),
-        (
-            "entry probability out of range",
-            format!("{head}[[series]]\nboundary = \"open\"\nalpha = 1.5\nbeta = 0.5\n"),
-            "series[0].alpha",
-            "must be in [0, 1], got 1.5",
-        ),
-        (
-            "an open road's key on a ring",
-            g.replace("p = 0.5", "p = 0.5\nalpha = 0.3"),
-            "model.alpha",
-            "is an open road's",
-        ),
-        (
-            "a density on an open road",
+            )
+        },
+        field: "space_time.sites",
+        allowed: "larger than series[0]'s ring",
+    },
+    Bad {
+        what: "entry probability out of range",
+        text: |_, head| format!("{head}[[series]]\nboundary = \"open\"\nalpha = 1.5\nbeta = 0.5\n"),
+        field: "series[0].alpha",
+        allowed: "must be in [0, 1], got 1.5",
+    },
+    Bad {
+        what: "an open road's key on a ring",
+        text: |g, _| g.replace("p = 0.5", "p = 0.5\nalpha = 0.3"),
+        field: "model.alpha",
+        allowed: "is an open road's",
+    },
+    Bad {
+        what: "a density on an open road",
+        text: |_, head| {
             format!(
                 "{head}[[series]]\nboundary = \"open\"\nalpha = 0.5\nbeta = 0.5\ndensity = 0.2\n"
-            ),
-            "series[0].density",
-            "has no density to set",
-        ),
-        (
-            "an initial state on an open road",
+            )
+        },
+        field: "series[0].density",
+        allowed: "has no density to set",
+    },
+    Bad {
+        what: "an initial state on an open road",
+        text: |_, head| {
             format!(
-                "{head}[[series]]\nboundary = \"open\"\nalpha = 0.5\nbeta = 0.5\ninitial = \"megajam\"\n"
-            ),
-            "series[0].initial",
-            "starts empty",
-        ),
-        (
-            "an open road without its exit probability",
-            format!("{head}[[series]]\nboundary = \"open\"\nalpha = 0.5\n"),
-            "series[0].beta",
-            "needs beta",
-        ),
-        (
-            "a bulk window off the road",
+            "{head}[[series]]\nboundary = \"open\"\nalpha = 0.5\nbeta = 0.5\ninitial = \"megajam\"\n"
+        )
+        },
+        field: "series[0].initial",
+        allowed: "starts empty",
+    },
+    Bad {
+        what: "an open road without its exit probability",
+        text: |_, head| format!("{head}[[series]]\nboundary = \"open\"\nalpha = 0.5\n"),
+        field: "series[0].beta",
+        allowed: "needs beta",
+    },
+    Bad {
+        what: "a bulk window off the road",
+        text: |_, head| {
             format!(
-                "{head}[observe]\nfirst_site = 400\nsites = 200\n[[series]]\nboundary = \"open\"\nalpha = 0.5\nbeta = 0.5\n"
-            ),
-            "observe.sites",
-            "must lie on series[0]'s road of sites 1 to 500",
-        ),
-        (
-            "a bulk window on a ring",
-            format!("{g}[observe]\nsites = 10\n"),
-            "observe",
-            "bulk window of an open road",
-        ),
-        (
-            "an open road of the ASEP",
+            "{head}[observe]\nfirst_site = 400\nsites = 200\n[[series]]\nboundary = \"open\"\nalpha = 0.5\nbeta = 0.5\n"
+        )
+        },
+        field: "observe.sites",
+        allowed: "must lie on series[0]'s road of sites 1 to 500",
+    },
+    Bad {
+        what: "a bulk window on a ring",
+        text: |g, _| format!("{g}[observe]\nsites = 10\n"),
+        field: "observe",
+        allowed: "bulk window of an open road",
+    },
+    Bad {
+        what: "an open road of the ASEP",
+        text: |_, head| {
             format!(
                 "{}[[series]]\nalpha = 0.5\nbeta = 0.5\n",
                 head.replace("vmax = 1\np = 0.5", "kind = \"asep\"\nboundary = \"open\"")
-            ),
-            "model.boundary",
-            "not the ASEP",
-        ),
-        (
-            "exact_open beyond vmax = 1",
+            )
+        },
+        field: "model.boundary",
+        allowed: "not the ASEP",
+    },
+    Bad {
+        what: "exact_open beyond vmax = 1",
+        text: |_, head| {
             format!(
-                "{}[[series]]\nalpha = 0.5\nbeta = 0.5\n[[series]]\nalpha = 0.5\nbeta = 0.5\nsource = \"exact_open\"\n",
-                head.replace("vmax = 1", "vmax = 2\nboundary = \"open\"")
-                    .replace("\"gap\"", "\"density_profile\"")
-                    .replace("x_max = 15\n", "")
-            ),
-            "series[1].source",
-            "NaSch with vmax = 1",
-        ),
-        (
-            "a density profile of a ring",
+            "{}[[series]]\nalpha = 0.5\nbeta = 0.5\n[[series]]\nalpha = 0.5\nbeta = 0.5\nsource = \"exact_open\"\n",
+            head.replace("vmax = 1", "vmax = 2\nboundary = \"open\"")
+                .replace("\"gap\"", "\"density_profile\"")
+                .replace("x_max = 15\n", "")
+        )
+        },
+        field: "series[1].source",
+        allowed: "NaSch with vmax = 1",
+    },
+    Bad {
+        what: "a density profile of a ring",
+        text: |_, head| {
             format!(
                 "{}[[series]]\ndensity = 0.2\n",
                 head.replace("\"gap\"", "\"density_profile\"")
                     .replace("x_max = 15\n", "")
-            ),
-            "figure.observable",
-            "a density profile is an open road's",
-        ),
-    ]
-}
+            )
+        },
+        field: "figure.observable",
+        allowed: "a density profile is an open road's",
+    },
+];
 
 #[test]
 fn bad_configs_are_refused_with_file_line_field_and_nothing_is_written() {
     let dir = scratch("bad");
     let out = dir.join("out");
-    for (what, text, field, allowed) in bad_cases() {
-        let cfg = write(&dir, "small.toml", &text);
+    let head = GOOD.split("[[series]]").next().unwrap();
+    for &Bad {
+        what,
+        text,
+        field,
+        allowed,
+    } in BAD
+    {
+        let cfg = write(&dir, "small.toml", &text(GOOD, head));
         let o = figures(&cfg, &out);
         let err = stderr(&o);
         assert_eq!(

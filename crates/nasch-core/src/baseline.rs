@@ -1,4 +1,4 @@
-//! The engine as it was before the vectorised one (session 3): kept so that `cargo xtask bench`
+//! The engine without the vectorised kernels (two passes, words drawn one by one): kept so that `cargo xtask bench`
 //! can time it side by side with [`crate::run`], and as a second oracle: for the same parameters
 //! it gives the same [`RunResult`], bit for bit (tests/engine.rs).
 //!

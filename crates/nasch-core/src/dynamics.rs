@@ -253,3 +253,62 @@ pub(crate) fn asep_time_unit(ring: &mut Ring, rng: &mut impl Rng) -> u64 {
     }
     hops
 }
+
+// The steps and draws of the types these functions work on, beside the functions: the types'
+// own files then need nothing from here.
+impl Ring {
+    /// One NaSch time step (steps 1-2-3-4 of §2.2), brake bits drawn from `rng` by `brake`,
+    /// on the best kernel this CPU has ([`Isa::detect`]). `masks` is scratch space for
+    /// the brake bits, reused between steps.
+    pub fn step_nasch(
+        &mut self,
+        vmax: u8,
+        brake: &BrakeMasks,
+        rng: &mut rand_chacha::ChaCha8Rng,
+        masks: &mut Vec<u64>,
+    ) {
+        self.step_nasch_on(Isa::detect(), vmax, brake, rng, masks)
+    }
+
+    /// [`Ring::step_nasch`] on the kernel for `isa` (the portable one if the CPU lacks `isa`).
+    /// Every kernel gives the same trajectory.
+    pub fn step_nasch_on(
+        &mut self,
+        isa: Isa,
+        vmax: u8,
+        brake: &BrakeMasks,
+        rng: &mut rand_chacha::ChaCha8Rng,
+        masks: &mut Vec<u64>,
+    ) {
+        nasch_step(self, isa, vmax, brake, rng, masks)
+    }
+
+    /// One slow-to-start (VDR) time step on the kernel for `isa`: NaSch, but a vehicle at rest
+    /// at the start of the step brakes with `p0` ([`SlowStart`] says which random words
+    /// decide what). `masks` is scratch space for the two kinds of brake word.
+    pub fn step_vdr_on(
+        &mut self,
+        isa: Isa,
+        vmax: u8,
+        slow: &SlowStart,
+        rng: &mut rand_chacha::ChaCha8Rng,
+        masks: &mut [Vec<u64>; 2],
+    ) {
+        vdr_step(self, isa, vmax, slow, rng, masks)
+    }
+
+    /// One ASEP time unit (`N` random-sequential picks); returns the number of hops.
+    pub fn step_asep(&mut self, rng: &mut impl rand::Rng) -> u64 {
+        asep_time_unit(self, rng)
+    }
+}
+
+impl BrakeMasks {
+    /// `m` masks into `masks` (cleared first) as one NaSch step of `64 m` vehicles on the `isa`
+    /// kernel draws them: the same masks as `m` calls of [`BrakeMasks::mask`], long runs from
+    /// the vectorised keystream, `rng` moved on past the words used. The engine's own draw,
+    /// public so that the bench can time it apart from the update.
+    pub fn draw_step(&self, rng: &mut ChaCha8Rng, isa: Isa, masks: &mut Vec<u64>, m: usize) {
+        draw_masks(self, rng, isa, masks, m);
+    }
+}

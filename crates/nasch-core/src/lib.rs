@@ -51,6 +51,8 @@
 //! back as a [`ParamError`], never as a panic. Randomness comes only from the ChaCha8 stream
 //! named by `(seed, stream)` ([`unit_rng`]), so a run is a pure function of its parameters.
 
+#![deny(missing_docs)]
+
 pub mod baseline;
 mod dynamics;
 mod histogram;
@@ -60,21 +62,23 @@ pub mod multispin;
 mod observe;
 pub mod open;
 mod params;
+mod progress;
 pub mod reference;
+mod result;
 mod ring;
 mod rng;
 mod run;
 mod simd;
+mod space_time;
 mod stats;
 
 pub use histogram::Histogram;
-pub use model::{Boundary, Initial, Model};
+pub use model::{Boundary, Initial, Model, Update};
 pub use params::{ParamError, RunParams, MAX_DETECTORS, MAX_LENGTH, MAX_VMAX};
+pub use result::RunResult;
 pub use ring::Ring;
 pub use rng::{unit_rng, BrakeMasks, SlowStart, P_RESOLUTION_BITS};
-pub use run::{
-    run, run_on, run_until, run_with_progress, space_time, RunResult, SpaceTime,
-    MAX_SPACE_TIME_CELLS,
-};
+pub use run::{run, run_on, run_until, run_with_progress};
 pub use simd::Isa;
+pub use space_time::{space_time, SpaceTime, MAX_SPACE_TIME_CELLS};
 pub use stats::{histogram_estimates, Estimate};

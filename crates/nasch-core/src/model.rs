@@ -4,22 +4,78 @@
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Model {
     /// Nagel–Schreckenberg: parallel update, speeds `0..=vmax`, random braking probability `p`.
-    Nasch { vmax: u32, p: f64 },
+    Nasch {
+        /// Largest speed, in sites per step.
+        vmax: u32,
+        /// Random braking probability.
+        p: f64,
+    },
     /// Velocity-dependent randomisation (Barlovic, Santen, Schadschneider & Schreckenberg,
     /// Eur. Phys. J. B 5 (1998) 793): NaSch, except that a vehicle whose speed was 0 at the
     /// start of the step brakes with probability `p0` instead of `p`. `p0 = p` is NaSch, with
     /// the same random words and so the same trajectory ([`crate::SlowStart`]).
-    Vdr { vmax: u32, p: f64, p0: f64 },
+    Vdr {
+        /// Largest speed, in sites per step.
+        vmax: u32,
+        /// Random braking probability of a moving vehicle.
+        p: f64,
+        /// Braking probability of a vehicle at rest.
+        p0: f64,
+    },
     /// Asymmetric simple exclusion process, random-sequential update; effective `vmax = 1`.
     Asep,
 }
 
+/// How a model moves its vehicles: what the engine's kernels and the reference dispatch on, so
+/// that a model which is a NaSch parallel update with its own braking is one arm of
+/// [`Model::update`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Update {
+    /// The NaSch parallel update with largest speed `vmax` and braking probability `p`, `p0`
+    /// for a vehicle at rest at the start of the step (`p0 = p`: NaSch, word for word).
+    Parallel {
+        /// Largest speed.
+        vmax: u32,
+        /// Braking probability of a moving vehicle.
+        p: f64,
+        /// Braking probability of a vehicle at rest.
+        p0: f64,
+    },
+    /// Random-sequential hops of the ASEP.
+    RandomSequential,
+}
+
 impl Model {
+    /// How the model moves its vehicles.
+    pub fn update(&self) -> Update {
+        match *self {
+            Model::Nasch { vmax, p } => Update::Parallel { vmax, p, p0: p },
+            Model::Vdr { vmax, p, p0 } => Update::Parallel { vmax, p, p0 },
+            Model::Asep => Update::RandomSequential,
+        }
+    }
+
     /// The largest speed a vehicle can have (1 for the ASEP).
     pub fn vmax(&self) -> u32 {
+        match self.update() {
+            Update::Parallel { vmax, .. } => vmax,
+            Update::RandomSequential => 1,
+        }
+    }
+
+    /// The braking probability; the ASEP has none.
+    pub fn p(&self) -> Option<f64> {
+        match self.update() {
+            Update::Parallel { p, .. } => Some(p),
+            Update::RandomSequential => None,
+        }
+    }
+
+    /// The braking probability at rest, where the model has one of its own.
+    pub fn p0(&self) -> Option<f64> {
         match *self {
-            Model::Nasch { vmax, .. } | Model::Vdr { vmax, .. } => vmax,
-            Model::Asep => 1,
+            Model::Vdr { p0, .. } => Some(p0),
+            Model::Nasch { .. } | Model::Asep => None,
         }
     }
 }
@@ -44,6 +100,34 @@ pub enum Initial {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum Boundary {
     #[default]
+    /// A ring: site `L` is followed by site 1.
     Ring,
-    Open(crate::open::OpenBoundary),
+    /// An open road: vehicles enter at site 1 and leave after site `L`.
+    Open(OpenBoundary),
+}
+
+/// Longest open road (positions are `u32`; the density profile keeps a counter per site).
+pub const MAX_OPEN_LENGTH: u64 = 1 << 26;
+
+/// An open road's boundaries and the window its bulk observables are measured in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OpenBoundary {
+    /// Entry probability `α`.
+    pub alpha: f64,
+    /// Exit probability `β`.
+    pub beta: f64,
+    /// The bulk window, sites `first_site ..= first_site + sites − 1` (sites are numbered
+    /// `1..=L` from the entry). The gap, jam-distance, speed and time-headway histograms, the
+    /// jammed fraction and the mean speed are measured there.
+    pub first_site: u64,
+    /// Sites in the window.
+    pub sites: u64,
+}
+
+impl OpenBoundary {
+    /// The default window of a road of `length` sites: its middle half.
+    pub fn middle_half(length: u64) -> (u64, u64) {
+        let sites = (length / 2).max(1);
+        (length.saturating_sub(sites) / 2 + 1, sites)
+    }
 }

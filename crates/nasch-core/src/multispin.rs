@@ -25,7 +25,9 @@ pub struct BitRing {
 /// What a multi-spin run measured.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BitRunResult {
+    /// Sites of the ring.
     pub length: u64,
+    /// Vehicles on it.
     pub vehicles: u64,
     /// Measured steps.
     pub steps: u64,
@@ -33,6 +35,7 @@ pub struct BitRunResult {
     pub moves: u64,
     /// Gaps (empty sites in front of each vehicle), every `sample_every` measured steps.
     pub gap: Histogram,
+    /// Samples taken.
     pub samples: u64,
 }
 

@@ -1,4 +1,4 @@
-//! Open roads: `L` sites, vehicles enter at site 1 and leave after site `L` (#24), for NaSch
+//! Open roads: `L` sites, vehicles enter at site 1 and leave after site `L`, for NaSch
 //! with any `vmax` and the slow-to-start model ([`crate::Boundary::Open`]).
 //!
 //! # The boundary rules
@@ -45,65 +45,10 @@
 //! the storage is compacted now and then. `reference::ReferenceRoad` is the site-oriented
 //! oracle it is tested against step by step.
 
+pub use crate::model::{OpenBoundary, MAX_OPEN_LENGTH};
+pub use crate::result::OpenMeasure;
 use crate::{unit_rng, BrakeMasks, Histogram, RunParams, RunResult, SlowStart};
 use rand::RngCore;
-
-/// Longest open road (positions are `u32`; the density profile keeps a counter per site).
-pub const MAX_OPEN_LENGTH: u64 = 1 << 26;
-
-/// An open road's boundaries and the window its bulk observables are measured in.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct OpenBoundary {
-    /// Entry probability `α`.
-    pub alpha: f64,
-    /// Exit probability `β`.
-    pub beta: f64,
-    /// The bulk window, sites `first_site ..= first_site + sites − 1` (sites are numbered
-    /// `1..=L` from the entry). The gap, jam-distance, speed and time-headway histograms, the
-    /// jammed fraction and the mean speed are measured there.
-    pub first_site: u64,
-    pub sites: u64,
-}
-
-impl OpenBoundary {
-    /// The default window of a road of `length` sites: its middle half.
-    pub fn middle_half(length: u64) -> (u64, u64) {
-        let sites = (length / 2).max(1);
-        (length.saturating_sub(sites) / 2 + 1, sites)
-    }
-}
-
-/// What an open road measured beyond a ring's observables, in exact integers.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct OpenMeasure {
-    /// Measured steps (every one counts an exit or not).
-    pub steps: u64,
-    /// Vehicles that left the road during the measured steps, and during their first half.
-    pub exits: u64,
-    pub exits_first_half: u64,
-    /// Σ over samples of the vehicles in the window.
-    pub window_vehicles: u128,
-    /// Per site `1..=L`, the samples at which it was occupied.
-    pub occupied: Vec<u64>,
-    /// Vehicle updates done, warm-up included.
-    pub car_updates: u128,
-}
-
-impl OpenMeasure {
-    /// Vehicles per step through the exit (in the stationary state, through every bond).
-    pub fn current(&self) -> f64 {
-        self.exits as f64 / self.steps as f64
-    }
-
-    /// The current over the first and over the second half of the measured steps.
-    pub fn current_halves(&self) -> (f64, f64) {
-        let half = self.steps / 2;
-        (
-            self.exits_first_half as f64 / half.max(1) as f64,
-            (self.exits - self.exits_first_half) as f64 / (self.steps - half).max(1) as f64,
-        )
-    }
-}
 
 /// Vehicles on an open road, front (nearest the exit) first.
 #[derive(Clone, Debug)]
@@ -355,7 +300,7 @@ pub(crate) fn run(
         params.steps,
     );
     let mut detectors = params.detectors.map(|n| OpenDetectors::new(b, n));
-    let mut report = crate::run::Reporter::new(params.length);
+    let mut report = crate::progress::Reporter::new(params.length);
     let mut car_updates = 0u128;
     for t in 0..params.warmup + params.steps {
         car_updates += road.positions().len() as u128;

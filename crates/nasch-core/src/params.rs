@@ -1,6 +1,6 @@
 //! Plain run parameters and their validation.
 
-use crate::{Boundary, Initial, Model};
+use crate::{Boundary, Initial, Model, Update};
 use std::fmt;
 
 /// Largest ring length: gaps are stored as `u32`, so `L − 1` must fit in one.
@@ -11,6 +11,7 @@ pub const MAX_VMAX: u32 = 255;
 /// Everything that defines one unit of work: one ring, one random stream.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunParams {
+    /// The update rule and its parameters.
     pub model: Model,
     /// Number of sites `L` of the ring.
     pub length: u64,
@@ -44,6 +45,7 @@ pub const MAX_DETECTORS: u64 = 1 << 24;
 pub struct ParamError {
     /// The parameter's name, as in [`RunParams`] (`"length"`, `"p"`, …).
     pub field: &'static str,
+    /// What is wrong with it and what is allowed.
     pub message: String,
 }
 
@@ -88,7 +90,7 @@ impl RunParams {
 
     /// What rings and open roads share: the model's parameters and the schedule.
     fn validate_common(&self) -> Result<(), ParamError> {
-        if let Model::Nasch { vmax, p } | Model::Vdr { vmax, p, .. } = self.model {
+        if let Update::Parallel { vmax, p, .. } = self.model.update() {
             if vmax == 0 || vmax > MAX_VMAX {
                 return err(
                     "vmax",
@@ -102,7 +104,7 @@ impl RunParams {
                 );
             }
         }
-        if let Model::Vdr { p0, .. } = self.model {
+        if let Some(p0) = self.model.p0() {
             if !(0.0..=1.0).contains(&p0) {
                 return err(
                     "p0",
@@ -150,9 +152,9 @@ impl RunParams {
     }
 
     /// An open road's parameters ([`crate::open`]).
-    fn validate_open(&self, b: &crate::open::OpenBoundary) -> Result<(), ParamError> {
-        use crate::open::MAX_OPEN_LENGTH;
-        if self.model == Model::Asep {
+    fn validate_open(&self, b: &crate::model::OpenBoundary) -> Result<(), ParamError> {
+        use crate::model::MAX_OPEN_LENGTH;
+        if self.model.update() == Update::RandomSequential {
             return err(
                 "boundary",
                 "an open road runs NaSch or the slow-to-start model, not the ASEP".into(),

@@ -7,7 +7,7 @@
 //! vehicle order), so for the same `(seed, stream)` both produce the same trajectory.
 
 use crate::run::{drive, fast_sampler};
-use crate::{BrakeMasks, Model, ParamError, Ring, RunParams, RunResult, SlowStart};
+use crate::{BrakeMasks, ParamError, Ring, RunParams, RunResult, SlowStart, Update};
 use rand::RngCore;
 
 /// Vehicles on a lattice of sites, vehicle `n` keeping its identity.
@@ -33,10 +33,12 @@ impl ReferenceRing {
         }
     }
 
+    /// The vehicles' sites, in cyclic order.
     pub fn positions(&self) -> &[u64] {
         &self.positions
     }
 
+    /// The vehicles' speeds, in the order of [`ReferenceRing::positions`].
     pub fn speeds(&self) -> &[u8] {
         &self.speeds
     }
@@ -146,10 +148,9 @@ impl ReferenceRing {
 /// update to check).
 pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
     params.validate()?;
-    let (vmax, slow) = match params.model {
-        Model::Nasch { vmax, p } => (vmax, SlowStart::new(p, p)),
-        Model::Vdr { vmax, p, p0 } => (vmax, SlowStart::new(p, p0)),
-        Model::Asep => {
+    let (vmax, slow) = match params.model.update() {
+        Update::Parallel { vmax, p, p0 } => (vmax, SlowStart::new(p, p0)),
+        Update::RandomSequential => {
             return Err(ParamError {
                 field: "model",
                 message: "the reference implementation is NaSch and VDR only".into(),

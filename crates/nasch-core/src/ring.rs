@@ -96,10 +96,12 @@ impl Ring {
         }
     }
 
+    /// Sites of the ring.
     pub fn length(&self) -> u64 {
         self.length
     }
 
+    /// Vehicles on the ring.
     pub fn vehicles(&self) -> usize {
         self.gaps.len()
     }
@@ -125,52 +127,5 @@ impl Ring {
                 here
             })
             .collect()
-    }
-}
-
-impl Ring {
-    /// One NaSch time step (steps 1-2-3-4 of §2.2), brake bits drawn from `rng` by `brake`,
-    /// on the best kernel this CPU has ([`crate::Isa::detect`]). `masks` is scratch space for
-    /// the brake bits, reused between steps.
-    pub fn step_nasch(
-        &mut self,
-        vmax: u8,
-        brake: &crate::BrakeMasks,
-        rng: &mut rand_chacha::ChaCha8Rng,
-        masks: &mut Vec<u64>,
-    ) {
-        self.step_nasch_on(crate::Isa::detect(), vmax, brake, rng, masks)
-    }
-
-    /// [`Ring::step_nasch`] on the kernel for `isa` (the portable one if the CPU lacks `isa`).
-    /// Every kernel gives the same trajectory.
-    pub fn step_nasch_on(
-        &mut self,
-        isa: crate::Isa,
-        vmax: u8,
-        brake: &crate::BrakeMasks,
-        rng: &mut rand_chacha::ChaCha8Rng,
-        masks: &mut Vec<u64>,
-    ) {
-        crate::dynamics::nasch_step(self, isa, vmax, brake, rng, masks)
-    }
-
-    /// One slow-to-start (VDR) time step on the kernel for `isa`: NaSch, but a vehicle at rest
-    /// at the start of the step brakes with `p0` ([`crate::SlowStart`] says which random words
-    /// decide what). `masks` is scratch space for the two kinds of brake word.
-    pub fn step_vdr_on(
-        &mut self,
-        isa: crate::Isa,
-        vmax: u8,
-        slow: &crate::SlowStart,
-        rng: &mut rand_chacha::ChaCha8Rng,
-        masks: &mut [Vec<u64>; 2],
-    ) {
-        crate::dynamics::vdr_step(self, isa, vmax, slow, rng, masks)
-    }
-
-    /// One ASEP time unit (`N` random-sequential picks); returns the number of hops.
-    pub fn step_asep(&mut self, rng: &mut impl Rng) -> u64 {
-        crate::dynamics::asep_time_unit(self, rng)
     }
 }

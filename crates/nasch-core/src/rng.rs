@@ -7,8 +7,6 @@
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::Isa;
-
 /// The random stream of one unit of work: ChaCha8 keyed by `seed` (expanded by
 /// `seed_from_u64`) on stream number `stream`. Distinct streams of one seed are independent
 /// (ChaCha's 64-bit stream counter), so `stream = series × 2^32 + replica` gives every unit its own.
@@ -62,6 +60,7 @@ enum Draw {
 }
 
 impl BrakeMasks {
+    /// The draw for braking probability `p` (kept to [`crate::P_RESOLUTION_BITS`] binary digits).
     pub fn new(p: f64) -> Self {
         let scaled = (p.clamp(0.0, 1.0) * 2f64.powi(64)).round();
         let (fixed, draw) = if scaled <= 0.0 {
@@ -139,14 +138,6 @@ impl BrakeMasks {
                 result
             }
         }
-    }
-
-    /// `m` masks into `masks` (cleared first) as one NaSch step of `64 m` vehicles on the `isa`
-    /// kernel draws them: the same masks as `m` calls of [`BrakeMasks::mask`], long runs from
-    /// the vectorised keystream, `rng` moved on past the words used. The engine's own draw,
-    /// public so that the bench can time it apart from the update.
-    pub fn draw_step(&self, rng: &mut ChaCha8Rng, isa: Isa, masks: &mut Vec<u64>, m: usize) {
-        crate::dynamics::draw_masks(self, rng, isa, masks, m);
     }
 
     /// Fills `out` with masks, one per 64 vehicles, in vehicle order.
@@ -230,6 +221,7 @@ pub struct SlowStart {
 }
 
 impl SlowStart {
+    /// The draws for braking probability `p` when moving and `p0` at rest.
     pub fn new(p: f64, p0: f64) -> Self {
         let (p, p0) = (p.clamp(0.0, 1.0), p0.clamp(0.0, 1.0));
         let (q, adds) = if p0 > p {
@@ -402,6 +394,7 @@ impl BrakeMasks {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Isa;
 
     #[test]
     fn mask_bits_have_probability_p() {

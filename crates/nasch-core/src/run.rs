@@ -1,87 +1,11 @@
 //! Running one unit of work: initial state, warm-up, measurement.
 
-use crate::observe::{Accumulator, Detectors, Frame};
+use crate::observe::{Accumulator, Detectors};
+use crate::progress::Reporter;
 use crate::{
-    unit_rng, Boundary, BrakeMasks, Histogram, Initial, Isa, Model, ParamError, Ring, RunParams,
-    SlowStart,
+    unit_rng, Boundary, Initial, Isa, ParamError, Ring, RunParams, RunResult, SlowStart, Update,
 };
 use rand_chacha::ChaCha8Rng;
-
-/// What one run measured. All sums are exact integers; the methods turn them into averages.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RunResult {
-    pub length: u64,
-    pub vehicles: u64,
-    /// Samples taken (`steps / sample_every`).
-    pub samples: u64,
-    /// Gap histogram: one count per vehicle per sample.
-    pub gap: Histogram,
-    /// Distance-between-jams histogram: one count per speed-0 vehicle per sample.
-    pub jam: Histogram,
-    /// Speed histogram: one count per vehicle per sample, the speed of its last move (for the
-    /// ASEP: 1 if it could hop, 0 if blocked).
-    pub speed: Histogram,
-    /// Time-headway histogram: steps between successive crossings of a detector, every step
-    /// of the measurement, pooled over the detectors (empty without [`RunParams::detectors`]).
-    pub time_headway: Histogram,
-    /// Σ over samples of the sites moved by all vehicles in the sampled step.
-    pub displacement: u128,
-    /// Σ over samples of the number of speed-0 vehicles.
-    pub jammed: u128,
-    /// Like `displacement`, over the first `samples / 2` samples only.
-    pub displacement_first_half: u128,
-    /// The braking probability actually simulated (see [`crate::P_RESOLUTION_BITS`]); 0 for the ASEP.
-    pub effective_p: f64,
-    /// An open road's current, profile and window counts (`None` on a ring). On an open road
-    /// the histograms, `displacement` and `jammed` are of the vehicles in its window, and
-    /// `vehicles` is 0.
-    pub open: Option<Box<crate::open::OpenMeasure>>,
-}
-
-impl RunResult {
-    /// Flux `J = Σ v / L`, averaged over samples; on an open road the current through the
-    /// exit, every measured step.
-    pub fn flux(&self) -> f64 {
-        if let Some(o) = &self.open {
-            return o.current();
-        }
-        self.displacement as f64 / (self.length as f64 * self.samples as f64)
-    }
-
-    /// Vehicles observed over all samples: `N` per sample on a ring, those in the window on
-    /// an open road.
-    fn vehicle_samples(&self) -> f64 {
-        match &self.open {
-            Some(o) => o.window_vehicles as f64,
-            None => self.vehicles as f64 * self.samples as f64,
-        }
-    }
-
-    /// Mean speed `Σ v / N`, averaged over samples.
-    pub fn mean_speed(&self) -> f64 {
-        self.displacement as f64 / self.vehicle_samples()
-    }
-
-    /// Flux over the first and over the second half of the samples (on an open road the
-    /// current over the two halves of the steps). A difference larger than the error bars
-    /// means the warm-up was too short.
-    pub fn flux_halves(&self) -> (f64, f64) {
-        if let Some(o) = &self.open {
-            return o.current_halves();
-        }
-        let half = self.samples / 2;
-        let l = self.length as f64;
-        let first = self.displacement_first_half as f64 / (l * half.max(1) as f64);
-        let second = (self.displacement - self.displacement_first_half) as f64
-            / (l * (self.samples - half).max(1) as f64);
-        (first, second)
-    }
-
-    /// Fraction of vehicles with speed 0, averaged over samples.
-    pub fn jammed_fraction(&self) -> f64 {
-        self.jammed as f64 / self.vehicle_samples()
-    }
-}
 
 /// Runs `params` to the end. See [`run_with_progress`].
 pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
@@ -132,31 +56,24 @@ fn run_on_until(
 ) -> Result<Option<RunResult>, ParamError> {
     params.validate()?;
     if let Boundary::Open(b) = &params.boundary {
-        let (Model::Nasch { p, .. } | Model::Vdr { p, p0: _, .. }) = params.model else {
+        let Update::Parallel { p, p0, .. } = params.model.update() else {
             return Err(ParamError {
                 field: "boundary",
                 message: "an open road runs NaSch or the slow-to-start model".into(),
             });
         };
-        let p0 = match params.model {
-            Model::Vdr { p0, .. } => p0,
-            _ => p,
-        };
         let slow = SlowStart::new(p, p0);
         return Ok(crate::open::run(params, b, slow, progress));
     }
-    match params.model {
-        Model::Nasch { vmax, p } => {
-            Ok(run_nasch(params, isa, vmax, SlowStart::new(p, p), progress))
-        }
-        Model::Vdr { vmax, p, p0 } => Ok(run_nasch(
+    match params.model.update() {
+        Update::Parallel { vmax, p, p0 } => Ok(run_nasch(
             params,
             isa,
             vmax,
             SlowStart::new(p, p0),
             progress,
         )),
-        Model::Asep => Ok(drive(params, progress, fast_sampler(isa), |ring, rng| {
+        Update::RandomSequential => Ok(drive(params, progress, fast_sampler(isa), |ring, rng| {
             Some(ring.step_asep(rng))
         })),
     }
@@ -248,156 +165,4 @@ pub(crate) fn drive(
         effective_p: 0.0,
         open: None,
     })
-}
-
-/// Tells a run's `progress` the steps done, about every 2^20 car-updates, and asks it whether to
-/// go on.
-pub(crate) struct Reporter {
-    every: u64,
-    unreported: u64,
-}
-
-impl Reporter {
-    /// For a run of `work_per_step` car-updates per step.
-    pub fn new(work_per_step: u64) -> Reporter {
-        Reporter {
-            every: (1u64 << 20).div_ceil(work_per_step.max(1)).max(1),
-            unreported: 0,
-        }
-    }
-
-    /// One step done; `false` if `progress` asks the run to stop.
-    pub fn step(&mut self, progress: &mut dyn FnMut(u64) -> bool) -> bool {
-        self.unreported += 1;
-        if self.unreported < self.every {
-            return true;
-        }
-        self.unreported = 0;
-        progress(self.every)
-    }
-
-    /// The steps not reported yet, at the end of the run.
-    pub fn finish(self, progress: &mut dyn FnMut(u64) -> bool) {
-        if self.unreported > 0 {
-            progress(self.unreported);
-        }
-    }
-}
-
-/// Most cells a space–time window may have (one byte each).
-pub const MAX_SPACE_TIME_CELLS: u64 = 1 << 27;
-
-/// A window of the ring over time: `steps` rows of `sites` cells, row `t` the state after
-/// measured step `t + 1`, cell `x` the speed of the vehicle on site `first_site + x` (its
-/// move in that step) or [`SpaceTime::EMPTY`].
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct SpaceTime {
-    pub first_site: u64,
-    pub sites: u64,
-    pub steps: u64,
-    pub cells: Vec<u8>,
-}
-
-impl SpaceTime {
-    /// An empty site.
-    pub const EMPTY: u8 = u8::MAX;
-
-    /// Row `t`.
-    pub fn row(&self, t: u64) -> &[u8] {
-        let w = self.sites as usize;
-        &self.cells[t as usize * w..(t as usize + 1) * w]
-    }
-}
-
-/// Runs `params`' warm-up, then records sites `first_site .. first_site + sites` for `steps`
-/// steps (`params.steps` and the observables are not used). Sites are counted in the frame that
-/// puts vehicle 0 at site 0 when the recording starts, as the time-headway detectors do.
-pub fn space_time(
-    params: &RunParams,
-    first_site: u64,
-    sites: u64,
-    steps: u64,
-) -> Result<SpaceTime, ParamError> {
-    params.validate()?;
-    let bad = |message: String| ParamError {
-        field: "space_time",
-        message,
-    };
-    if sites == 0 || steps == 0 {
-        return Err(bad("the window needs at least one site and one step".into()));
-    }
-    if first_site
-        .checked_add(sites)
-        .is_none_or(|end| end > params.length)
-    {
-        return Err(bad(format!(
-            "the window (sites {first_site} to {}) is larger than the ring of {} sites",
-            first_site as u128 + sites as u128 - 1,
-            params.length
-        )));
-    }
-    if sites
-        .checked_mul(steps)
-        .is_none_or(|n| n > MAX_SPACE_TIME_CELLS)
-    {
-        return Err(bad(format!(
-            "a window of {sites} sites × {steps} steps takes {} bytes; at most \
-             {MAX_SPACE_TIME_CELLS} (one byte per cell)",
-            sites as u128 * steps as u128
-        )));
-    }
-    let window = (first_site, sites, steps);
-    Ok(match params.model {
-        Model::Nasch { vmax, p } => {
-            let brake = BrakeMasks::new(p);
-            let mut masks = Vec::new();
-            record(params, window, |ring, rng| {
-                ring.step_nasch(vmax as u8, &brake, rng, &mut masks);
-                None
-            })
-        }
-        Model::Vdr { vmax, p, p0 } => {
-            let slow = SlowStart::new(p, p0);
-            let mut masks = Default::default();
-            record(params, window, |ring, rng| {
-                ring.step_vdr_on(Isa::detect(), vmax as u8, &slow, rng, &mut masks);
-                None
-            })
-        }
-        Model::Asep => record(params, window, |ring, rng| Some(ring.step_asep(rng))),
-    })
-}
-
-fn record(
-    params: &RunParams,
-    (first_site, sites, steps): (u64, u64, u64),
-    mut step: impl FnMut(&mut Ring, &mut ChaCha8Rng) -> Option<u64>,
-) -> SpaceTime {
-    let mut rng = unit_rng(params.seed, params.stream);
-    let mut ring = initial_ring(params, &mut rng);
-    for _ in 0..params.warmup {
-        step(&mut ring, &mut rng);
-    }
-    let mut cells = vec![SpaceTime::EMPTY; (sites * steps) as usize];
-    let mut frame = Frame::default();
-    for row in cells.chunks_exact_mut(sites as usize) {
-        frame.before_step(&ring);
-        let moved = step(&mut ring, &mut rng)
-            .unwrap_or_else(|| ring.speeds.iter().map(|&v| v as u64).sum());
-        frame.advance(&ring, moved, params.length);
-        let mut x = frame.x0;
-        for (&g, &v) in ring.gaps.iter().zip(&ring.speeds) {
-            let site = x % params.length;
-            if site >= first_site && site < first_site + sites {
-                row[(site - first_site) as usize] = v;
-            }
-            x += g as u64 + 1;
-        }
-    }
-    SpaceTime {
-        first_site,
-        sites,
-        steps,
-        cells,
-    }
 }

@@ -53,6 +53,7 @@ impl Isa {
         }
     }
 
+    /// The instruction set's name, as the bench prints it.
     pub fn name(self) -> &'static str {
         match self {
             Isa::Portable => "portable",

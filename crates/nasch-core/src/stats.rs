@@ -5,7 +5,9 @@ use crate::Histogram;
 /// A mean over independent replicas and its standard error `s / sqrt(R)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Estimate {
+    /// The mean over replicas.
     pub mean: f64,
+    /// Its standard error: the replicas' standard deviation over √R.
     pub stderr: f64,
 }
 

@@ -164,7 +164,7 @@ fn whole_run_equals_reference_run() {
     }
 }
 
-/// The session-3 engine kept as the bench's baseline gives the same run, bit for bit: over
+/// The scalar engine kept as the bench's baseline gives the same run, bit for bit: over
 /// dyadic and non-dyadic `p`, rings with fewer and more vehicles than gap values (both ways of
 /// counting gaps), gaps beyond the histogram's dense range, and every vehicle count modulo 64.
 #[test]
@@ -299,99 +299,38 @@ fn results_do_not_depend_on_thread_count() {
     assert_eq!(in_pool(1), in_pool(2));
 }
 
+/// An edit that makes good parameters bad.
+type Edit = fn(&mut RunParams);
+
+/// Parameters a user can get wrong, each an edit of good ones, and the field its error names.
+const BAD_PARAMS: [(Edit, &str); 12] = [
+    (|q| q.length = 0, "length"),
+    (|q| q.length = 1 << 40, "length"),
+    (|q| q.vehicles = 0, "vehicles"),
+    (|q| q.vehicles = 101, "vehicles"),
+    (|q| q.model = Model::Nasch { vmax: 0, p: 0.5 }, "vmax"),
+    (|q| q.model = Model::Nasch { vmax: 256, p: 0.5 }, "vmax"),
+    (
+        |q| {
+            q.model = Model::Nasch {
+                vmax: 2,
+                p: f64::NAN,
+            }
+        },
+        "p",
+    ),
+    (|q| q.model = Model::Nasch { vmax: 2, p: -0.1 }, "p"),
+    (|q| q.model = Model::Nasch { vmax: 2, p: 1.5 }, "p"),
+    (|q| q.sample_every = 0, "sample_every"),
+    (|q| q.steps = 0, "steps"),
+    (|q| q.warmup = u64::MAX, "warmup"),
+];
+
 #[test]
 fn invalid_parameters_are_errors_not_panics() {
-    let ok = params(5, 0.5, 100, 10);
-    let cases: Vec<(RunParams, &str)> = vec![
-        (
-            RunParams {
-                length: 0,
-                ..ok.clone()
-            },
-            "length",
-        ),
-        (
-            RunParams {
-                length: 1 << 40,
-                ..ok.clone()
-            },
-            "length",
-        ),
-        (
-            RunParams {
-                vehicles: 0,
-                ..ok.clone()
-            },
-            "vehicles",
-        ),
-        (
-            RunParams {
-                vehicles: 101,
-                ..ok.clone()
-            },
-            "vehicles",
-        ),
-        (
-            RunParams {
-                model: Model::Nasch { vmax: 0, p: 0.5 },
-                ..ok.clone()
-            },
-            "vmax",
-        ),
-        (
-            RunParams {
-                model: Model::Nasch { vmax: 256, p: 0.5 },
-                ..ok.clone()
-            },
-            "vmax",
-        ),
-        (
-            RunParams {
-                model: Model::Nasch {
-                    vmax: 2,
-                    p: f64::NAN,
-                },
-                ..ok.clone()
-            },
-            "p",
-        ),
-        (
-            RunParams {
-                model: Model::Nasch { vmax: 2, p: -0.1 },
-                ..ok.clone()
-            },
-            "p",
-        ),
-        (
-            RunParams {
-                model: Model::Nasch { vmax: 2, p: 1.5 },
-                ..ok.clone()
-            },
-            "p",
-        ),
-        (
-            RunParams {
-                sample_every: 0,
-                ..ok.clone()
-            },
-            "sample_every",
-        ),
-        (
-            RunParams {
-                steps: 0,
-                ..ok.clone()
-            },
-            "steps",
-        ),
-        (
-            RunParams {
-                warmup: u64::MAX,
-                ..ok.clone()
-            },
-            "warmup",
-        ),
-    ];
-    for (p, field) in cases {
+    for (edit, field) in BAD_PARAMS {
+        let mut p = params(5, 0.5, 100, 10);
+        edit(&mut p);
         let e = run(&p).unwrap_err();
         assert_eq!(e.field, field, "{e}");
     }

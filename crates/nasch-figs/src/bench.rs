@@ -1,22 +1,22 @@
 //! `cargo xtask bench`: engine throughput in car-updates per second.
 //!
-//! Three cases from the engine issue, on a ring of `L = 10^6` sites with a sample every 10 steps
+//! Three cases, on a ring of `L = 10^6` sites with a sample every 10 steps
 //! (gap, jam and speed histograms, flux): NaSch `vmax = 5` at `p = 0.5` and at the non-dyadic
 //! `p = 0.3` (`c = 0.1`), and `vmax = 1, p = 0.5, c = 0.5`. Each is timed side by side in one run:
 //! the engine on the best kernel of this CPU on one thread and on all threads (one ring per
 //! thread, as the figure runner uses them), the engine on every other kernel the CPU has, the
-//! session-3 engine kept as `nasch_core::baseline`, the reference implementation and, for
+//! scalar engine kept as `nasch_core::baseline`, the reference implementation and, for
 //! `vmax = 1`, the bit-level engine `nasch_core::multispin`; and in every round a machine
 //! control (a ChaCha8 keystream in L1 on one and on all threads), whose speed-up is what this
 //! machine gives parallel work at that moment, to read the engine's against. Then the
 //! engine over ring lengths `10^3 … 10^8` (from cache to DRAM) beside a STREAM-like copy
 //! bandwidth converted to car-updates/s, and the cost of sampling every step.
 
-use crate::Error;
 use nasch_core::{
     baseline, multispin, reference, run, run_on, unit_rng, BrakeMasks, Initial, Isa, Model, Ring,
     RunParams,
 };
+use nasch_panels::Error;
 use rand::RngCore;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -24,14 +24,20 @@ use std::time::Instant;
 /// One measured case.
 #[derive(Clone, Debug)]
 pub struct BenchRow {
+    /// The case: model, parameters and ring.
     pub case: String,
+    /// The engine or control timed.
     pub engine: String,
+    /// Threads it ran on.
     pub threads: usize,
+    /// Car-updates done.
     pub car_updates: u128,
+    /// Seconds they took.
     pub seconds: f64,
 }
 
 impl BenchRow {
+    /// Car-updates per second.
     pub fn rate(&self) -> f64 {
         self.car_updates as f64 / self.seconds
     }
@@ -412,15 +418,18 @@ fn vdr_rows(
     Ok(rows)
 }
 
-/// The ratios the engine issue asks for, from the rows of one [`run_bench`]: per case the
-/// engine over the baseline and all threads over one, then the non-dyadic case's time per
+/// The rate of `engine` on `case`, on one thread or on all.
+fn rate_of(rows: &[BenchRow], case: &str, engine: &str, one_thread: bool) -> Option<f64> {
+    rows.iter()
+        .find(|r| r.case == case && r.engine == engine && (r.threads == 1) == one_thread)
+        .map(|r| r.rate())
+}
+
+/// The speed-ups that say how the engine does, from the rows of one [`run_bench`]: per case
+/// the engine over the baseline and all threads over one, then the non-dyadic case's time per
 /// car-update over the dyadic one's.
 pub fn summary_markdown(rows: &[BenchRow]) -> String {
-    let find = |case: &str, engine: &str, one_thread: bool| {
-        rows.iter()
-            .find(|r| r.case == case && r.engine == engine && (r.threads == 1) == one_thread)
-            .map(|r| r.rate())
-    };
+    let find = |case: &str, engine: &str, one_thread: bool| rate_of(rows, case, engine, one_thread);
     let best = format!("engine ({})", Isa::detect().name());
     let mut cases: Vec<&str> = Vec::new();
     for r in rows {
@@ -448,31 +457,7 @@ pub fn summary_markdown(rows: &[BenchRow]) -> String {
         );
     }
     if let (Some(d), Some(n)) = (cases.first(), cases.get(1)) {
-        for engine in [best.as_str(), "baseline"] {
-            if let (Some(rd), Some(rn)) = (find(d, engine, true), find(n, engine, true)) {
-                s += &format!(
-                    "\nNon-dyadic `p = 0.3` against `p = 0.5` (`vmax = 5`), time per car-update, {engine}: {:.2}×",
-                    rd / rn
-                );
-            }
-        }
-        s.push('\n');
-        // Why the non-dyadic case costs what it does: the draw is the only part of a step that
-        // depends on p (time per 64 vehicles: 64 / rate).
-        let per64 = |r: f64| 64.0 / r * 1e9;
-        if let (Some(e), Some(dd), Some(dn)) = (
-            find(d, &best, true),
-            find(d, DRAW, true),
-            find(n, DRAW, true),
-        ) {
-            let (e, dd, dn) = (per64(e), per64(dd), per64(dn));
-            let words = long_draw_words();
-            s += &format!(
-                "\nThe brake draw alone (`BrakeMasks::draw_step`, time per 64 vehicles): {dd:.1} ns at `p = 0.5` (one random word), {dn:.1} ns at `p = 0.3` ({words:.2} words on average); the engine's whole step with its samples at `p = 0.5`: {e:.1} ns. Drawn apart from the update, `p = 0.3` would take {:.2}× as long (the engine decides the next step's masks inside the update, hence the ratio above); with its words costing what the dyadic one does and the deciding hidden entirely, {:.2}×: the floor this draw sets.\n",
-                (e + dn - dd) / e,
-                (e + (words - 1.0) * dd) / e
-            );
-        }
+        s += &non_dyadic(rows, d, n, &best);
     }
     for case in cases.iter().filter(|c| c.starts_with("VDR")) {
         let nasch = format!("{NASCH_BESIDE} ({})", Isa::detect().name());
@@ -499,6 +484,39 @@ pub fn summary_markdown(rows: &[BenchRow]) -> String {
                 m / e
             );
         }
+    }
+    s
+}
+
+/// The non-dyadic case `n` against the dyadic one `d`: time per car-update, and what the brake
+/// draw alone costs in each.
+fn non_dyadic(rows: &[BenchRow], d: &str, n: &str, best: &str) -> String {
+    let find = |case: &str, engine: &str, one_thread: bool| rate_of(rows, case, engine, one_thread);
+    let mut s = String::new();
+    for engine in [best, "baseline"] {
+        if let (Some(rd), Some(rn)) = (find(d, engine, true), find(n, engine, true)) {
+            s += &format!(
+                "\nNon-dyadic `p = 0.3` against `p = 0.5` (`vmax = 5`), time per car-update, {engine}: {:.2}×",
+                rd / rn
+            );
+        }
+    }
+    s.push('\n');
+    // Why the non-dyadic case costs what it does: the draw is the only part of a step that
+    // depends on p (time per 64 vehicles: 64 / rate).
+    let per64 = |r: f64| 64.0 / r * 1e9;
+    if let (Some(e), Some(dd), Some(dn)) = (
+        find(d, best, true),
+        find(d, DRAW, true),
+        find(n, DRAW, true),
+    ) {
+        let (e, dd, dn) = (per64(e), per64(dd), per64(dn));
+        let words = long_draw_words();
+        s += &format!(
+            "\nThe brake draw alone (`BrakeMasks::draw_step`, time per 64 vehicles): {dd:.1} ns at `p = 0.5` (one random word), {dn:.1} ns at `p = 0.3` ({words:.2} words on average); the engine's whole step with its samples at `p = 0.5`: {e:.1} ns. Drawn apart from the update, `p = 0.3` would take {:.2}× as long (the engine decides the next step's masks inside the update, hence the ratio above); with its words costing what the dyadic one does and the deciding hidden entirely, {:.2}×: the floor this draw sets.\n",
+            (e + dn - dd) / e,
+            (e + (words - 1.0) * dd) / e
+        );
     }
     s
 }
@@ -530,9 +548,11 @@ pub const BYTES_PER_CAR_UPDATE: f64 = 10.0;
 /// One row of the scaling table: the engine on one thread at ring length `length`.
 #[derive(Clone, Debug)]
 pub struct ScaleRow {
+    /// Ring length.
     pub length: u64,
     /// Bytes of ring state (5 per vehicle).
     pub ring_bytes: u64,
+    /// Its timing.
     pub row: BenchRow,
 }
 

@@ -3,8 +3,8 @@
 //! the `docs/` pages). A block's name is unique across those files, so a command finds its
 //! block wherever the docs keep it.
 
-use crate::output::write_atomic;
-use crate::Error;
+use nasch_panels::output::write_atomic;
+use nasch_panels::Error;
 use std::path::Path;
 
 /// Replaces block `name` of the Markdown file at `path`.

@@ -1,9 +1,9 @@
 //! Slurm job arrays for sharded runs: an `sbatch` script whose array task `i` runs shard `i/N`
 //! (`figures --shard`), and a merge job that runs after all of them (`afterok`). We build no
-//! scheduler: Slurm runs the tasks where and when it can, and [`crate::shard`] makes the merged
+//! scheduler: Slurm runs the tasks where and when it can, and [`nasch_panels::shard`] makes the merged
 //! result exact.
 
-use crate::Error;
+use nasch_panels::Error;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
@@ -11,13 +11,17 @@ use std::time::Duration;
 /// What the scripts run and where their files go.
 #[derive(Clone, Debug)]
 pub struct SlurmJob {
+    /// Shards of the job array.
     pub shards: u64,
     /// Absolute output directory: `shards/`, `figures/`, `logs/`, `slurm/` below it.
     pub out: PathBuf,
     /// The panel selection, as `figures` arguments (`--config FILE`, `--only ID`, `--quick`).
     pub selection: Vec<String>,
+    /// Partition to run in.
     pub partition: Option<String>,
+    /// Time limit per job.
     pub time: Option<String>,
+    /// CPUs per shard.
     pub cpus_per_task: u64,
     /// The `xtask` binary the tasks run (on a cluster: on the shared file system).
     pub exe: PathBuf,
@@ -120,8 +124,8 @@ impl SlurmJob {
         }
         let shards = self.out.join("slurm/shards.sbatch");
         let merge = self.out.join("slurm/merge.sbatch");
-        crate::output::write_atomic(&shards, self.shards_script().as_bytes())?;
-        crate::output::write_atomic(&merge, self.merge_script().as_bytes())?;
+        nasch_panels::output::write_atomic(&shards, self.shards_script().as_bytes())?;
+        nasch_panels::output::write_atomic(&merge, self.merge_script().as_bytes())?;
         Ok((shards, merge))
     }
 

@@ -204,7 +204,11 @@ def test_ctrl_c_interrupts_a_long_run_within_a_second(tmp_path):
             """
         )
     )
-    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    # A terminal's Ctrl-C: SIGINT handled by default in the child, even where this test itself
+    # was started with SIGINT ignored (a background job of a non-interactive shell).
+    restore = lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)  # noqa: E731
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True,
+                            preexec_fn=restore)
     assert proc.stdout.readline().strip() == "start"
     time.sleep(1.5)
     sent = time.time()
@@ -214,3 +218,52 @@ def test_ctrl_c_interrupts_a_long_run_within_a_second(tmp_path):
     assert proc.returncode == 7, out
     assert "interrupted" in out
     assert waited < 1.0 + 0.5, f"{waited:.2f} s from SIGINT to exit"
+
+
+def test_the_literal_types_list_the_words_the_configs_accept():
+    import typing
+
+    from nasch import _nasch
+
+    assert list(typing.get_args(nasch.Model)) == _nasch.WORDS["model"]
+    assert list(typing.get_args(nasch.Source)) == _nasch.WORDS["source"]
+    assert list(typing.get_args(nasch.Initial)) == _nasch.WORDS["initial"]
+    assert list(typing.get_args(nasch.Observable)) == _nasch.WORDS["observable"]
+
+
+def test_results_read_like_numpy_and_scipy_ones():
+    import inspect
+
+    r = nasch.simulate(**SMALL, observables=["gap", "speed"])
+    assert r.gap.pmf is r.gap.p, "p stays the older name of pmf"
+    for shown in (r, r.gap, r.flux, nasch.theory("two_cluster", vmax=1, p=0.5, density=0.2, x_max=5)):
+        text = repr(shown)
+        assert len(text) < 200 and "\n" not in text, text
+    assert "flux" in repr(r) and "gap, speed" in repr(r)
+    # Keyword-only arguments with their real defaults in the signature.
+    sig = inspect.signature(nasch.simulate)
+    assert all(p.kind is p.KEYWORD_ONLY for p in sig.parameters.values())
+    assert sig.parameters["length"].default == 10_000 and sig.parameters["seed"].default == 1997
+    with pytest.raises(TypeError):
+        nasch.simulate(5, 0.5)
+    assert nasch.theory("two_cluster", "gap", vmax=1, p=0.5, density=0.2, x_max=3).pmf.shape == (4,)
+
+
+def test_typed_panels_keep_their_keys(tmp_path):
+    root = pathlib.Path(__file__).resolve().parents[3]
+    p = nasch.load_panel(root / "configs" / "fig4.toml")
+    assert p.id == p["id"] == "fig4" and p.series == p["series"]
+    assert "fig4" in repr(p) and len(repr(p)) < 200
+
+
+def test_to_pandas_where_pandas_is_installed():
+    pd = pytest.importorskip("pandas")
+    r = nasch.simulate(**SMALL, observables=["gap", "speed"])
+    df = r.to_pandas()
+    assert isinstance(df, pd.DataFrame)
+    assert list(df.columns) == ["observable", "x", "pmf", "stderr"]
+    assert len(df) == len(r.gap.x) + len(r.speed.x)
+    assert np.array_equal(df[df.observable == "gap"].pmf.to_numpy(), r.gap.pmf)
+    s = nasch.sweep(vmax=[1], p=[0.25], density=[0.1, 0.3], length=200, warmup=200, steps=500,
+                    replicas=2)
+    assert list(s.to_pandas()["density"]) == [0.1, 0.3]

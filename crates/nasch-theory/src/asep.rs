@@ -10,7 +10,7 @@ use crate::DomainError;
 /// Exact `P_L(j)` for `N` particles on `L` sites, `1 ≤ N ≤ L`.
 pub fn gap_finite_ring(length: u64, vehicles: u64, j: u64) -> Result<f64, DomainError> {
     if vehicles == 0 || vehicles > length {
-        return Err(DomainError {
+        return Err(DomainError::Outside {
             parameter: "vehicles",
             value: vehicles as f64,
             allowed: "1 <= N <= L",

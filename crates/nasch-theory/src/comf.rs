@@ -51,7 +51,7 @@ pub struct Comf {
 }
 
 fn domain(parameter: &'static str, value: f64, allowed: &'static str) -> DomainError {
-    DomainError {
+    DomainError::Outside {
         parameter,
         value,
         allowed,

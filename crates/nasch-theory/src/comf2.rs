@@ -29,7 +29,7 @@
 //! vmax = 2, p = 0.5: 0.002 – 0.05 s from c = 0.06 (0.2 s at 0.02); p = 0.9: 0.01 – 0.8 s (2.6 s
 //! at 0.02; refused at 0.01). vmax = 3, p = 0.5: 0.004 – 0.2 s; p = 0.9: 0.2 – 4 s. vmax = 5,
 //! p = 0.5: 0.02 – 1.5 s; p = 0.25: 0.04 – 1.5 s; p = 0.9: 0.15 – 6 s above c = 0.35, 6 – 74 s
-//! below (measured before the same iterates were made about 1.8× cheaper, December 2026:
+//! below (times of an earlier, slower evaluation of the same iterates; today's are in
 //! `docs/speed.md`). A point that does not converge is refused, not shown.
 
 use crate::comf::outcomes as moves;
@@ -63,7 +63,7 @@ pub struct Comf2 {
 }
 
 fn domain(parameter: &'static str, value: f64, allowed: &'static str) -> DomainError {
-    DomainError {
+    DomainError::Outside {
         parameter,
         value,
         allowed,
@@ -169,6 +169,99 @@ struct Layout {
 }
 
 impl Layout {
+    fn new(vmax: usize, cap: usize, gaps: usize, p: f64) -> Layout {
+        Layout {
+            vmax,
+            cap,
+            gaps,
+            p,
+            v: vmax + 1,
+            ny: (cap + 1) * (vmax + 1),
+            leader: (0..(cap + 1) * (vmax + 1))
+                .map(|y| moves(y / (vmax + 1), y % (vmax + 1), vmax, p))
+                .collect(),
+            follower: (0..(vmax + 1) * (vmax + 1))
+                .map(|x| grouped(moves(x / (vmax + 1), x % (vmax + 1), vmax, p)))
+                .collect(),
+        }
+    }
+
+    /// The product start at density `c`: every vehicle at speed 0 with a geometric gap of mean
+    /// `(1 − c)/c`.
+    fn product_start(&self, c: f64) -> Vec<f64> {
+        let (v, ny, cap) = (self.v, self.ny, self.cap);
+        let follower = |g: usize| c * (1.0 - c).powi(g as i32);
+        let leader = |g: usize| {
+            if g < cap {
+                follower(g)
+            } else {
+                (1.0 - c).powi(cap as i32)
+            }
+        };
+        let mut pi = vec![0.0; self.nx() * ny];
+        for g in 0..self.gaps {
+            for gc in 0..=cap {
+                pi[(g * v) * ny + gc * v] = follower(g) * leader(gc);
+            }
+        }
+        pi
+    }
+
+    /// Iterates `pi` to the fixed point on the gaps kept (plain steps first when `first`):
+    /// the evaluations taken and the plain update's residual, or why the solve is refused.
+    fn converge(&self, pi: &mut Vec<f64>, c: f64, first: bool) -> Result<(u64, f64), DomainError> {
+        // The preconditioned update's own residual bottoms out near 1e-12 (rounding in the
+        // elimination), below which the plain update's decides.
+        let settings = Anderson {
+            depth: 8,
+            tolerance: 1e-12,
+            max_iterations: 5_000,
+        };
+        let mean_gap = (1.0 - c) / c;
+        let row = self.v * self.ny;
+        let pin = |x: &mut [f64]| fixed_point::pin_mean_gap(x, row, mean_gap);
+        let mut iterations = 0;
+        // Far from the fixed point the preconditioned update is far from linear (a frozen
+        // law of the leader's move can put the stationary gap anywhere): plain steps first.
+        if first {
+            let near = Anderson {
+                tolerance: 1e-5,
+                max_iterations: 500,
+                ..settings
+            };
+            let o = fixed_point::solve(pi, near, |x, out| self.update(x, out), pin);
+            iterations += o.map_or_else(|o| o.iterations, |o| o.iterations);
+        }
+        let o = fixed_point::solve(
+            pi,
+            settings,
+            |x, out| self.update_preconditioned(x, out),
+            pin,
+        );
+        iterations += o.map_or_else(|o| o.iterations, |o| o.iterations);
+        let mut residual = self.residual(pi);
+        if residual.is_nan() || residual >= ACCEPTED {
+            // At p = 0.9 and high density (vmax >= 3) the preconditioned mixing stalls near
+            // 1e-8 where the plain one, slower, goes on: it takes over from the best point.
+            let plain = Anderson {
+                tolerance: 1e-13,
+                max_iterations: 10_000,
+                depth: 16,
+            };
+            let o = fixed_point::solve(pi, plain, |x, out| self.update(x, out), pin);
+            iterations += o.map_or_else(|o| o.iterations, |o| o.iterations);
+            residual = self.residual(pi);
+        }
+        if residual.is_nan() || residual >= ACCEPTED {
+            return Err(domain(
+                "c",
+                c,
+                "densities where the comf2 fixed point converges (residual below 1e-9)",
+            ));
+        }
+        Ok((iterations, residual))
+    }
+
     fn nx(&self) -> usize {
         self.gaps * self.v
     }
@@ -400,86 +493,15 @@ impl Comf2 {
         let vmax = vmax as usize;
         // The leader's gap is kept up to vmax, all its coming move depends on.
         let cap = vmax;
-        let mut layout = Layout {
-            vmax,
-            cap,
-            gaps: gaps_kept(vmax, c),
-            p,
-            v: vmax + 1,
-            ny: (cap + 1) * (vmax + 1),
-            leader: (0..(cap + 1) * (vmax + 1))
-                .map(|y| moves(y / (vmax + 1), y % (vmax + 1), vmax, p))
-                .collect(),
-            follower: (0..(vmax + 1) * (vmax + 1))
-                .map(|x| grouped(moves(x / (vmax + 1), x % (vmax + 1), vmax, p)))
-                .collect(),
-        };
+        let mut layout = Layout::new(vmax, cap, gaps_kept(vmax, c), p);
         let (v, ny) = (layout.v, layout.ny);
-        // Product start, every vehicle at speed 0 with a geometric gap of mean (1 − c)/c.
-        let follower = |g: usize| c * (1.0 - c).powi(g as i32);
-        let leader = |g: usize| {
-            if g < cap {
-                follower(g)
-            } else {
-                (1.0 - c).powi(cap as i32)
-            }
-        };
-        let mut pi = vec![0.0; layout.nx() * ny];
-        for g in 0..layout.gaps {
-            for gc in 0..=cap {
-                pi[(g * v) * ny + gc * v] = follower(g) * leader(gc);
-            }
-        }
-        // The preconditioned update's own residual bottoms out near 1e-12 (rounding in the
-        // elimination), below which the plain update's decides.
-        let settings = Anderson {
-            depth: 8,
-            tolerance: 1e-12,
-            max_iterations: 5_000,
-        };
-        let mean_gap = (1.0 - c) / c;
-        let pin = |x: &mut [f64]| fixed_point::pin_mean_gap(x, v * ny, mean_gap);
+        let mut pi = layout.product_start(c);
         let mut iterations = 0;
         let mut residual;
         loop {
-            // Far from the fixed point the preconditioned update is far from linear (a frozen
-            // law of the leader's move can put the stationary gap anywhere): plain steps first.
-            if iterations == 0 {
-                let near = Anderson {
-                    tolerance: 1e-5,
-                    max_iterations: 500,
-                    ..settings
-                };
-                let o = fixed_point::solve(&mut pi, near, |x, out| layout.update(x, out), pin);
-                iterations += o.map_or_else(|o| o.iterations, |o| o.iterations);
-            }
-            let o = fixed_point::solve(
-                &mut pi,
-                settings,
-                |x, out| layout.update_preconditioned(x, out),
-                pin,
-            );
-            iterations += o.map_or_else(|o| o.iterations, |o| o.iterations);
-            residual = layout.residual(&pi);
-            if residual.is_nan() || residual >= ACCEPTED {
-                // At p = 0.9 and high density (vmax >= 3) the preconditioned mixing stalls near
-                // 1e-8 where the plain one, slower, goes on: it takes over from the best point.
-                let plain = Anderson {
-                    tolerance: 1e-13,
-                    max_iterations: 10_000,
-                    depth: 16,
-                };
-                let o = fixed_point::solve(&mut pi, plain, |x, out| layout.update(x, out), pin);
-                iterations += o.map_or_else(|o| o.iterations, |o| o.iterations);
-                residual = layout.residual(&pi);
-            }
-            if residual.is_nan() || residual >= ACCEPTED {
-                return Err(domain(
-                    "c",
-                    c,
-                    "densities where the comf2 fixed point converges (residual below 1e-9)",
-                ));
-            }
+            let (n, r) = layout.converge(&mut pi, c, iterations == 0)?;
+            iterations += n;
+            residual = r;
             // The last gaps kept must hold (almost) nothing, or the range was too short for
             // this tail: widen it by half, padding the solution with empty rows, and go on.
             let edge: f64 = pi[(layout.gaps - vmax - 1) * v * ny..].iter().sum();

@@ -1,24 +1,68 @@
 //! The one error type: a parameter outside a result's domain.
 
+use crate::Observable;
 use std::fmt;
 
-/// A parameter outside the domain of the result asked for.
+/// Why a result is not defined for what was asked.
 #[derive(Clone, Debug, PartialEq)]
-pub struct DomainError {
-    /// `"c"`, `"p"`, `"vmax"`, `"length"`, …
-    pub parameter: &'static str,
-    pub value: f64,
-    /// What is allowed, in words (`"0 < c < 1"`).
-    pub allowed: &'static str,
+pub enum DomainError {
+    /// A parameter outside the result's domain.
+    Outside {
+        /// `"c"`, `"p"`, `"vmax"`, `"length"`, …
+        parameter: &'static str,
+        /// The value given.
+        value: f64,
+        /// What is allowed, in words (`"0 < c < 1"`).
+        allowed: &'static str,
+    },
+    /// An observable the theory does not give.
+    Unsupported {
+        /// The observable asked for.
+        observable: Observable,
+        /// What the theory gives, in words.
+        allowed: &'static str,
+    },
+}
+
+impl DomainError {
+    /// The parameter at fault (`"observable"` for an observable the theory does not give).
+    pub fn parameter(&self) -> &'static str {
+        match self {
+            DomainError::Outside { parameter, .. } => parameter,
+            DomainError::Unsupported { .. } => "observable",
+        }
+    }
+
+    /// What is allowed, in words.
+    pub fn allowed(&self) -> &'static str {
+        match self {
+            DomainError::Outside { allowed, .. } | DomainError::Unsupported { allowed, .. } => {
+                allowed
+            }
+        }
+    }
 }
 
 impl fmt::Display for DomainError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{} = {} is outside the domain of this result ({})",
-            self.parameter, self.value, self.allowed
-        )
+        match self {
+            DomainError::Outside {
+                parameter,
+                value,
+                allowed,
+            } => write!(
+                f,
+                "{parameter} = {value} is outside the domain of this result ({allowed})"
+            ),
+            DomainError::Unsupported {
+                observable,
+                allowed,
+            } => write!(
+                f,
+                "this result has no {} distribution ({allowed})",
+                observable.name()
+            ),
+        }
     }
 }
 
@@ -28,7 +72,7 @@ pub(crate) fn check_density(c: f64) -> Result<(), DomainError> {
     if c > 0.0 && c < 1.0 {
         Ok(())
     } else {
-        Err(DomainError {
+        Err(DomainError::Outside {
             parameter: "c",
             value: c,
             allowed: "0 < c < 1",
@@ -40,7 +84,7 @@ pub(crate) fn check_p(p: f64) -> Result<(), DomainError> {
     if (0.0..=1.0).contains(&p) {
         Ok(())
     } else {
-        Err(DomainError {
+        Err(DomainError::Outside {
             parameter: "p",
             value: p,
             allowed: "0 <= p <= 1",
@@ -53,7 +97,7 @@ pub fn check_two_cluster_vmax(vmax: u32) -> Result<(), DomainError> {
     if vmax == 1 {
         Ok(())
     } else {
-        Err(DomainError {
+        Err(DomainError::Outside {
             parameter: "vmax",
             value: vmax as f64,
             allowed: "the 2-cluster results hold for vmax = 1 only",

@@ -42,7 +42,7 @@ pub struct FiniteRing {
 }
 
 fn domain(parameter: &'static str, value: f64, allowed: &'static str) -> DomainError {
-    DomainError {
+    DomainError::Outside {
         parameter,
         value,
         allowed,

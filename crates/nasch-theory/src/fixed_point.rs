@@ -65,18 +65,10 @@ pub fn solve(
     mut map: impl FnMut(&[f64], &mut [f64]),
     mut project: impl FnMut(&mut [f64]),
 ) -> Result<Outcome, Outcome> {
-    let len = x.len();
-    let depth = settings.depth.max(1);
-    let mut g = vec![0.0; len];
-    let mut f = vec![0.0; len];
-    // Differences of successive residuals f = G(x) − x and of successive G(x).
-    let mut df: Vec<Vec<f64>> = Vec::with_capacity(depth);
-    let mut dg: Vec<Vec<f64>> = Vec::with_capacity(depth);
-    let mut f_prev: Vec<f64> = Vec::new();
-    let mut g_prev: Vec<f64> = Vec::new();
+    let mut g = vec![0.0; x.len()];
+    let mut f = vec![0.0; x.len()];
+    let mut history = History::new(settings.depth.max(1), x.len());
     let mut best = f64::INFINITY;
-    // Inner products of the residual differences kept, updated as columns come and go.
-    let mut gram: Vec<Vec<f64>> = Vec::new();
     let mut best_x = x.clone();
     let mut resets = 0;
     let mut improved = 0;
@@ -106,10 +98,7 @@ pub fn solve(
         if residual > RESET * best {
             // The mixing went astray (near convergence its differences are rounding): go back
             // to the best point and start again from a plain step there.
-            df.clear();
-            dg.clear();
-            gram.clear();
-            f_prev.clear();
+            history.clear();
             x.clone_from(&best_x);
             resets += 1;
             if resets > MAX_RESETS {
@@ -128,66 +117,111 @@ pub fn solve(
             best = residual;
             best_x.clone_from(x);
         }
-        // `b_j = ⟨ΔF_j, f⟩` over the columns kept after this step's. The inner products are
-        // taken together ([`dots`]), each in index order: the iterates are bit for bit those of
-        // one loop per product.
+        let b = history.push(&mut f, &mut g);
+        history.mix(&b, x);
+        project(x);
+    }
+}
+
+/// What the mixing remembers: the differences of successive residuals `f = G(x) − x` (`df`)
+/// and of successive `G(x)` (`dg`), at most `depth` of each, the inner products of the `df`
+/// (`gram`, updated as columns come and go), and the previous step's `f` and `G(x)`.
+struct History {
+    depth: usize,
+    len: usize,
+    df: Vec<Vec<f64>>,
+    dg: Vec<Vec<f64>>,
+    gram: Vec<Vec<f64>>,
+    f_prev: Vec<f64>,
+    g_prev: Vec<f64>,
+}
+
+impl History {
+    fn new(depth: usize, len: usize) -> History {
+        History {
+            depth,
+            len,
+            df: Vec::with_capacity(depth),
+            dg: Vec::with_capacity(depth),
+            gram: Vec::new(),
+            f_prev: Vec::new(),
+            g_prev: Vec::new(),
+        }
+    }
+
+    /// Forgets every column: the next step is a plain one.
+    fn clear(&mut self) {
+        self.df.clear();
+        self.dg.clear();
+        self.gram.clear();
+        self.f_prev.clear();
+    }
+
+    /// Takes this step's residual `f` and `G(x)` `g` in (they become the previous ones; `f` and
+    /// `g` are left holding storage to be rewritten in full) and returns `b_j = ⟨ΔF_j, f⟩` over
+    /// the columns kept. The inner products are taken together ([`dots`]), each in index order:
+    /// the iterates are bit for bit those of one loop per product.
+    fn push(&mut self, f: &mut Vec<f64>, g: &mut Vec<f64>) -> Vec<f64> {
+        let len = self.len;
         let b;
-        if f_prev.is_empty() {
+        if self.f_prev.is_empty() {
             b = Vec::new();
-            f_prev = vec![0.0; len];
-            g_prev = vec![0.0; len];
+            self.f_prev = vec![0.0; len];
+            self.g_prev = vec![0.0; len];
         } else {
             // The oldest columns' storage is reused for the new ones.
-            let (mut column, mut gcol) = if df.len() == depth {
-                gram.remove(0);
-                gram.iter_mut().for_each(|row| {
+            let (mut column, mut gcol) = if self.df.len() == self.depth {
+                self.gram.remove(0);
+                self.gram.iter_mut().for_each(|row| {
                     row.remove(0);
                 });
-                (df.remove(0), dg.remove(0))
+                (self.df.remove(0), self.dg.remove(0))
             } else {
                 (vec![0.0; len], vec![0.0; len])
             };
             column
                 .iter_mut()
-                .zip(f.iter().zip(&f_prev))
+                .zip(f.iter().zip(&self.f_prev))
                 .for_each(|(c, (a, b))| *c = a - b);
             gcol.iter_mut()
-                .zip(g.iter().zip(&g_prev))
+                .zip(g.iter().zip(&self.g_prev))
                 .for_each(|(c, (a, b))| *c = a - b);
-            let m = df.len();
+            let m = self.df.len();
             let mut pairs: Vec<(&[f64], &[f64])> =
-                df.iter().map(|d| (&d[..], &column[..])).collect();
+                self.df.iter().map(|d| (&d[..], &column[..])).collect();
             pairs.push((&column, &column));
-            pairs.extend(df.iter().map(|d| (&d[..], &f[..])));
-            pairs.push((&column, &f));
+            pairs.extend(self.df.iter().map(|d| (&d[..], &f[..])));
+            pairs.push((&column, f));
             let mut sums = dots(&pairs);
             b = sums.split_off(m + 1);
             let products = sums;
-            for (row, &pr) in gram.iter_mut().zip(&products[..m]) {
+            for (row, &pr) in self.gram.iter_mut().zip(&products[..m]) {
                 row.push(pr);
             }
-            gram.push(products);
-            df.push(column);
-            dg.push(gcol);
+            self.gram.push(products);
+            self.df.push(column);
+            self.dg.push(gcol);
         }
-        // This step's f and G(x) are the next one's previous: both are rewritten in full
-        // before they are read again.
-        std::mem::swap(&mut f_prev, &mut f);
-        std::mem::swap(&mut g_prev, &mut g);
-        let gamma = least_squares(&mut gram, &b);
-        // The mixed point G(x) − Σ γ_j ΔG_j, no entry below a fraction of G(x)'s, and the
-        // constraints that bound broke restored by `project`. Limiting the whole step so that
-        // no entry goes negative instead stalls the mixing wherever a tail entry near zero wants
-        // to; clipping at zero empties states G(x) holds, which a map defined by conditional
-        // laws then sees as unreached (a jump the mixing cannot follow).
-        x.copy_from_slice(&g_prev);
-        for (d, c) in dg.iter().zip(&gamma) {
+        std::mem::swap(&mut self.f_prev, f);
+        std::mem::swap(&mut self.g_prev, g);
+        b
+    }
+
+    /// Writes the mixed point into `x`: `G(x) − Σ γ_j ΔG_j` with `γ` the least-squares
+    /// coefficients of `b`, no entry below a fraction of `G(x)`'s. Limiting the whole step so
+    /// that no entry goes negative instead stalls the mixing wherever a tail entry near zero
+    /// wants to; clipping at zero empties states `G(x)` holds, which a map defined by
+    /// conditional laws then sees as unreached (a jump the mixing cannot follow). The caller
+    /// restores the constraints that bound broke.
+    fn mix(&mut self, b: &[f64], x: &mut [f64]) {
+        let gamma = least_squares(&mut self.gram, b);
+        x.copy_from_slice(&self.g_prev);
+        for (d, c) in self.dg.iter().zip(&gamma) {
             x.iter_mut().zip(d).for_each(|(xi, di)| *xi -= c * di);
         }
         x.iter_mut()
-            .zip(&g_prev)
+            .zip(&self.g_prev)
             .for_each(|(xi, gi)| *xi = xi.max(FLOOR * gi));
-        project(x);
     }
 }
 

@@ -56,7 +56,7 @@ impl JamDistance {
     pub fn new(c: f64, p: f64) -> Result<Self, DomainError> {
         let y = two_cluster::y(c, p)?;
         if two_cluster::jammed_density(c, p)? <= 0.0 {
-            return Err(DomainError {
+            return Err(DomainError::Outside {
                 parameter: "p",
                 value: p,
                 allowed: "jams exist only for p > 0 or c > 1/2",

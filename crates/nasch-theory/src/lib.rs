@@ -64,6 +64,8 @@
 //!    through it. So Eqs. (49)–(50) are exact for `L → ∞`, which the Monte Carlo confirms to
 //!    within its error bars.
 
+#![deny(missing_docs)]
+
 mod error;
 pub mod fixed_point;
 
@@ -87,23 +89,51 @@ pub enum Theory {
     MeanField,
     /// Eq. (12) for gaps, Eqs. (49)–(50) for jam distances; NaSch `vmax = 1` with braking
     /// probability `p`.
-    TwoCluster { p: f64 },
+    TwoCluster {
+        /// Random braking probability.
+        p: f64,
+    },
     /// NaSch `vmax = 1` on a ring of `length` sites with `vehicles` vehicles, exactly
     /// ([`finite_ring`]); `c` is then `vehicles / length`.
-    ExactRing { length: u64, vehicles: u64, p: f64 },
+    ExactRing {
+        /// Sites of the ring.
+        length: u64,
+        /// Vehicles on it.
+        vehicles: u64,
+        /// Random braking probability.
+        p: f64,
+    },
     /// Car-oriented mean field ([`comf`]), any `vmax ≤ 20`; gaps and speeds.
-    Comf { p: f64 },
+    Comf {
+        /// Random braking probability.
+        p: f64,
+    },
     /// Pair car-oriented mean field ([`comf2`]), `vmax ≤ 10`; gaps, jam distances and speeds.
     /// Its solve can fail where [`check`] passes (see its solver limits).
-    Comf2 { p: f64 },
+    Comf2 {
+        /// Random braking probability.
+        p: f64,
+    },
     /// The n-cluster approximation ([`n_cluster`]) with clusters of `n` sites; gaps, jam
     /// distances and speeds.
-    NCluster { p: f64, n: u32 },
+    NCluster {
+        /// Random braking probability.
+        p: f64,
+        /// Sites per cluster.
+        n: u32,
+    },
     /// NaSch `vmax = 1` on an open road with entry `alpha` and exit `beta`, exactly in the
     /// bulk ([`open_road::bulk`]): the current, and as a density profile the bulk density at
     /// every site (the whole exact profile on the line `(1 − α)(1 − β) = p`, the bulk away
     /// from the ends elsewhere). The road fixes the density (`c` is unused).
-    ExactOpen { p: f64, alpha: f64, beta: f64 },
+    ExactOpen {
+        /// Random braking probability.
+        p: f64,
+        /// Entry probability.
+        alpha: f64,
+        /// Exit probability.
+        beta: f64,
+    },
 }
 
 /// A theory's distribution and, where the theory gives them, its flux and jammed fraction.
@@ -111,7 +141,9 @@ pub enum Theory {
 pub struct Curve {
     /// `P(x)`, `x = 0..=x_max`.
     pub p: Vec<f64>,
+    /// Flux `J`, vehicles per site and step.
     pub flux: Option<f64>,
+    /// Fraction of vehicles at speed 0.
     pub jammed_fraction: Option<f64>,
 }
 
@@ -130,6 +162,19 @@ pub enum Observable {
     DensityProfile,
 }
 
+impl Observable {
+    /// The observable in words, for messages ("jam-distance").
+    pub fn name(self) -> &'static str {
+        match self {
+            Observable::Gap => "gap",
+            Observable::JamDistance => "jam-distance",
+            Observable::Speed => "speed",
+            Observable::TimeHeadway => "time-headway",
+            Observable::DensityProfile => "density-profile",
+        }
+    }
+}
+
 /// `values` on `0..=x_max`, zeros beyond their end.
 fn padded(values: &[f64], x_max: u64) -> Vec<f64> {
     (0..=x_max as usize)
@@ -146,9 +191,8 @@ pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Resul
                 observable,
                 Observable::JamDistance | Observable::TimeHeadway
             ) {
-                return Err(DomainError {
-                    parameter: "observable",
-                    value: f64::NAN,
+                return Err(DomainError::Unsupported {
+                    observable,
                     allowed: "COMF gives gap and speed distributions only",
                 });
             }
@@ -156,9 +200,8 @@ pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Resul
         }
         Theory::Comf2 { p } => {
             if observable == Observable::TimeHeadway {
-                return Err(DomainError {
-                    parameter: "observable",
-                    value: f64::NAN,
+                return Err(DomainError::Unsupported {
+                    observable,
                     allowed: "the pair COMF gives gap, jam-distance and speed distributions only",
                 });
             }
@@ -166,9 +209,8 @@ pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Resul
         }
         Theory::NCluster { p, n } => {
             if observable == Observable::TimeHeadway {
-                return Err(DomainError {
-                    parameter: "observable",
-                    value: f64::NAN,
+                return Err(DomainError::Unsupported {
+                    observable,
                     allowed: "the n-cluster approximation gives gap, jam-distance and speed \
                               distributions only",
                 });
@@ -178,18 +220,16 @@ pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Resul
         Theory::ExactOpen { p, alpha, beta } => {
             check_two_cluster_vmax(vmax)?;
             if observable != Observable::DensityProfile {
-                return Err(DomainError {
-                    parameter: "observable",
-                    value: f64::NAN,
+                return Err(DomainError::Unsupported {
+                    observable,
                     allowed: "the exact open road gives the current and the density profile; \
                               compare the bulk's gaps with two_cluster at the bulk density",
                 });
             }
             open_road::bulk(alpha, beta, p).map(|_| ())
         }
-        _ if observable == Observable::DensityProfile => Err(DomainError {
-            parameter: "observable",
-            value: f64::NAN,
+        _ if observable == Observable::DensityProfile => Err(DomainError::Unsupported {
+            observable,
             allowed: "only exact_open gives a density profile (of an open road)",
         }),
         _ => distribution(theory, observable, vmax, c, 0).map(|_| ()),
@@ -220,9 +260,8 @@ pub fn evaluate(
         } => {
             check_two_cluster_vmax(vmax)?;
             if observable == Observable::TimeHeadway {
-                return Err(DomainError {
-                    parameter: "observable",
-                    value: f64::NAN,
+                return Err(DomainError::Unsupported {
+                    observable,
                     allowed: "the exact finite ring gives gaps, jam distances and speeds; \
                               time headways come from two_cluster (infinite ring)",
                 });
@@ -268,8 +307,11 @@ pub fn evaluate(
 /// panel alike.
 #[derive(Clone, Debug)]
 pub enum Solved {
+    /// The car-oriented mean field's.
     Comf(comf::Comf),
+    /// The pair car-oriented mean field's.
     Comf2(comf2::Comf2),
+    /// The n-cluster approximation's.
     NCluster(n_cluster::NCluster),
 }
 
@@ -313,6 +355,44 @@ impl Solved {
     }
 }
 
+/// What identifies an iterated theory's solve: the theory with its parameters, `vmax` and the
+/// density, `f64`s by their bits (equal keys give equal solves, bit for bit).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct SolveKey {
+    theory: SolveKind,
+    vmax: u32,
+    density: u64,
+}
+
+/// The iterated theories, with their parameters by their bits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum SolveKind {
+    Comf { p: u64 },
+    Comf2 { p: u64 },
+    NCluster { p: u64, n: u32 },
+}
+
+impl Theory {
+    /// The key of this theory's solve at `(vmax, c)`; `None` for the closed forms, the exact
+    /// results and anything else [`evaluate`] computes directly.
+    pub fn solve_key(self, vmax: u32, c: f64) -> Option<SolveKey> {
+        let theory = match self {
+            Theory::Comf { p } => SolveKind::Comf { p: p.to_bits() },
+            Theory::Comf2 { p } => SolveKind::Comf2 { p: p.to_bits() },
+            Theory::NCluster { p, n } => SolveKind::NCluster { p: p.to_bits(), n },
+            Theory::MeanField
+            | Theory::TwoCluster { .. }
+            | Theory::ExactRing { .. }
+            | Theory::ExactOpen { .. } => return None,
+        };
+        Some(SolveKey {
+            theory,
+            vmax,
+            density: c.to_bits(),
+        })
+    }
+}
+
 /// Solves `theory` at `(vmax, c)` where it is iterated (`Ok(None)` for the closed forms and
 /// the finite ring, which [`evaluate`] computes directly), or the reason it is not defined or
 /// did not converge there. Pure: callers may keep a solve and read several observables off it.
@@ -338,20 +418,20 @@ pub fn distribution(
     x_max: u64,
 ) -> Result<Vec<f64>, DomainError> {
     match (theory, observable) {
-        (Theory::ExactOpen { .. }, _) | (_, Observable::DensityProfile) => Err(DomainError {
-            parameter: "observable",
-            value: f64::NAN,
-            allowed: "a density profile is exact_open's, which has no distributions",
-        }),
+        (Theory::ExactOpen { .. }, _) | (_, Observable::DensityProfile) => {
+            Err(DomainError::Unsupported {
+                observable,
+                allowed: "a density profile is exact_open's, which has no distributions",
+            })
+        }
         (Theory::MeanField, Observable::Gap) => {
             (0..=x_max).map(|j| mean_field::gap(c, j)).collect()
         }
         (
             Theory::MeanField,
             Observable::JamDistance | Observable::Speed | Observable::TimeHeadway,
-        ) => Err(DomainError {
-            parameter: "observable",
-            value: f64::NAN,
+        ) => Err(DomainError::Unsupported {
+            observable,
             allowed: "the mean-field result (Eq. 2) is a gap distribution only",
         }),
         (Theory::TwoCluster { p }, Observable::TimeHeadway) => {

@@ -66,7 +66,7 @@ pub struct NCluster {
 }
 
 fn domain(parameter: &'static str, value: f64, allowed: &'static str) -> DomainError {
-    DomainError {
+    DomainError::Outside {
         parameter,
         value,
         allowed,
@@ -308,6 +308,26 @@ struct Scan {
 }
 
 impl Scan {
+    /// `cond[j]`: `P(s | the j sites before)`, from the leading marginals of `probs` of length
+    /// `j` and `j + 1`.
+    fn conditionals(&mut self, probs: &[f64]) {
+        let (n, k) = (self.n, self.vmax + 2);
+        for j in 0..n {
+            let below = k.pow((n - j - 1) as u32);
+            let cond = &mut self.cond[j];
+            cond.fill(0.0);
+            for (i, &pr) in probs.iter().enumerate() {
+                cond[i / below] += pr;
+            }
+            for row in cond.chunks_mut(k) {
+                let m: f64 = row.iter().sum();
+                if m > 0.0 {
+                    row.iter_mut().for_each(|x| *x /= m);
+                }
+            }
+        }
+    }
+
     fn new(vmax: usize, n: usize, p: f64) -> Scan {
         let k = vmax + 2;
         let opens = 1 + vmax * (vmax + 1);
@@ -330,21 +350,7 @@ impl Scan {
     /// `next[τ]`: the measure after one update of the target configuration `τ`.
     fn apply(&mut self, probs: &[f64], next: &mut [f64]) {
         let (vmax, n, k) = (self.vmax, self.n, self.vmax + 2);
-        // Leading marginals of length j and j + 1 give P(s | the j sites before).
-        for j in 0..n {
-            let below = k.pow((n - j - 1) as u32);
-            let cond = &mut self.cond[j];
-            cond.fill(0.0);
-            for (i, &pr) in probs.iter().enumerate() {
-                cond[i / below] += pr;
-            }
-            for row in cond.chunks_mut(k) {
-                let m: f64 = row.iter().sum();
-                if m > 0.0 {
-                    row.iter_mut().for_each(|x| *x /= m);
-                }
-            }
-        }
+        self.conditionals(probs);
         let (opens, outs, contexts, p) = (self.opens, self.outs, self.contexts, self.p);
         // Where a vehicle at window site y with speed v and gap g lands, and in which state,
         // in each braking branch; as the change of the target index and its probability.
@@ -791,7 +797,7 @@ mod tests {
     fn too_large_a_cluster_is_an_error_not_a_hang() {
         assert!(check(2, 6, 0.2, 0.5).is_ok());
         let e = check(2, 7, 0.2, 0.5).unwrap_err();
-        assert_eq!(e.parameter, "n");
+        assert_eq!(e.parameter(), "n");
         assert!(check(5, 3, 0.2, 0.5).is_ok());
         assert!(check(5, 4, 0.2, 0.5).is_err());
         assert!(check(4, 3, 0.2, 0.5).is_ok());

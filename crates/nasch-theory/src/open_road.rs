@@ -35,6 +35,7 @@ pub enum OpenPhase {
 /// Current and bulk density of the infinite open road.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OpenBulk {
+    /// Which phase of the exact diagram `(α, β)` lies in.
     pub phase: OpenPhase,
     /// Vehicles per step through any bond.
     pub current: f64,
@@ -56,7 +57,7 @@ fn check(
     if ok {
         Ok(())
     } else {
-        Err(DomainError {
+        Err(DomainError::Outside {
             parameter,
             value,
             allowed,
@@ -118,6 +119,7 @@ pub struct OpenChain {
 }
 
 impl OpenChain {
+    /// The chain of a road of `sites` sites with entry `alpha`, exit `beta` and braking `p`.
     pub fn new(sites: usize, alpha: f64, beta: f64, p: f64) -> Result<OpenChain, DomainError> {
         check(
             "length",
@@ -290,11 +292,11 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_domain_errors() {
-        assert_eq!(bulk(0.0, 0.5, 0.5).unwrap_err().parameter, "alpha");
-        assert_eq!(bulk(0.5, 1.5, 0.5).unwrap_err().parameter, "beta");
-        assert_eq!(bulk(0.5, 0.5, 1.0).unwrap_err().parameter, "p");
+        assert_eq!(bulk(0.0, 0.5, 0.5).unwrap_err().parameter(), "alpha");
+        assert_eq!(bulk(0.5, 1.5, 0.5).unwrap_err().parameter(), "beta");
+        assert_eq!(bulk(0.5, 0.5, 1.0).unwrap_err().parameter(), "p");
         assert_eq!(
-            OpenChain::new(13, 0.5, 0.5, 0.5).unwrap_err().parameter,
+            OpenChain::new(13, 0.5, 0.5, 0.5).unwrap_err().parameter(),
             "length"
         );
     }

@@ -39,7 +39,7 @@ pub fn distribution(c: f64, p: f64, t_max: u64) -> Result<Vec<f64>, DomainError>
     check_density(c)?;
     check_p(p)?;
     if p == 1.0 {
-        return Err(DomainError {
+        return Err(DomainError::Outside {
             parameter: "p",
             value: p,
             allowed: "p < 1 for time headways (at p = 1 no vehicle moves)",

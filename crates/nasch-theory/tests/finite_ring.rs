@@ -211,16 +211,19 @@ fn large_rings_are_normalised_and_tend_to_the_infinite_ring() {
 
 #[test]
 fn bad_parameters_are_domain_errors() {
-    assert_eq!(FiniteRing::new(0, 1, 0.5).unwrap_err().parameter, "length");
     assert_eq!(
-        FiniteRing::new(10, 0, 0.5).unwrap_err().parameter,
+        FiniteRing::new(0, 1, 0.5).unwrap_err().parameter(),
+        "length"
+    );
+    assert_eq!(
+        FiniteRing::new(10, 0, 0.5).unwrap_err().parameter(),
         "vehicles"
     );
     assert_eq!(
-        FiniteRing::new(10, 11, 0.5).unwrap_err().parameter,
+        FiniteRing::new(10, 11, 0.5).unwrap_err().parameter(),
         "vehicles"
     );
     for p in [0.0, -0.1, 1.5, f64::NAN] {
-        assert_eq!(FiniteRing::new(10, 3, p).unwrap_err().parameter, "p");
+        assert_eq!(FiniteRing::new(10, 3, p).unwrap_err().parameter(), "p");
     }
 }

@@ -191,15 +191,15 @@ fn limits_give_numbers_not_nan() {
 #[test]
 fn outside_the_domain_is_an_error() {
     for c in [0.0, 1.0, -0.1, 1.1, f64::NAN] {
-        assert_eq!(mean_field::gap(c, 0).unwrap_err().parameter, "c");
-        assert_eq!(two_cluster::y(c, 0.5).unwrap_err().parameter, "c");
+        assert_eq!(mean_field::gap(c, 0).unwrap_err().parameter(), "c");
+        assert_eq!(two_cluster::y(c, 0.5).unwrap_err().parameter(), "c");
     }
     for p in [-0.01, 1.01, f64::NAN] {
-        assert_eq!(two_cluster::gap(0.3, p, 0).unwrap_err().parameter, "p");
+        assert_eq!(two_cluster::gap(0.3, p, 0).unwrap_err().parameter(), "p");
     }
-    assert_eq!(JamDistance::new(0.3, 0.0).unwrap_err().parameter, "p");
+    assert_eq!(JamDistance::new(0.3, 0.0).unwrap_err().parameter(), "p");
     let e = distribution(Theory::TwoCluster { p: 0.5 }, Observable::Gap, 5, 0.1, 10).unwrap_err();
-    assert_eq!(e.parameter, "vmax");
+    assert_eq!(e.parameter(), "vmax");
     assert!(e.to_string().contains("vmax = 1"));
     assert!(distribution(Theory::MeanField, Observable::JamDistance, 1, 0.1, 10).is_err());
     assert_eq!(

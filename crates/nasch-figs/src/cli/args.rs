@@ -3,10 +3,10 @@
 //! refusals keep the project's wording (which option, what is allowed) and exit code 2; the
 //! value checks are the ones the modules that own the values define.
 
-use crate::shard::ShardSpec;
 use crate::slurm::{check_partition, check_time};
 use clap::error::{ContextKind, ContextValue, ErrorKind};
 use clap::{Args, CommandFactory, Parser, Subcommand};
+use nasch_panels::shard::ShardSpec;
 use std::path::PathBuf;
 
 /// Shown under a usage error.
@@ -201,25 +201,43 @@ fn checked(
 /// Parsed options.
 #[derive(Debug, Default, Clone)]
 pub struct Options {
+    /// `--only`: panel ids to run.
     pub only: Vec<String>,
+    /// Config files given on the command line.
     pub configs: Vec<PathBuf>,
+    /// `--out`: the output directory.
     pub out: Option<PathBuf>,
+    /// `--quick`: reduced statistics.
     pub quick: bool,
+    /// `--threads`.
     pub threads: Option<usize>,
+    /// `--seed`: another seed for every panel.
     pub seed: Option<u64>,
+    /// `--seeds`: seeds a check runs.
     pub seeds: u64,
+    /// `--render`: a check writes its panels too.
     pub render: bool,
+    /// `--update-readme`: rewrite the generated blocks.
     pub update_readme: bool,
+    /// `--length`: the bench's ring length.
     pub length: Option<u64>,
+    /// `--steps`: the bench's steps.
     pub steps: Option<u64>,
+    /// `--shard I/N`: run one shard.
     pub shard: Option<ShardSpec>,
     /// `merge`'s shard files and directories.
     pub paths: Vec<PathBuf>,
+    /// `--shards`: a Slurm array's size.
     pub shards: Option<u64>,
+    /// `--partition` of the Slurm jobs.
     pub partition: Option<String>,
+    /// `--time` limit of the Slurm jobs.
     pub time: Option<String>,
+    /// `--cpus-per-task` of the Slurm jobs.
     pub cpus_per_task: Option<u64>,
+    /// `--submit`: hand the scripts to sbatch.
     pub submit: bool,
+    /// `--wait`: wait for the jobs.
     pub wait: bool,
     /// `merge --check`: evaluate the merged panels' claims.
     pub check: bool,

@@ -2,13 +2,14 @@
 //! more seeds.
 
 use super::{load_panels, out_dir, Options, Status};
-use crate::checks::evaluate_panel;
-use crate::checks::report::{self, Checked};
-use crate::config::Panel;
-use crate::output::write_panel;
+use crate::progress::Bar;
 use crate::readme::update_block;
-use crate::runner::{run_panel_with, Solves};
-use crate::Error;
+use crate::write::write_panel;
+use nasch_panels::checks::evaluate_panel;
+use nasch_panels::checks::report::{self, Checked};
+use nasch_panels::config::Panel;
+use nasch_panels::runner::{run_panel_with, Solves};
+use nasch_panels::Error;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -19,7 +20,7 @@ fn check_panel(
     solves: &Arc<Solves>,
     dir: Option<&Path>,
     status: &mut Status,
-) -> (Vec<Checked>, Vec<(u64, crate::sweep::SweepResult)>) {
+) -> (Vec<Checked>, Vec<(u64, nasch_panels::sweep::SweepResult)>) {
     let mut sweeps = Vec::new();
     let mut checked: Vec<Checked> = panel
         .expect
@@ -32,7 +33,7 @@ fn check_panel(
         .collect();
     for k in 0..opts.seeds {
         let seed = panel.run.seed + k;
-        let r = match run_panel_with(&panel.clone().with_seed(seed), true, solves) {
+        let r = match run_panel_with(&panel.clone().with_seed(seed), &Bar::new(), solves) {
             Ok(r) => r,
             Err(e) => {
                 status.fail(e.in_panel(&panel.id));
@@ -47,7 +48,7 @@ fn check_panel(
         for (c, (_, o)) in checked.iter_mut().zip(evaluate_panel(&r)) {
             c.outcomes.push((seed, o));
         }
-        sweeps.extend(crate::sweep::analyse(&r).map(|sw| (seed, sw)));
+        sweeps.extend(r.sweep().map(|sw| (seed, sw.clone())));
     }
     checked.retain(|c| !c.outcomes.is_empty());
     (checked, sweeps)
@@ -65,7 +66,7 @@ pub(super) fn check(opts: &Options, root: &Path, status: &mut Status) {
     };
     let partial = !opts.only.is_empty();
     if opts.update_readme && partial {
-        if let Some(p) = panels.iter().find(|p| p.sweep.is_none()) {
+        if let Some(p) = panels.iter().find(|p| p.kind.sweep().is_none()) {
             return status.fail(Error::Usage(format!(
                 "--update-readme with --only rewrites a sweep's coexistence-edge block, and {} \
                  is not a sweep; drop --only to update the claims tables",
@@ -85,7 +86,7 @@ pub(super) fn check(opts: &Options, root: &Path, status: &mut Status) {
             all.push(c);
         }
         if sweeps.len() > 1 {
-            let table = crate::sweep::edges_table(&sweeps);
+            let table = nasch_panels::sweep::edges_table(&sweeps);
             println!(
                 "{}: edges of the coexistence region for each seed\n{table}",
                 panel.id

@@ -1,13 +1,14 @@
 //! `cargo xtask merge`: shard files back into panels, written like a one-machine run.
 
 use super::{out_dir, summary_line, Options, Status};
-use crate::checks::evaluate_panel;
-use crate::output::write_panel;
+use crate::write::write_panel;
+use nasch_panels::checks::evaluate_panel;
 use std::path::Path;
 
 /// `merge`: shard files back into panels, written like a one-machine run.
 pub(super) fn merge(opts: &Options, root: &Path, status: &mut Status) {
-    let merged = crate::shard::merge(&opts.paths).and_then(|r| Ok((r, out_dir(opts, root)?)));
+    let merged =
+        nasch_panels::shard::merge(&opts.paths).and_then(|r| Ok((r, out_dir(opts, root)?)));
     let (results, dir) = match merged {
         Ok(x) => x,
         Err(e) => return status.fail(e),
@@ -20,7 +21,7 @@ pub(super) fn merge(opts: &Options, root: &Path, status: &mut Status) {
         if opts.check {
             let outcomes = evaluate_panel(r);
             for (e, o) in &outcomes {
-                println!("{}", crate::checks::report_line(r, e, o));
+                println!("{}", nasch_panels::checks::report_line(r, e, o));
                 if !o.passed {
                     status.failed();
                 }

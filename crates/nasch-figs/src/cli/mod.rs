@@ -17,11 +17,11 @@ mod svg_check;
 
 pub use args::Options;
 
-use crate::config::Panel;
-use crate::output::prepare_dir;
-use crate::runner::PanelResult;
-use crate::Error;
 use args::Parsed;
+use nasch_panels::config::{Panel, PanelKind};
+use nasch_panels::output::prepare_dir;
+use nasch_panels::runner::PanelResult;
+use nasch_panels::Error;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -167,12 +167,12 @@ fn out_dir(opts: &Options, root: &Path) -> Result<PathBuf, Error> {
 }
 
 fn summary_line(r: &PanelResult, dir: &Path) -> String {
-    if let (Some(w), Some(d)) = (r.panel.space_time, r.diagrams.first()) {
+    if let (PanelKind::SpaceTime(w), Some(d)) = (&r.panel.kind, r.diagrams().first()) {
         return format!(
             "{}: {} space-time diagram(s) of {} sites × {} steps after {} steps of warm-up, {:.1} s \
              -> {}/{}.{{png,svg,csv,json}}",
             r.panel.id,
-            r.diagrams.len(),
+            r.diagrams().len(),
             d.sites,
             w.steps,
             r.panel.run.warmup,

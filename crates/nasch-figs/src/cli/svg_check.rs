@@ -1,7 +1,7 @@
 //! `cargo xtask svg-check`: every committed SVG drawn by a real browser against its PNG.
 
 use super::{Options, Status};
-use crate::Error;
+use nasch_panels::Error;
 use std::path::Path;
 
 /// `svg-check`: every SVG of the figures directory (`--out`, default `figures/`) drawn by
@@ -9,7 +9,7 @@ use std::path::Path;
 pub(super) fn svg_check(opts: &Options, root: &Path, status: &mut Status) {
     let dir = opts.out.clone().unwrap_or_else(|| root.join("figures"));
     let browser = std::env::var("NASCH_BROWSER").unwrap_or_else(|_| "chromium".into());
-    match crate::svgcheck::check_dir(&dir, &browser) {
+    match nasch_plot::svgcheck::check_dir(&dir, &browser) {
         Ok(all) => {
             for c in &all {
                 println!(
@@ -29,8 +29,8 @@ pub(super) fn svg_check(opts: &Options, root: &Path, status: &mut Status) {
                  difference, on blocks of {} pixels)",
                 all.len() - failed,
                 all.len(),
-                crate::svgcheck::RELATIVE_LIMIT,
-                crate::svgcheck::BLOCK
+                nasch_plot::svgcheck::RELATIVE_LIMIT,
+                nasch_plot::svgcheck::BLOCK
             );
             if failed > 0 {
                 status.fail(Error::Run(format!(

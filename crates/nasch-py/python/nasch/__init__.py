@@ -7,9 +7,8 @@ open road); and the panels of the `nasch` repository, all through the same Rust 
 
 Units: space in sites, time in steps (ASEP: time units of N random picks); a density ``c`` is
 vehicles per site, a flux vehicles per site per step, a gap the number of empty sites in front
-of a vehicle. Defaults marked "config default" are those of a config file (README, "Explore your
-own parameters"): length 10 000 sites, warmup 10 000 steps, steps 100 000, a sample every 10
-steps, 8 replicas, seed 1997.
+of a vehicle. The defaults in the signatures are those of a config file (README, "Explore your
+own parameters"); every argument after the first is keyword-only.
 
 Long runs release the GIL and stop on Ctrl-C (``KeyboardInterrupt`` within a second); threads
 default to all cores and never change a number. Bad arguments raise ``ValueError`` (or
@@ -17,17 +16,15 @@ default to all cores and never change a number. Bad arguments raise ``ValueError
 
     >>> import nasch
     >>> r = nasch.simulate(vmax=5, p=0.5, density=0.1, length=1000, steps=2000)
-    >>> r.gap.p[:3], r.flux.mean
+    >>> r.gap.pmf[:3], r.flux.mean
 """
 
 from __future__ import annotations
 
-import csv as _csv
-import io as _io
 import json as _json
 import numbers as _numbers
 from dataclasses import dataclass
-from typing import Dict, List, NamedTuple, Optional, Sequence, Union
+from typing import Any, Dict, List, Literal, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
 
@@ -46,8 +43,36 @@ __all__ = [
     "TheoryCurve",
     "PanelData",
     "SweepColumns",
+    "Series",
+    "Panel",
+    "Model",
+    "Observable",
+    "Source",
+    "Initial",
     "EMPTY",
 ]
+
+#: A model: NaSch, its slow-to-start variant (needs ``p0``), or the ASEP.
+Model = Literal["nasch", "vdr", "asep"]
+#: What a distribution is of (a density profile is an open road's, from ``theory`` only; no
+#: theory draws a space-time diagram).
+Observable = Literal["gap", "jam_distance", "speed", "time_headway", "space_time",
+                     "density_profile"]
+#: A theory source.
+Source = Literal["mean_field", "two_cluster", "exact_ring", "comf", "comf2", "n_cluster",
+                 "exact_open"]
+#: The configuration a ring starts from.
+Initial = Literal["random", "homogeneous", "megajam"]
+
+
+def _pandas():
+    """pandas, or an ImportError saying how to get it (it is an optional dependency)."""
+    try:
+        import pandas
+    except ImportError as e:
+        raise ImportError("to_pandas() needs pandas: pip install pandas "
+                          "(or pip install 'nasch[pandas]')") from e
+    return pandas
 
 __version__ = "0.1.0"
 
@@ -61,19 +86,47 @@ class Estimate(NamedTuple):
     mean: float
     stderr: float
 
+    def __repr__(self) -> str:
+        return f"{self.mean:.6g} ± {self.stderr:.2g}"
+
 
 @dataclass(frozen=True)
 class Distribution:
     """A distribution over ``x`` (gap, distance between jams, speed or time headway; for a
     density profile the site), with standard errors from the replicas.
 
-    ``per_replica[r, i]`` is replica ``r``'s own normalised histogram at ``x[i]``.
+    Attributes
+    ----------
+    x : numpy.ndarray
+        The values, ``0..=x_max`` (a density profile: the sites ``1..=L``).
+    pmf : numpy.ndarray
+        ``P(x)``, the mean over replicas (also ``.p``, its older name).
+    stderr : numpy.ndarray
+        The standard error of each ``P(x)``.
+    per_replica : numpy.ndarray
+        ``per_replica[r, i]`` is replica ``r``'s own normalised histogram at ``x[i]``.
     """
 
     x: np.ndarray
-    p: np.ndarray
+    pmf: np.ndarray
     stderr: np.ndarray
     per_replica: np.ndarray
+
+    @property
+    def p(self) -> np.ndarray:
+        """``pmf`` under its older name (``p`` is the braking probability everywhere else)."""
+        return self.pmf
+
+    def __repr__(self) -> str:
+        if len(self.x) == 0:
+            return "Distribution(empty)"
+        mode = int(self.x[int(np.argmax(self.pmf))])
+        return (f"Distribution(x = {int(self.x[0])}..{int(self.x[-1])}, mode at {mode}, "
+                f"{self.per_replica.shape[0]} replicas)")
+
+    def to_pandas(self):
+        """The distribution as a ``pandas.DataFrame`` with columns ``x``, ``pmf``, ``stderr``."""
+        return _pandas().DataFrame({"x": self.x, "pmf": self.pmf, "stderr": self.stderr})
 
 
 def _int(name: str, v):
@@ -115,15 +168,31 @@ def _distribution(d: dict) -> Distribution:
 class Simulation:
     """What ``nasch.simulate`` measured.
 
-    Attributes: ``gap``, ``jam_distance``, ``speed``, ``time_headway`` (a ``Distribution``,
-    or ``None`` if not asked for); ``flux`` (vehicles per site per step), ``jammed_fraction``
-    (share of vehicles at speed 0), ``mean_speed`` (sites per step) and ``flux_drift`` (second
-    half of the run minus the first: consistent with 0 once the warm-up sufficed), each an
-    ``Estimate``; ``density`` (realised, ``N/L``), ``vehicles`` ``N``, ``length`` ``L``,
-    ``replicas``, ``samples_per_replica``, ``car_updates``, ``effective_p`` (the braking
-    probability simulated, ``p`` to 64 binary digits); ``stream`` (the random streams used);
-    ``configs``: per observable, the TOML config that ``cargo xtask figures --config`` runs to
-    the same numbers.
+    Attributes
+    ----------
+    gap, jam_distance, speed, time_headway : Distribution or None
+        The distributions asked for (``None`` for the others).
+    flux : Estimate
+        Vehicles per site per step.
+    jammed_fraction : Estimate
+        Share of vehicles at speed 0.
+    mean_speed : Estimate
+        Sites per step.
+    flux_drift : Estimate
+        Second half of the run minus the first: consistent with 0 once the warm-up sufficed.
+    density : float
+        The realised density ``N/L``.
+    vehicles, length : int
+        ``N`` and ``L``.
+    replicas, samples_per_replica, car_updates : int
+        The statistics behind the numbers.
+    effective_p : float or None
+        The braking probability simulated (``p`` to 64 binary digits).
+    stream : str
+        The random streams used.
+    configs : dict of str to str
+        Per observable, the TOML config that ``cargo xtask figures --config`` runs to the same
+        numbers.
     """
 
     gap: Optional[Distribution]
@@ -144,23 +213,42 @@ class Simulation:
     stream: str
     configs: Dict[str, str]
 
+    def _distributions(self) -> Dict[str, Distribution]:
+        names = ("gap", "jam_distance", "speed", "time_headway")
+        return {n: getattr(self, n) for n in names if getattr(self, n) is not None}
+
+    def __repr__(self) -> str:
+        return (f"Simulation(c = {self.density:.6g}, L = {self.length}, N = {self.vehicles}, "
+                f"{self.replicas} replicas, flux = {self.flux!r}, "
+                f"distributions: {', '.join(self._distributions())})")
+
+    def to_pandas(self):
+        """The distributions as one long ``pandas.DataFrame``: columns ``observable``, ``x``,
+        ``pmf``, ``stderr``."""
+        pd = _pandas()
+        frames = [d.to_pandas().assign(observable=name)
+                  for name, d in self._distributions().items()]
+        out = pd.concat(frames, ignore_index=True)
+        return out[["observable", "x", "pmf", "stderr"]]
+
 
 def simulate(
+    *,
     vmax: Optional[int] = None,
     p: Optional[float] = None,
     density: float = 0.1,
-    length: Optional[int] = None,
-    warmup: Optional[int] = None,
-    steps: Optional[int] = None,
-    sample_every: Optional[int] = None,
-    replicas: Optional[int] = None,
-    seed: Optional[int] = None,
-    model: str = "nasch",
-    observables: Sequence[str] = ("gap", "jam_distance", "speed", "time_headway"),
+    length: int = 10_000,
+    warmup: int = 10_000,
+    steps: int = 100_000,
+    sample_every: int = 10,
+    replicas: int = 8,
+    seed: int = 1997,
+    model: Model = "nasch",
+    observables: Sequence[Observable] = ("gap", "jam_distance", "speed", "time_headway"),
     detectors: Optional[int] = None,
     x_max: Optional[int] = None,
     p0: Optional[float] = None,
-    initial: Optional[str] = None,
+    initial: Initial = "random",
     threads: Optional[int] = None,
     progress: bool = False,
 ) -> Simulation:
@@ -168,25 +256,43 @@ def simulate(
 
     Parameters
     ----------
-    vmax : largest speed in sites per step (default 5; none for the ASEP).
-    p : braking probability (default 0.5; none for the ASEP).
-    density : vehicles per site ``c``, ``0 < c <= 1``; ``N = round(c L)`` vehicles (default 0.1).
-    length : ring sites ``L`` (config default 10 000).
-    warmup, steps : steps discarded, then measured (config defaults 10 000 and 100 000).
-    sample_every : a sample after every this many measured steps (config default 10).
-    replicas : independent runs, each its own random stream; error bars come from them
-        (config default 8, at least 2).
-    seed : the run's seed (config default 1997).
-    model : ``"nasch"``, ``"vdr"`` (slow to start, needs ``p0``) or ``"asep"``.
-    observables : any of ``"gap"``, ``"jam_distance"``, ``"speed"``, ``"time_headway"``; all
-        come from the same runs.
-    detectors : time-headway detectors, equally spaced bonds (default: every bond; must divide
+    vmax : int, optional
+        Largest speed in sites per step: 5 for NaSch and VDR if not given; the ASEP has none.
+    p : float, optional
+        Braking probability: 0.5 for NaSch and VDR if not given; the ASEP has none.
+    density : float
+        Vehicles per site ``c``, ``0 < c <= 1``; ``N = round(c L)`` vehicles.
+    length : int
+        Ring sites ``L``.
+    warmup, steps : int
+        Steps discarded, then measured.
+    sample_every : int
+        A sample after every this many measured steps.
+    replicas : int
+        Independent runs, each its own random stream; error bars come from them (at least 2).
+    seed : int
+        The run's seed.
+    model : {"nasch", "vdr", "asep"}
+        The update rule; ``"vdr"`` (slow to start) needs ``p0``.
+    observables : sequence of {"gap", "jam_distance", "speed", "time_headway"}
+        What to measure; all come from the same runs.
+    detectors : int, optional
+        Time-headway detectors, equally spaced bonds (every bond if not given; must divide
         ``length``).
-    x_max : largest x returned for every distribution (default: the largest seen).
-    p0 : the slow-to-start model's braking probability at rest.
-    initial : ``"random"`` (config default), ``"homogeneous"`` or ``"megajam"``.
-    threads : worker threads (default all cores; the numbers do not depend on it).
-    progress : a progress bar on the terminal (stderr).
+    x_max : int, optional
+        Largest x returned for every distribution (the largest seen if not given).
+    p0 : float, optional
+        The slow-to-start model's braking probability at rest.
+    initial : {"random", "homogeneous", "megajam"}
+        The configuration the ring starts from.
+    threads : int, optional
+        Worker threads (all cores if not given; the numbers do not depend on it).
+    progress : bool
+        A progress bar on the terminal (stderr).
+
+    Returns
+    -------
+    Simulation
     """
     if isinstance(observables, str):
         observables = [observables]
@@ -231,29 +337,55 @@ def simulate(
 
 @dataclass(frozen=True)
 class TheoryCurve:
-    """A theory's distribution ``p`` over ``x``, with its flux and jammed fraction where the
-    theory has them (else ``None``), at ``density`` (an exact ring's realised ``N/L``; an open
-    road's exact bulk density). ``numpy.asarray(curve)`` is ``curve.p``."""
+    """A theory's distribution.
+
+    Attributes
+    ----------
+    x : numpy.ndarray
+        The values.
+    pmf : numpy.ndarray
+        ``P(x)`` (also ``.p``, its older name); ``numpy.asarray(curve)`` is this array.
+    flux, jammed_fraction : float or None
+        Where the theory gives them.
+    density : float
+        The density it is at (an exact ring's realised ``N/L``; an open road's exact bulk
+        density).
+    """
 
     x: np.ndarray
-    p: np.ndarray
+    pmf: np.ndarray
     flux: Optional[float]
     jammed_fraction: Optional[float]
     density: float
 
+    @property
+    def p(self) -> np.ndarray:
+        """``pmf`` under its older name."""
+        return self.pmf
+
     def __array__(self, dtype=None, copy=None):
-        return np.asarray(self.p, dtype=dtype)
+        return np.asarray(self.pmf, dtype=dtype)
+
+    def __repr__(self) -> str:
+        flux = "no flux" if self.flux is None else f"flux = {self.flux:.6g}"
+        return (f"TheoryCurve(c = {self.density:.6g}, x = {int(self.x[0])}..{int(self.x[-1])}, "
+                f"{flux})" if len(self.x) else f"TheoryCurve(c = {self.density:.6g}, empty)")
+
+    def to_pandas(self):
+        """The curve as a ``pandas.DataFrame`` with columns ``x`` and ``pmf``."""
+        return _pandas().DataFrame({"x": self.x, "pmf": self.pmf})
 
 
 def theory(
-    source: str,
-    observable: str = "gap",
+    source: Source,
+    observable: Observable = "gap",
+    *,
     vmax: Optional[int] = None,
     p: Optional[float] = None,
     density: Optional[float] = None,
     x_max: Optional[int] = None,
     n: Optional[int] = None,
-    length: Optional[int] = None,
+    length: int = 10_000,
     alpha: Optional[float] = None,
     beta: Optional[float] = None,
 ) -> TheoryCurve:
@@ -261,19 +393,30 @@ def theory(
 
     Parameters
     ----------
-    source : ``"mean_field"`` (Eq. 2), ``"two_cluster"`` (Eqs. 12, 49-50; vmax = 1),
+    source : {"mean_field", "two_cluster", "exact_ring", "comf", "comf2", "n_cluster", \
+"exact_open"}
+        ``"mean_field"`` (Eq. 2), ``"two_cluster"`` (Eqs. 12, 49-50; vmax = 1),
         ``"exact_ring"`` (NaSch vmax = 1 on a ring of ``length`` sites), ``"comf"``,
         ``"comf2"``, ``"n_cluster"`` (with ``n``) or ``"exact_open"`` (an open road with
         ``alpha`` and ``beta``, vmax = 1: observable ``"density_profile"``).
-    observable : ``"gap"``, ``"jam_distance"``, ``"speed"``, ``"time_headway"`` or
-        ``"density_profile"``.
-    vmax, p : the NaSch model's largest speed and braking probability.
-    density : vehicles per site ``c``, ``0 < c < 1`` (none for ``exact_open``).
-    x_max : the largest x (not for a density profile, which has one point per site).
-    n : the cluster size of ``"n_cluster"``.
-    length : the ring of ``"exact_ring"`` or the road of ``"exact_open"`` (config default
-        10 000).
-    alpha, beta : an open road's entry and exit probabilities.
+    observable : {"gap", "jam_distance", "speed", "time_headway", "density_profile"}
+        What the curve is of.
+    vmax, p : int, float, optional
+        The NaSch model's largest speed and braking probability.
+    density : float, optional
+        Vehicles per site ``c``, ``0 < c < 1`` (none for ``exact_open``).
+    x_max : int, optional
+        The largest x (not for a density profile, which has one point per site).
+    n : int, optional
+        The cluster size of ``"n_cluster"``.
+    length : int
+        The ring of ``"exact_ring"`` or the road of ``"exact_open"``.
+    alpha, beta : float, optional
+        An open road's entry and exit probabilities.
+
+    Returns
+    -------
+    TheoryCurve
     """
     d = _nasch.theory(
         _str("source", source),
@@ -291,24 +434,37 @@ def theory(
 
 
 def space_time(
+    *,
     vmax: Optional[int] = None,
     p: Optional[float] = None,
     density: float = 0.1,
-    length: Optional[int] = None,
-    warmup: Optional[int] = None,
+    length: int = 10_000,
+    warmup: int = 10_000,
     sites: int = 500,
     steps: int = 500,
-    first_site: Optional[int] = None,
-    seed: Optional[int] = None,
-    model: str = "nasch",
+    first_site: int = 0,
+    seed: int = 1997,
+    model: Model = "nasch",
     p0: Optional[float] = None,
-    initial: Optional[str] = None,
+    initial: Initial = "random",
 ) -> np.ndarray:
-    """A space-time diagram: a ``(steps, sites)`` ``uint8`` array, row ``t`` the ring after
-    measured step ``t + 1``, each cell the speed of the vehicle on that site (its move in that
-    step) or ``nasch.EMPTY`` (255). The window starts at ``first_site`` (default 0) after
-    ``warmup`` steps; the other parameters are those of ``simulate`` (replica 0 of its
-    streams). The array is the engine's own buffer, not a copy.
+    """A space-time diagram of ``sites`` sites over ``steps`` steps after the warm-up.
+
+    Parameters
+    ----------
+    sites, steps : int
+        The window: sites ``first_site ..`` over the steps after ``warmup``.
+    first_site : int
+        The window's first site.
+    vmax, p, density, length, warmup, seed, model, p0, initial
+        As for ``simulate`` (replica 0 of its streams).
+
+    Returns
+    -------
+    numpy.ndarray
+        A ``(steps, sites)`` ``uint8`` array, row ``t`` the ring after measured step ``t + 1``,
+        each cell the speed of the vehicle on that site (its move in that step) or
+        ``nasch.EMPTY`` (255). The array is the engine's own buffer, not a copy.
     """
     return _nasch.space_time(
         _str("model", model),
@@ -326,57 +482,66 @@ def space_time(
     )
 
 
-def _columns(text: str) -> Dict[str, Union[np.ndarray, List[str]]]:
-    """A CSV's columns: numbers as float arrays (an empty cell is NaN), text as lists."""
-    rows = list(_csv.reader(_io.StringIO(text)))
-    header, body = rows[0], rows[1:]
-    out: Dict[str, Union[np.ndarray, List[str]]] = {}
-    for j, name in enumerate(header):
-        cells = [r[j] if j < len(r) else "" for r in body]
-        try:
-            out[name] = np.array([float(c) if c != "" else np.nan for c in cells])
-        except ValueError:
-            out[name] = cells
-    return out
-
-
 class SweepColumns(dict):
     """The columns of a sweep CSV, name -> NumPy array (numbers) or list (text), one entry per
     grid point; ``config`` is the equivalent config's TOML text."""
 
     config: str
 
+    def __repr__(self) -> str:
+        rows = len(next(iter(self.values()))) if self else 0
+        return f"SweepColumns({rows} grid points; columns {', '.join(self)})"
+
+    def to_pandas(self):
+        """The columns as a ``pandas.DataFrame``, one row per grid point."""
+        return _pandas().DataFrame(dict(self))
+
 
 def sweep(
+    *,
     vmax: Optional[Sequence[int]] = None,
     p: Optional[Sequence[float]] = None,
     density: Sequence[float] = (0.1,),
-    length: Optional[int] = None,
-    warmup: Optional[int] = None,
-    steps: Optional[int] = None,
-    sample_every: Optional[int] = None,
-    replicas: Optional[int] = None,
-    seed: Optional[int] = None,
-    model: str = "nasch",
+    length: int = 10_000,
+    warmup: int = 10_000,
+    steps: int = 100_000,
+    sample_every: int = 10,
+    replicas: int = 8,
+    seed: int = 1997,
+    model: Model = "nasch",
     x_max: int = 40,
     p0: Optional[float] = None,
-    initial: Optional[str] = None,
+    initial: Initial = "random",
     threads: Optional[int] = None,
     progress: bool = False,
 ) -> SweepColumns:
-    """Monte Carlo over the grid ``vmax x p x density``: a dict of columns (NumPy arrays for
-    numbers, lists for text), the columns of a sweep CSV (flux and its error, jammed fraction,
-    the peaks of the gap distribution in ``0..=x_max``, ...), one row per grid point, so
-    ``pandas.DataFrame(nasch.sweep(...))`` works. ``vmax`` and ``p`` default to 5 and 0.5.
-    Parameters otherwise as for ``simulate``; the grid point ``k`` is series ``k`` of the
-    equivalent config (its random streams), whose text is the result's ``config`` attribute.
+    """Monte Carlo over the grid ``vmax x p x density``.
+
+    Parameters
+    ----------
+    vmax, p : sequence, optional
+        The grid's axes (``[5]`` and ``[0.5]`` if not given; the ASEP has neither).
+    density : sequence of float
+        The density axis.
+    x_max : int
+        The gap distribution's peaks are sought in ``0..=x_max``.
+    length, warmup, steps, sample_every, replicas, seed, model, p0, initial, threads, progress
+        As for ``simulate``.
+
+    Returns
+    -------
+    SweepColumns
+        The columns of a sweep CSV (flux and its error, jammed fraction, the peaks of the gap
+        distribution, ...), one row per grid point, so that ``pandas.DataFrame(result)`` and
+        ``result.to_pandas()`` work. Grid point ``k`` is series ``k`` of the equivalent config
+        (its random streams), whose text is the result's ``config`` attribute.
     """
     vs = None if vmax is None else [_int("vmax", v) for v in vmax]
     ps = None if p is None else [_float("p", x) for x in p]
     if model != "asep":
         vs = vs if vs is not None else [5]
         ps = ps if ps is not None else [0.5]
-    csv_text, config = _nasch.sweep(
+    columns, config = _nasch.sweep(
         _str("model", model),
         vs,
         ps,
@@ -393,53 +558,130 @@ def sweep(
         _int("threads", threads),
         bool(progress),
     )
-    out = SweepColumns(_columns(csv_text))
+    out = SweepColumns(columns)
     out.config = config
     return out
 
 
-def load_panel(path: str) -> dict:
-    """A config file, validated, as the dict the CLI records in its JSON: every parameter of
-    every series resolved. A bad file raises ``ValueError`` naming file, line and field."""
-    return _json.loads(_nasch.load_panel(str(path)))
+def _key(name: str, doc: str) -> property:
+    """A read-only attribute that is the dict's ``name`` entry."""
+    return property(lambda self: self[name], doc=doc)
+
+
+class Panel(dict):
+    """A validated config, as the dict the CLI records in its JSON (every parameter of every
+    series resolved), its main keys also as attributes."""
+
+    id: str = _key("id", "``figure.id``: the name of its files.")
+    title: str = _key("title", "The title drawn over the panel.")
+    observable: str = _key("observable", "What the panel measures.")
+    x_max: int = _key("x_max", "The largest x written and drawn.")
+    run: Dict[str, Any] = _key("run", "The run lengths, replicas and seed.")
+    series: List[Dict[str, Any]] = _key("series", "Every series, resolved.")
+
+    def __repr__(self) -> str:
+        return f"Panel({self.id!r}, {len(self.series)} series: {self.title!r})"
+
+
+def load_panel(path: str) -> Panel:
+    """A config file, validated.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The config file.
+
+    Returns
+    -------
+    Panel
+        A bad file raises ``ValueError`` naming file, line and field.
+    """
+    return Panel(_json.loads(_nasch.load_panel(str(path))))
+
+
+@dataclass(frozen=True)
+class Series:
+    """One series of a panel's data: its ``label``, ``source`` (``"mc"`` or a theory) and
+    ``distribution``; ``series["label"]`` works as well as ``series.label``."""
+
+    label: str
+    source: str
+    distribution: Distribution
+
+    def __getitem__(self, key: str):
+        return getattr(self, key)
+
+    def __repr__(self) -> str:
+        return f"Series({self.label!r}, {self.source})"
 
 
 @dataclass(frozen=True)
 class PanelData:
-    """The data a config produces: ``series`` (per series its ``label``, ``source`` and a
-    ``Distribution``), ``columns`` (the CSV's columns), ``csv`` (the CSV text
-    ``cargo xtask figures`` writes), ``metadata`` (its JSON), and for a space-time panel the
-    ``diagrams`` as ``uint8`` arrays."""
+    """The data a config produces.
 
-    series: List[dict]
+    Attributes
+    ----------
+    series : list of Series
+        Per series its label, source and distribution.
+    columns : dict
+        The CSV's columns (NumPy arrays for numbers, lists for text).
+    csv : str
+        The CSV text ``cargo xtask figures`` writes.
+    metadata : dict
+        Its JSON.
+    diagrams : list of numpy.ndarray
+        A space-time panel's diagrams, ``uint8``.
+    """
+
+    series: List[Series]
     columns: Dict[str, Union[np.ndarray, List[str]]]
     csv: str
     metadata: dict
     diagrams: List[np.ndarray]
 
+    def __repr__(self) -> str:
+        rows = len(next(iter(self.columns.values()))) if self.columns else 0
+        return (f"PanelData({self.metadata.get('config', {}).get('id', '?')!r}, "
+                f"{len(self.series)} series, {rows} CSV rows, {len(self.diagrams)} diagrams)")
+
+    def to_pandas(self):
+        """The CSV's columns as a ``pandas.DataFrame``."""
+        return _pandas().DataFrame(self.columns)
+
 
 def run_config(
     path: str,
+    *,
     quick: bool = False,
     seed: Optional[int] = None,
     threads: Optional[int] = None,
     progress: bool = False,
 ) -> PanelData:
-    """Run a config file as ``cargo xtask figures --config path`` does (``quick``: steps / 10,
-    as ``--quick``; ``seed`` instead of the config's), without writing files."""
+    """Run a config file as ``cargo xtask figures --config path`` does, without writing files.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The config file.
+    quick : bool
+        ``steps / 10``, as ``--quick``.
+    seed : int, optional
+        A seed instead of the config's.
+    threads : int, optional
+        Worker threads (all cores if not given).
+    progress : bool
+        A progress bar on the terminal (stderr).
+
+    Returns
+    -------
+    PanelData
+    """
     d = _nasch.run_config(str(path), bool(quick), _int("seed", seed), _int("threads", threads),
                           bool(progress))
-    series = [
-        {
-            "label": s["label"],
-            "source": s["source"],
-            "distribution": _distribution(s),
-        }
-        for s in d["series"]
-    ]
+    series = [Series(s["label"], s["source"], _distribution(s)) for s in d["series"]]
     return PanelData(
         series=series,
-        columns=_columns(d["csv"]),
+        columns=dict(d["columns"]),
         csv=d["csv"],
         metadata=_json.loads(d["json"]),
         diagrams=list(d["diagrams"]),

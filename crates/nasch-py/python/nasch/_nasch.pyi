@@ -6,6 +6,8 @@ import numpy as np
 import numpy.typing as npt
 
 EMPTY: int
+#: The words each enumerated parameter accepts, from the Rust registries.
+WORDS: Dict[str, List[str]]
 
 def simulate(
     model: str,
@@ -68,7 +70,7 @@ def sweep(
     x_max: int,
     threads: Optional[int],
     progress: bool,
-) -> Tuple[str, str]: ...
+) -> Tuple[Dict[str, Any], str]: ...
 def load_panel(path: str) -> str: ...
 def run_config(
     path: str,

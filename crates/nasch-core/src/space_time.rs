@@ -1,0 +1,120 @@
+//! Space–time diagrams: a window of the ring recorded step by step after the warm-up.
+
+use crate::observe::Frame;
+use crate::run::initial_ring;
+use crate::{unit_rng, Isa, ParamError, Ring, RunParams, SlowStart, Update};
+use rand_chacha::ChaCha8Rng;
+
+/// Most cells a space–time window may have (one byte each).
+pub const MAX_SPACE_TIME_CELLS: u64 = 1 << 27;
+
+/// A window of the ring over time: `steps` rows of `sites` cells, row `t` the state after
+/// measured step `t + 1`, cell `x` the speed of the vehicle on site `first_site + x` (its
+/// move in that step) or [`SpaceTime::EMPTY`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SpaceTime {
+    /// The window's first site.
+    pub first_site: u64,
+    /// Sites in the window.
+    pub sites: u64,
+    /// Steps recorded.
+    pub steps: u64,
+    /// `steps × sites` cells, step by step: a vehicle's speed, or [`SpaceTime::EMPTY`].
+    pub cells: Vec<u8>,
+}
+
+impl SpaceTime {
+    /// An empty site.
+    pub const EMPTY: u8 = u8::MAX;
+
+    /// Row `t`.
+    pub fn row(&self, t: u64) -> &[u8] {
+        let w = self.sites as usize;
+        &self.cells[t as usize * w..(t as usize + 1) * w]
+    }
+}
+
+/// Runs `params`' warm-up, then records sites `first_site .. first_site + sites` for `steps`
+/// steps (`params.steps` and the observables are not used). Sites are counted in the frame that
+/// puts vehicle 0 at site 0 when the recording starts, as the time-headway detectors do.
+pub fn space_time(
+    params: &RunParams,
+    first_site: u64,
+    sites: u64,
+    steps: u64,
+) -> Result<SpaceTime, ParamError> {
+    params.validate()?;
+    let bad = |message: String| ParamError {
+        field: "space_time",
+        message,
+    };
+    if sites == 0 || steps == 0 {
+        return Err(bad("the window needs at least one site and one step".into()));
+    }
+    if first_site
+        .checked_add(sites)
+        .is_none_or(|end| end > params.length)
+    {
+        return Err(bad(format!(
+            "the window (sites {first_site} to {}) is larger than the ring of {} sites",
+            first_site as u128 + sites as u128 - 1,
+            params.length
+        )));
+    }
+    if sites
+        .checked_mul(steps)
+        .is_none_or(|n| n > MAX_SPACE_TIME_CELLS)
+    {
+        return Err(bad(format!(
+            "a window of {sites} sites × {steps} steps takes {} bytes; at most \
+             {MAX_SPACE_TIME_CELLS} (one byte per cell)",
+            sites as u128 * steps as u128
+        )));
+    }
+    let window = (first_site, sites, steps);
+    Ok(match params.model.update() {
+        Update::Parallel { vmax, p, p0 } => {
+            let slow = SlowStart::new(p, p0);
+            let mut masks = Default::default();
+            record(params, window, |ring, rng| {
+                ring.step_vdr_on(Isa::detect(), vmax as u8, &slow, rng, &mut masks);
+                None
+            })
+        }
+        Update::RandomSequential => record(params, window, |ring, rng| Some(ring.step_asep(rng))),
+    })
+}
+
+fn record(
+    params: &RunParams,
+    (first_site, sites, steps): (u64, u64, u64),
+    mut step: impl FnMut(&mut Ring, &mut ChaCha8Rng) -> Option<u64>,
+) -> SpaceTime {
+    let mut rng = unit_rng(params.seed, params.stream);
+    let mut ring = initial_ring(params, &mut rng);
+    for _ in 0..params.warmup {
+        step(&mut ring, &mut rng);
+    }
+    let mut cells = vec![SpaceTime::EMPTY; (sites * steps) as usize];
+    let mut frame = Frame::default();
+    for row in cells.chunks_exact_mut(sites as usize) {
+        frame.before_step(&ring);
+        let moved = step(&mut ring, &mut rng)
+            .unwrap_or_else(|| ring.speeds.iter().map(|&v| v as u64).sum());
+        frame.advance(&ring, moved, params.length);
+        let mut x = frame.x0;
+        for (&g, &v) in ring.gaps.iter().zip(&ring.speeds) {
+            let site = x % params.length;
+            if site >= first_site && site < first_site + sites {
+                row[(site - first_site) as usize] = v;
+            }
+            x += g as u64 + 1;
+        }
+    }
+    SpaceTime {
+        first_site,
+        sites,
+        steps,
+        cells,
+    }
+}

@@ -1,0 +1,515 @@
+//! The `[[expect]]` schema, validated: each table becomes one [`Expectation`] per claim (and per
+//! series, for claims about one series), with its series resolved and its theory checked to be
+//! defined for them. What each claim means is documented in `crate::checks`, which evaluates
+//! them.
+
+use super::curve::TheoryCurve;
+use super::names::{ObservableName, Regime};
+use super::raw::{RawBound, RawExpect};
+use super::sources::{Source, TheoryName};
+use super::span::{ConfigError, ConfigText};
+use super::ModelColumns;
+use super::Panel;
+use serde::Serialize;
+use toml::Spanned;
+
+/// Default significance, in standard errors, for peaks and orderings.
+pub const PEAK_SIGMAS: f64 = 4.0;
+/// Default agreement tolerance, in standard errors, for `agrees_with`.
+pub const AGREE_SIGMAS: f64 = 5.0;
+
+/// Bounds on a probability mass.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Bound {
+    /// Where the probability is read.
+    pub x: u64,
+    /// Its lower bound.
+    pub min: f64,
+    /// Its upper bound.
+    pub max: f64,
+}
+
+/// One claim.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Claim {
+    /// `peaks = n`: this many significant peaks.
+    Peaks(usize),
+    /// `peak_at = x`: a significant peak at `x`.
+    PeakAt(u64),
+    /// `mode_at = x`: the largest `P` at `x`.
+    ModeAt(u64),
+    /// `mode_at_least = x`.
+    ModeAtLeast(u64),
+    /// `mode_at_most = x`.
+    ModeAtMost(u64),
+    /// `mass_below`: `P(X < x)` within bounds.
+    MassBelow(Bound),
+    /// `mass_at`: `P(x)` within bounds.
+    MassAt(Bound),
+    /// `agrees_with = theory`: within the errors of the Monte Carlo.
+    AgreesWith(TheoryName),
+    /// `increasing_at = x`: `P` grows with density at `x`.
+    IncreasingAt(u64),
+    /// `outer_peak_decreasing = true`.
+    OuterPeakDecreasing,
+    /// `differs_more_at_lower_density = theory`.
+    DiffersMoreAtLowerDensity(TheoryName),
+    /// `stationary = true`: no drift of the flux between the halves of the run.
+    Stationary,
+    /// `coexistence = true|false`.
+    Coexistence(bool),
+    /// `regime = "…"`.
+    Regime(Regime),
+    /// `coexistence_somewhere = true|false`, for a sweep.
+    CoexistenceSomewhere(bool),
+    /// `flux_agrees_with = theory`.
+    FluxAgreesWith(TheoryName),
+    /// The slow-to-start model's jammed branch, `J = (1 − p0)(1 − c)`.
+    FluxOnJamBranch,
+}
+
+impl Claim {
+    /// A claim about several series in increasing density.
+    pub fn is_ordering(&self) -> bool {
+        matches!(
+            self,
+            Claim::IncreasingAt(_)
+                | Claim::OuterPeakDecreasing
+                | Claim::DiffersMoreAtLowerDensity(_)
+        )
+    }
+
+    /// A claim about the selected series taken together (orderings included): one expectation
+    /// for all of them.
+    pub fn is_together(&self) -> bool {
+        self.is_ordering()
+            || matches!(
+                self,
+                Claim::CoexistenceSomewhere(_) | Claim::FluxAgreesWith(_) | Claim::FluxOnJamBranch
+            )
+    }
+
+    /// A claim that only Monte Carlo data can satisfy.
+    fn mc_only(&self) -> bool {
+        matches!(
+            self,
+            Claim::AgreesWith(_)
+                | Claim::DiffersMoreAtLowerDensity(_)
+                | Claim::Stationary
+                | Claim::FluxAgreesWith(_)
+                | Claim::FluxOnJamBranch
+        )
+    }
+
+    /// The `x` the claim names, which must be plotted.
+    fn x(&self) -> Option<u64> {
+        match *self {
+            Claim::PeakAt(x)
+            | Claim::ModeAt(x)
+            | Claim::ModeAtLeast(x)
+            | Claim::ModeAtMost(x)
+            | Claim::IncreasingAt(x) => Some(x),
+            _ => None,
+        }
+    }
+}
+
+/// A claim about one series (or, for the orderings, a list of series), with where it came from.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Expectation {
+    /// What is claimed.
+    pub claim: Claim,
+    /// Indices into the panel's series (in increasing density for orderings).
+    pub series: Vec<usize>,
+    /// How many standard errors the claim allows.
+    pub sigmas: f64,
+    /// 1-based line of the `[[expect]]` table.
+    pub line: usize,
+}
+
+/// Every expectation of the config, in order.
+pub(super) fn all(
+    src: &ConfigText,
+    raw: &[Spanned<RawExpect>],
+    panel: &Panel,
+) -> Result<Vec<Expectation>, ConfigError> {
+    let mut out = Vec::new();
+    for (i, e) in raw.iter().enumerate() {
+        let t = Table {
+            src,
+            panel,
+            i,
+            start: e.span().start,
+            r: e.get_ref(),
+        };
+        let selected = t.selection()?;
+        let sigmas = t.sigmas()?;
+        for (claim, key) in t.claims()? {
+            out.extend(t.expectations(claim, key, selected.as_deref(), sigmas)?);
+        }
+    }
+    Ok(out)
+}
+
+/// One `[[expect]]` table.
+struct Table<'a> {
+    src: &'a ConfigText<'a>,
+    panel: &'a Panel,
+    i: usize,
+    start: usize,
+    r: &'a RawExpect,
+}
+
+impl Table<'_> {
+    fn field(&self, key: &str) -> String {
+        format!("expect[{}].{key}", self.i)
+    }
+
+    fn error(&self, key: &str, message: impl Into<String>) -> ConfigError {
+        self.src.error(Some(self.start), self.field(key), message)
+    }
+
+    fn sigmas(&self) -> Result<Option<f64>, ConfigError> {
+        match self.r.sigmas {
+            Some(k) if k.is_finite() && k > 0.0 => Ok(Some(k)),
+            Some(k) => Err(self.error(
+                "sigmas",
+                format!("sigmas must be a positive number, got {k}"),
+            )),
+            None => Ok(None),
+        }
+    }
+
+    /// Whether series `j` has the `vmax`, `p`, `initial` and `length` the table selects (every
+    /// series if it names none). A sweep's claims are about its Monte Carlo grid points, not its
+    /// theory lines.
+    fn in_filter(&self, j: usize) -> bool {
+        let s = &self.panel.series[j];
+        let ModelColumns { vmax, p, .. } = s.model_columns();
+        let (_, initial) = s.source.start_columns();
+        let r = self.r;
+        (!matches!(self.panel.kind, super::PanelKind::Sweep(_)) || s.is_mc())
+            && r.vmax.as_ref().is_none_or(|v| *v.get_ref() == vmax as u64)
+            && r.p.as_ref().is_none_or(|q| p == Some(*q.get_ref()))
+            && r.initial.as_ref().is_none_or(|i| *i.get_ref() == initial)
+            && r.length
+                .as_ref()
+                .is_none_or(|l| s.length() == Some(*l.get_ref()))
+    }
+
+    /// `series = …` and the filters `vmax`, `p`, `initial`, `length` resolved to indices;
+    /// `None` when the table selects nothing explicitly.
+    fn selection(&self) -> Result<Option<Vec<usize>>, ConfigError> {
+        let r = self.r;
+        let filters = [
+            ("vmax", r.vmax.is_some()),
+            ("p", r.p.is_some()),
+            ("initial", r.initial.is_some()),
+            ("length", r.length.is_some()),
+        ];
+        let Some(v) = &self.r.series else {
+            let Some(&(key, _)) = filters.iter().find(|f| f.1) else {
+                return Ok(None);
+            };
+            let all: Vec<usize> = (0..self.panel.series.len())
+                .filter(|&j| self.in_filter(j))
+                .collect();
+            if all.is_empty() {
+                return Err(self.error(
+                    key,
+                    "no series has the vmax, p, initial and length selected",
+                ));
+            }
+            return Ok(Some(all));
+        };
+        let at = v.span().start;
+        let keep = |j: usize| self.in_filter(j);
+        let one =
+            |x: &toml::Value| select(self.src, x, at, self.panel, &keep, &self.field("series"));
+        match v.get_ref() {
+            toml::Value::Array(items) => items.iter().map(one).collect::<Result<_, _>>(),
+            x => one(x).map(|j| vec![j]),
+        }
+        .map(Some)
+    }
+
+    fn bound(&self, b: &Spanned<RawBound>, key: &str) -> Result<Bound, ConfigError> {
+        let rb = b.get_ref();
+        let err = |m: String| self.src.error(Some(b.span().start), self.field(key), m);
+        if rb.min.is_none() && rb.max.is_none() {
+            return Err(err("give `max`, `min` or both".into()));
+        }
+        let (min, max) = (rb.min.unwrap_or(0.0), rb.max.unwrap_or(1.0));
+        if !(min.is_finite() && max.is_finite() && min <= max) {
+            return Err(err(format!(
+                "need finite min <= max, got min = {min}, max = {max}"
+            )));
+        }
+        if rb.x > self.panel.x_max + 1 {
+            return Err(err(format!(
+                "x = {} is beyond figure.x_max + 1 = {}",
+                rb.x,
+                self.panel.x_max + 1
+            )));
+        }
+        Ok(Bound { x: rb.x, min, max })
+    }
+
+    fn theory(&self, s: Source, key: &str) -> Result<TheoryName, ConfigError> {
+        let Some(t) = s.theory() else {
+            return Err(self.error(
+                key,
+                "name a theory: \"mean_field\", \"two_cluster\", \"exact_ring\" or \"comf\"",
+            ));
+        };
+        match t.info().not_in_claims {
+            Some(why) => Err(self.error(key, why)),
+            None => Ok(t),
+        }
+    }
+
+    /// The claims of the table with their keys, in a fixed order.
+    fn claims(&self) -> Result<Vec<(Claim, &'static str)>, ConfigError> {
+        let r = self.r;
+        let mut claims: Vec<(Claim, &'static str)> = Vec::new();
+        let mut push = |c: Option<Claim>, key| claims.extend(c.map(|c| (c, key)));
+        push(r.peaks.map(|n| Claim::Peaks(n as usize)), "peaks");
+        push(r.coexistence.map(Claim::Coexistence), "coexistence");
+        push(r.regime.map(Claim::Regime), "regime");
+        push(
+            r.coexistence_somewhere.map(Claim::CoexistenceSomewhere),
+            "coexistence_somewhere",
+        );
+        let flux = r.flux_agrees_with.map(|s| {
+            let t = self.theory(s, "flux_agrees_with")?;
+            match t.info().no_flux {
+                Some(why) => Err(self.error("flux_agrees_with", why)),
+                None => Ok(t),
+            }
+        });
+        push(
+            flux.transpose()?.map(Claim::FluxAgreesWith),
+            "flux_agrees_with",
+        );
+        push(r.peak_at.map(Claim::PeakAt), "peak_at");
+        push(r.mode_at.map(Claim::ModeAt), "mode_at");
+        push(r.mode_at_least.map(Claim::ModeAtLeast), "mode_at_least");
+        push(r.mode_at_most.map(Claim::ModeAtMost), "mode_at_most");
+        let below = r.mass_below.as_ref().map(|b| self.bound(b, "mass_below"));
+        push(below.transpose()?.map(Claim::MassBelow), "mass_below");
+        let at = r.mass_at.as_ref().map(|b| self.bound(b, "mass_at"));
+        push(at.transpose()?.map(Claim::MassAt), "mass_at");
+        let agrees = r.agrees_with.map(|t| self.theory(t, "agrees_with"));
+        push(agrees.transpose()?.map(Claim::AgreesWith), "agrees_with");
+        push(r.increasing_at.map(Claim::IncreasingAt), "increasing_at");
+        for (set, claim, key) in [
+            (
+                r.outer_peak_decreasing,
+                Claim::OuterPeakDecreasing,
+                "outer_peak_decreasing",
+            ),
+            (r.stationary, Claim::Stationary, "stationary"),
+            (
+                r.flux_on_jam_branch,
+                Claim::FluxOnJamBranch,
+                "flux_on_jam_branch",
+            ),
+        ] {
+            match set {
+                Some(true) => push(Some(claim), key),
+                Some(false) => {
+                    return Err(
+                        self.error(key, "only `true` is meaningful; remove the key otherwise")
+                    )
+                }
+                None => {}
+            }
+        }
+        let key = "differs_more_at_lower_density";
+        let differs = r.differs_more_at_lower_density.map(|t| self.theory(t, key));
+        push(
+            differs.transpose()?.map(Claim::DiffersMoreAtLowerDensity),
+            key,
+        );
+        if claims.is_empty() {
+            return Err(self.src.error(
+                Some(self.start),
+                format!("expect[{}]", self.i),
+                "no claim: give one of peaks, peak_at, mode_at, mode_at_least, mode_at_most, \
+                 mass_below, mass_at, agrees_with, flux_agrees_with, flux_on_jam_branch, \
+                 stationary, increasing_at, outer_peak_decreasing, differs_more_at_lower_density, \
+                 coexistence, regime, coexistence_somewhere",
+            ));
+        }
+        Ok(claims)
+    }
+
+    /// One claim applied to its series: one expectation per series, or one for an ordering.
+    fn expectations(
+        &self,
+        claim: Claim,
+        key: &str,
+        selected: Option<&[usize]>,
+        sigmas: Option<f64>,
+    ) -> Result<Vec<Expectation>, ConfigError> {
+        let panel = self.panel;
+        if let Some(x) = claim.x().filter(|&x| x > panel.x_max) {
+            return Err(self.error(
+                key,
+                format!("x = {x} is beyond figure.x_max = {}", panel.x_max),
+            ));
+        }
+        let mc_only = claim.mc_only();
+        let series: Vec<usize> = match selected {
+            Some(s) => s.to_vec(),
+            None => (0..panel.series.len())
+                .filter(|&j| !mc_only || panel.series[j].is_mc())
+                .filter(|&j| self.in_filter(j))
+                .collect(),
+        };
+        if let Some(&j) = series
+            .iter()
+            .find(|&&j| mc_only && !panel.series[j].is_mc())
+        {
+            return Err(self.error(
+                key,
+                format!(
+                    "series \"{}\" is a theory curve; this claim is about Monte Carlo data",
+                    panel.series[j].label
+                ),
+            ));
+        }
+        if series.is_empty() {
+            return Err(self.error(key, "no series to check"));
+        }
+        self.check_theory(&claim, key, &series)?;
+        let sigmas = sigmas.unwrap_or(match claim {
+            Claim::AgreesWith(_) => AGREE_SIGMAS,
+            // Set from the family-wise error rate and the replicas at evaluation (0: not given).
+            Claim::FluxAgreesWith(_) | Claim::FluxOnJamBranch => 0.0,
+            _ => PEAK_SIGMAS,
+        });
+        let line = self.src.line(self.start);
+        if !claim.is_together() {
+            return Ok(series
+                .into_iter()
+                .map(|j| Expectation {
+                    claim: claim.clone(),
+                    series: vec![j],
+                    sigmas,
+                    line,
+                })
+                .collect());
+        }
+        if claim.is_ordering() && series.len() < 2 {
+            return Err(self.error(key, "an ordering needs at least two series"));
+        }
+        let mut sorted = series;
+        sorted.sort_by(|&a, &b| {
+            panel.series[a]
+                .density()
+                .total_cmp(&panel.series[b].density())
+        });
+        Ok(vec![Expectation {
+            claim,
+            series: sorted,
+            sigmas,
+            line,
+        }])
+    }
+
+    /// The theory a claim compares with is defined for every series it is about.
+    fn check_theory(&self, claim: &Claim, key: &str, series: &[usize]) -> Result<(), ConfigError> {
+        for &j in series {
+            let s = &self.panel.series[j];
+            let Some(run) = s.mc() else { continue };
+            if *claim == Claim::FluxOnJamBranch && run.model.p0().is_none() {
+                return Err(self.error(
+                    key,
+                    format!(
+                        "series \"{}\" is not the slow-to-start model (kind = \"vdr\"), whose \
+                         jammed branch this claim checks",
+                        s.label
+                    ),
+                ));
+            }
+            let curve = match *claim {
+                Claim::AgreesWith(t) => TheoryCurve::for_run(t, self.panel.observable, run),
+                Claim::FluxAgreesWith(t @ TheoryName::ExactOpen) => {
+                    TheoryCurve::for_run(t, ObservableName::DensityProfile, run)
+                }
+                Claim::FluxAgreesWith(t) => TheoryCurve::for_run(t, self.panel.observable, run),
+                Claim::DiffersMoreAtLowerDensity(t) => {
+                    TheoryCurve::at_vmax_1(t, self.panel.observable, run)
+                }
+                _ => continue,
+            };
+            curve.map_err(|why| self.error(key, format!("series \"{}\": {why}", s.label)))?;
+        }
+        Ok(())
+    }
+}
+
+/// Resolves one selector (a density or a label) to a series index.
+fn select(
+    src: &ConfigText,
+    value: &toml::Value,
+    at: usize,
+    panel: &Panel,
+    keep: &dyn Fn(usize) -> bool,
+    field: &str,
+) -> Result<usize, ConfigError> {
+    let labels = || {
+        let all: Vec<String> = (0..panel.series.len())
+            .filter(|&j| keep(j))
+            .map(|j| format!("\"{}\"", panel.series[j].label))
+            .collect();
+        // A sweep has hundreds of points: name the first few.
+        if all.len() > 12 {
+            format!("{}, … ({} in all)", all[..12].join(", "), all.len())
+        } else {
+            all.join(", ")
+        }
+    };
+    let err = |m: String| src.error(Some(at), field, m);
+    let c = match value {
+        toml::Value::String(l) => {
+            return (0..panel.series.len())
+                .find(|&j| keep(j) && &panel.series[j].label == l)
+                .ok_or_else(|| {
+                    err(format!(
+                        "no series is labelled \"{l}\"; the labels are {}",
+                        labels()
+                    ))
+                })
+        }
+        toml::Value::Float(f) => *f,
+        toml::Value::Integer(i) => *i as f64,
+        other => {
+            return Err(err(format!(
+                "expected a density, a label or a list of them, got {}",
+                other.type_str()
+            )))
+        }
+    };
+    let matching: Vec<usize> = (0..panel.series.len())
+        .filter(|&i| keep(i) && (panel.series[i].density_requested - c).abs() < 1e-12)
+        .collect();
+    let mc: Vec<usize> = matching
+        .iter()
+        .copied()
+        .filter(|&i| panel.series[i].is_mc())
+        .collect();
+    match (if mc.is_empty() { matching } else { mc }).as_slice() {
+        [i] => Ok(*i),
+        [] => Err(err(format!(
+            "no series has density {c}; the series are {}",
+            labels()
+        ))),
+        _ => Err(err(format!(
+            "several series have density {c}; select one by its label: {}",
+            labels()
+        ))),
+    }
+}

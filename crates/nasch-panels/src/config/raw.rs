@@ -1,0 +1,216 @@
+//! The config schema as serde reads it: syntax, unknown keys, types and required keys. Every
+//! value keeps its span so that validation can point at it.
+
+use super::models::ModelKind;
+use super::names::{
+    BoundaryName, InitialName, Layout, LegendPosition, Marker, ObservableName, Regime, SweepPlot,
+    YScale,
+};
+use super::sources::Source;
+use serde::Deserialize;
+use toml::Spanned;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawConfig {
+    pub figure: RawFigure,
+    pub model: Option<RawModel>,
+    pub run: Option<RawRun>,
+    #[serde(default)]
+    pub series: Vec<Spanned<RawSeries>>,
+    pub sweep: Option<OneOrMany<RawSweep>>,
+    pub space_time: Option<Spanned<RawSpaceTime>>,
+    pub observe: Option<Spanned<RawObserve>>,
+    #[serde(default)]
+    pub expect: Vec<Spanned<RawExpect>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawFigure {
+    pub id: Spanned<String>,
+    pub title: Option<Spanned<String>>,
+    pub observable: ObservableName,
+    pub x_max: Option<Spanned<u64>>,
+    pub y_scale: Option<YScale>,
+    pub y_min: Option<Spanned<f64>>,
+    pub legend: Option<LegendPosition>,
+    pub layout: Option<Spanned<Layout>>,
+    pub plot: Option<Spanned<SweepPlot>>,
+    pub fit_half_width: Option<Spanned<u64>>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawModel {
+    pub kind: Option<ModelKind>,
+    pub vmax: Option<Spanned<u64>>,
+    pub p: Option<Spanned<f64>>,
+    pub p0: Option<Spanned<f64>>,
+    pub boundary: Option<Spanned<BoundaryName>>,
+    pub alpha: Option<Spanned<f64>>,
+    pub beta: Option<Spanned<f64>>,
+}
+
+/// `[observe]`: the bulk window of an open road.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawObserve {
+    pub first_site: Option<Spanned<u64>>,
+    pub sites: Option<Spanned<u64>>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawRun {
+    pub length: Option<Spanned<u64>>,
+    pub warmup: Option<Spanned<u64>>,
+    pub steps: Option<Spanned<u64>>,
+    pub sample_every: Option<Spanned<u64>>,
+    pub replicas: Option<Spanned<u64>>,
+    pub seed: Option<u64>,
+    pub detectors: Option<Spanned<u64>>,
+    pub initial: Option<Spanned<InitialName>>,
+}
+
+/// `[space_time]`: the window of a space–time panel.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSpaceTime {
+    pub sites: Spanned<u64>,
+    pub steps: Spanned<u64>,
+    pub first_site: Option<Spanned<u64>>,
+}
+
+/// `[sweep]` (one table) or `[[sweep]]` (several, concatenated). Not `#[serde(untagged)]`:
+/// that buffers the input and loses the spans of the values inside.
+pub(super) enum OneOrMany<T> {
+    One(T),
+    Many(Vec<T>),
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for V<T> {
+            type Value = OneOrMany<T>;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a [sweep] table or [[sweep]] tables")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                a: A,
+            ) -> Result<Self::Value, A::Error> {
+                T::deserialize(serde::de::value::MapAccessDeserializer::new(a)).map(OneOrMany::One)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                a: A,
+            ) -> Result<Self::Value, A::Error> {
+                Vec::deserialize(serde::de::value::SeqAccessDeserializer::new(a))
+                    .map(OneOrMany::Many)
+            }
+        }
+        d.deserialize_any(V(std::marker::PhantomData))
+    }
+}
+
+impl<T> OneOrMany<T> {
+    pub fn as_slice(&self) -> &[T] {
+        match self {
+            OneOrMany::One(t) => std::slice::from_ref(t),
+            OneOrMany::Many(v) => v,
+        }
+    }
+}
+
+/// One grid of a sweep: each axis a number, a list or `{ from, to, step }`, read as a TOML
+/// value so that validation can say exactly what is wrong with it.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSweep {
+    pub density: Option<Spanned<toml::Value>>,
+    /// An open road's entry and exit axes (instead of `density`).
+    pub alpha: Option<Spanned<toml::Value>>,
+    pub beta: Option<Spanned<toml::Value>>,
+    pub p: Option<Spanned<toml::Value>>,
+    pub vmax: Option<Spanned<toml::Value>>,
+    pub kind: Option<ModelKind>,
+    pub p0: Option<Spanned<f64>>,
+    pub initial: Option<Spanned<InitialName>>,
+    pub length: Option<Spanned<u64>>,
+    pub warmup: Option<u64>,
+    pub steps: Option<Spanned<u64>>,
+    /// Theory flux lines over the table's `(vmax, p)`: `[{ source = "comf" }, …]`.
+    #[serde(default)]
+    pub theory: Vec<Spanned<RawSweepTheory>>,
+}
+
+/// One theory line of a sweep table: its source, cluster size, and densities (default: the
+/// table's).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSweepTheory {
+    pub source: Spanned<Source>,
+    pub n: Option<Spanned<u64>>,
+    pub density: Option<Spanned<toml::Value>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSeries {
+    /// A ring's density (an open road has none: `alpha` and `beta` instead).
+    pub density: Option<Spanned<f64>>,
+    pub boundary: Option<Spanned<BoundaryName>>,
+    pub alpha: Option<Spanned<f64>>,
+    pub beta: Option<Spanned<f64>>,
+    pub source: Option<Source>,
+    /// Cluster size of `source = "n_cluster"`.
+    pub n: Option<Spanned<u64>>,
+    pub label: Option<Spanned<String>>,
+    pub kind: Option<ModelKind>,
+    pub vmax: Option<Spanned<u64>>,
+    pub p: Option<Spanned<f64>>,
+    pub p0: Option<Spanned<f64>>,
+    pub initial: Option<Spanned<InitialName>>,
+    pub length: Option<Spanned<u64>>,
+    pub warmup: Option<u64>,
+    pub steps: Option<Spanned<u64>>,
+    pub marker: Option<Marker>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawExpect {
+    pub series: Option<Spanned<toml::Value>>,
+    pub vmax: Option<Spanned<u64>>,
+    pub p: Option<Spanned<f64>>,
+    pub initial: Option<Spanned<InitialName>>,
+    pub length: Option<Spanned<u64>>,
+    pub peaks: Option<u64>,
+    pub coexistence: Option<bool>,
+    pub regime: Option<Regime>,
+    pub coexistence_somewhere: Option<bool>,
+    pub flux_agrees_with: Option<Source>,
+    pub flux_on_jam_branch: Option<bool>,
+    pub peak_at: Option<u64>,
+    pub mode_at: Option<u64>,
+    pub mode_at_least: Option<u64>,
+    pub mode_at_most: Option<u64>,
+    pub mass_below: Option<Spanned<RawBound>>,
+    pub mass_at: Option<Spanned<RawBound>>,
+    pub agrees_with: Option<Source>,
+    pub increasing_at: Option<u64>,
+    pub outer_peak_decreasing: Option<bool>,
+    pub differs_more_at_lower_density: Option<Source>,
+    pub stationary: Option<bool>,
+    pub sigmas: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawBound {
+    pub x: u64,
+    pub max: Option<f64>,
+    pub min: Option<f64>,
+}

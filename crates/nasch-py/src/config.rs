@@ -1,0 +1,122 @@
+//! The config a user would write, built from keyword arguments: TOML tables for `[figure]`,
+//! `[model]`, `[run]` and `[[series]]`, validated as a panel, its errors as `ValueError`s
+//! naming the Python parameter.
+
+use nasch_panels::config::{ConfigError, Panel};
+use nasch_panels::Error;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use std::path::Path;
+use toml::{Table, Value};
+
+/// The Python parameter a config field stands for (`series[0].density` → `density`,
+/// `model.kind` → `model`).
+fn parameter(field: &str) -> &str {
+    let last = field.rsplit('.').next().unwrap_or(field);
+    match last {
+        "kind" => "model",
+        "" => "config",
+        _ => last,
+    }
+}
+
+/// A config error as Python sees it from a keyword call: `ValueError("density: …")`.
+fn argument_error(e: &ConfigError) -> PyErr {
+    PyValueError::new_err(format!("{}: {}", parameter(&e.field), e.message))
+}
+
+/// A config file's error: file, line and field, as the CLI prints it.
+pub(crate) fn file_error(e: &ConfigError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+pub(crate) fn run_error(e: Error) -> PyErr {
+    match e {
+        Error::Config(c) => file_error(&c),
+        Error::Usage(m) | Error::Input(m) => PyValueError::new_err(m),
+        other => PyRuntimeError::new_err(other.to_string()),
+    }
+}
+
+/// A whole number for the config, refused if negative.
+pub(crate) fn whole(name: &str, v: Option<i64>) -> PyResult<Option<Value>> {
+    match v {
+        Some(x) if x < 0 => Err(PyValueError::new_err(format!(
+            "{name}: must be a whole number >= 0, got {x}"
+        ))),
+        Some(x) => Ok(Some(Value::Integer(x))),
+        None => Ok(None),
+    }
+}
+
+pub(crate) fn set(t: &mut Table, key: &str, v: Option<Value>) {
+    if let Some(v) = v {
+        t.insert(key.to_string(), v);
+    }
+}
+
+pub(crate) fn table(t: &mut Table, key: &str) -> Table {
+    match t.remove(key) {
+        Some(Value::Table(x)) => x,
+        _ => Table::new(),
+    }
+}
+
+/// The model and run keys shared by every call: `[model]` and `[run]` of a config.
+#[derive(Clone)]
+pub(crate) struct Common {
+    pub(crate) model: String,
+    pub(crate) vmax: Option<i64>,
+    pub(crate) p: Option<f64>,
+    pub(crate) p0: Option<f64>,
+    pub(crate) length: Option<i64>,
+    pub(crate) warmup: Option<i64>,
+    pub(crate) steps: Option<i64>,
+    pub(crate) sample_every: Option<i64>,
+    pub(crate) replicas: Option<i64>,
+    pub(crate) seed: Option<i64>,
+    pub(crate) initial: Option<String>,
+}
+
+impl Common {
+    /// The config with `[figure]` id and observable, `[model]`, `[run]`.
+    pub(crate) fn config(&self, observable: &str) -> PyResult<Table> {
+        let mut root = Table::new();
+        let mut figure = Table::new();
+        figure.insert("id".into(), Value::String("nasch-py".into()));
+        figure.insert("observable".into(), Value::String(observable.into()));
+        root.insert("figure".into(), Value::Table(figure));
+        let mut model = Table::new();
+        model.insert("kind".into(), Value::String(self.model.clone()));
+        let asep = self.model == "asep";
+        // NaSch's defaults (vmax 5, p 0.5) where the model has them; the ASEP has neither.
+        let vmax = self.vmax.or((!asep).then_some(5));
+        let p = self.p.or((!asep).then_some(0.5));
+        set(&mut model, "vmax", whole("vmax", vmax)?);
+        set(&mut model, "p", p.map(Value::Float));
+        set(&mut model, "p0", self.p0.map(Value::Float));
+        root.insert("model".into(), Value::Table(model));
+        let mut run = Table::new();
+        for (key, v) in [
+            ("length", self.length),
+            ("warmup", self.warmup),
+            ("steps", self.steps),
+            ("sample_every", self.sample_every),
+            ("replicas", self.replicas),
+            ("seed", self.seed),
+        ] {
+            set(&mut run, key, whole(key, v)?);
+        }
+        set(&mut run, "initial", self.initial.clone().map(Value::String));
+        root.insert("run".into(), Value::Table(run));
+        Ok(root)
+    }
+}
+
+/// Validates config `root` as a panel (errors as `ValueError`s naming the parameter).
+pub(crate) fn panel(root: &Table, name: &str) -> PyResult<(Panel, String)> {
+    let text = toml::to_string(root)
+        .map_err(|e| PyValueError::new_err(format!("cannot write the config: {e}")))?;
+    let panel = Panel::from_toml(Path::new(name), &text).map_err(|e| argument_error(&e))?;
+    Ok((panel, text))
+}

@@ -1,0 +1,84 @@
+//! `nasch.sweep`: a grid over vmax × p × c, as the sweep CSV's columns.
+
+use crate::arrays::columns;
+use crate::config::{panel, set, table, whole, Common};
+use crate::interrupt::interruptible;
+use crate::progress::Bar;
+use nasch_panels::runner;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::Arc;
+use toml::{Table, Value};
+
+/// See `nasch.sweep`: the sweep CSV's columns (built in Rust from its rows) and the config's text.
+#[pyfunction]
+#[pyo3(signature = (model, vmax, p, p0, density, length, warmup, steps, sample_every, replicas,
+    seed, initial, x_max, threads, progress))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn sweep(
+    py: Python<'_>,
+    model: String,
+    vmax: Option<Vec<i64>>,
+    p: Option<Vec<f64>>,
+    p0: Option<f64>,
+    density: Vec<f64>,
+    length: Option<i64>,
+    warmup: Option<i64>,
+    steps: Option<i64>,
+    sample_every: Option<i64>,
+    replicas: Option<i64>,
+    seed: Option<i64>,
+    initial: Option<String>,
+    x_max: i64,
+    threads: Option<i64>,
+    progress: bool,
+) -> PyResult<(Bound<'_, PyDict>, String)> {
+    let asep = model == "asep";
+    let common = Common {
+        model,
+        vmax: None,
+        p: None,
+        p0,
+        length,
+        warmup,
+        steps,
+        sample_every,
+        replicas,
+        seed,
+        initial,
+    };
+    let mut root = common.config("gap")?;
+    let mut model_table = table(&mut root, "model");
+    if vmax.is_some() {
+        model_table.remove("vmax");
+    }
+    if p.is_some() {
+        model_table.remove("p");
+    }
+    root.insert("model".into(), Value::Table(model_table));
+    let mut figure = table(&mut root, "figure");
+    set(&mut figure, "x_max", whole("x_max", Some(x_max))?);
+    root.insert("figure".into(), Value::Table(figure));
+    let mut grid = Table::new();
+    let list = |xs: Vec<Value>| Value::Array(xs);
+    if let Some(v) = vmax.filter(|_| !asep) {
+        let mut xs = Vec::new();
+        for x in v {
+            xs.extend(whole("vmax", Some(x))?);
+        }
+        grid.insert("vmax".into(), list(xs));
+    }
+    if let Some(q) = p.filter(|_| !asep) {
+        grid.insert("p".into(), list(q.into_iter().map(Value::Float).collect()));
+    }
+    grid.insert(
+        "density".into(),
+        list(density.into_iter().map(Value::Float).collect()),
+    );
+    root.insert("sweep".into(), Value::Table(grid));
+    let (panel, text) = self::panel(&root, "nasch.sweep")?;
+    let r = interruptible(py, threads, move |stop| {
+        runner::run_panel_until(&panel, &Bar::new(progress), &Arc::default(), stop)
+    })?;
+    Ok((columns(py, &r)?, text))
+}
