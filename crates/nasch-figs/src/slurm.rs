@@ -28,7 +28,7 @@ pub struct SlurmJob {
 }
 
 /// `--time`: Slurm's `[D-]HH:MM:SS`, `MM:SS` or minutes.
-pub fn check_time(t: &str) -> Result<(), String> {
+pub fn check_time(t: &str) -> Result<(), Error> {
     let ok = !t.is_empty()
         && t.chars()
             .all(|c| c.is_ascii_digit() || c == ':' || c == '-')
@@ -36,23 +36,23 @@ pub fn check_time(t: &str) -> Result<(), String> {
     if ok {
         Ok(())
     } else {
-        Err(format!(
+        Err(Error::Usage(format!(
             "--time needs HH:MM:SS (or D-HH:MM:SS, MM:SS, minutes), got \"{t}\""
-        ))
+        )))
     }
 }
 
 /// `--partition`: a Slurm partition name.
-pub fn check_partition(p: &str) -> Result<(), String> {
+pub fn check_partition(p: &str) -> Result<(), Error> {
     let ok = !p.is_empty()
         && p.chars()
             .all(|c| c.is_ascii_alphanumeric() || "_.-,".contains(c));
     if ok {
         Ok(())
     } else {
-        Err(format!(
+        Err(Error::Usage(format!(
             "--partition needs a partition name (letters, digits, _ . - ,), got \"{p}\""
-        ))
+        )))
     }
 }
 

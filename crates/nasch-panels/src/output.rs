@@ -479,7 +479,7 @@ pub fn sweep_json(r: &PanelResult, sw: &crate::sweep::SweepResult, commit: Optio
                     v["fit_window"] = json!([m.window.0, m.window.1]);
                     v["fit_chi2_per_dof"] = json!(m.chi2_per_dof);
                 }
-                Err(why) => v["no_maximum"] = json!(why),
+                Err(why) => v["no_maximum"] = json!(why.to_string()),
             }
             v["coexistence_densities"] = json!(c.coexistence_densities(&sw.points));
             v["two_peaks_off_zero_densities"] =

@@ -44,8 +44,12 @@ pub struct ShardSpec {
 
 impl ShardSpec {
     /// Parses `I/N` with `0 ≤ I < N`.
-    pub fn parse(s: &str) -> Result<ShardSpec, String> {
-        let bad = || format!("--shard needs I/N with 0 <= I < N (e.g. 0/4), got \"{s}\"");
+    pub fn parse(s: &str) -> Result<ShardSpec, Error> {
+        let bad = || {
+            Error::Usage(format!(
+                "--shard needs I/N with 0 <= I < N (e.g. 0/4), got \"{s}\""
+            ))
+        };
         let (i, n) = s.split_once('/').ok_or_else(bad)?;
         let (index, count) = (
             i.trim().parse().map_err(|_| bad())?,
@@ -116,9 +120,9 @@ fn result_json(r: &RunResult) -> Value {
 }
 
 /// An open road's counts ([`result_json`]'s `open`).
-fn open_from(v: &Value) -> Result<nasch_core::open::OpenMeasure, String> {
+fn open_from(v: &Value) -> Result<nasch_core::open::OpenMeasure, Corrupt> {
     let f = Fields { v };
-    let bad = || "field \"occupied\" is not a list of whole numbers".to_string();
+    let bad = || Corrupt::Mistyped("occupied".into(), "a list of whole numbers");
     let occupied = f.get("occupied")?.as_array().ok_or_else(bad)?;
     Ok(nasch_core::open::OpenMeasure {
         steps: f.u64("steps")?,
@@ -187,37 +191,72 @@ struct ShardFile {
     wall_time_s: f64,
 }
 
-/// Field access that turns a missing or mistyped field into a message.
+/// What is wrong with a shard file whose JSON parsed.
+#[derive(Debug)]
+enum Corrupt {
+    /// A field is missing.
+    Missing(String),
+    /// A field (its name) is not what it should be (the second).
+    Mistyped(String, &'static str),
+    /// The shard index and count are not `0 <= index < count`.
+    Spec(ShardSpec),
+}
+
+impl std::fmt::Display for Corrupt {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Corrupt::Missing(key) => write!(f, "no field \"{key}\""),
+            Corrupt::Mistyped(key, wanted) => write!(f, "field \"{key}\" is not {wanted}"),
+            Corrupt::Spec(s) => write!(
+                f,
+                "shard {}/{} is not a shard index and count",
+                s.index, s.count
+            ),
+        }
+    }
+}
+
+/// Field access that turns a missing or mistyped field into a [`Corrupt`].
 struct Fields<'a> {
     v: &'a Value,
 }
 
 impl Fields<'_> {
-    fn get(&self, key: &str) -> Result<&Value, String> {
-        self.v.get(key).ok_or_else(|| format!("no field \"{key}\""))
+    fn get(&self, key: &str) -> Result<&Value, Corrupt> {
+        self.v.get(key).ok_or_else(|| Corrupt::Missing(key.into()))
     }
-    fn u64(&self, key: &str) -> Result<u64, String> {
+    fn u64(&self, key: &str) -> Result<u64, Corrupt> {
         self.get(key)?
             .as_u64()
-            .ok_or_else(|| format!("field \"{key}\" is not a whole number"))
+            .ok_or_else(|| Corrupt::Mistyped(key.into(), "a whole number"))
     }
-    fn str(&self, key: &str) -> Result<String, String> {
+    fn str(&self, key: &str) -> Result<String, Corrupt> {
         let v = self.get(key)?.as_str();
         v.map(str::to_string)
-            .ok_or_else(|| format!("field \"{key}\" is not text"))
+            .ok_or_else(|| Corrupt::Mistyped(key.into(), "text"))
     }
-    fn u128(&self, key: &str) -> Result<u128, String> {
+    fn u128(&self, key: &str) -> Result<u128, Corrupt> {
         self.str(key)?
             .parse()
-            .map_err(|_| format!("field \"{key}\" is not a whole number"))
+            .map_err(|_| Corrupt::Mistyped(key.into(), "a whole number"))
     }
-    fn bool(&self, key: &str) -> Result<bool, String> {
+    fn bool(&self, key: &str) -> Result<bool, Corrupt> {
         self.get(key)?
             .as_bool()
-            .ok_or_else(|| format!("field \"{key}\" is not true or false"))
+            .ok_or_else(|| Corrupt::Mistyped(key.into(), "true or false"))
     }
-    fn histogram(&self, key: &str) -> Result<Histogram, String> {
-        let bad = || format!("field \"{key}\" is not a list of [x, count] pairs");
+    fn f64(&self, key: &str) -> Result<f64, Corrupt> {
+        self.get(key)?
+            .as_f64()
+            .ok_or_else(|| Corrupt::Mistyped(key.into(), "a number"))
+    }
+    fn list(&self, key: &str) -> Result<&Vec<Value>, Corrupt> {
+        self.get(key)?
+            .as_array()
+            .ok_or_else(|| Corrupt::Mistyped(key.into(), "a list"))
+    }
+    fn histogram(&self, key: &str) -> Result<Histogram, Corrupt> {
+        let bad = || Corrupt::Mistyped(key.into(), "a list of [x, count] pairs");
         let mut h = Histogram::new();
         for pair in self.get(key)?.as_array().ok_or_else(bad)? {
             match pair.as_array().map(|p| p.as_slice()) {
@@ -231,7 +270,7 @@ impl Fields<'_> {
     }
 }
 
-fn result_from(v: &Value) -> Result<RunResult, String> {
+fn result_from(v: &Value) -> Result<RunResult, Corrupt> {
     let f = Fields { v };
     Ok(RunResult {
         length: f.u64("length")?,
@@ -252,7 +291,7 @@ fn result_from(v: &Value) -> Result<RunResult, String> {
     })
 }
 
-fn unit_from(v: &Value) -> Result<(Unit, RunResult), String> {
+fn unit_from(v: &Value) -> Result<(Unit, RunResult), Corrupt> {
     let f = Fields { v };
     let unit = Unit {
         series: f.u64("series")? as usize,
@@ -284,20 +323,14 @@ impl ShardFile {
         Self::fields(path, &f).map_err(|e| bad(format!("corrupt shard file: {e}")))
     }
 
-    fn fields(path: &Path, f: &Fields) -> Result<ShardFile, String> {
-        let units = f
-            .get("units")?
-            .as_array()
-            .ok_or("field \"units\" is not a list")?;
+    fn fields(path: &Path, f: &Fields) -> Result<ShardFile, Corrupt> {
+        let units = f.list("units")?;
         let spec = ShardSpec {
             index: f.u64("shard_index")?,
             count: f.u64("shard_count")?,
         };
         if spec.count == 0 || spec.index >= spec.count {
-            return Err(format!(
-                "shard {}/{} is not a shard index and count",
-                spec.index, spec.count
-            ));
+            return Err(Corrupt::Spec(spec));
         }
         Ok(ShardFile {
             path: path.to_path_buf(),
@@ -310,10 +343,7 @@ impl ShardFile {
             fingerprint: f.str("fingerprint")?,
             spec,
             units: units.iter().map(unit_from).collect::<Result<_, _>>()?,
-            wall_time_s: f
-                .get("wall_time_s")?
-                .as_f64()
-                .ok_or("field \"wall_time_s\" is not a number")?,
+            wall_time_s: f.f64("wall_time_s")?,
         })
     }
 }

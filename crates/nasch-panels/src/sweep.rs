@@ -96,7 +96,7 @@ pub struct Curve {
     /// Indices into [`SweepResult::points`].
     pub points: Vec<usize>,
     /// The fitted flux maximum, or why there is none.
-    pub maximum: Result<FluxMax, String>,
+    pub maximum: Result<FluxMax, NoMaximum>,
 }
 
 impl Curve {
@@ -394,7 +394,7 @@ fn curves(points: &[Point], sweep: &Sweep) -> Vec<Curve> {
                 warmup: pt.warmup,
                 names_ring: (false, false),
                 points: vec![i],
-                maximum: Err(String::new()),
+                maximum: Err(NoMaximum::NoPoints),
             }),
         }
     }
@@ -425,32 +425,88 @@ fn curves(points: &[Point], sweep: &Sweep) -> Vec<Curve> {
             .collect();
         c.maximum = if sweep.plot == crate::config::SweepPlot::PhaseDiagram {
             // An open road's grid is over entry and exit: its density is an outcome.
-            Err("an open road's sweep: no maximum of J(c) fitted".into())
+            Err(NoMaximum::OpenRoad)
         } else if c.initial.is_random() {
             flux_maximum(&xy, sweep.fit_half_width)
         } else {
             // A branch followed from a prepared start ends where its state does not survive;
             // its largest flux is that end, not a maximum of J(c).
-            Err("a branch from a prepared start: no maximum fitted (see branch_end)".into())
+            Err(NoMaximum::Branch)
         };
     }
     out
 }
 
+/// Why a curve of a sweep has no fitted flux maximum.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NoMaximum {
+    /// The curve has no points.
+    NoPoints,
+    /// The largest flux, at `c`, is within `h` grid points of an end of the density range.
+    AtEnd {
+        /// Its density.
+        c: f64,
+        /// The fit's half-width.
+        h: usize,
+    },
+    /// The fit's normal equations are singular.
+    Singular,
+    /// The fitted parabola around `c` is not concave.
+    NotConcave {
+        /// The density of the largest flux.
+        c: f64,
+        /// The fitted curvature (`>= 0`).
+        curvature: f64,
+    },
+    /// The vertex, at `c`, lies outside the fitted points.
+    Outside {
+        /// The vertex's density.
+        c: f64,
+    },
+    /// An open road's sweep, whose density is an outcome of entry and exit.
+    OpenRoad,
+    /// A branch followed from a prepared start: its largest flux is where the branch ends.
+    Branch,
+}
+
+impl std::fmt::Display for NoMaximum {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            NoMaximum::NoPoints => write!(f, "no grid points"),
+            NoMaximum::AtEnd { c, h } => write!(
+                f,
+                "the largest flux is at c = {c}, within {h} grid points of the end of the \
+                 density range: extend the range to fit the maximum"
+            ),
+            NoMaximum::Singular => write!(f, "the fit's normal equations are singular"),
+            NoMaximum::NotConcave { c, curvature } => write!(
+                f,
+                "the flux around c = {c} is not concave (fitted curvature {curvature:.3e}): no \
+                 maximum"
+            ),
+            NoMaximum::Outside { c } => write!(
+                f,
+                "the fitted maximum lies outside the fitted points (c = {c}): refine the grid"
+            ),
+            NoMaximum::OpenRoad => write!(f, "an open road's sweep: no maximum of J(c) fitted"),
+            NoMaximum::Branch => write!(
+                f,
+                "a branch from a prepared start: no maximum fitted (see branch_end)"
+            ),
+        }
+    }
+}
+
 /// The vertex of the weighted parabola through the largest `y` and `h` points either side.
-pub fn flux_maximum(xy: &[(f64, Estimate)], h: usize) -> Result<FluxMax, String> {
+pub fn flux_maximum(xy: &[(f64, Estimate)], h: usize) -> Result<FluxMax, NoMaximum> {
     let m = xy
         .iter()
         .enumerate()
         .max_by(|a, b| a.1 .1.mean.total_cmp(&b.1 .1.mean))
         .map(|(i, _)| i)
-        .ok_or("no grid points")?;
+        .ok_or(NoMaximum::NoPoints)?;
     if m < h || m + h >= xy.len() {
-        return Err(format!(
-            "the largest flux is at c = {}, within {h} grid points of the end of the density \
-             range: extend the range to fit the maximum",
-            xy[m].0
-        ));
+        return Err(NoMaximum::AtEnd { c: xy[m].0, h });
     }
     let window = &xy[m - h..=m + h];
     let x0 = xy[m].0;
@@ -476,22 +532,20 @@ pub fn flux_maximum(xy: &[(f64, Estimate)], h: usize) -> Result<FluxMax, String>
             }
         }
     }
-    let cov = invert3(a).ok_or("the fit's normal equations are singular")?;
+    let cov = invert3(a).ok_or(NoMaximum::Singular)?;
     let beta: Vec<f64> = (0..3)
         .map(|i| (0..3).map(|j| cov[i][j] * rhs[j]).sum())
         .collect();
     let (b0, b1, b2) = (beta[0], beta[1], beta[2]);
     if b2 >= 0.0 {
-        return Err(format!(
-            "the flux around c = {x0} is not concave (fitted curvature {b2:.3e}): no maximum"
-        ));
+        return Err(NoMaximum::NotConcave {
+            c: x0,
+            curvature: b2,
+        });
     }
     let u = -b1 / (2.0 * b2);
     if u.abs() > 1.0 {
-        return Err(format!(
-            "the fitted maximum lies outside the fitted points (c = {}): refine the grid",
-            x0 + u * dx
-        ));
+        return Err(NoMaximum::Outside { c: x0 + u * dx });
     }
     let var = |g: [f64; 3]| -> f64 {
         (0..3)
@@ -757,6 +811,11 @@ mod tests {
     #[test]
     fn no_maximum_at_the_edge() {
         let xy: Vec<_> = (0..6).map(|k| (k as f64, e(k as f64, 0.1))).collect();
-        assert!(flux_maximum(&xy, 2).unwrap_err().contains("extend"));
+        assert!(matches!(
+            flux_maximum(&xy, 2),
+            Err(NoMaximum::AtEnd { h: 2, .. })
+        ));
+        let why = flux_maximum(&xy, 2).unwrap_err().to_string();
+        assert!(why.contains("extend"));
     }
 }

@@ -218,8 +218,7 @@ impl Comf {
             ..settings
         };
         let mut iterations =
-            fixed_point::solve(&mut state, near, |x, out| step(x, out, vmax, p), pin)
-                .map_or_else(|o| o.iterations, |o| o.iterations);
+            fixed_point::solve(&mut state, near, |x, out| step(x, out, vmax, p), pin).iterations;
         let warm = state.clone();
         iterations += fixed_point::solve(
             &mut state,
@@ -227,7 +226,7 @@ impl Comf {
             |x, out| step_preconditioned(x, out, vmax, p),
             pin,
         )
-        .map_or_else(|o| o.iterations, |o| o.iterations);
+        .iterations;
         let mut plain = vec![0.0; state.len()];
         if !solved(&state, &mut plain, vmax, c, p) {
             // Where the warm-up ended far off (p = 0.9, vmax = 5, c = 0.02) the frozen chain

@@ -230,7 +230,7 @@ impl Layout {
                 ..settings
             };
             let o = fixed_point::solve(pi, near, |x, out| self.update(x, out), pin);
-            iterations += o.map_or_else(|o| o.iterations, |o| o.iterations);
+            iterations += o.iterations;
         }
         let o = fixed_point::solve(
             pi,
@@ -238,7 +238,7 @@ impl Layout {
             |x, out| self.update_preconditioned(x, out),
             pin,
         );
-        iterations += o.map_or_else(|o| o.iterations, |o| o.iterations);
+        iterations += o.iterations;
         let mut residual = self.residual(pi);
         if residual.is_nan() || residual >= ACCEPTED {
             // At p = 0.9 and high density (vmax >= 3) the preconditioned mixing stalls near
@@ -249,7 +249,7 @@ impl Layout {
                 depth: 16,
             };
             let o = fixed_point::solve(pi, plain, |x, out| self.update(x, out), pin);
-            iterations += o.map_or_else(|o| o.iterations, |o| o.iterations);
+            iterations += o.iterations;
             residual = self.residual(pi);
         }
         if residual.is_nan() || residual >= ACCEPTED {

@@ -27,6 +27,8 @@ const MAX_RESETS: u32 = 20;
 /// How a solve ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Outcome {
+    /// Whether the residual went below the tolerance.
+    pub converged: bool,
     /// Evaluations of `G`.
     pub iterations: u64,
     /// `max |G(x) − x|` at the returned `x`.
@@ -58,13 +60,13 @@ impl Default for Anderson {
 /// `project` to every mixed point (to restore the constraints the positivity bound broke). On
 /// success `x` holds the last `G(x)`; when the tolerance was not reached (too many evaluations,
 /// or no progress: the residual not halved in 1000 evaluations) `x` holds the best point seen
-/// and `Err` its residual, for the caller to accept or refuse.
+/// and the outcome its residual, not converged, for the caller to accept or refuse.
 pub fn solve(
     x: &mut Vec<f64>,
     settings: Anderson,
     mut map: impl FnMut(&[f64], &mut [f64]),
     mut project: impl FnMut(&mut [f64]),
-) -> Result<Outcome, Outcome> {
+) -> Outcome {
     let mut g = vec![0.0; x.len()];
     let mut f = vec![0.0; x.len()];
     let mut history = History::new(settings.depth.max(1), x.len());
@@ -82,18 +84,20 @@ pub fn solve(
         let residual = max_abs(&f);
         if residual < settings.tolerance {
             std::mem::swap(x, &mut g);
-            return Ok(Outcome {
+            return Outcome {
+                converged: true,
                 iterations,
                 residual,
-            });
+            };
         }
         let stalled = iterations - improved > STALL;
         if iterations >= settings.max_iterations || stalled || !residual.is_finite() {
             x.clone_from(&best_x);
-            return Err(Outcome {
+            return Outcome {
+                converged: false,
                 iterations,
                 residual: best,
-            });
+            };
         }
         if residual > RESET * best {
             // The mixing went astray (near convergence its differences are rounding): go back
@@ -103,10 +107,11 @@ pub fn solve(
             resets += 1;
             if resets > MAX_RESETS {
                 x.clone_from(&best_x);
-                return Err(Outcome {
+                return Outcome {
+                    converged: false,
                     iterations,
                     residual: best,
-                });
+                };
             }
             continue;
         }
@@ -626,7 +631,8 @@ mod tests {
             let total: f64 = x.iter().sum();
             x.iter_mut().for_each(|v| *v /= total);
         };
-        let out = solve(&mut mixed, Anderson::default(), map, normalise).unwrap();
+        let out = solve(&mut mixed, Anderson::default(), map, normalise);
+        assert!(out.converged, "{out:?}");
         assert!(out.iterations * 20 < steps, "{} vs {steps}", out.iterations);
         for (a, b) in mixed.iter().zip(&plain) {
             // A residual of 1e-14 on a chain this slow leaves errors up to ~1e-10.

@@ -267,14 +267,14 @@ impl Solver {
             |x| fixed_point::pin_mean_count(x, &cars, n as f64 * c),
         );
         match outcome {
-            Ok(o) => Ok(NCluster {
+            o if o.converged => Ok(NCluster {
                 vmax,
                 n,
                 c,
                 probs,
                 iterations: o.iterations,
             }),
-            Err(_) => Err(domain(
+            _ => Err(domain(
                 "c",
                 c,
                 "densities where the n-cluster iteration converges within 100000 steps",

@@ -7,6 +7,7 @@ use crate::slurm::{check_partition, check_time};
 use clap::error::{ContextKind, ContextValue, ErrorKind};
 use clap::{Args, CommandFactory, Parser, Subcommand};
 use nasch_panels::shard::ShardSpec;
+use nasch_panels::Error;
 use std::path::PathBuf;
 
 /// Shown under a usage error.
@@ -176,25 +177,23 @@ struct SvgCheckArgs {
 }
 
 /// A whole number for `flag`, in the project's words.
-fn number(flag: &'static str) -> impl Fn(&str) -> Result<u64, String> + Clone {
+fn number(flag: &'static str) -> impl Fn(&str) -> Result<u64, Error> + Clone {
     move |v| {
         v.parse()
-            .map_err(|_| format!("{flag} needs a whole number, got \"{v}\""))
+            .map_err(|_| Error::Usage(format!("{flag} needs a whole number, got \"{v}\"")))
     }
 }
 
 /// A whole number of at least 1 for `flag`.
-fn at_least_one(flag: &'static str) -> impl Fn(&str) -> Result<u64, String> + Clone {
+fn at_least_one(flag: &'static str) -> impl Fn(&str) -> Result<u64, Error> + Clone {
     move |v| match number(flag)(v)? {
-        0 => Err(format!("{flag} must be at least 1")),
+        0 => Err(Error::Usage(format!("{flag} must be at least 1"))),
         n => Ok(n),
     }
 }
 
 /// A string its owner's check accepts.
-fn checked(
-    check: fn(&str) -> Result<(), String>,
-) -> impl Fn(&str) -> Result<String, String> + Clone {
+fn checked(check: fn(&str) -> Result<(), Error>) -> impl Fn(&str) -> Result<String, Error> + Clone {
     move |v| check(v).map(|_| v.to_string())
 }
 
@@ -246,11 +245,11 @@ pub struct Options {
 }
 
 /// Options that only make sense together, or not at all together.
-fn check_combinations(command: &str, o: &Options) -> Result<(), String> {
+fn check_combinations(command: &str, o: &Options) -> Result<(), Error> {
     if command == "slurm" && o.update_readme && o.submit {
-        return Err(
+        return Err(Error::Usage(
             "--update-readme only renders the scripts into the README: drop --submit".into(),
-        );
+        ));
     }
     // `check --only SWEEP --seeds K --update-readme` rewrites that sweep's own block only
     // (checked once the panels are loaded).
@@ -260,32 +259,42 @@ fn check_combinations(command: &str, o: &Options) -> Result<(), String> {
         && !sweep_edges
         && (!o.only.is_empty() || !o.configs.is_empty())
     {
-        return Err(
+        return Err(Error::Usage(
             "--update-readme rewrites the README's table for all panels: drop --only and --config"
                 .into(),
-        );
+        ));
     }
     if o.shard.is_some() && o.out.is_none() {
-        return Err("--shard needs --out DIR: shard files do not belong in figures/".into());
+        return Err(Error::Usage(
+            "--shard needs --out DIR: shard files do not belong in figures/".into(),
+        ));
     }
     if o.shard.is_some() && o.update_readme {
-        return Err("--shard writes shard files only: drop --update-readme".into());
+        return Err(Error::Usage(
+            "--shard writes shard files only: drop --update-readme".into(),
+        ));
     }
     if command == "merge" && o.paths.is_empty() {
-        return Err("merge needs shard files or directories of them".into());
+        return Err(Error::Usage(
+            "merge needs shard files or directories of them".into(),
+        ));
     }
     if command == "slurm" {
         if o.shards.is_none_or(|n| n == 0) {
-            return Err("slurm needs --shards N with N >= 1".into());
+            return Err(Error::Usage("slurm needs --shards N with N >= 1".into()));
         }
         if o.out.is_none() {
-            return Err("slurm needs --out DIR for the scripts, shards, logs and figures".into());
+            return Err(Error::Usage(
+                "slurm needs --out DIR for the scripts, shards, logs and figures".into(),
+            ));
         }
         if o.cpus_per_task == Some(0) {
-            return Err("--cpus-per-task must be at least 1".into());
+            return Err(Error::Usage("--cpus-per-task must be at least 1".into()));
         }
         if o.wait && !o.submit {
-            return Err("--wait waits for submitted jobs: add --submit".into());
+            return Err(Error::Usage(
+                "--wait waits for submitted jobs: add --submit".into(),
+            ));
         }
     }
     Ok(())
@@ -361,7 +370,7 @@ pub fn parse(args: &[String]) -> Parsed {
     };
     match check_combinations(name, &o) {
         Ok(()) => Parsed::Run(name.to_string(), Box::new(o)),
-        Err(why) => Parsed::Refused(why),
+        Err(why) => Parsed::Refused(why.to_string()),
     }
 }
 

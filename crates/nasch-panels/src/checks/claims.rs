@@ -7,6 +7,7 @@ use super::Outcome;
 use crate::config::{Bound, Expectation, McRun, Regime, TheoryCurve, TheoryName};
 use crate::result::SeriesResult;
 use crate::runner::PanelResult;
+use crate::Error;
 use nasch_core::Estimate;
 
 fn name(s: &SeriesResult) -> String {
@@ -140,16 +141,18 @@ pub fn mass_claim(s: &SeriesResult, b: &Bound, below: bool) -> Outcome {
     }
 }
 
-/// A Monte Carlo series' theory curve, or the reason there is none (the claim then fails).
+/// A Monte Carlo series' theory curve, or the failed claim saying why there is none.
 fn curve_for(
     r: &PanelResult,
     s: &SeriesResult,
-    curve: Result<TheoryCurve, String>,
-) -> Result<Vec<f64>, String> {
+    curve: Result<TheoryCurve, Error>,
+) -> Result<Vec<f64>, Outcome> {
+    let failed = |e: &dyn std::fmt::Display| Outcome::failed(format!("{}: {e}", name(s)));
+    let curve = curve.map_err(|e| Outcome::failed(e.to_string()))?;
     r.solves
-        .curve(&curve?, r.panel.observable, r.panel.x_max)
+        .curve(&curve, r.panel.observable, r.panel.x_max)
         .map(|c| c.p)
-        .map_err(|e| format!("{}: {e}", name(s)))
+        .map_err(|e| failed(&e))
 }
 
 /// `agrees_with = theory`.
@@ -159,7 +162,7 @@ pub fn agrees_with(r: &PanelResult, s: &SeriesResult, t: TheoryName, sigmas: f64
     };
     let th = match curve_for(r, s, TheoryCurve::for_run(t, r.panel.observable, run)) {
         Ok(th) => th,
-        Err(e) => return Outcome::failed(e),
+        Err(failed) => return failed,
     };
     // An infinite-ring theory differs from a ring of L sites by O(1/L) (measured: at most
     // 0.56/L); the exact finite-ring result does not.
@@ -306,12 +309,15 @@ pub fn outer_peak_decreasing(r: &PanelResult, e: &Expectation) -> Outcome {
 }
 
 /// Total-variation distance of each series to the `vmax = 1` theory at its `c` and `p`.
-fn distances(r: &PanelResult, e: &Expectation, t: TheoryName) -> Result<Vec<Estimate>, String> {
+fn distances(r: &PanelResult, e: &Expectation, t: TheoryName) -> Result<Vec<Estimate>, Outcome> {
     e.series
         .iter()
         .map(|&j| {
             let s = &r.series[j];
-            let run = s.series.mc().ok_or("not a Monte Carlo series")?;
+            let run = s
+                .series
+                .mc()
+                .ok_or_else(|| Outcome::failed("not a Monte Carlo series".into()))?;
             let th = curve_for(r, s, TheoryCurve::at_vmax_1(t, r.panel.observable, run))?;
             Ok(replica_distance(&s.per_replica, &th))
         })
@@ -322,7 +328,7 @@ fn distances(r: &PanelResult, e: &Expectation, t: TheoryName) -> Result<Vec<Esti
 pub fn differs_more_at_lower_density(r: &PanelResult, e: &Expectation, t: TheoryName) -> Outcome {
     let tv = match distances(r, e, t) {
         Ok(tv) => tv,
-        Err(why) => return Outcome::failed(why),
+        Err(failed) => return failed,
     };
     let mut passed = true;
     let mut parts = Vec::new();
@@ -432,10 +438,13 @@ pub fn flux_agrees_with(r: &PanelResult, e: &Expectation, t: TheoryName) -> Outc
     };
     let theory = |run: &McRun| {
         TheoryCurve::for_run(t, observable, run)
-            .and_then(|c| r.solves.curve(&c, observable, 0).map_err(|e| e.to_string()))
+            .and_then(|c| {
+                let refused = |e: nasch_theory::DomainError| Error::Run(e.to_string());
+                r.solves.curve(&c, observable, 0).map_err(refused)
+            })
             .and_then(|c| {
                 c.flux
-                    .ok_or_else(|| format!("{} gives no flux", t.as_str()))
+                    .ok_or_else(|| Error::Run(format!("{} gives no flux", t.as_str())))
             })
     };
     flux_within(
@@ -455,7 +464,7 @@ pub fn flux_on_jam_branch(r: &PanelResult, e: &Expectation) -> Outcome {
         run.model
             .p0()
             .map(|p0| jam_branch_flux(p0, run.density()))
-            .ok_or_else(|| "not the slow-to-start model".to_string())
+            .ok_or_else(|| Error::Run("not the slow-to-start model".into()))
     };
     flux_within(r, e, "flux_on_jam_branch = (1 − p0)(1 − c)", true, &theory)
 }
@@ -474,7 +483,7 @@ fn flux_within(
     e: &Expectation,
     what: &str,
     slack: bool,
-    theory: &dyn Fn(&McRun) -> Result<f64, String>,
+    theory: &dyn Fn(&McRun) -> Result<f64, Error>,
 ) -> Outcome {
     let n = e.series.len();
     let mut worst = (f64::NAN, 0.0f64);

@@ -5,6 +5,8 @@
 use super::models::{ModelKind, ModelSpec};
 use super::names::{InitialName, ObservableName};
 use super::sources::{Context, Request, TheoryName};
+use super::ModelColumns;
+use crate::Error;
 use nasch_theory::Theory;
 use serde::Serialize;
 
@@ -112,18 +114,22 @@ pub fn theory_label(theory: TheoryName, n: Option<u32>) -> String {
 }
 
 impl TheoryCurve {
-    /// The curve of `theory` for a model `(model, vmax, p)` at density `c` (for `exact_ring`: on
-    /// a ring of `length` sites with `round(c·L)` vehicles), or why it is not defined there (a
-    /// sentence for the user, naming the config keys). `n` is the cluster size of an
-    /// `n_cluster` curve.
+    /// The curve of `theory` for a model at density `c` (for `exact_ring`: on a ring of
+    /// `length` sites with `round(c·L)` vehicles), or why it is not defined there
+    /// ([`Error::Run`], a sentence for the user naming the config keys). `n` is the cluster size
+    /// of an `n_cluster` curve.
     pub fn new(
         theory: TheoryName,
         observable: ObservableName,
-        (model, vmax, p): (ModelKind, u32, Option<f64>),
+        ModelColumns {
+            kind: model,
+            vmax,
+            p,
+        }: ModelColumns,
         c: f64,
         length: u64,
         n: Option<u32>,
-    ) -> Result<TheoryCurve, String> {
+    ) -> Result<TheoryCurve, Error> {
         let vehicles = (c * length as f64).round() as u64;
         let request = Request {
             model,
@@ -135,10 +141,10 @@ impl TheoryCurve {
         let computed = (theory.info().build)(&request)?;
         let ring = matches!(computed, Theory::ExactRing { .. });
         if ring && (vehicles == 0 || vehicles > length) {
-            return Err(format!(
+            return Err(Error::Run(format!(
                 "c = {c} puts N = round(c·L) = {vehicles} vehicles on a ring of L = {length} \
                  sites; exact_ring needs 1 <= N <= L"
-            ));
+            )));
         }
         let curve = TheoryCurve {
             theory,
@@ -157,11 +163,11 @@ impl TheoryCurve {
             computed,
         };
         let Some(theory_observable) = observable.theory() else {
-            return Err(
+            return Err(Error::Run(
                 "no theory draws a space-time diagram: a space-time series is Monte \
                         Carlo (remove the source)"
                     .into(),
-            );
+            ));
         };
         nasch_theory::check(curve.computed, theory_observable, vmax, curve.density).map_err(
             |e| {
@@ -170,7 +176,7 @@ impl TheoryCurve {
                     vmax,
                     n,
                 };
-                (theory.info().message)(&e, &context).unwrap_or_else(|| e.to_string())
+                Error::Run((theory.info().message)(&e, &context).unwrap_or_else(|| e.to_string()))
             },
         )?;
         Ok(curve)
@@ -180,21 +186,26 @@ impl TheoryCurve {
     /// `alpha` and exit `beta`; its density is the bulk density.
     pub fn open(
         observable: ObservableName,
-        (model, vmax, p): (ModelKind, u32, Option<f64>),
+        ModelColumns {
+            kind: model,
+            vmax,
+            p,
+        }: ModelColumns,
         alpha: f64,
         beta: f64,
-    ) -> Result<TheoryCurve, String> {
+    ) -> Result<TheoryCurve, Error> {
         let (ModelKind::Nasch, 1, Some(p)) = (model, vmax, p) else {
-            return Err(
+            return Err(Error::Run(
                 "exact_open is NaSch with vmax = 1 (no exact solution is known for \
                         vmax > 1 or the slow-to-start model): compare with the Monte Carlo"
                     .into(),
-            );
+            ));
         };
         let computed = Theory::ExactOpen { p, alpha, beta };
-        let bulk = nasch_theory::open_road::bulk(alpha, beta, p).map_err(|e| e.to_string())?;
+        let refused = |e: nasch_theory::DomainError| Error::Run(e.to_string());
+        let bulk = nasch_theory::open_road::bulk(alpha, beta, p).map_err(refused)?;
         if let Some(o) = observable.theory() {
-            nasch_theory::check(computed, o, vmax, bulk.density).map_err(|e| e.to_string())?;
+            nasch_theory::check(computed, o, vmax, bulk.density).map_err(refused)?;
         }
         Ok(TheoryCurve {
             theory: TheoryName::ExactOpen,
@@ -216,13 +227,11 @@ impl TheoryCurve {
         theory: TheoryName,
         observable: ObservableName,
         run: &McRun,
-    ) -> Result<TheoryCurve, String> {
+    ) -> Result<TheoryCurve, Error> {
+        let model = ModelColumns::of(run.model);
         if let (TheoryName::ExactOpen, Some(o)) = (theory, run.open) {
-            let m = run.model;
-            return TheoryCurve::open(observable, (m.kind(), m.vmax(), m.p()), o.alpha, o.beta);
+            return TheoryCurve::open(observable, model, o.alpha, o.beta);
         }
-        let m = run.model;
-        let model = (m.kind(), m.vmax(), m.p());
         TheoryCurve::new(theory, observable, model, run.density(), run.length, None)
     }
 
@@ -232,8 +241,12 @@ impl TheoryCurve {
         theory: TheoryName,
         observable: ObservableName,
         run: &McRun,
-    ) -> Result<TheoryCurve, String> {
-        let model = (ModelKind::Nasch, 1, run.model.p());
+    ) -> Result<TheoryCurve, Error> {
+        let model = ModelColumns {
+            kind: ModelKind::Nasch,
+            vmax: 1,
+            p: run.model.p(),
+        };
         TheoryCurve::new(theory, observable, model, run.density(), run.length, None)
     }
 

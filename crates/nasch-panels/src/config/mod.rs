@@ -103,7 +103,7 @@ pub enum SeriesSource {
     Theory(TheoryCurve),
 }
 
-/// The model a series is for, as its CSV rows write it.
+/// The model a series is for, as its CSV rows write it and as a theory is asked for it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ModelColumns {
     /// The model.
@@ -114,14 +114,28 @@ pub struct ModelColumns {
     pub p: Option<f64>,
 }
 
+impl ModelColumns {
+    /// The columns of a fully specified model.
+    pub fn of(m: ModelSpec) -> ModelColumns {
+        ModelColumns {
+            kind: m.kind(),
+            vmax: m.vmax(),
+            p: m.p(),
+        }
+    }
+}
+
 impl SeriesSource {
     /// The model of a run, or the model a theory curve stands for.
     pub fn model_columns(&self) -> ModelColumns {
-        let (kind, vmax, p) = match self {
-            SeriesSource::MonteCarlo(m) => (m.model.kind(), m.model.vmax(), m.model.p()),
-            SeriesSource::Theory(t) => (t.model, t.vmax, t.p),
-        };
-        ModelColumns { kind, vmax, p }
+        match self {
+            SeriesSource::MonteCarlo(m) => ModelColumns::of(m.model),
+            SeriesSource::Theory(t) => ModelColumns {
+                kind: t.model,
+                vmax: t.vmax,
+                p: t.p,
+            },
+        }
     }
 
     /// An open road's `(alpha, beta)` (`None` on a ring).

@@ -10,7 +10,7 @@ use super::run::{
 };
 use super::sources::{Source, TheoryName};
 use super::span::{ConfigError, ConfigText};
-use super::{Series, SeriesSource};
+use super::{ModelColumns, Series, SeriesSource};
 use toml::Spanned;
 
 /// Every series of the config, in order: the `[[series]]` tables, or a sweep's grid points.
@@ -409,6 +409,11 @@ impl Ctx<'_> {
         };
         let n = self.cluster_size(m.source)?;
         let observable = self.raw.figure.observable;
+        let model = ModelColumns {
+            kind: m.kind,
+            vmax: m.vmax,
+            p: m.p,
+        };
         if let Some((alpha, beta)) = m.open {
             if theory != TheoryName::ExactOpen {
                 return Err(self.src.at(
@@ -419,13 +424,13 @@ impl Ctx<'_> {
                      its density)",
                 ));
             }
-            return TheoryCurve::open(observable, (m.kind, m.vmax, m.p), alpha, beta)
+            return TheoryCurve::open(observable, model, alpha, beta)
                 .map(SeriesSource::Theory)
-                .map_err(|why| self.src.at(self.s, self.field("source"), why));
+                .map_err(|why| self.src.at(self.s, self.field("source"), why.to_string()));
         }
-        TheoryCurve::new(theory, observable, (m.kind, m.vmax, m.p), m.c, length, n)
+        TheoryCurve::new(theory, observable, model, m.c, length, n)
             .map(SeriesSource::Theory)
-            .map_err(|why| self.src.at(self.s, self.field("source"), why))
+            .map_err(|why| self.src.at(self.s, self.field("source"), why.to_string()))
     }
 
     /// `series.n`: the cluster size, for `source = "n_cluster"` only.

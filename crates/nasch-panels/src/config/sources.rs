@@ -7,6 +7,7 @@
 
 use super::models::ModelKind;
 use super::names::ObservableName;
+use crate::Error;
 use nasch_theory::{DomainError, Theory};
 use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
@@ -67,8 +68,9 @@ pub struct SourceInfo {
     /// Whether its result is for an infinite system (a ring or road of `L` sites differs by
     /// `O(1/L)`).
     pub infinite: bool,
-    /// The theory computed for a request, or why the request's model has none.
-    pub build: fn(&Request) -> Result<Theory, String>,
+    /// The theory computed for a request, or why the request's model has none
+    /// ([`Error::Run`], in the config's words).
+    pub build: fn(&Request) -> Result<Theory, Error>,
     /// The config's words for one of its domain errors (`None`: the theory's own message).
     pub message: fn(&DomainError, &Context) -> Option<String>,
     /// Why a sweep's theory line may not draw it (`None`: it may).
@@ -107,16 +109,16 @@ impl TheoryName {
 
 /// The braking probability of a NaSch request, or why the model is not NaSch (`other`: the
 /// words for a model other than the slow-to-start one).
-fn nasch_p(r: &Request, name: TheoryName, other: &str) -> Result<f64, String> {
+fn nasch_p(r: &Request, name: TheoryName, other: &str) -> Result<f64, Error> {
     match (r.model, r.p) {
-        (ModelKind::Vdr, _) => Err(format!(
+        (ModelKind::Vdr, _) => Err(Error::Run(format!(
             "no {} for the slow-to-start model (kind = \"vdr\"): nasch-theory has only \
              Eq. (2), source = \"mean_field\", for it; its jammed branch's flux is checked \
              by the claim flux_on_jam_branch",
             name.label()
-        )),
+        ))),
         (ModelKind::Nasch, Some(p)) => Ok(p),
-        _ => Err(other.to_string()),
+        _ => Err(Error::Run(other.to_string())),
     }
 }
 
@@ -259,9 +261,11 @@ static N_CLUSTER: SourceInfo = SourceInfo {
         let p = nasch_p(r, TheoryName::NCluster, other)?;
         match r.n {
             Some(n) => Ok(Theory::NCluster { p, n }),
-            None => Err("source = \"n_cluster\" needs n, the cluster size \
-                         (n <= 6 for vmax = 2, n <= 3 for vmax = 3)"
-                .into()),
+            None => Err(Error::Run(
+                "source = \"n_cluster\" needs n, the cluster size \
+                 (n <= 6 for vmax = 2, n <= 3 for vmax = 3)"
+                    .into(),
+            )),
         }
     },
     message: |e, c| match e.parameter() {
@@ -292,7 +296,7 @@ static EXACT_OPEN: SourceInfo = SourceInfo {
         let other = "exact_open is the open road's: set boundary = \"open\" with alpha and beta \
                      (NaSch, vmax = 1)";
         nasch_p(r, TheoryName::ExactOpen, other)?;
-        Err(other.into())
+        Err(Error::Run(other.into()))
     },
     message: no_message,
     not_in_sweeps: Some(

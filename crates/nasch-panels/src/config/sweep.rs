@@ -583,7 +583,7 @@ fn axis(src: &ConfigText, v: &Spanned<toml::Value>, field: &str) -> Result<Vec<f
                 number(key("to")?)?,
                 number(key("step")?)?,
             );
-            range(from, to, step).map_err(err)
+            range(from, to, step).map_err(|e| err(e.to_string()))
         }
         x => number(x).map(|x| vec![x]),
     }
@@ -595,37 +595,65 @@ fn decimals(x: f64) -> usize {
     s.split_once('.').map_or(0, |(_, f)| f.len())
 }
 
+/// Why `from`, `to` and `step` make no grid.
+#[derive(Debug)]
+enum BadRange {
+    NotPositive { step: f64 },
+    Reversed { from: f64, to: f64 },
+    TooManyDecimals,
+    OffGrid { span: f64, step: f64, last: f64 },
+    TooLong { values: i128 },
+}
+
+impl std::fmt::Display for BadRange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            BadRange::NotPositive { step } => write!(f, "step must be positive, got {step}"),
+            BadRange::Reversed { from, to } => write!(f, "`to` ({to}) is below `from` ({from})"),
+            BadRange::TooManyDecimals => write!(
+                f,
+                "from, to and step may have at most {MAX_DECIMALS} decimals (the grid is \
+                 computed exactly in units of 10^-{MAX_DECIMALS})"
+            ),
+            BadRange::OffGrid { span, step, last } => write!(
+                f,
+                "to − from = {span} is not a multiple of step = {step}; the range is inclusive \
+                 at both ends, so `to` must be on the grid (e.g. to = {last})"
+            ),
+            BadRange::TooLong { values } => write!(
+                f,
+                "the range has {values} values; a sweep may have at most {MAX_GRID_POINTS} grid \
+                 points"
+            ),
+        }
+    }
+}
+
 /// `from, from + step, …, to`, exactly: computed as integers in units of `10^-d`.
-fn range(from: f64, to: f64, step: f64) -> Result<Vec<f64>, String> {
+fn range(from: f64, to: f64, step: f64) -> Result<Vec<f64>, BadRange> {
     if step <= 0.0 {
-        return Err(format!("step must be positive, got {step}"));
+        return Err(BadRange::NotPositive { step });
     }
     if to < from {
-        return Err(format!("`to` ({to}) is below `from` ({from})"));
+        return Err(BadRange::Reversed { from, to });
     }
     let d = decimals(from).max(decimals(to)).max(decimals(step));
     if d > MAX_DECIMALS {
-        return Err(format!(
-            "from, to and step may have at most {MAX_DECIMALS} decimals (the grid is computed \
-             exactly in units of 10^-{MAX_DECIMALS})"
-        ));
+        return Err(BadRange::TooManyDecimals);
     }
     let scale = 10f64.powi(d as i32);
     let int = |x: f64| (x * scale).round() as i128;
     let (a, b, s) = (int(from), int(to), int(step));
     if (b - a) % s != 0 {
-        return Err(format!(
-            "to − from = {} is not a multiple of step = {step}; the range is inclusive at both \
-             ends, so `to` must be on the grid (e.g. to = {})",
-            (b - a) as f64 / scale,
-            (a + (b - a) / s * s) as f64 / scale
-        ));
+        return Err(BadRange::OffGrid {
+            span: (b - a) as f64 / scale,
+            step,
+            last: (a + (b - a) / s * s) as f64 / scale,
+        });
     }
     let n = (b - a) / s + 1;
     if n > MAX_GRID_POINTS as i128 {
-        return Err(format!(
-            "the range has {n} values; a sweep may have at most {MAX_GRID_POINTS} grid points"
-        ));
+        return Err(BadRange::TooLong { values: n });
     }
     Ok((0..n).map(|k| (a + k * s) as f64 / scale).collect())
 }
@@ -651,10 +679,25 @@ mod tests {
 
     #[test]
     fn bad_ranges_say_why() {
-        assert!(range(0.1, 0.5, 0.0).unwrap_err().contains("positive"));
-        assert!(range(0.5, 0.1, 0.1).unwrap_err().contains("below"));
-        assert!(range(0.1, 0.55, 0.1).unwrap_err().contains("multiple"));
-        assert!(range(0.0, 1.0, 1e-9).unwrap_err().contains("at most"));
-        assert!(range(0.0, 1.0, 1e-13).unwrap_err().contains("decimals"));
+        assert!(range(0.1, 0.5, 0.0)
+            .unwrap_err()
+            .to_string()
+            .contains("positive"));
+        assert!(range(0.5, 0.1, 0.1)
+            .unwrap_err()
+            .to_string()
+            .contains("below"));
+        assert!(range(0.1, 0.55, 0.1)
+            .unwrap_err()
+            .to_string()
+            .contains("multiple"));
+        assert!(range(0.0, 1.0, 1e-9)
+            .unwrap_err()
+            .to_string()
+            .contains("at most"));
+        assert!(range(0.0, 1.0, 1e-13)
+            .unwrap_err()
+            .to_string()
+            .contains("decimals"));
     }
 }

@@ -42,7 +42,8 @@ pub(super) fn panel_title(
     let Some(t) = given else {
         return Ok(values.default_title());
     };
-    fill(t.get_ref(), &|name| values.get(name)).map_err(|why| src.at(t, "figure.title", why))
+    fill(t.get_ref(), &|name| values.get(name))
+        .map_err(|why| src.at(t, "figure.title", why.to_string()))
 }
 
 /// What each placeholder stands for in one panel (`None`: no value).
@@ -108,20 +109,11 @@ impl Values {
         }
     }
 
-    fn get(&self, name: &str) -> Result<String, String> {
-        let missing = |what: &str| {
-            if !self.kind.has_vmax_and_p() {
-                format!(
-                    "{{{name}}} has no value: the {} has no {what}",
-                    self.kind.title()
-                )
-            } else if name == "p0" && !self.kind.has_p0() {
-                format!(
-                    "{{p0}} has no value: only the slow-to-start model (kind = \"vdr\") has {what}"
-                )
-            } else {
-                format!("{{{name}}} has no value: set model.{name} (or {name} in every series)")
-            }
+    fn get(&self, name: &str) -> Result<String, BadTitle> {
+        let missing = |what: &'static str| BadTitle::NoValue {
+            name: name.to_string(),
+            what,
+            kind: self.kind,
         };
         match name {
             "observable" => Ok(self.observable.to_string()),
@@ -132,11 +124,7 @@ impl Values {
                 .p0
                 .clone()
                 .ok_or_else(|| missing("braking probability at rest")),
-            _ => Err(format!(
-                "unknown placeholder {{{name}}}: a title may use {}; write {{{{ and }}}} for \
-                 literal braces",
-                PLACEHOLDERS.map(|p| format!("{{{p}}}")).join(", ")
-            )),
+            _ => Err(BadTitle::Unknown(name.to_string())),
         }
     }
 
@@ -155,11 +143,62 @@ impl Values {
     }
 }
 
+/// Why a `figure.title` cannot be filled in.
+#[derive(Debug)]
+pub enum BadTitle {
+    /// A `}` that closes nothing.
+    LoneClose,
+    /// A `{` that is never closed.
+    Unclosed,
+    /// A placeholder that is not one of [`PLACEHOLDERS`].
+    Unknown(String),
+    /// A placeholder the panel's model has no value for.
+    NoValue {
+        /// The placeholder.
+        name: String,
+        /// What it stands for.
+        what: &'static str,
+        /// The panel's model.
+        kind: ModelKind,
+    },
+}
+
+impl std::fmt::Display for BadTitle {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            BadTitle::LoneClose => write!(f, "a lone `}}`: write `}}}}` for a literal brace"),
+            BadTitle::Unclosed => write!(
+                f,
+                "a `{{` without its `}}`: write `{{{{` for a literal brace"
+            ),
+            BadTitle::Unknown(name) => write!(
+                f,
+                "unknown placeholder {{{name}}}: a title may use {}; write {{{{ and }}}} for \
+                 literal braces",
+                PLACEHOLDERS.map(|p| format!("{{{p}}}")).join(", ")
+            ),
+            BadTitle::NoValue { name, what, kind } if !kind.has_vmax_and_p() => write!(
+                f,
+                "{{{name}}} has no value: the {} has no {what}",
+                kind.title()
+            ),
+            BadTitle::NoValue { name, what, kind } if name == "p0" && !kind.has_p0() => write!(
+                f,
+                "{{p0}} has no value: only the slow-to-start model (kind = \"vdr\") has {what}"
+            ),
+            BadTitle::NoValue { name, .. } => write!(
+                f,
+                "{{{name}}} has no value: set model.{name} (or {name} in every series)"
+            ),
+        }
+    }
+}
+
 /// `template` with every `{name}` replaced by `value(name)`; `{{` and `}}` are literal braces.
 pub fn fill(
     template: &str,
-    value: &dyn Fn(&str) -> Result<String, String>,
-) -> Result<String, String> {
+    value: &dyn Fn(&str) -> Result<String, BadTitle>,
+) -> Result<String, BadTitle> {
     let mut out = String::new();
     let mut rest = template;
     while let Some(i) = rest.find(['{', '}']) {
@@ -169,11 +208,9 @@ pub fn fill(
             out.push(tail.as_bytes()[0] as char);
             rest = &tail[2..];
         } else if tail.starts_with('}') {
-            return Err("a lone `}`: write `}}` for a literal brace".into());
+            return Err(BadTitle::LoneClose);
         } else {
-            let end = tail
-                .find('}')
-                .ok_or("a `{` without its `}`: write `{{` for a literal brace")?;
+            let end = tail.find('}').ok_or(BadTitle::Unclosed)?;
             out += &value(&tail[1..end])?;
             rest = &tail[end + 1..];
         }
@@ -232,17 +269,18 @@ pub(super) fn default_label(
 
 #[cfg(test)]
 mod tests {
-    use super::fill;
+    use super::{fill, BadTitle};
 
     #[test]
     fn placeholders_fill_and_braces_escape() {
         let v = |n: &str| match n {
             "p" => Ok("0.25".to_string()),
-            _ => Err(format!("unknown {n}")),
+            _ => Err(BadTitle::Unknown(n.to_string())),
         };
         assert_eq!(fill("p = {p}, {{set}}", &v).unwrap(), "p = 0.25, {set}");
         assert_eq!(fill("no placeholders", &v).unwrap(), "no placeholders");
-        assert!(fill("{q}", &v).unwrap_err().contains("unknown q"));
+        let unknown = fill("{q}", &v).unwrap_err().to_string();
+        assert!(unknown.contains("unknown placeholder {q}"));
         assert!(fill("open {p", &v).is_err());
         assert!(fill("close }", &v).is_err());
     }
