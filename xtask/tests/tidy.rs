@@ -1,7 +1,8 @@
 //! The house rules ARCHITECTURE.md states, checked on the source text (in the manner of
 //! rust-analyzer's tidy test): only the command line and the Python package print; no import
 //! circle between the files of one crate; comments say why, not when (no session, turn or issue
-//! numbers, dates or "no longer"); every library crate denies missing docs.
+//! numbers, dates or "no longer"); every library crate denies missing docs; no library crate
+//! returns `Result<_, String>` (each has its error type, and reasons are typed).
 //!
 //! Each rule is a function of file texts, so that the tests at the bottom can show it failing
 //! on a small broken tree as well as passing on the real one.
@@ -485,13 +486,31 @@ fn denies_missing_docs(krate: &str, files: &BTreeMap<String, String>) -> Vec<Str
     Vec::new()
 }
 
+/// Where a library's code (its tests aside) has a `Result` whose error is a bare `String`.
+fn string_errors(krate: &str, files: &BTreeMap<String, String>) -> Vec<String> {
+    if !LIBRARIES.contains(&krate) {
+        return Vec::new();
+    }
+    let mut found = Vec::new();
+    for (path, text) in files {
+        for (k, line) in code_only(before_tests(text)).lines().enumerate() {
+            let squeezed: String = line.chars().filter(|c| !c.is_whitespace()).collect();
+            if squeezed.contains("Result<") && squeezed.contains(",String>") {
+                found.push(format!("{krate}/src/{path}:{}: {}", k + 1, line.trim()));
+            }
+        }
+    }
+    found
+}
+
 type Rule = fn(&str, &BTreeMap<String, String>) -> Vec<String>;
 
-const RULES: [(&str, Rule); 4] = [
+const RULES: [(&str, Rule); 5] = [
     ("prints outside nasch-figs and nasch-py", printing),
     ("import circle between files", import_circles),
     ("history in a comment", history_comments),
     ("public items may go undocumented", denies_missing_docs),
+    ("Result<_, String> in a library", string_errors),
 ];
 
 #[test]
@@ -577,4 +596,10 @@ fn each_rule_fails_on_a_tree_that_breaks_it() {
 
     let undocumented = tree(&[("lib.rs", "//! A crate.\npub fn f() {}\n")]);
     assert_eq!(denies_missing_docs("nasch-core", &undocumented).len(), 1);
+
+    let stringly = tree(&[("lib.rs", "pub fn f() -> Result<Vec<u8>, String> { todo!() }\n")]);
+    assert_eq!(string_errors("nasch-panels", &stringly).len(), 1);
+    assert!(string_errors("nasch-py", &stringly).is_empty());
+    let typed = tree(&[("lib.rs", "pub fn f() -> Result<String, Error> { todo!() }\n")]);
+    assert!(string_errors("nasch-panels", &typed).is_empty());
 }
