@@ -597,9 +597,15 @@ fn each_rule_fails_on_a_tree_that_breaks_it() {
     let undocumented = tree(&[("lib.rs", "//! A crate.\npub fn f() {}\n")]);
     assert_eq!(denies_missing_docs("nasch-core", &undocumented).len(), 1);
 
-    let stringly = tree(&[("lib.rs", "pub fn f() -> Result<Vec<u8>, String> { todo!() }\n")]);
+    let stringly = tree(&[(
+        "lib.rs",
+        "pub fn f() -> Result<Vec<u8>, String> { todo!() }\n",
+    )]);
     assert_eq!(string_errors("nasch-panels", &stringly).len(), 1);
     assert!(string_errors("nasch-py", &stringly).is_empty());
-    let typed = tree(&[("lib.rs", "pub fn f() -> Result<String, Error> { todo!() }\n")]);
+    let typed = tree(&[(
+        "lib.rs",
+        "pub fn f() -> Result<String, Error> { todo!() }\n",
+    )]);
     assert!(string_errors("nasch-panels", &typed).is_empty());
 }

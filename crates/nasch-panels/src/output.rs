@@ -342,6 +342,8 @@ pub fn space_time_json(r: &PanelResult, commit: Option<&str>) -> String {
 /// measure of how close the point is to having two peaks. `flux_drift` is the flux of the second
 /// half of the measurement minus the first (consistent with 0 if the warm-up sufficed).
 /// `exact_ring_flux` is the exact flux of the point's own ring for NaSch `vmax = 1`.
+/// `mass_in_range` is the share of the gap distribution in `0..=x_max`; where it is below
+/// [`crate::sweep::MIN_MASS_IN_RANGE`] one peak or none does not decide the point's regime.
 pub fn sweep_table(r: &PanelResult, sw: &crate::sweep::SweepResult) -> Table<SweepRow> {
     let (start, open) = (has_start_columns(r), has_open_columns(r));
     let mut lines = Vec::new();
@@ -377,6 +379,7 @@ pub fn sweep_table(r: &PanelResult, sw: &crate::sweep::SweepResult) -> Table<Swe
             flux_drift: Some(pt.flux_drift.mean),
             flux_drift_stderr: Some(pt.flux_drift.stderr),
             exact_ring_flux: exact,
+            mass_in_range: Some(pt.mass_in_range),
         };
         lines.push(Line {
             row,
@@ -484,6 +487,7 @@ pub fn sweep_json(r: &PanelResult, sw: &crate::sweep::SweepResult, commit: Optio
             v["coexistence_densities"] = json!(c.coexistence_densities(&sw.points));
             v["two_peaks_off_zero_densities"] =
                 json!(c.regime_densities(&sw.points, crate::config::Regime::TwoPeaksOffZero));
+            v["undecided_densities"] = json!(c.verdict_densities(&sw.points, None));
             v
         })
         .collect();

@@ -224,6 +224,9 @@ csv_row! {
         pub flux_drift_stderr: Option<f64>,
         /// The exact flux of the point's own ring (NaSch `vmax = 1`).
         pub exact_ring_flux: Option<f64>,
+        /// The share of the gap distribution in `0..=x_max`: below
+        /// [`crate::sweep::MIN_MASS_IN_RANGE`] the point's regime is undecided.
+        pub mass_in_range: Option<f64>,
     }
 }
 

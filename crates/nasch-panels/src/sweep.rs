@@ -58,17 +58,36 @@ pub struct Point {
     pub jammed_replicas: usize,
     /// Replicas in all.
     pub replicas: usize,
+    /// The share of the gap distribution in `0..=x_max`, the range the peaks were looked for in.
+    pub mass_in_range: f64,
 }
+
+/// One significant peak or none decides a grid point's regime only when the range `0..=x_max`
+/// holds at least this share of its gap distribution; below it (a sparse ring whose gaps spread
+/// past `x_max`) a second peak may lie beyond the range, and the point is undecided. Two peaks
+/// in range decide whatever lies beyond: more peaks there would not change the regime.
+pub const MIN_MASS_IN_RANGE: f64 = 0.99;
 
 impl Point {
     /// Free flow and jams coexist: significant peaks at `j = 0` and at some `j > 0`.
     pub fn coexists(&self) -> bool {
-        self.regime() == Regime::JammedAndFree
+        self.verdict() == Some(Regime::JammedAndFree)
     }
 
     /// What the significant peaks of the point's gap distribution say.
     pub fn regime(&self) -> Regime {
         crate::checks::regime(&self.peaks)
+    }
+
+    /// Whether the peaks in range decide the regime: two of them do, one or none only when the
+    /// range holds [`MIN_MASS_IN_RANGE`] of the distribution.
+    pub fn decided(&self) -> bool {
+        self.regime() != Regime::OnePeak || self.mass_in_range >= MIN_MASS_IN_RANGE
+    }
+
+    /// The point's regime, or `None` where its range cannot decide it.
+    pub fn verdict(&self) -> Option<Regime> {
+        self.decided().then(|| self.regime())
     }
 }
 
@@ -105,12 +124,18 @@ impl Curve {
         self.regime_densities(points, Regime::JammedAndFree)
     }
 
-    /// The densities of the curve's points in `regime`, increasing.
+    /// The densities of the curve's points in `regime`, increasing (undecided points are in
+    /// none).
     pub fn regime_densities(&self, points: &[Point], regime: Regime) -> Vec<f64> {
+        self.verdict_densities(points, Some(regime))
+    }
+
+    /// The densities of the curve's points whose verdict is `verdict` (`None`: undecided).
+    pub fn verdict_densities(&self, points: &[Point], verdict: Option<Regime>) -> Vec<f64> {
         self.points
             .iter()
             .map(|&i| &points[i])
-            .filter(|pt| pt.regime() == regime)
+            .filter(|pt| pt.verdict() == verdict)
             .map(|pt| pt.density)
             .collect()
     }
@@ -254,13 +279,13 @@ impl TheoryLine {
             .collect()
     }
 
-    /// At how many of the densities it shares with the grid the line's regime is the Monte
-    /// Carlo's, and how many it shares.
+    /// At how many of the densities it shares with the grid's decided points the line's regime
+    /// is the Monte Carlo's, and how many it shares.
     pub fn regime_agreement(&self, sw: &SweepResult) -> (usize, usize) {
         let shared: Vec<bool> = self
             .points
             .iter()
-            .filter_map(|pt| Some(self.mc_at(sw, pt.density)?.regime() == pt.regime()))
+            .filter_map(|pt| Some(self.mc_at(sw, pt.density)?.verdict()? == pt.regime()))
             .collect();
         (shared.iter().filter(|&&same| same).count(), shared.len())
     }
@@ -311,6 +336,7 @@ pub fn analyse(sweep: &Sweep, series: &[SeriesResult]) -> SweepResult {
                     .filter(|h| h.first().is_some_and(|&p0| p0 >= JAMMED_FRACTION))
                     .count(),
                 replicas: s.per_replica.len(),
+                mass_in_range: s.points.iter().map(|e| e.mean).sum(),
             })
         })
         .collect();

@@ -493,3 +493,36 @@ fn facets_are_for_distributions_only() {
         "{e}"
     );
 }
+
+#[test]
+fn a_sparse_ring_whose_gaps_pass_x_max_is_undecided() {
+    // vmax = 5, p = 0.5 on 1000 sites with x_max = 40: at c = 0.01 (mean gap 99) most gaps lie
+    // beyond the range, so its one peak decides nothing; at c = 0.12 jams and free flow both show
+    // in range, and at c = 0.3 nearly every gap is within it.
+    let body = "[sweep]\nvmax = 5\ndensity = [0.01, 0.12, 0.3]\n";
+    let p = panel(body).unwrap();
+    let r = run_panel(&p, &Silent).unwrap();
+    let sw = r.sweep().unwrap();
+    let at = |c: f64| sw.points.iter().find(|pt| pt.density == c).unwrap();
+    let sparse = at(0.01);
+    assert!(sparse.mass_in_range < 0.6, "{}", sparse.mass_in_range);
+    assert_eq!(sparse.verdict(), None);
+    assert!(
+        !sparse.peaks.contains(&40),
+        "a cut histogram's last bin: {:?}",
+        sparse.peaks
+    );
+    assert_eq!(
+        at(0.12).verdict(),
+        Some(nasch_panels::config::Regime::JammedAndFree)
+    );
+    assert!(at(0.3).mass_in_range > 0.999, "{}", at(0.3).mass_in_range);
+    assert!(at(0.3).verdict().is_some());
+    let curve = &sw.curves[0];
+    assert_eq!(curve.verdict_densities(&sw.points, None), vec![0.01]);
+    let csv = nasch_panels::output::sweep_csv(&r, sw);
+    assert!(
+        csv.lines().next().unwrap().ends_with(",mass_in_range"),
+        "{csv}"
+    );
+}

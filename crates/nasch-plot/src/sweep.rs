@@ -273,7 +273,7 @@ impl SweepFigure<'_> {
             // vmax side by side stay visible where they overlap.
             let band = dp / vmaxes.len() as f64;
             let bottom = -dp / 2.0 + band * k as f64;
-            let cells = |regime| regime_cells(sw, &curves, regime, bottom, band);
+            let cells = |regime| regime_cells(sw, &curves, Some(regime), bottom, band);
             let fill = color.mix(0.45).filled();
             chart
                 .draw_series(
@@ -298,11 +298,40 @@ impl SweepFigure<'_> {
                     ))
                     .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], outline));
             }
+            let undecided = regime_cells(sw, &curves, None, bottom, band);
+            draw_undecided(&mut chart, undecided, &mut framed)?;
             draw_theory_frames(&mut chart, sw, vmax, (bottom, band), &mut framed)?;
             draw_flux_maxima(&mut chart, &curves, vmax, color)?;
         }
         self.legend(&mut chart)
     }
+}
+
+/// Grid points whose range holds too little of their gap distribution to decide a regime: grey
+/// cells, one legend entry for all vmax (`framed` lists the entries made).
+fn draw_undecided<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    cells: Vec<[(f64, f64); 2]>,
+    framed: &mut Vec<String>,
+) -> Result<(), Error> {
+    if cells.is_empty() {
+        return Ok(());
+    }
+    let grey = RGBColor(150, 150, 150).mix(0.5).filled();
+    let series = chart
+        .draw_series(cells.into_iter().map(|c| Rectangle::new(c, grey)))
+        .map_err(err("undecided cells"))?;
+    let label = format!(
+        "undecided: under {:.0} % of the gaps within x_max",
+        100.0 * nasch_panels::sweep::MIN_MASS_IN_RANGE
+    );
+    if !framed.contains(&label) {
+        series
+            .label(label.clone())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], grey));
+        framed.push(label);
+    }
+    Ok(())
 }
 
 /// Where a theory's gap distribution has a jammed and a free peak: a black frame around each
@@ -376,12 +405,12 @@ fn draw_flux_maxima<'a, DB: DrawingBackend + 'a>(
     Ok(())
 }
 
-/// The map cells of the curves' grid points in `regime`: each point's density step wide, in
-/// the band `bottom … bottom + band` of its p-row.
+/// The map cells of the curves' grid points whose verdict is `verdict` (`None`: undecided):
+/// each point's density step wide, in the band `bottom … bottom + band` of its p-row.
 fn regime_cells(
     sw: &SweepResult,
     curves: &[&Curve],
-    regime: Regime,
+    verdict: Option<Regime>,
     bottom: f64,
     band: f64,
 ) -> Vec<[(f64, f64); 2]> {
@@ -395,7 +424,7 @@ fn regime_cells(
             c.points
                 .iter()
                 .map(|&i| &sw.points[i])
-                .filter(|pt| pt.regime() == regime)
+                .filter(|pt| pt.verdict() == verdict)
                 .filter_map(move |pt| {
                     let p = pt.p?;
                     Some([

@@ -44,6 +44,13 @@
 //! * at least 1 % of the largest `P` in the series, so that a wiggle too small to see in the
 //!   figure is not a peak however precise the data.
 //!
+//! The last bin, `x_max`, is a local maximum only when the mass beyond it (what `P` over
+//! `0..=x_max` lacks of 1) is smaller than `P(x_max)`, so that `P(x_max + 1)` must be smaller
+//! too; otherwise the histogram is cut where the distribution goes on and its last bin is no
+//! peak. A sweep's grid point with at most one significant peak whose range holds less than
+//! [`crate::sweep::MIN_MASS_IN_RANGE`] of its distribution has no regime on the coexistence map
+//! (undecided: a second peak may lie beyond `x_max`).
+//!
 //! For a theory curve (no error bars) only the second condition applies. A 4σ threshold makes a
 //! noise maximum in one of the ~30 bins of a series a rare event (one-sided normal tail 3e-5 per
 //! bin); `cargo xtask check --quick --seeds 20` shows that every claim holds for 20 seeds at

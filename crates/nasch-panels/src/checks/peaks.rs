@@ -43,10 +43,16 @@ pub fn peaks(s: &SeriesResult, sigmas: f64) -> Vec<Peak> {
 
 /// Every local maximum of `points` (with `per_replica`, each replica's values, for the errors of
 /// differences; empty for a theory curve) and whether it is significant at `sigmas`.
+///
+/// `points` is a distribution's `P(x)` for `x = 0..=x_max`; what it lacks of 1 lies beyond
+/// `x_max`. The last bin is a maximum only when that mass is smaller than `P(x_max)`: then
+/// `P(x_max + 1)`, at most the mass beyond, is smaller too. Otherwise the histogram is merely cut
+/// where the distribution goes on, and its last bin says nothing.
 pub fn find_peaks(points: &[Estimate], per_replica: &[Vec<f64>], sigmas: f64) -> Vec<Peak> {
     let p: Vec<f64> = points.iter().map(|e| e.mean).collect();
     let n = p.len();
     let top = p.iter().cloned().fold(0.0, f64::max);
+    let beyond = 1.0 - p.iter().sum::<f64>();
     let mut out = Vec::new();
     let mut x = 0;
     while x < n {
@@ -56,7 +62,11 @@ pub fn find_peaks(points: &[Estimate], per_replica: &[Vec<f64>], sigmas: f64) ->
             end += 1;
         }
         let rises = x == 0 || p[x - 1] < p[x];
-        let falls = end == n - 1 || p[end + 1] < p[x];
+        let falls = if end == n - 1 {
+            beyond < p[x]
+        } else {
+            p[end + 1] < p[x]
+        };
         if rises && falls && p[x] > 0.0 {
             // Minimum between x and the nearest higher point on each side (or the end).
             let mut left: Option<usize> = None;
@@ -183,6 +193,24 @@ mod tests {
     fn peaks_at_either_edge_count() {
         assert_eq!(significant(&[0.5, 0.3, 0.1, 0.05], 0.005), vec![0]);
         assert_eq!(significant(&[0.05, 0.1, 0.3, 0.5], 0.005), vec![3]);
+    }
+
+    #[test]
+    fn a_cut_histogram_has_no_peak_at_its_last_bin() {
+        // Rising to x_max = 3 with 0.45 of the mass beyond: the distribution goes on rising or
+        // spreads out past the range; the last bin is no maximum.
+        let cut = [0.05, 0.1, 0.15, 0.25];
+        assert!(significant(&cut, 0.002).is_empty());
+        // The same shape with less mass beyond than P(x_max) ends there.
+        let ends = [0.05, 0.15, 0.3, 0.4];
+        assert_eq!(significant(&ends, 0.002), vec![3]);
+        // A theory curve alike: a peak inside counts, the cut end does not.
+        let curve: Vec<Estimate> = [0.1, 0.3, 0.1, 0.2]
+            .iter()
+            .map(|&mean| Estimate { mean, stderr: 0.0 })
+            .collect();
+        let at: Vec<u64> = find_peaks(&curve, &[], 4.0).iter().map(|k| k.x).collect();
+        assert_eq!(at, vec![1]);
     }
 
     #[test]
