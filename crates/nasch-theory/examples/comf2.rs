@@ -1,7 +1,8 @@
 //! Flux, jammed fraction, zero-gap probability and cost of the pair car-oriented mean field
 //! beside the naive COMF: `cargo run --release -p nasch-theory --example comf2 -- VMAX P C...`;
-//! with `GAPS` set in the environment also the gap distribution; with `NAIVE=0` without the
-//! naive COMF (its plain iteration takes minutes below c = 0.05).
+//! with `GAPS` set in the environment also the gap distribution; with `DUMP` set the flux and
+//! `P(gap = 0..=100)` to every digit, one line each (to compare two builds' solves); with
+//! `NAIVE=0` without the naive COMF (its plain iteration takes minutes below c = 0.05).
 use nasch_theory::{comf::Comf, comf2::Comf2};
 use std::time::Instant;
 
@@ -39,6 +40,14 @@ fn main() {
             pair.density(),
             naive.map_or("-".into(), |m| format!("{:.6}", m.flux())),
         );
+        if std::env::var("DUMP").is_ok() {
+            let g: Vec<String> = pair
+                .gap_distribution(100)
+                .iter()
+                .map(|x| format!("{x:e}"))
+                .collect();
+            println!("dump {vmax} {p} {c} {:e} {}", pair.flux(), g.join(" "));
+        }
         if std::env::var("GAPS").is_ok() {
             let g: Vec<String> = pair
                 .gap_distribution(14)
