@@ -468,9 +468,9 @@ where
 /// Markers a Monte Carlo curve gets at most (about; its line joins every point).
 const MARKERS: usize = 60;
 
-/// Theory: dots joined by a line in one of [`encoding::LINE_STYLES`] styles: solid, dashed,
-/// dash-dotted, dotted, long dashes, short dashes, dash-dot-dotted, long dash and dot.
-pub(crate) fn draw_theory_line<'a, DB: DrawingBackend + 'a, Y>(
+/// A line in one of [`encoding::LINE_STYLES`] styles: solid, dashed, dash-dotted, dotted, long
+/// dashes, short dashes, dash-dot-dotted, long dash and dot.
+pub(crate) fn draw_plain_line<'a, DB: DrawingBackend + 'a, Y>(
     chart: &mut Chart<'a, DB, Y>,
     pts: &[(f64, f64)],
     color: RGBColor,
@@ -519,6 +519,20 @@ where
             dots(chart, 23, 28)?;
         }
     }
+    Ok(())
+}
+
+/// A theory line in `style` with a dot at each point it was computed at.
+pub(crate) fn draw_theory_line<'a, DB: DrawingBackend + 'a, Y>(
+    chart: &mut Chart<'a, DB, Y>,
+    pts: &[(f64, f64)],
+    color: RGBColor,
+    style: usize,
+) -> Result<(), Error>
+where
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    draw_plain_line(chart, pts, color, style)?;
     chart
         .draw_series(pts.iter().map(|&p| Circle::new(p, 2, color.filled())))
         .map_err(err("theory dots"))?;
@@ -541,7 +555,7 @@ fn theory_strokes(style: usize) -> [Stroke; 3] {
     }
 }
 
-/// A theory line with its own legend entry (the fundamental diagram's lines): styles 0, 1, 2.
+/// A theory line with its own legend entry (the slow-to-start model's jammed branch).
 pub(crate) fn draw_theory<'a, DB: DrawingBackend + 'a, Y>(
     chart: &mut Chart<'a, DB, Y>,
     label: &str,
@@ -553,7 +567,20 @@ where
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
     draw_theory_line(chart, pts, color, dash)?;
-    let [a, b, c] = theory_strokes(dash);
+    legend_line(chart, label, color, dash)
+}
+
+/// A legend entry of a line in `color` and `style`, with no line drawn.
+pub(crate) fn legend_line<'a, DB: DrawingBackend + 'a, Y>(
+    chart: &mut Chart<'a, DB, Y>,
+    label: &str,
+    color: RGBColor,
+    style: usize,
+) -> Result<(), Error>
+where
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let [a, b, c] = theory_strokes(style);
     chart
         .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
         .map_err(err("legend"))?

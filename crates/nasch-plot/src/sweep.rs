@@ -4,8 +4,11 @@
 //! `c_m(p)` over them).
 
 use crate::encoding::PALETTE;
-use crate::{draw_theory, err, legend_position, marker_strokes, Figure};
-use nasch_panels::config::{Marker, ModelKind, Regime, SweepPlot};
+use crate::{
+    draw_plain_line, draw_theory, draw_theory_line, err, legend_line, legend_position,
+    marker_strokes, Figure,
+};
+use nasch_panels::config::{Marker, ModelKind, Regime, SweepPlot, TheoryName};
 use nasch_panels::runner::PanelResult;
 use nasch_panels::sweep::{Curve, SweepResult, TheoryLine};
 use nasch_panels::Error;
@@ -210,12 +213,13 @@ impl SweepFigure<'_> {
         )?;
         let mut exact_drawn: Vec<f64> = Vec::new();
         let mut jam_drawn: Vec<f64> = Vec::new();
+        let styles = SourceStyles::of(sw);
         for (k, curve) in sw.curves.iter().enumerate() {
             let color = PALETTE[k % PALETTE.len()];
             if let (ModelKind::Nasch, 1, Some(p)) = (curve.kind, curve.vmax, curve.p) {
                 if !exact_drawn.contains(&p) {
                     exact_drawn.push(p);
-                    draw_exact(&mut chart, p, c_top(sw))?;
+                    draw_exact(&mut chart, p, c_top(sw), color, styles.exact())?;
                 }
             }
             if let Some(p0) = curve.p0.filter(|p0| !jam_drawn.contains(p0)) {
@@ -224,16 +228,19 @@ impl SweepFigure<'_> {
             }
             let marker = Marker::CYCLE[k % Marker::CYCLE.len()];
             draw_flux_curve(&mut chart, sw, curve, color, marker)?;
-            // The curve's theory lines in its colour, each with its own dash.
+            // The curve's theory lines in its colour, each source in its own line style.
             let lines = sw
                 .lines
                 .iter()
                 .filter(|l| l.kind == curve.kind && l.vmax == curve.vmax && l.p == curve.p);
-            for (m, line) in lines.enumerate() {
+            for line in lines {
                 let pts: Vec<(f64, f64)> =
                     line.points.iter().map(|pt| (pt.density, pt.flux)).collect();
-                draw_theory(&mut chart, &line.label(), &pts, color, [1, 2, 0][m % 3])?;
+                draw_theory_line(&mut chart, &pts, color, styles.of_line(line))?;
             }
+        }
+        for (label, style) in styles.legend(sw, !exact_drawn.is_empty()) {
+            legend_line(&mut chart, &label, BLACK, style)?;
         }
         self.legend(&mut chart)
     }
@@ -462,24 +469,86 @@ fn theory_runs(line: &TheoryLine, bottom: f64, band: f64) -> Vec<[(f64, f64); 2]
         .collect()
 }
 
-/// The exact `vmax = 1` flux of the infinite ring (Eqs. 49–50), a solid black line.
+/// The line styles of a fundamental diagram's sources, as a distributions panel has them: the
+/// colour names the curve (its vmax), the style the source, each once in the legend. The exact
+/// `vmax = 1` flux comes first, then the theories in the order they first appear.
+struct SourceStyles {
+    exact: bool,
+    theories: Vec<TheoryName>,
+}
+
+impl SourceStyles {
+    fn of(sw: &SweepResult) -> SourceStyles {
+        let mut theories = Vec::new();
+        for l in &sw.lines {
+            if !theories.contains(&l.theory) {
+                theories.push(l.theory);
+            }
+        }
+        let exact = sw
+            .curves
+            .iter()
+            .any(|c| (c.kind, c.vmax) == (ModelKind::Nasch, 1) && c.p.is_some());
+        SourceStyles { exact, theories }
+    }
+
+    fn exact(&self) -> usize {
+        0
+    }
+
+    fn of_line(&self, line: &TheoryLine) -> usize {
+        let k = self.theories.iter().position(|&t| t == line.theory);
+        usize::from(self.exact) + k.unwrap_or(0)
+    }
+
+    /// The legend's source entries: label and line style. An n-cluster source whose lines
+    /// differ in `n` names each `n` with its vmax; `p` is named where the curves differ in it.
+    fn legend(&self, sw: &SweepResult, exact_drawn: bool) -> Vec<(String, usize)> {
+        let mut ps: Vec<Option<f64>> = sw.curves.iter().map(|c| c.p).collect();
+        ps.dedup();
+        let one_p = ps.len() <= 1;
+        let mut out = Vec::new();
+        if exact_drawn {
+            out.push(("exact, vmax = 1 (infinite ring)".to_string(), self.exact()));
+        }
+        for (k, &t) in self.theories.iter().enumerate() {
+            let lines: Vec<&TheoryLine> = sw.lines.iter().filter(|l| l.theory == t).collect();
+            let mut label = nasch_panels::config::theory_label(t, lines[0].n);
+            if lines.iter().any(|l| l.n != lines[0].n) {
+                let each: Vec<String> = lines
+                    .iter()
+                    .map(|l| format!("{} at vmax = {}", l.n.unwrap_or(0), l.vmax))
+                    .collect();
+                label = format!("n-cluster (n = {})", each.join(", "));
+            }
+            if !one_p {
+                let mut at: Vec<String> = lines
+                    .iter()
+                    .filter_map(|l| l.p.map(|p| p.to_string()))
+                    .collect();
+                at.dedup();
+                label += &format!(", p = {}", at.join(", "));
+            }
+            out.push((label, usize::from(self.exact) + k));
+        }
+        out
+    }
+}
+
+/// The exact `vmax = 1` flux of the infinite ring (Eqs. 49–50), in the vmax = 1 curve's colour
+/// (the legend's source entry names it).
 fn draw_exact<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     p: f64,
     c_max: f64,
+    color: RGBColor,
+    style: usize,
 ) -> Result<(), Error> {
     let Some(line) = nasch_panels::sweep::exact_vmax1_flux(p) else {
         return Ok(());
     };
-    chart
-        .draw_series(LineSeries::new(
-            line.into_iter().filter(|&(c, _)| c <= c_max),
-            BLACK.stroke_width(2),
-        ))
-        .map_err(err("exact flux"))?
-        .label(format!("exact, vmax = 1, p = {p} (infinite ring)"))
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
-    Ok(())
+    let pts: Vec<(f64, f64)> = line.into_iter().filter(|&(c, _)| c <= c_max).collect();
+    draw_plain_line(chart, &pts, color, style)
 }
 
 /// The slow-to-start model's jammed branch `J = (1 − p0)(1 − c)`, a dashed black line.
