@@ -177,6 +177,34 @@ fn bad_grids_are_config_errors_naming_line_and_field() {
     assert!(with("fit_half_width = 3")
         .unwrap_err()
         .contains("figure.fit_half_width"));
+    assert!(with("zoom = 0.1").unwrap_err().contains("figure.zoom"));
+    // A zoom inside the grid's densities, of a fundamental diagram only.
+    let zoomed = |zoom: &str, plot: &str| {
+        Panel::from_toml(
+            Path::new("sweep.toml"),
+            &format!(
+                "{}[sweep]\nvmax = 2\ndensity = [0.1, 0.2, 0.3]\n",
+                HEAD.replace("x_max = 40", &format!("x_max = 40\nzoom = {zoom}\n{plot}"))
+            ),
+        )
+        .map_err(|e| e.to_string())
+    };
+    assert_eq!(
+        zoomed("0.15", "").unwrap().kind.sweep().unwrap().zoom,
+        Some(0.15)
+    );
+    for bad in ["0.0", "0.3", "-1.0", "nan"] {
+        let e = zoomed(bad, "").unwrap_err();
+        assert!(
+            e.contains("figure.zoom") && e.contains("below the grid's"),
+            "{bad}: {e}"
+        );
+    }
+    let e = zoomed("0.15", "plot = \"coexistence\"").unwrap_err();
+    assert!(
+        e.contains("figure.zoom") && e.contains("only a fundamental diagram"),
+        "{e}"
+    );
     let speed = Panel::from_toml(
         Path::new("sweep.toml"),
         &format!(

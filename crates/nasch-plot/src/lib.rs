@@ -104,7 +104,7 @@ pub(crate) fn render_figure(f: &impl Figure) -> Result<(Vec<u8>, String), Error>
 }
 
 /// Renders `f` to PNG bytes and an SVG document of `size` pixels.
-fn render_sized(f: &impl Figure, size: (u32, u32)) -> Result<(Vec<u8>, String), Error> {
+pub(crate) fn render_sized(f: &impl Figure, size: (u32, u32)) -> Result<(Vec<u8>, String), Error> {
     register_font()?;
     let (w, h) = size;
     let mut rgb = vec![255u8; (w * h * 3) as usize];

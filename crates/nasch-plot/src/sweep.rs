@@ -15,9 +15,16 @@ use nasch_panels::Error;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
+/// Height of a fundamental diagram's zoomed chart, below the whole range's.
+const ZOOM_HEIGHT: u32 = 440;
+
 /// Renders a sweep panel to PNG bytes and an SVG document.
 pub fn render(r: &PanelResult, sw: &SweepResult) -> Result<(Vec<u8>, String), Error> {
-    crate::render_figure(&SweepFigure { r, sw })
+    let figure = SweepFigure { r, sw };
+    match r.panel.kind.sweep().and_then(|s| s.zoom) {
+        Some(_) => crate::render_sized(&figure, (crate::SIZE.0, crate::SIZE.1 + ZOOM_HEIGHT)),
+        None => crate::render_figure(&figure),
+    }
 }
 
 struct SweepFigure<'a> {
@@ -40,6 +47,38 @@ impl Figure for SweepFigure<'_> {
             _ => self.fundamental_diagram(root),
         }
     }
+}
+
+/// Axes with a caption over `x` and `y`, their descriptions, no mesh.
+fn captioned_chart<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, plotters::coord::Shift>,
+    caption: &str,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    (x_desc, y_desc): (&str, &str),
+) -> Result<Chart<'a, DB>, Error> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, ("sans-serif", 22))
+        .margin(14)
+        .x_label_area_size(48)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x, y)
+        .map_err(err("axes"))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()
+        .map_err(err("mesh"))?;
+    Ok(chart)
+}
+
+/// Whether density `c` is in a chart up to `c_max` (the grid's own largest, to its rounding).
+fn within(c: f64, c_max: f64) -> bool {
+    c <= c_max * (1.0 + 1e-12)
 }
 
 /// Largest density of the grid, for the x axis.
@@ -154,25 +193,9 @@ impl SweepFigure<'_> {
         root: &'a DrawingArea<DB, plotters::coord::Shift>,
         x: std::ops::Range<f64>,
         y: std::ops::Range<f64>,
-        (x_desc, y_desc): (&str, &str),
+        descs: (&str, &str),
     ) -> Result<Chart<'a, DB>, Error> {
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.r.panel.title, ("sans-serif", 22))
-            .margin(14)
-            .x_label_area_size(48)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x, y)
-            .map_err(err("axes"))?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(x_desc)
-            .y_desc(y_desc)
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
-            .draw()
-            .map_err(err("mesh"))?;
-        Ok(chart)
+        captioned_chart(root, &self.r.panel.title, x, y, descs)
     }
 
     fn legend<'a, DB: DrawingBackend + 'a>(&self, chart: &mut Chart<'a, DB>) -> Result<(), Error> {
@@ -191,20 +214,45 @@ impl SweepFigure<'_> {
         root: &DrawingArea<DB, plotters::coord::Shift>,
     ) -> Result<(), Error> {
         let sw = self.sw;
+        let zoom = self.r.panel.kind.sweep().and_then(|s| s.zoom);
+        let Some(z) = zoom else {
+            return self.flux_chart(root, &self.r.panel.title, c_top(sw), true);
+        };
+        // The low densities, where the maxima of a slow road crowd, get a chart of their own
+        // below the whole range.
+        let (whole, low) = root.split_vertically(crate::SIZE.1);
+        self.flux_chart(&whole, &self.r.panel.title, c_top(sw), true)?;
+        self.flux_chart(&low, &format!("the same for c ≤ {z}"), z, false)
+    }
+
+    /// Flux against density up to `c_max`: every curve with its error bars, marker and fitted
+    /// maximum, its theory lines, the exact `vmax = 1` flux and the slow-to-start jammed branch.
+    fn flux_chart<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+        caption: &str,
+        c_max: f64,
+        legend: bool,
+    ) -> Result<(), Error> {
+        let sw = self.sw;
+        let within = |c: f64| within(c, c_max);
         let top = sw
             .points
             .iter()
+            .filter(|p| within(p.density))
             .map(|p| p.flux.mean + p.flux.stderr)
-            .chain(
-                sw.lines
+            .chain(sw.lines.iter().flat_map(|l| {
+                l.points
                     .iter()
-                    .flat_map(|l| l.points.iter().map(|pt| pt.flux)),
-            )
+                    .filter(|pt| within(pt.density))
+                    .map(|pt| pt.flux)
+            }))
             .fold(0.0, f64::max)
             .max(1e-6);
-        let mut chart = self.chart(
+        let mut chart = captioned_chart(
             root,
-            0.0..c_top(sw) * 1.02,
+            caption,
+            0.0..c_max * 1.02,
             0.0..top * 1.12,
             (
                 "density c (vehicles per site)",
@@ -219,25 +267,32 @@ impl SweepFigure<'_> {
             if let (ModelKind::Nasch, 1, Some(p)) = (curve.kind, curve.vmax, curve.p) {
                 if !exact_drawn.contains(&p) {
                     exact_drawn.push(p);
-                    draw_exact(&mut chart, p, c_top(sw), color, styles.exact())?;
+                    draw_exact(&mut chart, p, c_max, color, styles.exact())?;
                 }
             }
             if let Some(p0) = curve.p0.filter(|p0| !jam_drawn.contains(p0)) {
                 jam_drawn.push(p0);
-                draw_jam_branch(&mut chart, p0, c_top(sw))?;
+                draw_jam_branch(&mut chart, p0, c_max)?;
             }
             let marker = Marker::CYCLE[k % Marker::CYCLE.len()];
-            draw_flux_curve(&mut chart, sw, curve, color, marker)?;
+            draw_flux_curve(&mut chart, sw, curve, (color, marker), c_max)?;
             // The curve's theory lines in its colour, each source in its own line style.
             let lines = sw
                 .lines
                 .iter()
                 .filter(|l| l.kind == curve.kind && l.vmax == curve.vmax && l.p == curve.p);
             for line in lines {
-                let pts: Vec<(f64, f64)> =
-                    line.points.iter().map(|pt| (pt.density, pt.flux)).collect();
+                let pts: Vec<(f64, f64)> = line
+                    .points
+                    .iter()
+                    .filter(|pt| within(pt.density))
+                    .map(|pt| (pt.density, pt.flux))
+                    .collect();
                 draw_theory_line(&mut chart, &pts, color, styles.of_line(line))?;
             }
+        }
+        if !legend {
+            return Ok(());
         }
         for (label, style) in styles.legend(sw, !exact_drawn.is_empty()) {
             legend_line(&mut chart, &label, BLACK, style)?;
@@ -571,18 +626,23 @@ fn draw_flux_curve<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     sw: &SweepResult,
     curve: &Curve,
-    color: RGBColor,
-    marker: Marker,
+    (color, marker): (RGBColor, Marker),
+    c_max: f64,
 ) -> Result<(), Error> {
-    let pts: Vec<(f64, f64)> = curve
+    let shown: Vec<usize> = curve
         .points
+        .iter()
+        .copied()
+        .filter(|&i| within(sw.points[i].density, c_max))
+        .collect();
+    let pts: Vec<(f64, f64)> = shown
         .iter()
         .map(|&i| (sw.points[i].density, sw.points[i].flux.mean))
         .collect();
     chart
         .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(1)))
         .map_err(err("lines"))?;
-    for &i in &curve.points {
+    for &i in &shown {
         let pt = &sw.points[i];
         let (c, e) = (pt.density, pt.flux);
         if e.stderr > 0.0 {
@@ -621,7 +681,12 @@ fn draw_flux_curve<'a, DB: DrawingBackend + 'a>(
                 + PathElement::new(strokes[0].clone(), color.stroke_width(1))
                 + PathElement::new(strokes[1].clone(), color.stroke_width(1))
         });
-    if let Ok(m) = &curve.maximum {
+    if let Some(m) = curve
+        .maximum
+        .as_ref()
+        .ok()
+        .filter(|m| within(m.c_m.mean, c_max))
+    {
         let (c, j) = (m.c_m, m.j_max);
         let bars = [
             vec![(c.mean - c.stderr, j.mean), (c.mean + c.stderr, j.mean)],

@@ -30,6 +30,7 @@
 //! | `series.marker` | +, □, ◇, ×, △ in series order (per source: MC and theory cycle apart) |
 //! | `figure.plot` (sweeps only) | `"fundamental_diagram"` (or `"coexistence"`) |
 //! | `figure.fit_half_width` (sweeps only) | 2 grid points either side of the largest flux |
+//! | `figure.zoom` (fundamental diagrams only) | none; a density `0 < zoom <` the grid's largest adds a chart of `c ≤ zoom` below the whole range |
 //! | `sweep.vmax`, `.p`, `.kind`, `.length`, `.warmup`, `.steps` | the `[model]` / `[run]` values |
 //!
 //! A panel has either `[[series]]` (distributions, one curve each) or a sweep: `[sweep]` or

@@ -38,6 +38,7 @@ pub(super) struct RawFigure {
     pub layout: Option<Spanned<Layout>>,
     pub plot: Option<Spanned<SweepPlot>>,
     pub fit_half_width: Option<Spanned<u64>>,
+    pub zoom: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize, Default)]

@@ -36,6 +36,9 @@ pub struct Sweep {
     pub plot: SweepPlot,
     /// Points either side of the largest flux the maximum is fitted on.
     pub fit_half_width: usize,
+    /// A fundamental diagram's second chart, of the densities up to this one (`figure.zoom`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zoom: Option<f64>,
     /// The grids as resolved, one per `[[sweep]]` table.
     pub grids: Vec<Grid>,
 }
@@ -96,6 +99,13 @@ pub(super) fn sweep_spec(
                 "only a [sweep] panel fits flux maxima",
             ));
         }
+        if let Some(v) = &f.zoom {
+            return Err(src.at(
+                v,
+                "figure.zoom",
+                "only a [sweep] panel drawn as a fundamental diagram has a zoomed chart",
+            ));
+        }
         return Ok(None);
     }
     if f.observable != super::ObservableName::Gap {
@@ -141,14 +151,51 @@ pub(super) fn sweep_spec(
             ))
         }
     };
+    let plot = f
+        .plot
+        .as_ref()
+        .map_or(SweepPlot::FundamentalDiagram, |p| *p.get_ref());
     Ok(Some(Sweep {
-        plot: f
-            .plot
-            .as_ref()
-            .map_or(SweepPlot::FundamentalDiagram, |p| *p.get_ref()),
+        plot,
         fit_half_width,
+        zoom: zoom(src, f.zoom.as_ref(), plot, &grids)?,
         grids,
     }))
+}
+
+/// `figure.zoom`: a density inside the grids' range, for a fundamental diagram.
+fn zoom(
+    src: &ConfigText,
+    zoom: Option<&Spanned<f64>>,
+    plot: SweepPlot,
+    grids: &[Grid],
+) -> Result<Option<f64>, ConfigError> {
+    let Some(v) = zoom else {
+        return Ok(None);
+    };
+    if plot != SweepPlot::FundamentalDiagram {
+        return Err(src.at(
+            v,
+            "figure.zoom",
+            "only a fundamental diagram (plot = \"fundamental_diagram\") has a zoomed chart",
+        ));
+    }
+    let top = grids
+        .iter()
+        .flat_map(|g| g.density.iter().copied())
+        .fold(0.0, f64::max);
+    let z = *v.get_ref();
+    if !(z > 0.0 && z < top) {
+        return Err(src.at(
+            v,
+            "figure.zoom",
+            format!(
+                "zoom is the largest density of the zoomed chart: above 0 and below the grid's \
+                 largest density {top}, got {z}"
+            ),
+        ));
+    }
+    Ok(Some(z))
 }
 
 /// A grid point as a `[[series]]` table, with the name messages give it (`sweep[0]`).
