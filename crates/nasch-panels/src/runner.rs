@@ -96,6 +96,18 @@ impl Solves {
         observable: ObservableName,
         x_max: u64,
     ) -> Result<nasch_theory::Curve, nasch_theory::DomainError> {
+        self.curve_until(curve, observable, x_max, &AtomicBool::new(false))
+    }
+
+    /// [`Solves::curve`], its solve ended by `stop` ([`nasch_theory::DomainError::Stopped`]).
+    /// A stopped solve is remembered as stopped: a run that was stopped is not resumed.
+    pub fn curve_until(
+        &self,
+        curve: &TheoryCurve,
+        observable: ObservableName,
+        x_max: u64,
+        stop: &AtomicBool,
+    ) -> Result<nasch_theory::Curve, nasch_theory::DomainError> {
         let theory = curve.computed();
         let Some(key) = theory.solve_key(curve.vmax, curve.density) else {
             return curve.evaluate(observable, x_max);
@@ -109,7 +121,8 @@ impl Solves {
             solved.entry(key).or_default().clone()
         };
         // Outside the lock: other solves go on; a second asker of this one waits for it.
-        match cell.get_or_init(|| nasch_theory::solve(theory, curve.vmax, curve.density)) {
+        let solve = || nasch_theory::solve_until(theory, curve.vmax, curve.density, stop);
+        match cell.get_or_init(solve) {
             Ok(Some(solved)) => Ok(solved.curve(theory_observable, x_max)),
             Ok(None) => curve.evaluate(observable, x_max),
             Err(e) => Err(e.clone()),
@@ -322,7 +335,7 @@ fn theory_curves(
         .map(|s| match &s.source {
             SeriesSource::Theory(_) if stop.load(Ordering::Relaxed) => None,
             SeriesSource::Theory(t) => Some(timed(busy_ns, || {
-                solves.curve(t, panel.observable, panel.x_max)
+                solves.curve_until(t, panel.observable, panel.x_max, stop)
             })),
             SeriesSource::MonteCarlo(_) => None,
         })

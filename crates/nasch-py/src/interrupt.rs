@@ -43,8 +43,8 @@ pub(crate) fn interruptible<T: Send + 'static>(
             Err(mpsc::RecvTimeoutError::Timeout) => {
                 if let Err(e) = py.check_signals() {
                     stop.store(true, Ordering::Relaxed);
-                    // The engine stops within milliseconds; a theory solve in progress ends on
-                    // its own, its result dropped.
+                    // The engine stops within milliseconds, a theory solve at its solver's next
+                    // step (milliseconds to a few tens of them).
                     py.detach(move || {
                         let _ = rx.recv_timeout(Duration::from_millis(500));
                     });

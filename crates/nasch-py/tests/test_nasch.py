@@ -220,6 +220,57 @@ def test_ctrl_c_interrupts_a_long_run_within_a_second(tmp_path):
     assert waited < 1.0 + 0.5, f"{waited:.2f} s from SIGINT to exit"
 
 
+def test_a_long_theory_solve_releases_the_gil_and_stops_on_ctrl_c(tmp_path):
+    # The pair COMF at vmax = 5, p = 0.9, c = 0.05 takes over 10 s. While it runs, a Python
+    # thread keeps counting (the solve does not hold the GIL); Ctrl-C raises within a second and
+    # stops the solve itself: no CPU is spent after it.
+    script = tmp_path / "solve.py"
+    script.write_text(
+        textwrap.dedent(
+            """
+            import sys, threading, time, nasch
+            count, running = [0], [True]
+            def spin():
+                while running[0]:
+                    count[0] += 1
+                    time.sleep(0.001)
+            spinner = threading.Thread(target=spin)
+            spinner.start()
+            print("start", flush=True)
+            t = time.time()
+            try:
+                nasch.theory("comf2", "gap", vmax=5, p=0.9, density=0.05, x_max=10)
+            except KeyboardInterrupt:
+                took = time.time() - t
+                running[0] = False
+                spinner.join()
+                cpu = time.process_time()
+                time.sleep(1.0)
+                print("interrupted %.3f counted %d cpu %.3f"
+                      % (took, count[0], time.process_time() - cpu), flush=True)
+                sys.exit(7)
+            running[0] = False
+            """
+        )
+    )
+    restore = lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)  # noqa: E731
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True,
+                            preexec_fn=restore)
+    assert proc.stdout.readline().strip() == "start"
+    time.sleep(1.5)
+    sent = time.time()
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=30)
+    waited = time.time() - sent
+    assert proc.returncode == 7, out
+    _, took, _, counted, _, cpu = out.split()
+    # 1.5 s of counting in 1 ms sleeps is about 1 000; a held GIL would leave it near 0.
+    assert int(counted) > 300, out
+    # A solve left running would spend about 1 s of CPU in that second.
+    assert float(cpu) < 0.3, out
+    assert waited < 1.0 + 1.5, f"{waited:.2f} s from SIGINT to exit"
+
+
 def test_the_literal_types_list_the_words_the_configs_accept():
     import typing
 

@@ -21,6 +21,7 @@
 use crate::error::{check_density, check_p};
 use crate::fixed_point::{self, Anderson, BandedChain};
 use crate::DomainError;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// `max |G(x) − x|` at which a solve stops.
 const TOLERANCE: f64 = 1e-14;
@@ -188,6 +189,11 @@ pub fn check(vmax: u32, c: f64, p: f64) -> Result<(), DomainError> {
 impl Comf {
     /// Solves COMF for NaSch with `vmax` at density `c` and braking probability `p`.
     pub fn solve(vmax: u32, c: f64, p: f64) -> Result<Comf, DomainError> {
+        Comf::solve_until(vmax, c, p, &AtomicBool::new(false))
+    }
+
+    /// [`Comf::solve`], ended with [`DomainError::Stopped`] when `stop` is set.
+    pub fn solve_until(vmax: u32, c: f64, p: f64, stop: &AtomicBool) -> Result<Comf, DomainError> {
         check(vmax, c, p)?;
         let vmax = vmax as usize;
         // Geometric start with the right mean: P(n) = c (1 − c)^n.
@@ -217,16 +223,20 @@ impl Comf {
             max_iterations: 500,
             ..settings
         };
-        let mut iterations =
-            fixed_point::solve(&mut state, near, |x, out| step(x, out, vmax, p), pin).iterations;
+        let o = fixed_point::solve(&mut state, near, stop, |x, out| step(x, out, vmax, p), pin);
+        let mut iterations = o.iterations;
         let warm = state.clone();
-        iterations += fixed_point::solve(
+        let o = fixed_point::solve(
             &mut state,
             settings,
+            stop,
             |x, out| step_preconditioned(x, out, vmax, p),
             pin,
-        )
-        .iterations;
+        );
+        iterations += o.iterations;
+        if o.stopped {
+            return Err(DomainError::Stopped);
+        }
         let mut plain = vec![0.0; state.len()];
         if !solved(&state, &mut plain, vmax, c, p) {
             // Where the warm-up ended far off (p = 0.9, vmax = 5, c = 0.02) the frozen chain
@@ -236,6 +246,9 @@ impl Comf {
             let mut next = vec![0.0; state.len()];
             let mut change = f64::INFINITY;
             while change >= PLAIN_TOLERANCE && iterations < PLAIN_ITERATIONS {
+                if stop.load(Ordering::Relaxed) {
+                    return Err(DomainError::Stopped);
+                }
                 step(&state, &mut next, vmax, p);
                 change = next
                     .iter()

@@ -36,6 +36,7 @@ use crate::comf::outcomes as moves;
 use crate::error::{check_density, check_p};
 use crate::fixed_point::{self, Anderson, BandedChain};
 use crate::DomainError;
+use std::sync::atomic::AtomicBool;
 
 /// Largest `vmax` the pair theory is solved for (its state space grows as `vmax⁴`).
 pub const MAX_VMAX: u32 = 10;
@@ -209,7 +210,13 @@ impl Layout {
 
     /// Iterates `pi` to the fixed point on the gaps kept (plain steps first when `first`):
     /// the evaluations taken and the plain update's residual, or why the solve is refused.
-    fn converge(&self, pi: &mut Vec<f64>, c: f64, first: bool) -> Result<(u64, f64), DomainError> {
+    fn converge(
+        &self,
+        pi: &mut Vec<f64>,
+        c: f64,
+        first: bool,
+        stop: &AtomicBool,
+    ) -> Result<(u64, f64), DomainError> {
         // The preconditioned update's own residual bottoms out near 1e-12 (rounding in the
         // elimination), below which the plain update's decides.
         let settings = Anderson {
@@ -229,16 +236,20 @@ impl Layout {
                 max_iterations: 500,
                 ..settings
             };
-            let o = fixed_point::solve(pi, near, |x, out| self.update(x, out), pin);
+            let o = fixed_point::solve(pi, near, stop, |x, out| self.update(x, out), pin);
             iterations += o.iterations;
         }
         let o = fixed_point::solve(
             pi,
             settings,
+            stop,
             |x, out| self.update_preconditioned(x, out),
             pin,
         );
         iterations += o.iterations;
+        if o.stopped {
+            return Err(DomainError::Stopped);
+        }
         let mut residual = self.residual(pi);
         if residual.is_nan() || residual >= ACCEPTED {
             // At p = 0.9 and high density (vmax >= 3) the preconditioned mixing stalls near
@@ -248,8 +259,11 @@ impl Layout {
                 max_iterations: 10_000,
                 depth: 16,
             };
-            let o = fixed_point::solve(pi, plain, |x, out| self.update(x, out), pin);
+            let o = fixed_point::solve(pi, plain, stop, |x, out| self.update(x, out), pin);
             iterations += o.iterations;
+            if o.stopped {
+                return Err(DomainError::Stopped);
+            }
             residual = self.residual(pi);
         }
         if residual.is_nan() || residual >= ACCEPTED {
@@ -489,6 +503,11 @@ impl Layout {
 impl Comf2 {
     /// Solves the pair theory for NaSch with `vmax` at density `c`, braking probability `p`.
     pub fn solve(vmax: u32, c: f64, p: f64) -> Result<Comf2, DomainError> {
+        Comf2::solve_until(vmax, c, p, &AtomicBool::new(false))
+    }
+
+    /// [`Comf2::solve`], ended with [`DomainError::Stopped`] when `stop` is set.
+    pub fn solve_until(vmax: u32, c: f64, p: f64, stop: &AtomicBool) -> Result<Comf2, DomainError> {
         check(vmax, c, p)?;
         let vmax = vmax as usize;
         // The leader's gap is kept up to vmax, all its coming move depends on.
@@ -499,7 +518,7 @@ impl Comf2 {
         let mut iterations = 0;
         let mut residual;
         loop {
-            let (n, r) = layout.converge(&mut pi, c, iterations == 0)?;
+            let (n, r) = layout.converge(&mut pi, c, iterations == 0, stop)?;
             iterations += n;
             residual = r;
             // The last gaps kept must hold (almost) nothing, or the range was too short for

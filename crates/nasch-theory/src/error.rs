@@ -1,4 +1,4 @@
-//! The one error type: a parameter outside a result's domain.
+//! The one error type: a parameter outside a result's domain, or a solve its caller stopped.
 
 use crate::Observable;
 use std::fmt;
@@ -22,6 +22,8 @@ pub enum DomainError {
         /// What the theory gives, in words.
         allowed: &'static str,
     },
+    /// The caller stopped the solve (its stop flag was set) before it converged.
+    Stopped,
 }
 
 impl DomainError {
@@ -30,6 +32,7 @@ impl DomainError {
         match self {
             DomainError::Outside { parameter, .. } => parameter,
             DomainError::Unsupported { .. } => "observable",
+            DomainError::Stopped => "stop",
         }
     }
 
@@ -39,6 +42,7 @@ impl DomainError {
             DomainError::Outside { allowed, .. } | DomainError::Unsupported { allowed, .. } => {
                 allowed
             }
+            DomainError::Stopped => "a solve left to finish",
         }
     }
 }
@@ -62,6 +66,7 @@ impl fmt::Display for DomainError {
                 "this result has no {} distribution ({allowed})",
                 observable.name()
             ),
+            DomainError::Stopped => write!(f, "the solve was stopped before it converged"),
         }
     }
 }

@@ -12,6 +12,8 @@
 //! by a bounded amount (a vehicle's gap changes by at most `vmax` per step), by state
 //! reduction, for preconditioners that replace the diffusive part of `G` by its exact answer.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 /// The smallest fraction of an entry of `G(x)` the mixed point keeps.
 const FLOOR: f64 = 0.01;
 
@@ -29,6 +31,8 @@ const MAX_RESETS: u32 = 20;
 pub struct Outcome {
     /// Whether the residual went below the tolerance.
     pub converged: bool,
+    /// Whether the caller's stop flag ended the solve.
+    pub stopped: bool,
     /// Evaluations of `G`.
     pub iterations: u64,
     /// `max |G(x) − x|` at the returned `x`.
@@ -60,10 +64,12 @@ impl Default for Anderson {
 /// `project` to every mixed point (to restore the constraints the positivity bound broke). On
 /// success `x` holds the last `G(x)`; when the tolerance was not reached (too many evaluations,
 /// or no progress: the residual not halved in 1000 evaluations) `x` holds the best point seen
-/// and the outcome its residual, not converged, for the caller to accept or refuse.
+/// and the outcome its residual, not converged, for the caller to accept or refuse. `stop`
+/// set (by another thread) ends the solve at the next evaluation, `x` at the best point.
 pub fn solve(
     x: &mut Vec<f64>,
     settings: Anderson,
+    stop: &AtomicBool,
     mut map: impl FnMut(&[f64], &mut [f64]),
     mut project: impl FnMut(&mut [f64]),
 ) -> Outcome {
@@ -76,6 +82,15 @@ pub fn solve(
     let mut improved = 0;
     let mut iterations = 0;
     loop {
+        if stop.load(Ordering::Relaxed) {
+            x.clone_from(&best_x);
+            return Outcome {
+                converged: false,
+                stopped: true,
+                iterations,
+                residual: best,
+            };
+        }
         map(x, &mut g);
         iterations += 1;
         f.iter_mut()
@@ -86,6 +101,7 @@ pub fn solve(
             std::mem::swap(x, &mut g);
             return Outcome {
                 converged: true,
+                stopped: false,
                 iterations,
                 residual,
             };
@@ -95,6 +111,7 @@ pub fn solve(
             x.clone_from(&best_x);
             return Outcome {
                 converged: false,
+                stopped: false,
                 iterations,
                 residual: best,
             };
@@ -109,6 +126,7 @@ pub fn solve(
                 x.clone_from(&best_x);
                 return Outcome {
                     converged: false,
+                    stopped: false,
                     iterations,
                     residual: best,
                 };
@@ -631,7 +649,13 @@ mod tests {
             let total: f64 = x.iter().sum();
             x.iter_mut().for_each(|v| *v /= total);
         };
-        let out = solve(&mut mixed, Anderson::default(), map, normalise);
+        let out = solve(
+            &mut mixed,
+            Anderson::default(),
+            &AtomicBool::new(false),
+            map,
+            normalise,
+        );
         assert!(out.converged, "{out:?}");
         assert!(out.iterations * 20 < steps, "{} vs {steps}", out.iterations);
         for (a, b) in mixed.iter().zip(&plain) {

@@ -397,10 +397,23 @@ impl Theory {
 /// the finite ring, which [`evaluate`] computes directly), or the reason it is not defined or
 /// did not converge there. Pure: callers may keep a solve and read several observables off it.
 pub fn solve(theory: Theory, vmax: u32, c: f64) -> Result<Option<Solved>, DomainError> {
+    solve_until(theory, vmax, c, &std::sync::atomic::AtomicBool::new(false))
+}
+
+/// [`solve`], ended with [`DomainError::Stopped`] at the solver's next step once `stop` is set
+/// (by another thread: a caller's Ctrl-C).
+pub fn solve_until(
+    theory: Theory,
+    vmax: u32,
+    c: f64,
+    stop: &std::sync::atomic::AtomicBool,
+) -> Result<Option<Solved>, DomainError> {
     Ok(Some(match theory {
-        Theory::Comf { p } => Solved::Comf(comf::Comf::solve(vmax, c, p)?),
-        Theory::Comf2 { p } => Solved::Comf2(comf2::Comf2::solve(vmax, c, p)?),
-        Theory::NCluster { p, n } => Solved::NCluster(n_cluster::NCluster::solve(vmax, n, c, p)?),
+        Theory::Comf { p } => Solved::Comf(comf::Comf::solve_until(vmax, c, p, stop)?),
+        Theory::Comf2 { p } => Solved::Comf2(comf2::Comf2::solve_until(vmax, c, p, stop)?),
+        Theory::NCluster { p, n } => {
+            Solved::NCluster(n_cluster::NCluster::solve_until(vmax, n, c, p, stop)?)
+        }
         Theory::MeanField
         | Theory::TwoCluster { .. }
         | Theory::ExactRing { .. }

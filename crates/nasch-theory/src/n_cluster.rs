@@ -28,6 +28,7 @@
 use crate::error::{check_density, check_p};
 use crate::fixed_point::{self, Anderson};
 use crate::DomainError;
+use std::sync::atomic::AtomicBool;
 
 /// Most window configurations `(vmax + 2)^(n + 2 vmax)` a solve may list (memory about 40
 /// bytes each, seconds per thousand iterations).
@@ -221,6 +222,11 @@ impl Solver {
     /// Iterates the update from a product measure of vehicles at speed 0 with density `c` to
     /// its fixed point.
     pub fn solve(&mut self, c: f64) -> Result<NCluster, DomainError> {
+        self.solve_until(c, &AtomicBool::new(false))
+    }
+
+    /// [`Solver::solve`], ended with [`DomainError::Stopped`] when `stop` is set.
+    pub fn solve_until(&mut self, c: f64, stop: &AtomicBool) -> Result<NCluster, DomainError> {
         check_density(c)?;
         let (vmax, n) = (self.vmax, self.n);
         let k = vmax + 2;
@@ -249,6 +255,7 @@ impl Solver {
         let outcome = fixed_point::solve(
             &mut probs,
             settings,
+            stop,
             |x, next| {
                 next.fill(0.0);
                 match &mut *update {
@@ -267,6 +274,7 @@ impl Solver {
             |x| fixed_point::pin_mean_count(x, &cars, n as f64 * c),
         );
         match outcome {
+            o if o.stopped => Err(DomainError::Stopped),
             o if o.converged => Ok(NCluster {
                 vmax,
                 n,
@@ -434,8 +442,19 @@ impl NCluster {
     /// Iterates the update from a product measure of vehicles at speed 0 with density `c` to
     /// its fixed point. [`Solver`] reuses the window sum across densities.
     pub fn solve(vmax: u32, n: u32, c: f64, p: f64) -> Result<NCluster, DomainError> {
+        NCluster::solve_until(vmax, n, c, p, &AtomicBool::new(false))
+    }
+
+    /// [`NCluster::solve`], ended with [`DomainError::Stopped`] when `stop` is set.
+    pub fn solve_until(
+        vmax: u32,
+        n: u32,
+        c: f64,
+        p: f64,
+        stop: &AtomicBool,
+    ) -> Result<NCluster, DomainError> {
         check(vmax, n, c, p)?;
-        Solver::new(vmax, n, p)?.solve(c)
+        Solver::new(vmax, n, p)?.solve_until(c, stop)
     }
 
     /// Iterations the solve took.

@@ -255,3 +255,22 @@ fn comf_for_vmax_1_is_eq_12() {
         }
     }
 }
+
+#[test]
+fn a_stopped_solve_ends_with_stopped_and_an_unstopped_one_is_solve() {
+    use nasch_theory::{solve, solve_until, DomainError, Theory};
+    use std::sync::atomic::AtomicBool;
+    let stopped = AtomicBool::new(true);
+    for theory in [
+        Theory::Comf { p: 0.5 },
+        Theory::Comf2 { p: 0.5 },
+        Theory::NCluster { p: 0.5, n: 3 },
+    ] {
+        let e = solve_until(theory, 2, 0.2, &stopped).unwrap_err();
+        assert_eq!(e, DomainError::Stopped, "{theory:?}");
+        let free = solve_until(theory, 2, 0.2, &AtomicBool::new(false)).unwrap().unwrap();
+        let plain = solve(theory, 2, 0.2).unwrap().unwrap();
+        let curve = |s: &nasch_theory::Solved| s.curve(nasch_theory::Observable::Gap, 20).p;
+        assert_eq!(curve(&free), curve(&plain), "{theory:?}");
+    }
+}
