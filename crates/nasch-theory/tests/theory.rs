@@ -268,7 +268,9 @@ fn a_stopped_solve_ends_with_stopped_and_an_unstopped_one_is_solve() {
     ] {
         let e = solve_until(theory, 2, 0.2, &stopped).unwrap_err();
         assert_eq!(e, DomainError::Stopped, "{theory:?}");
-        let free = solve_until(theory, 2, 0.2, &AtomicBool::new(false)).unwrap().unwrap();
+        let free = solve_until(theory, 2, 0.2, &AtomicBool::new(false))
+            .unwrap()
+            .unwrap();
         let plain = solve(theory, 2, 0.2).unwrap().unwrap();
         let curve = |s: &nasch_theory::Solved| s.curve(nasch_theory::Observable::Gap, 20).p;
         assert_eq!(curve(&free), curve(&plain), "{theory:?}");
