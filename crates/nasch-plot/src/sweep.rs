@@ -235,16 +235,16 @@ impl SweepFigure<'_> {
         legend: bool,
     ) -> Result<(), Error> {
         let sw = self.sw;
-        let within = |c: f64| within(c, c_max);
+        let shown = |c: f64| within(c, c_max);
         let top = sw
             .points
             .iter()
-            .filter(|p| within(p.density))
+            .filter(|p| shown(p.density))
             .map(|p| p.flux.mean + p.flux.stderr)
             .chain(sw.lines.iter().flat_map(|l| {
                 l.points
                     .iter()
-                    .filter(|pt| within(pt.density))
+                    .filter(|pt| shown(pt.density))
                     .map(|pt| pt.flux)
             }))
             .fold(0.0, f64::max)
@@ -285,7 +285,7 @@ impl SweepFigure<'_> {
                 let pts: Vec<(f64, f64)> = line
                     .points
                     .iter()
-                    .filter(|pt| within(pt.density))
+                    .filter(|pt| shown(pt.density))
                     .map(|pt| (pt.density, pt.flux))
                     .collect();
                 draw_theory_line(&mut chart, &pts, color, styles.of_line(line))?;

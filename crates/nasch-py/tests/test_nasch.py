@@ -111,6 +111,9 @@ def test_sweep_is_columnar_and_one_row_per_grid_point():
     assert np.all(s["flux"] > 0)
     assert "[sweep]" in s.config
     assert len({len(v) for v in s.values()}) == 1, "every column has one entry per grid point"
+    # The share of each point's gap distribution within x_max, which decides whether its peaks
+    # name a regime.
+    assert np.all((s["mass_in_range"] > 0) & (s["mass_in_range"] <= 1 + 1e-12))
 
 
 def test_load_panel_and_run_config(tmp_path):

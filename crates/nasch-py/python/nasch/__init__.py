@@ -532,8 +532,9 @@ def sweep(
     -------
     SweepColumns
         The columns of a sweep CSV (flux and its error, jammed fraction, the peaks of the gap
-        distribution, ...), one row per grid point, so that ``pandas.DataFrame(result)`` and
-        ``result.to_pandas()`` work. Grid point ``k`` is series ``k`` of the equivalent config
+        distribution, ``mass_in_range``: the share of that distribution within ``x_max``,
+        below 0.99 of which one peak decides no regime, ...), one row per grid point, so that
+        ``pandas.DataFrame(result)`` and ``result.to_pandas()`` work. Grid point ``k`` is series ``k`` of the equivalent config
         (its random streams), whose text is the result's ``config`` attribute.
     """
     vs = None if vmax is None else [_int("vmax", v) for v in vmax]
