@@ -53,6 +53,7 @@ pub fn nasch_step(
         *g = *g - s as u32 + ahead as u32;
     }
     tail[0] = tail[0] - ring.speeds[n - 1] as u32 + first;
+    ring.move_origin();
 }
 
 /// One sample, every observation added to its histogram on its own.
@@ -98,6 +99,12 @@ pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
             message: "the baseline engine is NaSch only".into(),
         });
     };
+    if !params.zones.is_empty() {
+        return Err(ParamError {
+            field: "zone",
+            message: "the baseline engine runs the road alike everywhere: no zones".into(),
+        });
+    }
     let brake = BrakeMasks::new(p);
     let mut masks = Vec::new();
     let r = drive(params, &mut |_| true, sample, |ring, rng| {

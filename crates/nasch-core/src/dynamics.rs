@@ -2,6 +2,7 @@
 //! brake words) and ASEP random-sequential update, on [`Ring`].
 
 use crate::keystream::Keystream;
+use crate::zones::Zones;
 use crate::{BrakeMasks, Isa, Ring, SlowStart};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -33,6 +34,7 @@ pub(crate) fn nasch_step(
     let m = ring.gaps.len().div_ceil(64);
     draw_masks(brake, rng, isa, masks, m);
     crate::simd::step(isa, &mut ring.gaps, &mut ring.speeds, masks, vmax);
+    ring.move_origin();
 }
 
 /// One slow-to-start (VDR) step on the `isa` kernel: NaSch's brake words at `p` into
@@ -55,6 +57,7 @@ pub(crate) fn vdr_step(
         correct(slow, &lanes, isa, masks, rng, words);
     }
     crate::simd::step(isa, &mut ring.gaps, &mut ring.speeds, masks, vmax);
+    ring.move_origin();
 }
 
 /// Step 2 of the [`SlowStart`] draw: corrects `masks` for the vehicles that can start,
@@ -89,6 +92,15 @@ fn correct(
     stream.advance(rng, used);
 }
 
+/// How a parallel step moves the vehicles: the road's `vmax`, the brake draw (NaSch's when
+/// `p0 = p`) and the zones that change anything.
+#[derive(Clone, Copy)]
+pub(crate) struct Rule<'a> {
+    pub vmax: u8,
+    pub slow: &'a SlowStart,
+    pub zones: Option<&'a Zones>,
+}
+
 /// Scratch space of [`nasch_step_ahead`], kept by the caller between steps.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Ahead {
@@ -110,15 +122,17 @@ pub(crate) struct Ahead {
 /// vector units update the ring. The next step's words are made before the update. Same masks
 /// from the same words in the same order, so the same trajectory as [`nasch_step`]; `rng` is
 /// one step's words ahead of it until the last step (`another == false`), where they meet.
+/// The rule's zones correct their vehicles' brake bits after the slow-to-start correction, and
+/// cap their speeds, before the update ([`Zones::before_step`]).
 pub(crate) fn nasch_step_ahead(
     ring: &mut Ring,
     isa: Isa,
-    vmax: u8,
-    slow: &SlowStart,
+    rule: Rule<'_>,
     rng: &mut ChaCha8Rng,
     ahead: &mut Ahead,
     another: bool,
 ) {
+    let Rule { vmax, slow, zones } = rule;
     let m = ring.gaps.len().div_ceil(64);
     let brake = &slow.brake;
     if !ahead.ready {
@@ -142,12 +156,17 @@ pub(crate) fn nasch_step_ahead(
             &mut ahead.next,
         );
     }
+    if let Some(z) = zones {
+        let starters = slow_start.then_some(&ahead.starters[..]);
+        z.before_step(ring, &mut ahead.masks, starters, rng);
+    }
     // The kernel finds the next step's vehicles that can start while each block is in L1.
     ahead.starters_ready = slow_start && another;
     let starters = Some(&mut ahead.starters[..]).filter(|_| ahead.starters_ready);
     if !(another && brake.is_long() && m >= BULK_MASKS) {
         let (gaps, speeds) = (&mut ring.gaps, &mut ring.speeds);
         crate::simd::step_with(isa, gaps, speeds, &ahead.masks, vmax, &mut || {}, starters);
+        ring.move_origin();
         return;
     }
     let mut stream = Keystream::at(rng, isa);
@@ -177,6 +196,7 @@ pub(crate) fn nasch_step_ahead(
             starters,
         );
     }
+    ring.move_origin();
     // The masks of the partial last block, and any the words did not reach.
     let used = decide(brake, &mut stream, &mut ahead.next, m, done, used);
     stream.advance(rng, used);
@@ -246,6 +266,9 @@ pub(crate) fn asep_time_unit(ring: &mut Ring, rng: &mut impl Rng) -> u64 {
             let behind = if i == 0 { n as usize - 1 } else { i - 1 };
             ring.gaps[behind] += 1;
             hops += 1;
+            if i == 0 {
+                ring.origin = (ring.origin + 1) % ring.length;
+            }
         }
     }
     for (s, &g) in ring.speeds.iter_mut().zip(&ring.gaps) {

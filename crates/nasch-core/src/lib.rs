@@ -32,6 +32,7 @@
 //!     detectors: None,
 //!     initial: Initial::Random,
 //!     boundary: nasch_core::Boundary::Ring,
+//!     zones: vec![],
 //! };
 //! let result = run(&params).unwrap();
 //! assert_eq!(result.samples, 100);
@@ -43,6 +44,9 @@
 //! [`RunParams::boundary`] = [`Boundary::Open`]), NaSch with any `vmax` or the slow-to-start
 //! model, with the rules of the exact solution at `vmax = 1`; its histograms are measured in a
 //! bulk window, with the density profile and the current beside them ([`RunResult::open`]).
+//!
+//! A ring may carry zones ([`RunParams::zones`], [`Zone`]): stretches with a braking
+//! probability and/or a largest speed of their own, run on the same kernels.
 //!
 //! [`multispin`] is a second engine for NaSch `vmax = 1` only, 64 sites per word with its own
 //! random draws (checked against the exact finite ring statistically, not in lockstep).
@@ -71,9 +75,10 @@ mod run;
 mod simd;
 mod space_time;
 mod stats;
+mod zones;
 
 pub use histogram::Histogram;
-pub use model::{Boundary, Initial, Model, Update};
+pub use model::{Boundary, Initial, Model, Update, Zone};
 pub use params::{ParamError, RunParams, MAX_DETECTORS, MAX_LENGTH, MAX_VMAX};
 pub use result::RunResult;
 pub use ring::Ring;

@@ -106,6 +106,38 @@ pub enum Boundary {
     Open(OpenBoundary),
 }
 
+/// A stretch of road with a braking probability and/or a largest speed of its own: a slippery
+/// stretch, a speed limit, a bottleneck. Sites are numbered `1..=L` (on a ring, site 1 is the
+/// engine's site 0; on an open road, the entry). A vehicle uses the values of the site it stands
+/// on at the start of the step: step 1 accelerates it to at most the zone's `vmax`, step 3 brakes
+/// it with the zone's `p`. On the slow-to-start model (`p0 ≠ p`) a vehicle that can start brakes
+/// with `p0` wherever it is (`p0` is the driver's, the zone's `p` the road's); at `p0 = p` the
+/// model is NaSch and every vehicle in the zone brakes with the zone's `p`.
+///
+/// Random words: after the step's brake words (and the slow-to-start correction), each zone
+/// with a `p` of its own, in the order the zones are listed, corrects the brake bits of its vehicles
+/// block by block as [`crate::SlowStart`] corrects those of the vehicles at rest (from the
+/// road's `p` to the zone's); blocks with no vehicle in the zone draw no word, and a zone with
+/// the road's own `p` and `vmax` changes no word and no trajectory.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Zone {
+    /// First site of the zone, `1..=L`.
+    pub first_site: u64,
+    /// Sites in the zone, at least 1; the zone ends at site `first_site + sites − 1 ≤ L`.
+    pub sites: u64,
+    /// Braking probability in the zone (`None`: the road's).
+    pub p: Option<f64>,
+    /// Largest speed in the zone, `1..=` the road's (`None`: the road's).
+    pub vmax: Option<u32>,
+}
+
+impl Zone {
+    /// Whether the 0-based site `x` lies in the zone.
+    pub fn holds(&self, x: u64) -> bool {
+        x + 1 >= self.first_site && x < self.first_site - 1 + self.sites
+    }
+}
+
 /// Longest open road (positions are `u32`; the density profile keeps a counter per site).
 pub const MAX_OPEN_LENGTH: u64 = 1 << 26;
 

@@ -150,6 +150,12 @@ pub fn run(params: &RunParams) -> Result<BitRunResult, ParamError> {
             message: "the multi-spin engine runs NaSch with vmax = 1 only".into(),
         });
     };
+    if !params.zones.is_empty() {
+        return Err(ParamError {
+            field: "zone",
+            message: "the multi-spin engine runs the road alike everywhere: no zones".into(),
+        });
+    }
     if params.detectors.is_some() {
         return Err(ParamError {
             field: "detectors",

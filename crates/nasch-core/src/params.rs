@@ -1,6 +1,6 @@
 //! Plain run parameters and their validation.
 
-use crate::{Boundary, Initial, Model, Update};
+use crate::{Boundary, Initial, Model, Update, Zone};
 use std::fmt;
 
 /// Largest ring length: gaps are stored as `u32`, so `L − 1` must fit in one.
@@ -35,6 +35,9 @@ pub struct RunParams {
     /// A ring, or an open road (then `vehicles` is 0 and `initial` random: the road starts
     /// empty; `detectors` divide the bulk window instead of the ring).
     pub boundary: Boundary,
+    /// Stretches of road with their own `p` and/or `vmax` ([`Zone`]), in any order, not
+    /// overlapping; empty for a road alike everywhere. NaSch and slow-to-start only.
+    pub zones: Vec<Zone>,
 }
 
 /// Most time-headway detectors one ring may have (8 bytes each).
@@ -74,6 +77,12 @@ impl RunParams {
             );
         }
         if let Boundary::Open(b) = self.boundary {
+            if !self.zones.is_empty() {
+                return err(
+                    "zone",
+                    "zones on open roads are not simulated yet: zones are for rings".into(),
+                );
+            }
             return self.validate_open(&b);
         }
         if self.vehicles == 0 || self.vehicles > self.length {
@@ -88,8 +97,9 @@ impl RunParams {
         self.validate_common()
     }
 
-    /// What rings and open roads share: the model's parameters and the schedule.
+    /// What rings and open roads share: the model's parameters, the zones and the schedule.
     fn validate_common(&self) -> Result<(), ParamError> {
+        self.validate_zones()?;
         if let Update::Parallel { vmax, p, .. } = self.model.update() {
             if vmax == 0 || vmax > MAX_VMAX {
                 return err(
@@ -210,6 +220,69 @@ impl RunParams {
             }
         }
         self.validate_common()
+    }
+
+    /// The zones: on the road, not overlapping, with `p` in `[0, 1]` and `vmax` in
+    /// `1..=` the road's; the ASEP has none.
+    fn validate_zones(&self) -> Result<(), ParamError> {
+        if self.zones.is_empty() {
+            return Ok(());
+        }
+        let Update::Parallel { vmax, .. } = self.model.update() else {
+            return err(
+                "zone",
+                "zones are for NaSch and the slow-to-start model, not the ASEP".into(),
+            );
+        };
+        for (i, z) in self.zones.iter().enumerate() {
+            let name = i + 1;
+            if z.first_site == 0
+                || z.sites == 0
+                || z.first_site.saturating_add(z.sites) > self.length + 1
+            {
+                return err(
+                    "zone",
+                    format!(
+                        "zone {name} (first_site {}, {} sites) must lie within sites 1..={} of                          the road, at least 1 site long",
+                        z.first_site, z.sites, self.length
+                    ),
+                );
+            }
+            if let Some(p) = z.p.filter(|p| !(0.0..=1.0).contains(p)) {
+                return err(
+                    "zone",
+                    format!("zone {name}: braking probability p must be in [0, 1], got {p}"),
+                );
+            }
+            if let Some(v) = z.vmax.filter(|&v| v == 0 || v > vmax) {
+                return err(
+                    "zone",
+                    format!(
+                        "zone {name}: vmax must be between 1 and the road's vmax {vmax}, got {v}"
+                    ),
+                );
+            }
+        }
+        let mut order: Vec<(usize, &Zone)> = self.zones.iter().enumerate().collect();
+        order.sort_by_key(|(_, z)| z.first_site);
+        for w in order.windows(2) {
+            let ((i, a), (j, b)) = (w[0], w[1]);
+            if a.first_site + a.sites > b.first_site {
+                return err(
+                    "zone",
+                    format!(
+                        "zones {} (sites {}..={}) and {} (sites {}..={}) overlap: a site                          belongs to one zone at most",
+                        i + 1,
+                        a.first_site,
+                        a.first_site + a.sites - 1,
+                        j + 1,
+                        b.first_site,
+                        b.first_site + b.sites - 1
+                    ),
+                );
+            }
+        }
+        Ok(())
     }
 
     /// Vehicle updates per step, for progress: `N` on a ring; on an open road, whose vehicles

@@ -7,7 +7,7 @@
 //! vehicle order), so for the same `(seed, stream)` both produce the same trajectory.
 
 use crate::run::{drive, fast_sampler};
-use crate::{BrakeMasks, ParamError, Ring, RunParams, RunResult, SlowStart, Update};
+use crate::{BrakeMasks, ParamError, Ring, RunParams, RunResult, SlowStart, Update, Zone};
 use rand::RngCore;
 
 /// Vehicles on a lattice of sites, vehicle `n` keeping its identity.
@@ -19,9 +19,9 @@ pub struct ReferenceRing {
 }
 
 impl ReferenceRing {
-    /// The same configuration as `ring`, vehicle 0 on site 0.
+    /// The same configuration as `ring`, on the same sites.
     pub fn from_ring(ring: &Ring) -> Self {
-        let positions = ring.relative_positions();
+        let positions = ring.positions();
         let mut occupied = vec![false; ring.length() as usize];
         for &x in &positions {
             occupied[x as usize] = true;
@@ -61,7 +61,7 @@ impl ReferenceRing {
         let bits: Vec<bool> = (0..n)
             .map(|i| (masks[i / 64] >> (i % 64)) & 1 == 1)
             .collect();
-        self.update(vmax, &bits);
+        self.update(&vec![vmax; n], &bits);
     }
 
     /// One slow-to-start (VDR) time step: a vehicle at rest before step 1 brakes in step 3
@@ -69,6 +69,21 @@ impl ReferenceRing {
     /// brake words at `p`, then block by block the correction for the block's vehicles at rest
     /// with an empty site ahead (the others' brake bits do not matter).
     pub fn step_vdr(&mut self, vmax: u32, slow: &SlowStart, rng: &mut impl RngCore) {
+        self.step_zoned(vmax, slow, 0.0, &[], rng)
+    }
+
+    /// [`ReferenceRing::step_vdr`] on a road with `zones` (the road's braking probability
+    /// `p`): a vehicle on a zone's site at the start of the step accelerates to at most the
+    /// zone's `vmax` and brakes with the zone's `p` (with `p0` if it can start, when `p0 ≠ p`);
+    /// the words as [`Zone`] documents them.
+    pub fn step_zoned(
+        &mut self,
+        vmax: u32,
+        slow: &SlowStart,
+        p: f64,
+        zones: &[Zone],
+        rng: &mut impl RngCore,
+    ) {
         let n = self.positions.len();
         // At rest and with an empty site ahead: the vehicles whose start p0 decides.
         let can_start: Vec<bool> = (0..n)
@@ -84,24 +99,54 @@ impl ReferenceRing {
             *x = slow.correction.mask_among(lanes, rng);
         }
         let bit = |w: &[u64], i: usize| (w[i / 64] >> (i % 64)) & 1 == 1;
-        let bits: Vec<bool> = (0..n)
+        let mut bits: Vec<bool> = (0..n)
             .map(|i| match (can_start[i], slow.adds) {
                 (false, _) => bit(&masks, i),
                 (true, true) => bit(&masks, i) || bit(&correction, i),
                 (true, false) => bit(&masks, i) && !bit(&correction, i),
             })
             .collect();
-        self.update(vmax, &bits);
+        // Each vehicle's largest speed: the zone's where it stands now.
+        let mut caps = vec![vmax; n];
+        for z in zones {
+            let inside: Vec<bool> = self.positions.iter().map(|&x| z.holds(x)).collect();
+            if let Some(pz) = z.p {
+                let zc = SlowStart::new(p, pz);
+                for k in 0..masks.len() {
+                    let lanes = (64 * k..(64 * k + 64).min(n))
+                        .filter(|&i| inside[i] && (slow.is_nasch() || !can_start[i]))
+                        .fold(0u64, |m, i| m | 1 << (i % 64));
+                    let x = zc.correction.mask_among(lanes, rng);
+                    for i in (64 * k..(64 * k + 64).min(n)).filter(|&i| lanes >> (i % 64) & 1 == 1)
+                    {
+                        let xi = (x >> (i % 64)) & 1 == 1;
+                        bits[i] = if zc.adds {
+                            bits[i] || xi
+                        } else {
+                            bits[i] && !xi
+                        };
+                    }
+                }
+            }
+            if let Some(v) = z.vmax {
+                for (cap, _) in caps.iter_mut().zip(&inside).filter(|(_, &y)| y) {
+                    *cap = v.min(vmax);
+                }
+            }
+        }
+        self.update(&caps, &bits);
     }
 
-    /// Steps 1 to 4 with the brake bit of each vehicle given.
-    fn update(&mut self, vmax: u32, brake_bits: &[bool]) {
+    /// Steps 1 to 4 with the largest speed and the brake bit of each vehicle given.
+    fn update(&mut self, caps: &[u32], brake_bits: &[bool]) {
         let n = self.positions.len();
         let l = self.occupied.len() as u64;
         // Step 1: acceleration.
-        for v in &mut self.speeds {
+        for (v, &vmax) in self.speeds.iter_mut().zip(caps) {
             if (*v as u32) < vmax {
                 *v += 1;
+            } else {
+                *v = vmax as u8;
             }
         }
         // Step 2: deceleration due to the vehicle ahead.
@@ -139,6 +184,7 @@ impl ReferenceRing {
             length: l,
             gaps,
             speeds: self.speeds.clone(),
+            origin: self.positions.first().copied().unwrap_or(0),
         }
     }
 }
@@ -148,8 +194,8 @@ impl ReferenceRing {
 /// update to check).
 pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
     params.validate()?;
-    let (vmax, slow) = match params.model.update() {
-        Update::Parallel { vmax, p, p0 } => (vmax, SlowStart::new(p, p0)),
+    let (vmax, p, slow) = match params.model.update() {
+        Update::Parallel { vmax, p, p0 } => (vmax, p, SlowStart::new(p, p0)),
         Update::RandomSequential => {
             return Err(ParamError {
                 field: "model",
@@ -164,7 +210,7 @@ pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
         fast_sampler(crate::Isa::Portable),
         |ring, rng| {
             let s = state.get_or_insert_with(|| ReferenceRing::from_ring(ring));
-            s.step_vdr(vmax, &slow, rng);
+            s.step_zoned(vmax, &slow, p, &params.zones, rng);
             *ring = s.to_ring();
             None
         },

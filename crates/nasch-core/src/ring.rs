@@ -13,6 +13,8 @@ pub struct Ring {
     pub(crate) length: u64,
     pub(crate) gaps: Vec<u32>,
     pub(crate) speeds: Vec<u8>,
+    /// Site of vehicle 0, `0..length`.
+    pub(crate) origin: u64,
 }
 
 impl Ring {
@@ -45,6 +47,7 @@ impl Ring {
             length,
             speeds: vec![0; gaps.len()],
             gaps,
+            origin: first.unwrap_or(0),
         }
     }
 
@@ -60,6 +63,7 @@ impl Ring {
             length,
             gaps,
             speeds: vec![vmax; vehicles as usize],
+            origin: 0,
         }
     }
 
@@ -73,6 +77,7 @@ impl Ring {
             length,
             gaps,
             speeds: vec![0; vehicles as usize],
+            origin: 0,
         }
     }
 
@@ -93,6 +98,7 @@ impl Ring {
             length,
             gaps,
             speeds: vec![0; n],
+            origin: positions.first().copied().unwrap_or(0),
         }
     }
 
@@ -114,6 +120,26 @@ impl Ring {
     /// The speed each vehicle used in the last move.
     pub fn speeds(&self) -> &[u8] {
         &self.speeds
+    }
+
+    /// Site of vehicle 0 (`0..L`).
+    pub fn origin(&self) -> u64 {
+        self.origin
+    }
+
+    /// Moves vehicle 0's site on by its speed: after every step of a parallel update.
+    pub(crate) fn move_origin(&mut self) {
+        if let Some(&v) = self.speeds.first() {
+            self.origin = (self.origin + v as u64) % self.length;
+        }
+    }
+
+    /// Site of every vehicle (`0..L`), in cyclic order from vehicle 0.
+    pub fn positions(&self) -> Vec<u64> {
+        self.relative_positions()
+            .into_iter()
+            .map(|x| (x + self.origin) % self.length)
+            .collect()
     }
 
     /// Site of each vehicle relative to vehicle 0 (which is put at site 0).

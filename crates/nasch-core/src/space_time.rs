@@ -48,6 +48,11 @@ pub fn space_time(
         field: "space_time",
         message,
     };
+    if !params.zones.is_empty() {
+        return Err(bad(
+            "space-time diagrams of roads with zones are not recorded yet: give no zone".into(),
+        ));
+    }
     if sites == 0 || steps == 0 {
         return Err(bad("the window needs at least one site and one step".into()));
     }

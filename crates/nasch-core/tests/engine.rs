@@ -17,6 +17,7 @@ fn params(vmax: u32, p: f64, length: u64, vehicles: u64) -> RunParams {
         detectors: None,
         initial: Initial::Random,
         boundary: nasch_core::Boundary::Ring,
+        zones: Vec::new(),
     }
 }
 
@@ -371,6 +372,7 @@ fn jam_distances_of_a_hand_made_ring() {
         detectors: None,
         initial: Initial::Random,
         boundary: nasch_core::Boundary::Ring,
+        zones: Vec::new(),
     };
     // A lone jammed vehicle: distance L − 1 = 9.
     let r = run(&p).unwrap();

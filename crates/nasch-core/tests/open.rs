@@ -66,6 +66,7 @@ fn params(vmax: u32, alpha: f64, beta: f64, p: f64, length: u64) -> RunParams {
             first_site,
             sites,
         }),
+        zones: Vec::new(),
     }
 }
 

@@ -22,6 +22,7 @@ fn ring_of_10_to_8_sites_runs() {
         detectors: None,
         initial: Initial::Random,
         boundary: nasch_core::Boundary::Ring,
+        zones: Vec::new(),
     };
     let r = run(&p).unwrap();
     assert_eq!(r.samples, 2);
@@ -45,6 +46,7 @@ fn ten_to_the_ten_car_updates_keep_exact_counts() {
         detectors: None,
         initial: Initial::Random,
         boundary: nasch_core::Boundary::Ring,
+        zones: Vec::new(),
     };
     assert_eq!(p.car_updates(), 10_000_000_000);
     let r = run(&p).unwrap();

@@ -16,6 +16,7 @@ fn params(model: Model, length: u64, vehicles: u64) -> RunParams {
         detectors: None,
         initial: Initial::Random,
         boundary: nasch_core::Boundary::Ring,
+        zones: Vec::new(),
     }
 }
 

@@ -18,6 +18,7 @@ fn params(model: Model, length: u64, vehicles: u64, initial: Initial) -> RunPara
         detectors: None,
         initial,
         boundary: nasch_core::Boundary::Ring,
+        zones: Vec::new(),
     }
 }
 

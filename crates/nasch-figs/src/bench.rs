@@ -56,6 +56,7 @@ fn params(vmax: u32, p: f64, c: f64, length: u64, steps: u64, stream: u64) -> Ru
         detectors: None,
         initial: Initial::Random,
         boundary: nasch_core::Boundary::Ring,
+        zones: Vec::new(),
     }
 }
 

@@ -25,6 +25,7 @@ fn main() {
                         detectors: None,
                         initial: Initial::Random,
                         boundary: nasch_core::Boundary::Ring,
+                        zones: Vec::new(),
                     })
                     .unwrap()
                 })

@@ -30,6 +30,7 @@ fn main() {
                     detectors: Some(length),
                     initial: Initial::Random,
                     boundary: nasch_core::Boundary::Ring,
+                    zones: Vec::new(),
                 })
                 .unwrap()
             })

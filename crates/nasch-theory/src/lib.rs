@@ -79,6 +79,7 @@ pub mod n_cluster;
 pub mod open_road;
 pub mod time_headway;
 pub mod two_cluster;
+pub mod zoned_ring;
 
 pub use error::{check_two_cluster_vmax, DomainError};
 

@@ -34,6 +34,7 @@ fn replicas(c: f64) -> (f64, Vec<RunResult>) {
                 detectors: None,
                 initial: Initial::Random,
                 boundary: nasch_core::Boundary::Ring,
+                zones: Vec::new(),
             })
             .unwrap()
         })
@@ -121,6 +122,7 @@ fn asep_gap_distribution_is_geometric() {
                 detectors: None,
                 initial: Initial::Random,
                 boundary: nasch_core::Boundary::Ring,
+                zones: Vec::new(),
             })
             .unwrap()
         })
@@ -168,6 +170,7 @@ fn multispin_vmax1_agrees_with_the_exact_finite_ring() {
                     detectors: None,
                     initial: Initial::Random,
                     boundary: nasch_core::Boundary::Ring,
+                    zones: Vec::new(),
                 })
                 .unwrap()
             })
@@ -234,6 +237,7 @@ fn the_open_road_agrees_with_its_exact_stationary_state() {
                         first_site: 1,
                         sites: SITES as u64,
                     }),
+                    zones: Vec::new(),
                 })
                 .unwrap();
                 *r.open.unwrap()
@@ -257,5 +261,85 @@ fn the_open_road_agrees_with_its_exact_stationary_state() {
             let mc = Estimate::from_replicas(&site);
             assert_agrees(&format!("{at}: site {}", i + 1), mc, rho, observations);
         }
+    }
+}
+
+/// A small ring with zones of their own `p` (a slippery stretch and a dry one) against its
+/// exact stationary state ([`nasch_theory::zoned_ring`]): the flux within `5 σ`, σ the
+/// standard error over 16 replicas; the exact fluxes of the same ring without zones, and with
+/// the zones' `p` swapped, lie far outside that (so the check can tell a zone's `p` apart).
+#[test]
+fn a_ring_with_zones_agrees_with_its_exact_stationary_state() {
+    use nasch_core::Zone;
+    use nasch_theory::zoned_ring::ZonedRing;
+    let (l, n, p) = (12u64, 5u64, 0.25);
+    let zones = vec![
+        Zone {
+            first_site: 4,
+            sites: 4,
+            p: Some(0.8),
+            vmax: None,
+        },
+        Zone {
+            first_site: 10,
+            sites: 2,
+            p: Some(0.05),
+            vmax: Some(1),
+        },
+    ];
+    let mut sites = vec![p; l as usize];
+    for z in &zones {
+        for x in z.first_site - 1..z.first_site - 1 + z.sites {
+            sites[x as usize] = z.p.unwrap();
+        }
+    }
+    let exact = ZonedRing::solve(n as usize, &sites).unwrap();
+    let runs: Vec<RunResult> = (0..REPLICAS)
+        .into_par_iter()
+        .map(|s| {
+            run(&RunParams {
+                model: Model::Nasch { vmax: 1, p },
+                length: l,
+                vehicles: n,
+                warmup: 1_000,
+                steps: 100_000,
+                sample_every: 1,
+                seed: 36,
+                stream: s,
+                detectors: None,
+                initial: Initial::Random,
+                boundary: nasch_core::Boundary::Ring,
+                zones: zones.clone(),
+            })
+            .unwrap()
+        })
+        .collect();
+    let mc = scalar(&runs, |r| r.flux());
+    // A flux is seen every step by every replica: its standard error needs no counting floor.
+    let diff = (mc.mean - exact.flux()).abs();
+    assert!(
+        diff <= 5.0 * mc.stderr,
+        "flux of the zoned ring: MC {:.6} ± {:.6}, exact {:.6}, {:.1} σ",
+        mc.mean,
+        mc.stderr,
+        exact.flux(),
+        diff / mc.stderr
+    );
+    let plain = ZonedRing::solve(n as usize, &vec![p; l as usize]).unwrap();
+    let mut swapped = sites.clone();
+    for x in swapped.iter_mut() {
+        if *x == 0.8 {
+            *x = 0.05;
+        } else if *x == 0.05 {
+            *x = 0.8;
+        }
+    }
+    let swapped = ZonedRing::solve(n as usize, &swapped).unwrap();
+    for other in [plain.flux(), swapped.flux()] {
+        assert!(
+            (other - exact.flux()).abs() > 20.0 * mc.stderr,
+            "{other} vs {}",
+            exact.flux()
+        );
     }
 }
