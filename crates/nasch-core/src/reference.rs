@@ -58,9 +58,7 @@ impl ReferenceRing {
         let n = self.positions.len();
         let mut masks = vec![0u64; n.div_ceil(64)];
         brake.fill(rng, &mut masks);
-        let bits: Vec<bool> = (0..n)
-            .map(|i| (masks[i / 64] >> (i % 64)) & 1 == 1)
-            .collect();
+        let bits: Vec<bool> = (0..n).map(|i| bit(&masks, i)).collect();
         self.update(&vec![vmax; n], &bits);
     }
 
@@ -91,42 +89,15 @@ impl ReferenceRing {
             .collect();
         let mut masks = vec![0u64; n.div_ceil(64)];
         slow.brake.fill(rng, &mut masks);
-        let mut correction = vec![0u64; masks.len()];
-        for (k, x) in correction.iter_mut().enumerate() {
-            let lanes = (64 * k..(64 * k + 64).min(n))
-                .filter(|&i| can_start[i])
-                .fold(0u64, |m, i| m | 1 << (i % 64));
-            *x = slow.correction.mask_among(lanes, rng);
-        }
-        let bit = |w: &[u64], i: usize| (w[i / 64] >> (i % 64)) & 1 == 1;
-        let mut bits: Vec<bool> = (0..n)
-            .map(|i| match (can_start[i], slow.adds) {
-                (false, _) => bit(&masks, i),
-                (true, true) => bit(&masks, i) || bit(&correction, i),
-                (true, false) => bit(&masks, i) && !bit(&correction, i),
-            })
-            .collect();
+        let mut bits: Vec<bool> = (0..n).map(|i| bit(&masks, i)).collect();
+        correct(&mut bits, slow, |i| can_start[i], rng);
         // Each vehicle's largest speed: the zone's where it stands now.
         let mut caps = vec![vmax; n];
         for z in zones {
             let inside: Vec<bool> = self.positions.iter().map(|&x| z.holds(x)).collect();
             if let Some(pz) = z.p {
-                let zc = SlowStart::new(p, pz);
-                for k in 0..masks.len() {
-                    let lanes = (64 * k..(64 * k + 64).min(n))
-                        .filter(|&i| inside[i] && (slow.is_nasch() || !can_start[i]))
-                        .fold(0u64, |m, i| m | 1 << (i % 64));
-                    let x = zc.correction.mask_among(lanes, rng);
-                    for i in (64 * k..(64 * k + 64).min(n)).filter(|&i| lanes >> (i % 64) & 1 == 1)
-                    {
-                        let xi = (x >> (i % 64)) & 1 == 1;
-                        bits[i] = if zc.adds {
-                            bits[i] || xi
-                        } else {
-                            bits[i] && !xi
-                        };
-                    }
-                }
+                let eligible = |i: usize| inside[i] && (slow.is_nasch() || !can_start[i]);
+                correct(&mut bits, &SlowStart::new(p, pz), eligible, rng);
             }
             if let Some(v) = z.vmax {
                 for (cap, _) in caps.iter_mut().zip(&inside).filter(|(_, &y)| y) {
@@ -185,6 +156,40 @@ impl ReferenceRing {
             gaps,
             speeds: self.speeds.clone(),
             origin: self.positions.first().copied().unwrap_or(0),
+        }
+    }
+}
+
+/// Brake bit `i` of the words `w`, one bit per vehicle.
+fn bit(w: &[u64], i: usize) -> bool {
+    (w[i / 64] >> (i % 64)) & 1 == 1
+}
+
+/// The [`SlowStart`] correction of the brake `bits` of the vehicles `eligible` says, block of
+/// 64 by block in order, one [`BrakeMasks::mask_among`] each (no word for a block without
+/// one): the slow-to-start model's vehicles at rest, a zone's vehicles (from the road's `p` to
+/// the zone's).
+fn correct(
+    bits: &mut [bool],
+    slow: &SlowStart,
+    eligible: impl Fn(usize) -> bool,
+    rng: &mut impl RngCore,
+) {
+    let n = bits.len();
+    for k in 0..n.div_ceil(64) {
+        let block = 64 * k..(64 * k + 64).min(n);
+        let lanes = block
+            .clone()
+            .filter(|&i| eligible(i))
+            .fold(0u64, |m, i| m | 1 << (i % 64));
+        let x = slow.correction.mask_among(lanes, rng);
+        for i in block.filter(|&i| lanes >> (i % 64) & 1 == 1) {
+            let xi = (x >> (i % 64)) & 1 == 1;
+            bits[i] = if slow.adds {
+                bits[i] || xi
+            } else {
+                bits[i] && !xi
+            };
         }
     }
 }
@@ -275,22 +280,8 @@ impl ReferenceRoad {
         let gaps: Vec<u64> = (0..n).map(|i| gap(cars[i].0, i == 0)).collect();
         let mut masks = vec![0u64; n.div_ceil(64)];
         slow.brake.fill(rng, &mut masks);
-        let bit = |w: &[u64], i: usize| (w[i / 64] >> (i % 64)) & 1 == 1;
         let mut bits: Vec<bool> = (0..n).map(|i| bit(&masks, i)).collect();
-        for k in 0..masks.len() {
-            let lanes = (64 * k..(64 * k + 64).min(n))
-                .filter(|&i| cars[i].1 == 0 && gaps[i] >= 1)
-                .fold(0u64, |m, i| m | 1 << (i % 64));
-            let c = slow.correction.mask_among(lanes, rng);
-            for i in (64 * k..(64 * k + 64).min(n)).filter(|&i| lanes >> (i % 64) & 1 == 1) {
-                let ci = (c >> (i % 64)) & 1 == 1;
-                bits[i] = if slow.adds {
-                    bits[i] || ci
-                } else {
-                    bits[i] && !ci
-                };
-            }
-        }
+        correct(&mut bits, slow, |i| cars[i].1 == 0 && gaps[i] >= 1, rng);
         let mut next = vec![None; l];
         let mut left = false;
         for (i, &(x, v)) in cars.iter().enumerate() {

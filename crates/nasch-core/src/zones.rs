@@ -13,7 +13,6 @@ use rand::RngCore;
 /// The first vehicle at or after a site, and how far ahead of the site it stands.
 #[derive(Clone, Copy, Debug)]
 struct Marker {
-    site: u64,
     index: usize,
     ahead: u64,
 }
@@ -27,7 +26,7 @@ impl Marker {
             .map(|(i, &x)| (i, (x + l - site) % l))
             .min_by_key(|&(_, d)| d)
             .unwrap_or((0, 0));
-        Marker { site, index, ahead }
+        Marker { index, ahead }
     }
 
     /// After a step (speeds are the moves just made, gaps the new ones).
@@ -190,7 +189,6 @@ impl Zones {
         for z in &mut self.running {
             z.start.follow(ring);
             z.end.follow(ring);
-            debug_assert!(z.start.site < ring.length && z.end.site < ring.length);
         }
     }
 }

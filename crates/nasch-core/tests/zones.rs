@@ -101,8 +101,7 @@ fn a_speed_limit_holds_inside_its_zone() {
         vec![zone(1, 2000, None, Some(2))],
     ))
     .unwrap();
-    let mut slow = params(Model::Nasch { vmax: 2, p: 0.5 }, 2000, 300, vec![]);
-    slow.initial = Initial::Random;
+    let slow = params(Model::Nasch { vmax: 2, p: 0.5 }, 2000, 300, vec![]);
     let expect = run(&slow).unwrap();
     assert_eq!(limited.speed, expect.speed);
     assert_eq!(limited.gap, expect.gap);
