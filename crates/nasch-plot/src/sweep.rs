@@ -326,7 +326,7 @@ impl SweepFigure<'_> {
         vmaxes.dedup();
         vmaxes.sort_unstable();
         vmaxes.dedup();
-        // One legend entry per theory and vmax, however many p-rows it frames.
+        // One legend entry per theory, however many vmax and p-rows it frames.
         let mut framed: Vec<String> = Vec::new();
         for (k, &vmax) in vmaxes.iter().enumerate() {
             let color = PALETTE[k % PALETTE.len()];
@@ -398,7 +398,8 @@ fn draw_undecided<'a, DB: DrawingBackend + 'a>(
 
 /// Where a theory's gap distribution has a jammed and a free peak: a black frame around each
 /// run of such densities in the band `bottom … bottom + band` of vmax's p-rows, over the Monte
-/// Carlo's cells; one legend entry per theory and vmax (`framed` lists those made).
+/// Carlo's cells; one legend entry per theory, for every vmax (the frame is the same, its band
+/// says the vmax; `framed` lists the entries made).
 fn draw_theory_frames<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     sw: &SweepResult,
@@ -413,7 +414,7 @@ fn draw_theory_frames<'a, DB: DrawingBackend + 'a>(
         }
         let frame = BLACK.stroke_width(1);
         let label = format!(
-            "vmax = {vmax}: {}, {}",
+            "{}: {} (frame, in each vmax's band)",
             nasch_panels::config::theory_label(line.theory, line.n),
             Regime::JammedAndFree.label()
         );
