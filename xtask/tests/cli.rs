@@ -322,6 +322,52 @@ const BAD: &[Bad] = &[
         allowed: "NaSch with vmax = 1",
     },
     Bad {
+        what: "a zone off the ring",
+        text: |_, head| {
+            format!("{head}[[zone]]\nfirst_site = 450\nsites = 100\np = 0.9\n[[series]]\ndensity = 0.2\n")
+        },
+        field: "zone[0]",
+        allowed: "sites 450..=549 run off series[0]'s ring of 500 sites",
+    },
+    Bad {
+        what: "a zone's p above 1",
+        text: |_, head| {
+            format!("{head}[[zone]]\nfirst_site = 10\nsites = 100\np = 1.5\n[[series]]\ndensity = 0.2\n")
+        },
+        field: "zone[0].p",
+        allowed: "must be in [0, 1], got 1.5",
+    },
+    Bad {
+        what: "a zone's vmax above the road's",
+        text: |_, head| {
+            format!("{head}[[zone]]\nfirst_site = 10\nsites = 100\nvmax = 2\n[[series]]\ndensity = 0.2\n")
+        },
+        field: "zone[0].vmax",
+        allowed: "vmax 2 is above series[0]'s vmax 1",
+    },
+    Bad {
+        what: "overlapping zones",
+        text: |_, head| {
+            format!("{head}[[zone]]\nfirst_site = 10\nsites = 100\np = 0.9\n[[zone]]\nfirst_site = 50\nsites = 10\np = 0.1\n[[series]]\ndensity = 0.2\n")
+        },
+        field: "zone[1]",
+        allowed: "overlaps zone[0] (sites 10..=109)",
+    },
+    Bad {
+        what: "a zone that changes nothing",
+        text: |_, head| {
+            format!("{head}[[zone]]\nfirst_site = 10\nsites = 100\n[[series]]\ndensity = 0.2\n")
+        },
+        field: "zone[0]",
+        allowed: "needs its own p or vmax",
+    },
+    Bad {
+        what: "a zone beside a theory curve",
+        text: |g, _| format!("{g}[[zone]]\nfirst_site = 10\nsites = 100\np = 0.9\n"),
+        field: "zone[0]",
+        allowed: "series[2] is a theory curve (two_cluster)",
+    },
+    Bad {
         what: "a density profile of a ring",
         text: |_, head| {
             format!(

@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 
 /// From this many brake words on, they come from a [`Keystream`]: starting one and moving the
 /// generator on afterwards costs about as much as 64 words drawn one by one.
-const BULK_MASKS: usize = 64;
+pub(crate) const BULK_MASKS: usize = 64;
 
 /// Random words made per round of deciding masks from them: two batches of the keystream, so
 /// the words are still in L1 when they are decided (all words of a step first, then all masks,
@@ -64,7 +64,7 @@ pub(crate) fn vdr_step(
 /// `lanes` one word per block (as [`crate::simd::can_start`] finds them at the start of the
 /// step); on long rings the words come from a [`Keystream`] (into `words`, scratch space) and
 /// `rng` is moved on past the words used.
-fn correct(
+pub(crate) fn correct(
     slow: &SlowStart,
     lanes: &[u64],
     isa: Isa,
@@ -94,11 +94,10 @@ fn correct(
 
 /// How a parallel step moves the vehicles: the road's `vmax`, the brake draw (NaSch's when
 /// `p0 = p`) and the zones that change anything.
-#[derive(Clone, Copy)]
 pub(crate) struct Rule<'a> {
     pub vmax: u8,
     pub slow: &'a SlowStart,
-    pub zones: Option<&'a Zones>,
+    pub zones: Option<&'a mut Zones>,
 }
 
 /// Scratch space of [`nasch_step_ahead`], kept by the caller between steps.
@@ -158,7 +157,7 @@ pub(crate) fn nasch_step_ahead(
     }
     if let Some(z) = zones {
         let starters = slow_start.then_some(&ahead.starters[..]);
-        z.before_step(ring, &mut ahead.masks, starters, rng);
+        z.before_step(ring, isa, &mut ahead.masks, starters, rng);
     }
     // The kernel finds the next step's vehicles that can start while each block is in L1.
     ahead.starters_ready = slow_start && another;

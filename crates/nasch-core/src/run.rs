@@ -100,13 +100,13 @@ fn run_nasch(
     let mut zones: Option<Option<Zones>> = None;
     let r = drive(params, progress, fast_sampler(isa), |ring, rng| {
         t += 1;
-        let zones = zones
+        let mut zones = zones
             .get_or_insert_with(|| Zones::new(&params.zones, vmax, p, ring))
             .as_mut();
         let rule = crate::dynamics::Rule {
             vmax: vmax as u8,
             slow: &slow,
-            zones: zones.as_deref(),
+            zones: zones.as_deref_mut(),
         };
         crate::dynamics::nasch_step_ahead(ring, isa, rule, rng, &mut ahead, t < total);
         if let Some(z) = zones {

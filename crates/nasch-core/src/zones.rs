@@ -7,8 +7,9 @@
 //! it that crossed the site take its place), so a zone costs work in proportion to its vehicles,
 //! not a pass over the ring.
 
-use crate::{Ring, SlowStart, Zone};
-use rand::RngCore;
+use crate::dynamics::{correct, BULK_MASKS};
+use crate::{Isa, Ring, SlowStart, Zone};
+use rand_chacha::ChaCha8Rng;
 
 /// The first vehicle at or after a site, and how far ahead of the site it stands.
 #[derive(Clone, Copy, Debug)]
@@ -116,6 +117,9 @@ fn blocks((from, to): (usize, usize), n: usize) -> impl Iterator<Item = usize> {
 #[derive(Clone, Debug)]
 pub(crate) struct Zones {
     running: Vec<Running>,
+    /// Scratch: a long zone's vehicles, one word per block of the ring, and random words.
+    lanes: Vec<u64>,
+    words: Vec<u64>,
 }
 
 impl Zones {
@@ -145,28 +149,45 @@ impl Zones {
                 })
             })
             .collect();
-        (!running.is_empty()).then_some(Zones { running })
+        (!running.is_empty()).then_some(Zones {
+            running,
+            lanes: Vec::new(),
+            words: Vec::new(),
+        })
     }
 
     /// Before steps 1–4: corrects `masks` (the step's brake words, one per block) for each
     /// zone's vehicles, except those in `starters` (the slow-to-start model's vehicles that can
-    /// start, which brake with `p0`), drawing from `rng`; then caps the speeds of the vehicles
-    /// in a speed-limit zone at one below its `vmax`, so that step 1 accelerates them to it.
+    /// start, which brake with `p0`), drawing from `rng` (a zone of many blocks from the
+    /// keystream of kernel `isa`, the same words); then caps the speeds of the vehicles in a
+    /// speed-limit zone at one below its `vmax`, so that step 1 accelerates them to it.
     pub(crate) fn before_step(
-        &self,
+        &mut self,
         ring: &mut Ring,
+        isa: Isa,
         masks: &mut [u64],
         starters: Option<&[u64]>,
-        rng: &mut impl RngCore,
+        rng: &mut ChaCha8Rng,
     ) {
         let n = ring.gaps.len();
         for z in &self.running {
             let members = z.members(n);
             if let Some(c) = &z.correction {
-                for k in blocks(members, n) {
+                let lanes = |k: usize| {
                     let keep = starters.map_or(u64::MAX, |s| !s[k]);
-                    let x = c.correction.mask_among(lanes(k, members, n) & keep, rng);
-                    c.apply(&mut masks[k], x);
+                    lanes(k, members, n) & keep
+                };
+                if blocks(members, n).nth(BULK_MASKS).is_some() {
+                    self.lanes.clear();
+                    self.lanes.resize(masks.len(), 0);
+                    for k in blocks(members, n) {
+                        self.lanes[k] = lanes(k);
+                    }
+                    correct(c, &self.lanes, isa, masks, rng, &mut self.words);
+                } else {
+                    for k in blocks(members, n) {
+                        c.apply(&mut masks[k], c.correction.mask_among(lanes(k), rng));
+                    }
                 }
             }
             if let Some(cap) = z.cap {

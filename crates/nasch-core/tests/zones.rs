@@ -55,8 +55,9 @@ fn every_kernel_follows_the_reference_on_a_road_with_zones() {
             p0: 0.1,
         },
     ];
-    // Fewer vehicles than one brake word, a few words, and enough for the bulk draws.
-    for (length, vehicles) in [(100, 30), (1000, 250), (24_000, 6000)] {
+    // Fewer vehicles than one brake word, a few words, enough for the ring's bulk draws, and
+    // enough for the zones' own (a zone over 64 blocks and more).
+    for (length, vehicles) in [(100, 30), (1000, 250), (24_000, 6000), (100_000, 25_000)] {
         for model in models {
             let p = params(model, length, vehicles, zones(length));
             let expect = reference::run(&p).unwrap();

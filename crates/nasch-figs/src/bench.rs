@@ -114,6 +114,46 @@ pub const VDR_CASES: [(u32, f64, f64, f64, Initial); 4] = [
     (5, 0.3, 0.6, 0.1, Initial::Random),
 ];
 
+/// A ring with one zone, timed beside the same ring without it.
+#[derive(Clone, Copy, Debug)]
+pub struct ZoneCase {
+    /// The road's largest speed (NaSch).
+    pub vmax: u32,
+    /// The road's braking probability.
+    pub p: f64,
+    /// Density.
+    pub c: f64,
+    /// The zone's own braking probability.
+    pub zone_p: Option<f64>,
+    /// The zone's own largest speed.
+    pub zone_vmax: Option<u32>,
+    /// The share of the ring the zone covers.
+    pub share: f64,
+}
+
+const fn zone_case(p: f64, zone_p: Option<f64>, zone_vmax: Option<u32>, share: f64) -> ZoneCase {
+    ZoneCase {
+        vmax: 5,
+        p,
+        c: 0.1,
+        zone_p,
+        zone_vmax,
+        share,
+    }
+}
+
+/// A slippery zone at a dyadic and at a non-dyadic `p` (its correction draws words for the
+/// blocks it holds), a speed limit, and a slippery half of the ring.
+pub const ZONE_CASES: [ZoneCase; 4] = [
+    zone_case(0.5, Some(0.75), None, 0.1),
+    zone_case(0.3, Some(0.6), None, 0.1),
+    zone_case(0.5, None, Some(2), 0.1),
+    zone_case(0.3, Some(0.6), None, 0.5),
+];
+
+/// The row name of the homogeneous ring beside a ring with a zone.
+pub const ZONE_BESIDE: &str = "the same ring without the zone";
+
 /// Open-road cases `(vmax, p, alpha, beta)`: the exact solution's maximal-current phase at
 /// `vmax = 1`, and `vmax = 5` fed as fast as the entry can. A road of [`OPEN_LENGTH`] sites,
 /// warmed up for `2 L` steps from empty, then the bench's steps.
@@ -294,6 +334,7 @@ pub fn run_bench(
         });
     }
     rows.extend(vdr_rows(length, steps, threads, best, progress)?);
+    rows.extend(zone_rows(length, steps, threads, best, progress)?);
     rows.extend(open_rows(steps, threads, best, progress)?);
     Ok(rows)
 }
@@ -402,21 +443,80 @@ fn vdr_rows(
             ..params(vmax, p, c, length, steps, stream)
         };
         let vdr = Model::Vdr { vmax, p, p0 };
-        let one = with(vdr, 0);
         let units: Vec<RunParams> = (0..threads as u64).map(|s| with(vdr, s)).collect();
         let nasch = with(Model::Nasch { vmax, p }, 0);
-        let updates = one.car_updates();
-        let all = updates * threads as u128;
-        let mut contenders = Vec::from(engine_pair(best, &one, &units, (updates, all)));
-        contenders.push((
-            format!("{NASCH_BESIDE} ({})", best.name()),
-            1,
-            nasch.car_updates(),
-            Box::new(|| run(&nasch).map(|_| ()).map_err(bad)),
-        ));
-        rows.extend(in_rounds(&case, contenders, progress)?);
+        rows.extend(beside(&case, best, &units, NASCH_BESIDE, &nasch, progress)?);
     }
     Ok(rows)
+}
+
+/// [`ZONE_CASES`]: a ring with one zone on one thread and on all, and the same ring without
+/// it on one thread, in rounds.
+fn zone_rows(
+    length: u64,
+    steps: u64,
+    threads: usize,
+    best: Isa,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<BenchRow>, Error> {
+    let mut rows = Vec::new();
+    for ZoneCase {
+        vmax,
+        p,
+        c,
+        zone_p,
+        zone_vmax,
+        share,
+    } in ZONE_CASES
+    {
+        let sites = ((length as f64 * share) as u64).max(1);
+        let zone = nasch_core::Zone {
+            first_site: length / 2,
+            sites,
+            p: zone_p,
+            vmax: zone_vmax,
+        };
+        let what = match (zone_p, zone_vmax) {
+            (Some(zp), _) => format!("p = {zp}"),
+            (None, Some(zv)) => format!("vmax = {zv}"),
+            (None, None) => "no change".into(),
+        };
+        let case = format!(
+            "NaSch vmax = {vmax}, p = {p}, c = {c}, zone of {sites} sites at {what}, L = {length}"
+        );
+        let units: Vec<RunParams> = (0..threads as u64)
+            .map(|s| RunParams {
+                zones: vec![zone],
+                ..params(vmax, p, c, length, steps, s)
+            })
+            .collect();
+        let plain = params(vmax, p, c, length, steps, 0);
+        rows.extend(beside(&case, best, &units, ZONE_BESIDE, &plain, progress)?);
+    }
+    Ok(rows)
+}
+
+/// The engine on `units` (the first on one thread, all on all threads) and, on one thread,
+/// the run `other` it is read against (`name`), in rounds.
+fn beside(
+    case: &str,
+    best: Isa,
+    units: &[RunParams],
+    name: &str,
+    other: &RunParams,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<BenchRow>, Error> {
+    let one = &units[0];
+    let updates = one.car_updates();
+    let all = updates * units.len() as u128;
+    let mut contenders = Vec::from(engine_pair(best, one, units, (updates, all)));
+    contenders.push((
+        format!("{name} ({})", best.name()),
+        1,
+        other.car_updates(),
+        Box::new(|| run(other).map(|_| ()).map_err(bad)),
+    ));
+    in_rounds(case, contenders, progress)
 }
 
 /// The rate of `engine` on `case`, on one thread or on all.
@@ -466,6 +566,16 @@ pub fn summary_markdown(rows: &[BenchRow]) -> String {
             s += &format!(
                 "\n{case}: time per car-update against NaSch at the same `p`, `c` and start, one thread: {:.2}×; all threads / 1 thread: {}.\n",
                 n / v,
+                ratio(case, &best)
+            );
+        }
+    }
+    for case in cases.iter().filter(|c| c.contains("zone of")) {
+        let plain = format!("{ZONE_BESIDE} ({})", Isa::detect().name());
+        if let (Some(z), Some(h)) = (find(case, &best, true), find(case, &plain, true)) {
+            s += &format!(
+                "\n{case}: car-updates/s against the ring without the zone, one thread: {:.2}; all threads / 1 thread: {}.\n",
+                z / h,
                 ratio(case, &best)
             );
         }

@@ -173,7 +173,7 @@ pub fn unit_params(panel: &Panel, mc: &McRun, unit: Unit) -> RunParams {
         detectors: mc.detectors,
         initial: mc.initial.engine(),
         boundary: mc.boundary(),
-        zones: Vec::new(),
+        zones: panel.zones.iter().map(|z| z.engine()).collect(),
     }
 }
 

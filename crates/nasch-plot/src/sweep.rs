@@ -261,10 +261,14 @@ impl SweepFigure<'_> {
         )?;
         let mut exact_drawn: Vec<f64> = Vec::new();
         let mut jam_drawn: Vec<f64> = Vec::new();
-        let styles = SourceStyles::of(sw);
+        // The exact flux is the homogeneous road's: a road with zones has none to draw.
+        let homogeneous = self.r.panel.zones.is_empty();
+        let styles = SourceStyles::of(sw, homogeneous);
         for (k, curve) in sw.curves.iter().enumerate() {
             let color = PALETTE[k % PALETTE.len()];
-            if let (ModelKind::Nasch, 1, Some(p)) = (curve.kind, curve.vmax, curve.p) {
+            if let (ModelKind::Nasch, 1, Some(p), true) =
+                (curve.kind, curve.vmax, curve.p, homogeneous)
+            {
                 if !exact_drawn.contains(&p) {
                     exact_drawn.push(p);
                     draw_exact(&mut chart, p, c_max, color, styles.exact())?;
@@ -534,17 +538,18 @@ struct SourceStyles {
 }
 
 impl SourceStyles {
-    fn of(sw: &SweepResult) -> SourceStyles {
+    fn of(sw: &SweepResult, homogeneous: bool) -> SourceStyles {
         let mut theories = Vec::new();
         for l in &sw.lines {
             if !theories.contains(&l.theory) {
                 theories.push(l.theory);
             }
         }
-        let exact = sw
-            .curves
-            .iter()
-            .any(|c| (c.kind, c.vmax) == (ModelKind::Nasch, 1) && c.p.is_some());
+        let exact = homogeneous
+            && sw
+                .curves
+                .iter()
+                .any(|c| (c.kind, c.vmax) == (ModelKind::Nasch, 1) && c.p.is_some());
         SourceStyles { exact, theories }
     }
 

@@ -10,20 +10,27 @@ use std::path::Path;
 use toml::{Table, Value};
 
 /// The Python parameter a config field stands for (`series[0].density` → `density`,
-/// `model.kind` → `model`).
-fn parameter(field: &str) -> &str {
+/// `model.kind` → `model`, `zone[1].p` → `zones[1].p`).
+fn parameter(field: &str) -> String {
+    if let Some(rest) = field.strip_prefix("zone[") {
+        return format!("zones[{rest}");
+    }
     let last = field.rsplit('.').next().unwrap_or(field);
     match last {
         "kind" => "model",
         "" => "config",
         _ => last,
     }
+    .to_string()
 }
 
 /// A config error as Python sees it from a keyword call: `ValueError("density: …")`.
 fn argument_error(e: &ConfigError) -> PyErr {
     PyValueError::new_err(format!("{}: {}", parameter(&e.field), e.message))
 }
+
+/// One zone as Python passes it: `(first_site, sites, p, vmax)`.
+pub(crate) type ZoneArg = (i64, i64, Option<f64>, Option<i64>);
 
 /// A config file's error: file, line and field, as the CLI prints it.
 pub(crate) fn file_error(e: &ConfigError) -> PyErr {
@@ -76,6 +83,8 @@ pub(crate) struct Common {
     pub(crate) replicas: Option<i64>,
     pub(crate) seed: Option<i64>,
     pub(crate) initial: Option<String>,
+    /// `[[zone]]` tables.
+    pub(crate) zones: Vec<ZoneArg>,
 }
 
 impl Common {
@@ -109,6 +118,23 @@ impl Common {
         }
         set(&mut run, "initial", self.initial.clone().map(Value::String));
         root.insert("run".into(), Value::Table(run));
+        let mut zones = Vec::new();
+        for (i, &(first_site, sites, p, vmax)) in self.zones.iter().enumerate() {
+            let name = |key: &str| format!("zones[{i}].{key}");
+            let mut z = Table::new();
+            set(
+                &mut z,
+                "first_site",
+                whole(&name("first_site"), Some(first_site))?,
+            );
+            set(&mut z, "sites", whole(&name("sites"), Some(sites))?);
+            set(&mut z, "p", p.map(Value::Float));
+            set(&mut z, "vmax", whole(&name("vmax"), vmax)?);
+            zones.push(Value::Table(z));
+        }
+        if !zones.is_empty() {
+            root.insert("zone".into(), Value::Array(zones));
+        }
         Ok(root)
     }
 }

@@ -92,7 +92,7 @@ fn scalars(py: Python<'_>, out: &Bound<'_, PyDict>, r: &PanelResult) -> PyResult
 /// See `nasch.simulate`.
 #[pyfunction]
 #[pyo3(signature = (model, vmax, p, p0, density, length, warmup, steps, sample_every, replicas,
-    seed, initial, observables, detectors, x_max, threads, progress))]
+    seed, initial, observables, detectors, x_max, threads, progress, zones))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate<'py>(
     py: Python<'py>,
@@ -113,6 +113,7 @@ pub(crate) fn simulate<'py>(
     x_max: Option<i64>,
     threads: Option<i64>,
     progress: bool,
+    zones: Vec<crate::config::ZoneArg>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let wanted = wanted(&observables)?;
     let common = Common {
@@ -127,6 +128,7 @@ pub(crate) fn simulate<'py>(
         replicas,
         seed,
         initial,
+        zones,
     };
     let headways = wanted.iter().any(|&(n, _)| n == "time_headway");
     // The config of the observable `name` with `x_max` (detectors only for time headways,

@@ -40,6 +40,7 @@ pub(crate) fn space_time<'py>(
         replicas: None,
         seed,
         initial,
+        zones: Vec::new(),
     };
     let mut root = common.config("space_time")?;
     let mut window = Table::new();

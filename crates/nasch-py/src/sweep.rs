@@ -13,7 +13,7 @@ use toml::{Table, Value};
 /// See `nasch.sweep`: the sweep CSV's columns (built in Rust from its rows) and the config's text.
 #[pyfunction]
 #[pyo3(signature = (model, vmax, p, p0, density, length, warmup, steps, sample_every, replicas,
-    seed, initial, x_max, threads, progress))]
+    seed, initial, x_max, threads, progress, zones))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn sweep(
     py: Python<'_>,
@@ -32,6 +32,7 @@ pub(crate) fn sweep(
     x_max: i64,
     threads: Option<i64>,
     progress: bool,
+    zones: Vec<crate::config::ZoneArg>,
 ) -> PyResult<(Bound<'_, PyDict>, String)> {
     let asep = model == "asep";
     let common = Common {
@@ -46,6 +47,7 @@ pub(crate) fn sweep(
         replicas,
         seed,
         initial,
+        zones,
     };
     let mut root = common.config("gap")?;
     let mut model_table = table(&mut root, "model");

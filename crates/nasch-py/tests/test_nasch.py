@@ -53,6 +53,22 @@ def test_threads_and_observables_do_not_change_a_number():
     assert "seed 11" in a.stream
 
 
+def test_zones_are_the_cli_run_and_a_zone_of_the_road_s_own_values_changes_nothing(xtask, tmp_path):
+    slippery = [dict(first_site=100, sites=150, p=0.9)]
+    r = nasch.simulate(**SMALL, observables=["gap"], zones=slippery)
+    assert "[[zone]]" in r.configs["gap"]
+    rows = cli_rows(xtask, tmp_path, r.configs["gap"])
+    assert [float(row["probability"]) for row in rows] == list(r.gap.p)
+    plain = nasch.simulate(**SMALL, observables=["gap"])
+    same = nasch.simulate(**SMALL, observables=["gap"], zones=[dict(first_site=1, sites=50, p=0.5)])
+    assert same.flux == plain.flux and np.array_equal(same.gap.p, plain.gap.p)
+    # A slippery stretch caps the flux (a queue forms behind it).
+    assert r.flux.mean < plain.flux.mean - 5 * (r.flux.stderr + plain.flux.stderr)
+    sw = nasch.sweep(vmax=[5], p=[0.5], density=[0.2], length=500, warmup=500, steps=2000,
+                     replicas=3, seed=11, zones=slippery)
+    assert sw["flux"][0] == r.flux.mean
+
+
 def test_theory_gives_the_rust_values():
     # Eq. (12) for vmax = 1, and its flux and jammed fraction; the exact open road.
     t = nasch.theory("two_cluster", "gap", vmax=1, p=0.5, density=0.2, x_max=10)
@@ -170,6 +186,21 @@ BAD = [
     (dict(density="dense"), TypeError, "density: expected a number, got str"),
     (dict(observables=[3]), TypeError, "observables: expected a string"),
     (dict(length=2**70), ValueError, "length"),
+    (dict(zones=[dict(first_site=450, sites=100, p=0.9)]), ValueError,
+     "zones[0]: sites 450..=549 run off series[0]'s ring of 500 sites"),
+    (dict(zones=[dict(first_site=10, sites=100, p=1.5)]), ValueError,
+     "zones[0].p: braking probability p must be in [0, 1], got 1.5"),
+    (dict(zones=[dict(first_site=10, sites=100, vmax=6)]), ValueError,
+     "zones[0].vmax: vmax 6 is above series[0]'s vmax 5"),
+    (dict(zones=[dict(first_site=10, sites=100, p=0.9), dict(first_site=50, sites=5, p=0.1)]),
+     ValueError, "zones[1]: overlaps zone[0]"),
+    (dict(zones=[dict(first_site=10, sites=100)]), ValueError, "zones[0]: a zone needs its own p"),
+    (dict(zones=[dict(first_site=10, sites=100, speed=2)]), ValueError,
+     "zones[0]: unknown key 'speed'"),
+    (dict(zones=[dict(sites=100, p=0.5)]), ValueError, "zones[0]: first_site is required"),
+    (dict(zones=[dict(first_site=-1, sites=100, p=0.5)]), ValueError,
+     "zones[0].first_site: must be a whole number >= 0"),
+    (dict(zones=[3]), TypeError, "zones[0]: expected a mapping"),
 ]
 
 

@@ -469,6 +469,27 @@ pub fn flux_on_jam_branch(r: &PanelResult, e: &Expectation) -> Outcome {
     flux_within(r, e, "flux_on_jam_branch = (1 − p0)(1 − c)", true, &theory)
 }
 
+/// `flux_plateau`: the selected Monte Carlo fluxes are one constant, their inverse-variance
+/// weighted mean, each within the threshold of [`flux_within`].
+pub fn flux_plateau(r: &PanelResult, e: &Expectation) -> Outcome {
+    let (mut sum, mut weights) = (0.0, 0.0);
+    for &j in &e.series {
+        if let Some(mc) = r.series[j].mc.as_ref() {
+            let w = 1.0 / (mc.flux.stderr * mc.flux.stderr);
+            if w.is_finite() {
+                sum += w * mc.flux.mean;
+                weights += w;
+            }
+        }
+    }
+    if weights <= 0.0 {
+        return Outcome::failed("flux_plateau: no flux with an error bar".into());
+    }
+    let plateau = sum / weights;
+    let what = format!("flux_plateau (J = {plateau:.6}, their weighted mean)");
+    flux_within(r, e, &what, false, &|_| Ok(plateau))
+}
+
 /// The jammed branch of the slow-to-start model on an infinite ring: one jam whose front
 /// recedes at `1 − p0` sites per step, so `J = (1 − p0)(1 − c)` (README, "Slow to start").
 pub fn jam_branch_flux(p0: f64, c: f64) -> f64 {

@@ -26,6 +26,7 @@
 //! | `coexistence_somewhere = true` (or `false`) | at least one (none) of the series is in the coexistence region |
 //! | `flux_agrees_with = "exact_ring"` (or `"two_cluster"`, `"comf"`) | every Monte Carlo flux equals the theory's at its density (and ring) |
 //! | `flux_on_jam_branch = true` | every slow-to-start (VDR) Monte Carlo flux equals the jammed branch's `(1 − p0)(1 − c)` (an infinite-ring result: `+ 1/L`) |
+//! | `flux_plateau = true` | every Monte Carlo flux equals the same constant, their inverse-variance weighted mean: the flux does not depend on the density there (a bottleneck's plateau) |
 //!
 //! `series` selects by density (`series = 0.08`), by label (`series = "c = 0.08"`) or a list of
 //! either; `vmax = v`, `p = q`, `initial = "megajam"` and `length = L` restrict the choice to the
@@ -71,7 +72,10 @@
 //! whatever the grid. The t tail, not the normal one, because σ is itself estimated from the
 //! replicas: with 8 replicas a "5σ" deviation has probability 1.6·10^-3, not 5.7·10^-7 (see
 //! [`student`]). `sigmas = k` replaces the quantile by `k`. Infinite-ring theories get `+ 1/L`.
-//! `flux_on_jam_branch` is judged the same way.
+//! `flux_on_jam_branch` and `flux_plateau` are judged the same way. The plateau's constant `J̄`
+//! is the weighted mean of the same points, so `Var(J_i − J̄) = σ_i² − 1/Σ_k σ_k^−2 ≤ σ_i²`:
+//! measured in `σ_i` the deviations are a little smaller than the threshold assumes, and a
+//! true plateau fails less often than the family-wise rate says, never more.
 
 pub mod claims;
 pub mod distance;
@@ -130,6 +134,7 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
         Claim::CoexistenceSomewhere(b) => claims::coexistence_somewhere(r, e, *b),
         Claim::FluxAgreesWith(t) => claims::flux_agrees_with(r, e, *t),
         Claim::FluxOnJamBranch => claims::flux_on_jam_branch(r, e),
+        Claim::FluxPlateau => claims::flux_plateau(r, e),
     }
 }
 

@@ -67,6 +67,8 @@ pub enum Claim {
     FluxAgreesWith(TheoryName),
     /// The slow-to-start model's jammed branch, `J = (1 − p0)(1 − c)`.
     FluxOnJamBranch,
+    /// `flux_plateau = true`: one flux at every selected density (a bottleneck's capacity).
+    FluxPlateau,
 }
 
 impl Claim {
@@ -86,7 +88,10 @@ impl Claim {
         self.is_ordering()
             || matches!(
                 self,
-                Claim::CoexistenceSomewhere(_) | Claim::FluxAgreesWith(_) | Claim::FluxOnJamBranch
+                Claim::CoexistenceSomewhere(_)
+                    | Claim::FluxAgreesWith(_)
+                    | Claim::FluxOnJamBranch
+                    | Claim::FluxPlateau
             )
     }
 
@@ -99,6 +104,7 @@ impl Claim {
                 | Claim::Stationary
                 | Claim::FluxAgreesWith(_)
                 | Claim::FluxOnJamBranch
+                | Claim::FluxPlateau
         )
     }
 
@@ -315,6 +321,7 @@ impl Table<'_> {
                 Claim::FluxOnJamBranch,
                 "flux_on_jam_branch",
             ),
+            (r.flux_plateau, Claim::FluxPlateau, "flux_plateau"),
         ] {
             match set {
                 Some(true) => push(Some(claim), key),
@@ -337,7 +344,7 @@ impl Table<'_> {
                 Some(self.start),
                 format!("expect[{}]", self.i),
                 "no claim: give one of peaks, peak_at, mode_at, mode_at_least, mode_at_most, \
-                 mass_below, mass_at, agrees_with, flux_agrees_with, flux_on_jam_branch, \
+                 mass_below, mass_at, agrees_with, flux_agrees_with, flux_on_jam_branch, flux_plateau, \
                  stationary, increasing_at, outer_peak_decreasing, differs_more_at_lower_density, \
                  coexistence, regime, coexistence_somewhere",
             ));
@@ -387,7 +394,7 @@ impl Table<'_> {
         let sigmas = sigmas.unwrap_or(match claim {
             Claim::AgreesWith(_) => AGREE_SIGMAS,
             // Set from the family-wise error rate and the replicas at evaluation (0: not given).
-            Claim::FluxAgreesWith(_) | Claim::FluxOnJamBranch => 0.0,
+            Claim::FluxAgreesWith(_) | Claim::FluxOnJamBranch | Claim::FluxPlateau => 0.0,
             _ => PEAK_SIGMAS,
         });
         let line = self.src.line(self.start);

@@ -33,6 +33,8 @@
 //! | `figure.zoom` (fundamental diagrams only) | none; a density `0 < zoom <` the grid's largest adds a chart of `c ≤ zoom` below the whole range |
 //! | `sweep.vmax`, `.p`, `.kind`, `.length`, `.warmup`, `.steps` | the `[model]` / `[run]` values |
 //!
+//! `[[zone]]` tables give the road stretches with their own `p` and/or `vmax` ([`ZoneSpec`]).
+//!
 //! A panel has either `[[series]]` (distributions, one curve each) or a sweep: `[sweep]` or
 //! several `[[sweep]]` tables whose grids over `vmax × p × density` are concatenated, one Monte
 //! Carlo series per grid point ([`sweep`]). A sweep needs `figure.observable = "gap"`: each point
@@ -51,6 +53,7 @@ mod space_time;
 mod span;
 pub mod sweep;
 pub mod title;
+mod zones;
 
 pub use curve::{theory_label, McRun, TheoryCurve};
 pub use expect::{Bound, Claim, Expectation, AGREE_SIGMAS, PEAK_SIGMAS};
@@ -63,6 +66,7 @@ pub use sources::{Source, SourceInfo, TheoryName};
 pub use space_time::{Window, MAX_DIAGRAMS};
 pub use span::{ConfigError, ConfigText};
 pub use sweep::{Grid, Sweep};
+pub use zones::ZoneSpec;
 
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -300,6 +304,11 @@ pub struct Panel {
     /// What the panel shows: distributions, a sweep or space-time diagrams.
     #[serde(flatten)]
     pub kind: PanelKind,
+    /// `[[zone]]`: the road's stretches with their own `p` and/or `vmax`, for every Monte Carlo
+    /// series (left out of the JSON when there are none, so other panels keep their
+    /// fingerprints).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub zones: Vec<ZoneSpec>,
     /// The claims to check.
     pub expect: Vec<Expectation>,
     /// The config file, and its text (shard files carry it, so that a merge rebuilds the panel).
@@ -349,6 +358,7 @@ impl Panel {
             (None, Some(w)) => PanelKind::SpaceTime(w),
             (None, None) => PanelKind::Distributions,
         };
+        let zones = zones::all(&src, &raw.zone, &series, &kind)?;
         let x_max = x_max(&src, &raw, &kind, &series)?;
         if let Some(o) = &raw.observe {
             if !series.iter().any(|s| s.source.open().is_some()) {
@@ -377,6 +387,7 @@ impl Panel {
             run,
             series,
             kind,
+            zones,
             expect: Vec::new(),
             path: src.path.to_path_buf(),
             text: text.to_string(),

@@ -23,6 +23,18 @@ pub(super) struct RawConfig {
     pub observe: Option<Spanned<RawObserve>>,
     #[serde(default)]
     pub expect: Vec<Spanned<RawExpect>>,
+    #[serde(default)]
+    pub zone: Vec<Spanned<RawZone>>,
+}
+
+/// `[[zone]]`: a stretch of road with its own `p` and/or `vmax`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawZone {
+    pub first_site: Spanned<u64>,
+    pub sites: Spanned<u64>,
+    pub p: Option<Spanned<f64>>,
+    pub vmax: Option<Spanned<u64>>,
 }
 
 #[derive(Deserialize)]
@@ -194,6 +206,7 @@ pub(super) struct RawExpect {
     pub coexistence_somewhere: Option<bool>,
     pub flux_agrees_with: Option<Source>,
     pub flux_on_jam_branch: Option<bool>,
+    pub flux_plateau: Option<bool>,
     pub peak_at: Option<u64>,
     pub mode_at: Option<u64>,
     pub mode_at_least: Option<u64>,

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import json as _json
 import numbers as _numbers
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Dict, List, Literal, NamedTuple, Optional, Sequence, Union
 
@@ -156,6 +157,36 @@ def _str(name: str, v):
     raise TypeError(f"{name}: expected a string, got {type(v).__name__} {v!r}")
 
 
+_ZONE_KEYS = ("first_site", "sites", "p", "vmax")
+
+
+def _zones(zones) -> list:
+    """``zones`` (mappings with ``first_site``, ``sites`` and ``p`` and/or ``vmax``) as the
+    engine's tuples; a wrong key or type is an error naming ``zones[i]``."""
+    if isinstance(zones, Mapping):
+        zones = [zones]
+    out = []
+    for i, z in enumerate(zones):
+        name = f"zones[{i}]"
+        if not isinstance(z, Mapping):
+            raise TypeError(f"{name}: expected a mapping with first_site, sites, p and/or vmax, "
+                            f"got {type(z).__name__} {z!r}")
+        unknown = [k for k in z if k not in _ZONE_KEYS]
+        if unknown:
+            raise ValueError(f"{name}: unknown key {unknown[0]!r}, expected some of "
+                             "first_site, sites, p, vmax")
+        for k in ("first_site", "sites"):
+            if k not in z:
+                raise ValueError(f"{name}: {k} is required")
+        out.append((
+            _int(f"{name}.first_site", z["first_site"]),
+            _int(f"{name}.sites", z["sites"]),
+            _float(f"{name}.p", z.get("p")),
+            _int(f"{name}.vmax", z.get("vmax")),
+        ))
+    return out
+
+
 def _estimate(d: dict) -> Estimate:
     return Estimate(d["mean"], d["stderr"])
 
@@ -251,6 +282,7 @@ def simulate(
     initial: Initial = "random",
     threads: Optional[int] = None,
     progress: bool = False,
+    zones: Sequence[Mapping] = (),
 ) -> Simulation:
     """Simulate a ring of ``length`` sites at density ``density`` and measure its distributions.
 
@@ -289,6 +321,11 @@ def simulate(
         Worker threads (all cores if not given; the numbers do not depend on it).
     progress : bool
         A progress bar on the terminal (stderr).
+    zones : sequence of mappings
+        Stretches of the ring with their own braking probability and/or speed limit, each
+        ``{"first_site": s, "sites": n, "p": q, "vmax": v}`` (sites numbered ``1..=length``;
+        ``p`` and/or ``vmax``); a vehicle uses the zone of the site it stands on at the start
+        of the step. NaSch and VDR only; zones may not overlap.
 
     Returns
     -------
@@ -314,6 +351,7 @@ def simulate(
         _int("x_max", x_max),
         _int("threads", threads),
         bool(progress),
+        _zones(zones),
     )
     dist = {k: _distribution(d[k]) if k in d else None for k in
             ("gap", "jam_distance", "speed", "time_headway")}
@@ -514,6 +552,7 @@ def sweep(
     initial: Initial = "random",
     threads: Optional[int] = None,
     progress: bool = False,
+    zones: Sequence[Mapping] = (),
 ) -> SweepColumns:
     """Monte Carlo over the grid ``vmax x p x density``.
 
@@ -525,8 +564,8 @@ def sweep(
         The density axis.
     x_max : int
         The gap distribution's peaks are sought in ``0..=x_max``.
-    length, warmup, steps, sample_every, replicas, seed, model, p0, initial, threads, progress
-        As for ``simulate``.
+    length, warmup, steps, sample_every, replicas, seed, model, p0, initial, threads, progress, zones
+        As for ``simulate`` (the zones are those of every grid point's ring).
 
     Returns
     -------
@@ -558,6 +597,7 @@ def sweep(
         _int("x_max", x_max),
         _int("threads", threads),
         bool(progress),
+        _zones(zones),
     )
     out = SweepColumns(columns)
     out.config = config

@@ -27,6 +27,7 @@ def simulate(
     x_max: Optional[int],
     threads: Optional[int],
     progress: bool,
+    zones: List[Tuple[int, int, Optional[float], Optional[int]]],
 ) -> Dict[str, Any]: ...
 def theory(
     source: str,
@@ -70,6 +71,7 @@ def sweep(
     x_max: int,
     threads: Optional[int],
     progress: bool,
+    zones: List[Tuple[int, int, Optional[float], Optional[int]]],
 ) -> Tuple[Dict[str, Any], str]: ...
 def load_panel(path: str) -> str: ...
 def run_config(

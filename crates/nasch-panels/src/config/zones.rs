@@ -1,0 +1,236 @@
+//! `[[zone]]`: stretches of the road with a braking probability and/or a largest speed of their
+//! own ([`nasch_core::Zone`]), the same for every Monte Carlo series of the panel.
+//!
+//! ```toml
+//! [[zone]]
+//! first_site = 4001   # sites are numbered 1..=L
+//! sites = 1000
+//! p = 0.75            # and/or vmax = 2
+//! ```
+//!
+//! A zone must lie on every series' ring, have `p` in `[0, 1]` and `vmax` from 1 to the
+//! series' own, overlap no other zone and change something (`p` or `vmax`). Zones are for
+//! NaSch and the slow-to-start model on rings; the theories are of a road alike everywhere, so a
+//! panel with zones has Monte Carlo series only.
+
+use super::raw::RawZone;
+use super::span::{ConfigError, ConfigText};
+use super::{PanelKind, Series, SeriesSource};
+use serde::Serialize;
+use toml::Spanned;
+
+/// One `[[zone]]` table, validated.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ZoneSpec {
+    /// First site, `1..=L`.
+    pub first_site: u64,
+    /// Sites in the zone.
+    pub sites: u64,
+    /// Its braking probability (`None`: the road's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p: Option<f64>,
+    /// Its largest speed (`None`: the road's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vmax: Option<u32>,
+}
+
+impl ZoneSpec {
+    /// The engine's zone.
+    pub fn engine(&self) -> nasch_core::Zone {
+        nasch_core::Zone {
+            first_site: self.first_site,
+            sites: self.sites,
+            p: self.p,
+            vmax: self.vmax,
+        }
+    }
+
+    /// The last site of the zone.
+    pub fn last_site(&self) -> u64 {
+        self.first_site + self.sites - 1
+    }
+}
+
+/// The `[[zone]]` tables, checked against the panel's series.
+pub(super) fn all(
+    src: &ConfigText,
+    raw: &[Spanned<RawZone>],
+    series: &[Series],
+    kind: &PanelKind,
+) -> Result<Vec<ZoneSpec>, ConfigError> {
+    let mut zones: Vec<(ZoneSpec, &Spanned<RawZone>)> = Vec::new();
+    for (i, z) in raw.iter().enumerate() {
+        zones.push((one(src, i, z)?, z));
+    }
+    let Some((_, first)) = zones.first() else {
+        return Ok(Vec::new());
+    };
+    if let PanelKind::SpaceTime(_) = kind {
+        return Err(src.at(
+            first,
+            "zone[0]",
+            "space-time diagrams of roads with zones are not drawn yet: remove the [[zone]] \
+             tables or the space-time panel",
+        ));
+    }
+    apart(src, &zones)?;
+    for (j, s) in series.iter().enumerate() {
+        on_series(src, &zones, j, s, kind)?;
+    }
+    Ok(zones.into_iter().map(|(z, _)| z).collect())
+}
+
+/// No two zones share a site.
+fn apart(src: &ConfigText, zones: &[(ZoneSpec, &Spanned<RawZone>)]) -> Result<(), ConfigError> {
+    let mut order: Vec<usize> = (0..zones.len()).collect();
+    order.sort_by_key(|&i| zones[i].0.first_site);
+    for w in order.windows(2) {
+        let (a, b) = (zones[w[0]].0, zones[w[1]].0);
+        if b.first_site <= a.last_site() {
+            return Err(src.at(
+                zones[w[1]].1,
+                format!("zone[{}]", w[1]),
+                format!(
+                    "overlaps zone[{}] (sites {}..={}): this zone has sites {}..={}; a site \
+                     belongs to one zone at most",
+                    w[0],
+                    a.first_site,
+                    a.last_site(),
+                    b.first_site,
+                    b.last_site()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Every zone fits series `j` (`s`): a NaSch or slow-to-start ring, long enough, fast enough.
+fn on_series(
+    src: &ConfigText,
+    zones: &[(ZoneSpec, &Spanned<RawZone>)],
+    j: usize,
+    s: &Series,
+    kind: &PanelKind,
+) -> Result<(), ConfigError> {
+    let first = zones[0].1;
+    let name = if let PanelKind::Sweep(_) = kind {
+        format!("the sweep's point {}", s.label)
+    } else {
+        format!("series[{j}]")
+    };
+    let mc = match &s.source {
+        SeriesSource::MonteCarlo(m) => m,
+        SeriesSource::Theory(t) => {
+            return Err(src.at(
+                first,
+                "zone[0]",
+                format!(
+                    "{name} is a theory curve ({}), and the theories are of a road alike \
+                     everywhere: a panel with zones has Monte Carlo series only",
+                    t.theory.as_str()
+                ),
+            ));
+        }
+    };
+    if mc.open.is_some() {
+        return Err(src.at(
+            first,
+            "zone[0]",
+            format!("{name} is an open road; zones are simulated on rings only so far"),
+        ));
+    }
+    if mc.model.kind() == super::ModelKind::Asep {
+        return Err(src.at(
+            first,
+            "zone[0]",
+            format!("{name} runs the ASEP; zones are for NaSch and the slow-to-start model"),
+        ));
+    }
+    for (i, (z, at)) in zones.iter().enumerate() {
+        if z.last_site() > mc.length {
+            return Err(src.at(
+                at,
+                format!("zone[{i}]"),
+                format!(
+                    "sites {}..={} run off {name}'s ring of {} sites (sites are numbered \
+                     1..={})",
+                    z.first_site,
+                    z.last_site(),
+                    mc.length,
+                    mc.length
+                ),
+            ));
+        }
+        if let Some(v) = z.vmax.filter(|&v| v > mc.model.vmax()) {
+            let vmax = mc.model.vmax();
+            return Err(src.at(
+                at,
+                format!("zone[{i}].vmax"),
+                format!(
+                    "vmax {v} is above {name}'s vmax {vmax}: a zone's vmax is a speed \
+                     limit, 1 to {vmax}"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// One table's own values.
+fn one(src: &ConfigText, i: usize, z: &Spanned<RawZone>) -> Result<ZoneSpec, ConfigError> {
+    let r = z.get_ref();
+    let (first_site, sites) = (*r.first_site.get_ref(), *r.sites.get_ref());
+    if first_site == 0 {
+        return Err(src.at(
+            &r.first_site,
+            format!("zone[{i}].first_site"),
+            "sites are numbered from 1: first_site must be at least 1, got 0",
+        ));
+    }
+    if sites == 0 {
+        return Err(src.at(
+            &r.sites,
+            format!("zone[{i}].sites"),
+            "a zone has at least 1 site, got 0",
+        ));
+    }
+    let p = match &r.p {
+        Some(p) if !(0.0..=1.0).contains(p.get_ref()) => {
+            return Err(src.at(
+                p,
+                format!("zone[{i}].p"),
+                format!(
+                    "braking probability p must be in [0, 1], got {}",
+                    p.get_ref()
+                ),
+            ))
+        }
+        p => p.as_ref().map(|p| *p.get_ref()),
+    };
+    let vmax = match &r.vmax {
+        Some(v) if *v.get_ref() == 0 => {
+            return Err(src.at(
+                v,
+                format!("zone[{i}].vmax"),
+                "a zone's vmax is a speed limit, at least 1, got 0",
+            ))
+        }
+        v => v
+            .as_ref()
+            .map(|v| (*v.get_ref()).min(u32::MAX as u64) as u32),
+    };
+    if p.is_none() && vmax.is_none() {
+        return Err(src.at(
+            z,
+            format!("zone[{i}]"),
+            "a zone needs its own p or vmax (or both); without either it changes nothing",
+        ));
+    }
+    Ok(ZoneSpec {
+        first_site,
+        sites,
+        p,
+        vmax,
+    })
+}
