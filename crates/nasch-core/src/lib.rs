@@ -45,8 +45,8 @@
 //! model, with the rules of the exact solution at `vmax = 1`; its histograms are measured in a
 //! bulk window, with the density profile and the current beside them ([`RunResult::open`]).
 //!
-//! A ring may carry zones ([`RunParams::zones`], [`Zone`]): stretches with a braking
-//! probability and/or a largest speed of their own, run on the same kernels.
+//! A ring or an open road may carry zones ([`RunParams::zones`], [`Zone`]): stretches with a
+//! braking probability and/or a largest speed of their own, run on the same kernels.
 //!
 //! [`multispin`] is a second engine for NaSch `vmax = 1` only, 64 sites per word with its own
 //! random draws (checked against the exact finite ring statistically, not in lockstep).
@@ -79,7 +79,7 @@ mod zones;
 
 pub use histogram::Histogram;
 pub use model::{Boundary, Initial, Model, Update, Zone};
-pub use params::{ParamError, RunParams, MAX_DETECTORS, MAX_LENGTH, MAX_VMAX};
+pub use params::{ParamError, RunParams, MAX_DETECTORS, MAX_LENGTH, MAX_VMAX, MAX_ZONES};
 pub use result::RunResult;
 pub use ring::Ring;
 pub use rng::{unit_rng, BrakeMasks, SlowStart, P_RESOLUTION_BITS};

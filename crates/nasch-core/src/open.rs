@@ -35,8 +35,9 @@
 //! `N` vehicles on the road as [`SlowStart`] documents them for the ring, vehicle `n` being
 //! the `n`-th from the exit (bit `n mod 64` of word `n / 64`): NaSch's words at `p`, then, for
 //! the slow-to-start model, block by block the correction for the vehicles at rest with an
-//! empty site ahead (the front vehicle's gap as the exit word left it). Both boundary words
-//! are drawn every step, whatever the road holds.
+//! empty site ahead (the front vehicle's gap as the exit word left it), then each zone's
+//! correction for its vehicles ([`crate::Zone`], vehicle order front first). Both boundary
+//! words are drawn every step, whatever the road holds.
 //!
 //! # The engine
 //!
@@ -61,7 +62,15 @@ pub struct OpenRoad {
     v: Vec<u8>,
     head: usize,
     masks: Vec<u64>,
+    /// The zones that change anything ([`OpenRoad::with_zones`]): each one's brake correction
+    /// (`None`: the road's `p`) and largest speed.
+    zones: Vec<(Option<SlowStart>, u8)>,
+    /// The zone of each site `1..=L` (index into `zones`), empty without zones.
+    zone_of: Vec<u8>,
 }
+
+/// No zone on a site of [`OpenRoad::zone_of`].
+const NO_ZONE: u8 = u8::MAX;
 
 /// A vehicle's gap when nothing is ahead of it: no speed reaches it.
 const FREE: u64 = u64::MAX / 2;
@@ -76,7 +85,43 @@ impl OpenRoad {
             v: Vec::new(),
             head: 0,
             masks: Vec::new(),
+            zones: Vec::new(),
+            zone_of: Vec::new(),
         }
+    }
+
+    /// The road with `zones` (at most 255, checked by the caller, on sites `1..=L`), the road's
+    /// braking probability being `p`: zones that change nothing are left out, so that they
+    /// draw no word.
+    pub fn with_zones(mut self, zones: &[crate::Zone], p: f64) -> OpenRoad {
+        self.zones.clear();
+        self.zone_of.clear();
+        for z in zones {
+            let correction =
+                z.p.map(|pz| SlowStart::new(p, pz))
+                    .filter(|c| !c.is_nasch());
+            let cap = z.vmax.map_or(self.vmax, |v| v.min(self.vmax as u32) as u8);
+            if correction.is_none() && cap == self.vmax {
+                continue;
+            }
+            if self.zone_of.is_empty() {
+                self.zone_of = vec![NO_ZONE; self.length as usize];
+            }
+            let k = self.zones.len() as u8;
+            for site in z.first_site..z.first_site + z.sites {
+                self.zone_of[site as usize - 1] = k;
+            }
+            self.zones.push((correction, cap));
+        }
+        self
+    }
+
+    /// The zone of the vehicle on site `x`, if any.
+    fn zone_at(zone_of: &[u8], x: u32) -> Option<usize> {
+        zone_of
+            .get(x as usize - 1)
+            .filter(|&&k| k != NO_ZONE)
+            .map(|&k| k as usize)
     }
 
     /// Sites of the vehicles, front first.
@@ -116,13 +161,15 @@ impl OpenRoad {
         self.masks.clear();
         self.masks.resize(n.div_ceil(64), 0);
         slow.brake.fill(rng, &mut self.masks);
+        let can_start = |i: usize| v[i] == 0 && gap(i, x) >= 1;
         if !slow.is_nasch() {
-            for (k, mask) in self.masks.iter_mut().enumerate() {
-                let lanes = (64 * k..(64 * k + 64).min(n))
-                    .filter(|&i| v[i] == 0 && gap(i, x) >= 1)
-                    .fold(0u64, |m, i| m | 1 << (i % 64));
-                let c = slow.correction.mask_among(lanes, rng);
-                slow.apply(mask, c);
+            correct_among(&mut self.masks, slow, n, can_start, rng);
+        }
+        for (z, (correction, _)) in self.zones.iter().enumerate() {
+            if let Some(c) = correction {
+                let inside = |i: usize| Self::zone_at(&self.zone_of, x[i]) == Some(z);
+                let eligible = |i: usize| inside(i) && (slow.is_nasch() || !can_start(i));
+                correct_among(&mut self.masks, c, n, eligible, rng);
             }
         }
         let vmax = self.vmax;
@@ -136,7 +183,11 @@ impl OpenRoad {
                 (ahead - x[i] - 1) as u64
             };
             ahead = x[i];
-            let v1 = (v[i] + (v[i] < vmax) as u8) as u64;
+            let cap = match Self::zone_at(&self.zone_of, x[i]) {
+                Some(z) => self.zones[z].1,
+                None => vmax,
+            };
+            let v1 = v[i].saturating_add(1).min(cap) as u64;
             if i == 0 && exit_open && x[0] as u64 + v1 > l {
                 left = true;
                 v[0] = v1 as u8;
@@ -168,6 +219,23 @@ impl OpenRoad {
             self.head = 0;
         }
         left
+    }
+}
+
+/// The [`SlowStart`] correction `c` of the brake words `masks` of `n` vehicles for those
+/// `eligible` says, block by block in order, one [`BrakeMasks::mask_among`] each.
+fn correct_among(
+    masks: &mut [u64],
+    c: &SlowStart,
+    n: usize,
+    eligible: impl Fn(usize) -> bool,
+    rng: &mut impl RngCore,
+) {
+    for (k, mask) in masks.iter_mut().enumerate() {
+        let lanes = (64 * k..(64 * k + 64).min(n))
+            .filter(|&i| eligible(i))
+            .fold(0u64, |m, i| m | 1 << (i % 64));
+        c.apply(mask, c.correction.mask_among(lanes, rng));
     }
 }
 
@@ -292,7 +360,8 @@ pub(crate) fn run(
 ) -> Option<RunResult> {
     let mut rng = unit_rng(params.seed, params.stream);
     let (exit, entry) = (BrakeMasks::new(b.beta), BrakeMasks::new(b.alpha));
-    let mut road = OpenRoad::new(params.length, params.model.vmax());
+    let p = params.model.p().unwrap_or(0.0);
+    let mut road = OpenRoad::new(params.length, params.model.vmax()).with_zones(&params.zones, p);
     let mut sampler = OpenSampler::new(
         params.length,
         b,

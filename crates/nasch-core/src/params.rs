@@ -40,6 +40,9 @@ pub struct RunParams {
     pub zones: Vec<Zone>,
 }
 
+/// Most zones one road may have.
+pub const MAX_ZONES: usize = 255;
+
 /// Most time-headway detectors one ring may have (8 bytes each).
 pub const MAX_DETECTORS: u64 = 1 << 24;
 
@@ -77,12 +80,6 @@ impl RunParams {
             );
         }
         if let Boundary::Open(b) = self.boundary {
-            if !self.zones.is_empty() {
-                return err(
-                    "zone",
-                    "zones on open roads are not simulated yet: zones are for rings".into(),
-                );
-            }
             return self.validate_open(&b);
         }
         if self.vehicles == 0 || self.vehicles > self.length {
@@ -234,6 +231,15 @@ impl RunParams {
                 "zones are for NaSch and the slow-to-start model, not the ASEP".into(),
             );
         };
+        if self.zones.len() > MAX_ZONES {
+            return err(
+                "zone",
+                format!(
+                    "at most {MAX_ZONES} zones on a road, got {}",
+                    self.zones.len()
+                ),
+            );
+        }
         for (i, z) in self.zones.iter().enumerate() {
             let name = i + 1;
             if z.first_site == 0

@@ -232,6 +232,9 @@ pub fn run(params: &RunParams) -> Result<RunResult, ParamError> {
 #[derive(Clone, Debug)]
 pub struct ReferenceRoad {
     sites: Vec<Option<u8>>,
+    zones: Vec<Zone>,
+    /// The road's braking probability, from which the zones' corrections start.
+    p: f64,
 }
 
 impl ReferenceRoad {
@@ -239,7 +242,17 @@ impl ReferenceRoad {
     pub fn new(length: usize) -> Self {
         ReferenceRoad {
             sites: vec![None; length],
+            zones: Vec::new(),
+            p: 0.0,
         }
+    }
+
+    /// The road with `zones`, its own braking probability being `p`: a vehicle on a zone's
+    /// site accelerates to at most the zone's `vmax` and brakes with its `p`.
+    pub fn with_zones(mut self, zones: &[Zone], p: f64) -> Self {
+        self.zones = zones.to_vec();
+        self.p = p;
+        self
     }
 
     /// Sites (`1..=L`) and speeds of the vehicles, front (nearest the exit) first.
@@ -281,11 +294,23 @@ impl ReferenceRoad {
         let mut masks = vec![0u64; n.div_ceil(64)];
         slow.brake.fill(rng, &mut masks);
         let mut bits: Vec<bool> = (0..n).map(|i| bit(&masks, i)).collect();
-        correct(&mut bits, slow, |i| cars[i].1 == 0 && gaps[i] >= 1, rng);
+        let can_start = |i: usize| cars[i].1 == 0 && gaps[i] >= 1;
+        correct(&mut bits, slow, can_start, rng);
+        let zone_of = |x: u64| self.zones.iter().find(|z| z.holds(x - 1));
+        for z in &self.zones {
+            if let Some(pz) = z.p {
+                let eligible =
+                    |i: usize| zone_of(cars[i].0) == Some(z) && (slow.is_nasch() || !can_start(i));
+                correct(&mut bits, &SlowStart::new(self.p, pz), eligible, rng);
+            }
+        }
         let mut next = vec![None; l];
         let mut left = false;
         for (i, &(x, v)) in cars.iter().enumerate() {
-            let v1 = (v as u32 + 1).min(vmax) as u64;
+            let cap = zone_of(x)
+                .and_then(|z| z.vmax)
+                .map_or(vmax, |c| c.min(vmax));
+            let v1 = (v as u32 + 1).min(cap) as u64;
             if i == 0 && exit_open && x + v1 > l as u64 {
                 left = true;
                 continue;

@@ -2,7 +2,12 @@
 //! zone with the road's own values gives the homogeneous road's run to the byte, and bad zones
 //! are errors.
 
-use nasch_core::{reference, run, run_on, Boundary, Initial, Isa, Model, RunParams, Zone};
+use nasch_core::open::{OpenBoundary, OpenRoad};
+use nasch_core::reference::ReferenceRoad;
+use nasch_core::{
+    reference, run, run_on, unit_rng, Boundary, BrakeMasks, Initial, Isa, Model, RunParams,
+    SlowStart, Zone,
+};
 
 fn params(model: Model, length: u64, vehicles: u64, zones: Vec<Zone>) -> RunParams {
     RunParams {
@@ -141,4 +146,71 @@ fn bad_zones_are_errors_naming_the_zone() {
         vec![zone(5, 10, Some(0.5), None)],
     ));
     assert!(asep.unwrap_err().message.contains("not the ASEP"));
+}
+
+/// The open road with zones, step by step against the site-by-site reference: positions,
+/// speeds, exits and the random words used.
+#[test]
+fn the_open_road_with_zones_follows_the_reference() {
+    let length = 300u64;
+    let zones = vec![
+        zone(40, 60, Some(0.8), None),
+        zone(150, 50, None, Some(2)),
+        zone(250, 51, Some(0.05), Some(3)),
+    ];
+    for (vmax, p, p0) in [
+        (5, 0.25, 0.25),
+        (5, 0.3, 0.6),
+        (3, 0.5, 0.1),
+        (1, 0.25, 0.25),
+    ] {
+        for (alpha, beta) in [(0.9, 0.9), (0.3, 0.8), (0.9, 0.2)] {
+            let slow = SlowStart::new(p, p0);
+            let (exit, entry) = (BrakeMasks::new(beta), BrakeMasks::new(alpha));
+            let mut fast = OpenRoad::new(length, vmax).with_zones(&zones, p);
+            let mut slow_road = ReferenceRoad::new(length as usize).with_zones(&zones, p);
+            let (mut a, mut b) = (unit_rng(7, 3), unit_rng(7, 3));
+            for t in 0..2000 {
+                let left_fast = fast.step(&slow, &exit, &entry, &mut a, |_, _| {});
+                let left_ref = slow_road.step(vmax, &slow, &exit, &entry, &mut b);
+                let got: Vec<(u64, u8)> = fast
+                    .positions()
+                    .iter()
+                    .zip(fast.speeds())
+                    .map(|(&x, &v)| (x as u64, v))
+                    .collect();
+                let at = format!("vmax {vmax} p {p} p0 {p0} alpha {alpha} beta {beta} t {t}");
+                assert_eq!(got, slow_road.vehicles(), "{at}");
+                assert_eq!(left_fast, left_ref, "{at}");
+                assert_eq!(a.get_word_pos(), b.get_word_pos(), "{at}");
+            }
+        }
+    }
+}
+
+/// On an open road too, a zone of the road's own values changes no number, and a slippery
+/// one does.
+#[test]
+fn an_open_road_zone_of_the_road_s_values_changes_nothing() {
+    let model = Model::Nasch { vmax: 5, p: 0.25 };
+    let open = |zones| RunParams {
+        vehicles: 0,
+        detectors: None,
+        boundary: Boundary::Open(OpenBoundary {
+            alpha: 0.8,
+            beta: 0.8,
+            first_site: 101,
+            sites: 200,
+        }),
+        ..params(model, 400, 0, zones)
+    };
+    let plain = run(&open(vec![])).unwrap();
+    assert_eq!(
+        run(&open(vec![zone(50, 100, Some(0.25), Some(5))])).unwrap(),
+        plain
+    );
+    assert_ne!(
+        run(&open(vec![zone(50, 100, Some(0.9), None)])).unwrap(),
+        plain
+    );
 }

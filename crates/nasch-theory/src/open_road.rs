@@ -121,6 +121,13 @@ pub struct OpenChain {
 impl OpenChain {
     /// The chain of a road of `sites` sites with entry `alpha`, exit `beta` and braking `p`.
     pub fn new(sites: usize, alpha: f64, beta: f64, p: f64) -> Result<OpenChain, DomainError> {
+        OpenChain::zoned(alpha, beta, &vec![p; sites])
+    }
+
+    /// The chain of a road whose braking probability depends on the site (zones): `p[i]` on
+    /// site `i + 1`, `p.len()` sites; a vehicle on site `i + 1 < L` hops with `1 − p[i]`.
+    pub fn zoned(alpha: f64, beta: f64, p: &[f64]) -> Result<OpenChain, DomainError> {
+        let sites = p.len();
         check(
             "length",
             sites as f64,
@@ -134,12 +141,15 @@ impl OpenChain {
             "0 <= alpha <= 1",
         )?;
         check("beta", beta, (0.0..=1.0).contains(&beta), "0 <= beta <= 1")?;
-        check("p", p, (0.0..=1.0).contains(&p), "0 <= p <= 1")?;
+        if let Some(&bad) = p.iter().find(|x| !(0.0..=1.0).contains(*x)) {
+            check("p", bad, false, "0 <= p <= 1")?;
+        }
         let n = 1usize << sites;
+        let q: Vec<f64> = p.iter().map(|p| 1.0 - p).collect();
         // a[to][from]: the transition matrix, transposed, so that pi = a pi.
         let mut a = vec![0.0; n * n];
         for from in 0..n {
-            for (to, w) in successors(from, sites, alpha, beta, 1.0 - p) {
+            for (to, w) in successors(from, sites, alpha, beta, &q) {
                 a[to * n + from] += w;
             }
         }
@@ -176,17 +186,17 @@ impl OpenChain {
 }
 
 /// Every configuration one parallel step leads to from `from`, with its probability: each
-/// possible event (entry, a hop, exit) happens independently.
-fn successors(from: usize, sites: usize, alpha: f64, beta: f64, q: f64) -> Vec<(usize, f64)> {
+/// possible event (entry, a hop with `q[i]` from site `i + 1`, exit) happens independently.
+fn successors(from: usize, sites: usize, alpha: f64, beta: f64, q: &[f64]) -> Vec<(usize, f64)> {
     let occupied = |i: usize| from >> i & 1 == 1;
     // (probability, configuration bits it flips)
     let mut events: Vec<(f64, usize)> = Vec::new();
     if !occupied(0) {
         events.push((alpha, 1));
     }
-    for i in 0..sites - 1 {
+    for (i, &qi) in q.iter().enumerate().take(sites - 1) {
         if occupied(i) && !occupied(i + 1) {
-            events.push((q, 0b11 << i));
+            events.push((qi, 0b11 << i));
         }
     }
     if occupied(sites - 1) {

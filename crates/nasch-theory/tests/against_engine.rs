@@ -343,3 +343,79 @@ fn a_ring_with_zones_agrees_with_its_exact_stationary_state() {
         );
     }
 }
+
+/// An open road with a slippery zone against its exact chain ([`OpenChain::zoned`], every
+/// configuration of 10 sites): the current and the occupation of every site within `5 σ`
+/// over 16 replicas, in the entry-limited and the zone-limited regime; the road without its
+/// zone has a current far outside that.
+///
+/// [`OpenChain::zoned`]: nasch_theory::open_road::OpenChain::zoned
+#[test]
+fn an_open_road_with_a_zone_agrees_with_its_exact_stationary_state() {
+    use nasch_core::open::OpenBoundary;
+    use nasch_core::{Boundary, Zone};
+    use nasch_theory::open_road::OpenChain;
+    const SITES: usize = 10;
+    const STEPS: u64 = 50_000;
+    let p = 0.25;
+    let zone = Zone {
+        first_site: 4,
+        sites: 4,
+        p: Some(0.8),
+        vmax: None,
+    };
+    let mut sites = vec![p; SITES];
+    sites[3..7].fill(0.8);
+    for (alpha, beta) in [(0.1, 0.9), (0.9, 0.9)] {
+        let exact = OpenChain::zoned(alpha, beta, &sites).unwrap();
+        let runs: Vec<_> = (0..REPLICAS)
+            .into_par_iter()
+            .map(|s| {
+                let r = nasch_core::run(&RunParams {
+                    model: Model::Nasch { vmax: 1, p },
+                    length: SITES as u64,
+                    vehicles: 0,
+                    warmup: 1_000,
+                    steps: STEPS,
+                    sample_every: 1,
+                    seed: 36,
+                    stream: s,
+                    detectors: None,
+                    initial: Initial::Random,
+                    boundary: Boundary::Open(OpenBoundary {
+                        alpha,
+                        beta,
+                        first_site: 1,
+                        sites: SITES as u64,
+                    }),
+                    zones: vec![zone],
+                })
+                .unwrap();
+                *r.open.unwrap()
+            })
+            .collect();
+        let at = format!("alpha {alpha}, beta {beta}, zone at p 0.8");
+        let observations = REPLICAS * STEPS;
+        let current =
+            Estimate::from_replicas(&runs.iter().map(|r| r.current()).collect::<Vec<_>>());
+        assert_agrees(
+            &format!("{at}: current"),
+            current,
+            exact.current(),
+            observations,
+        );
+        let plain = OpenChain::new(SITES, alpha, beta, p).unwrap().current();
+        assert!(
+            (plain - exact.current()).abs() > 20.0 * current.stderr,
+            "{at}: {plain}"
+        );
+        for (i, &rho) in exact.profile().iter().enumerate() {
+            let site: Vec<f64> = runs
+                .iter()
+                .map(|r| r.occupied[i] as f64 / r.steps as f64)
+                .collect();
+            let mc = Estimate::from_replicas(&site);
+            assert_agrees(&format!("{at}: site {}", i + 1), mc, rho, observations);
+        }
+    }
+}

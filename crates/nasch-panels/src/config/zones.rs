@@ -10,8 +10,8 @@
 //!
 //! A zone must lie on every series' ring, have `p` in `[0, 1]` and `vmax` from 1 to the
 //! series' own, overlap no other zone and change something (`p` or `vmax`). Zones are for
-//! NaSch and the slow-to-start model on rings; the theories are of a road alike everywhere, so a
-//! panel with zones has Monte Carlo series only.
+//! NaSch and the slow-to-start model, on rings and open roads; the theories are of a road alike
+//! everywhere, so a panel with zones has Monte Carlo series only.
 
 use super::raw::RawZone;
 use super::span::{ConfigError, ConfigText};
@@ -105,7 +105,7 @@ fn apart(src: &ConfigText, zones: &[(ZoneSpec, &Spanned<RawZone>)]) -> Result<()
     Ok(())
 }
 
-/// Every zone fits series `j` (`s`): a NaSch or slow-to-start ring, long enough, fast enough.
+/// Every zone fits series `j` (`s`): a NaSch or slow-to-start road, long enough, fast enough.
 fn on_series(
     src: &ConfigText,
     zones: &[(ZoneSpec, &Spanned<RawZone>)],
@@ -133,13 +133,6 @@ fn on_series(
             ));
         }
     };
-    if mc.open.is_some() {
-        return Err(src.at(
-            first,
-            "zone[0]",
-            format!("{name} is an open road; zones are simulated on rings only so far"),
-        ));
-    }
     if mc.model.kind() == super::ModelKind::Asep {
         return Err(src.at(
             first,
@@ -147,13 +140,14 @@ fn on_series(
             format!("{name} runs the ASEP; zones are for NaSch and the slow-to-start model"),
         ));
     }
+    let road = if mc.open.is_some() { "road" } else { "ring" };
     for (i, (z, at)) in zones.iter().enumerate() {
         if z.last_site() > mc.length {
             return Err(src.at(
                 at,
                 format!("zone[{i}]"),
                 format!(
-                    "sites {}..={} run off {name}'s ring of {} sites (sites are numbered \
+                    "sites {}..={} run off {name}'s {road} of {} sites (sites are numbered \
                      1..={})",
                     z.first_site,
                     z.last_site(),
