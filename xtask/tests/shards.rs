@@ -118,6 +118,30 @@ fn a_slow_to_start_sweep_of_both_branches_shards_and_merges_to_the_bytes_of_a_si
     merges_to(&cfg, &[2, 3], &dir, &single, "merged VDR sweep differs");
 }
 
+/// A sweep on a ring with zones (a slippery one and a speed limit) shards and merges to the
+/// bytes of a single run: the zones travel with the config text in the shard files.
+#[test]
+fn a_sweep_with_zones_shards_and_merges_to_the_bytes_of_a_single_run() {
+    let dir = scratch("zone-shards");
+    let text = SWEEP.replace("plot = \"coexistence\"", "plot = \"fundamental_diagram\"")
+        + "[[zone]]\nfirst_site = 101\nsites = 100\np = 0.8\n[[zone]]\nfirst_site = 300\nsites = 50\nvmax = 2\n";
+    let cfg = write(&dir, "small.toml", &text);
+    figures_ok(&cfg, &dir.join("single"));
+    let single = pictures_and_data(&dir.join("single"));
+    let plain = write(
+        &dir,
+        "plain.toml",
+        &SWEEP.replace("plot = \"coexistence\"", "plot = \"fundamental_diagram\""),
+    );
+    figures_ok(&plain, &dir.join("plain"));
+    assert_ne!(
+        pictures_and_data(&dir.join("plain"))[0],
+        single[0],
+        "the zones changed nothing"
+    );
+    merges_to(&cfg, &[2, 3], &dir, &single, "merged zoned sweep differs");
+}
+
 #[test]
 fn an_open_road_sweep_shards_and_merges_to_the_bytes_of_a_single_run() {
     let dir = scratch("open-shards");
