@@ -1,20 +1,11 @@
 //! The update rules: NaSch parallel update (and its slow-to-start variant, NaSch with corrected
 //! brake words) and ASEP random-sequential update, on [`Ring`].
 
-use crate::keystream::Keystream;
+use crate::keystream::{correct, Keystream, BULK_MASKS, WORDS_PER_ROUND};
 use crate::zones::Zones;
 use crate::{BrakeMasks, Isa, Ring, SlowStart};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-
-/// From this many brake words on, they come from a [`Keystream`]: starting one and moving the
-/// generator on afterwards costs about as much as 64 words drawn one by one.
-pub(crate) const BULK_MASKS: usize = 64;
-
-/// Random words made per round of deciding masks from them: two batches of the keystream, so
-/// the words are still in L1 when they are decided (all words of a step first, then all masks,
-/// left them in L2 on long rings, and deciding a non-dyadic mask waits on its loads).
-const WORDS_PER_ROUND: usize = 256;
 
 /// One NaSch time step, steps 1-2-3-4 of §2.2 for all vehicles in parallel, on the `isa` kernel.
 ///
@@ -58,38 +49,6 @@ pub(crate) fn vdr_step(
     }
     crate::simd::step(isa, &mut ring.gaps, &mut ring.speeds, masks, vmax);
     ring.move_origin();
-}
-
-/// Step 2 of the [`SlowStart`] draw: corrects `masks` for the vehicles that can start,
-/// `lanes` one word per block (as [`crate::simd::can_start`] finds them at the start of the
-/// step); on long rings the words come from a [`Keystream`] (into `words`, scratch space) and
-/// `rng` is moved on past the words used.
-pub(crate) fn correct(
-    slow: &SlowStart,
-    lanes: &[u64],
-    isa: Isa,
-    masks: &mut [u64],
-    rng: &mut ChaCha8Rng,
-    words: &mut Vec<u64>,
-) {
-    let m = masks.len();
-    if m < BULK_MASKS {
-        for (mask, &lanes) in masks.iter_mut().zip(lanes) {
-            slow.apply(mask, slow.correction.mask_among(lanes, rng));
-        }
-        return;
-    }
-    let mut stream = Keystream::at(rng, isa);
-    words.clear();
-    let (mut done, mut used) = (0, 0);
-    loop {
-        used += slow.correct_from_words(masks, &mut done, |k| lanes[k], &words[used..]);
-        if done == m {
-            break;
-        }
-        stream.extend(words, WORDS_PER_ROUND);
-    }
-    stream.advance(rng, used);
 }
 
 /// How a parallel step moves the vehicles: the road's `vmax`, the brake draw (NaSch's when

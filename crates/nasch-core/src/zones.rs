@@ -7,7 +7,7 @@
 //! it that crossed the site take its place), so a zone costs work in proportion to its vehicles,
 //! not a pass over the ring.
 
-use crate::dynamics::{correct, BULK_MASKS};
+use crate::keystream::{correct, BULK_MASKS};
 use crate::{Isa, Ring, SlowStart, Zone};
 use rand_chacha::ChaCha8Rng;
 
