@@ -33,6 +33,7 @@
 //!     initial: Initial::Random,
 //!     boundary: nasch_core::Boundary::Ring,
 //!     zones: vec![],
+//!     observe: Default::default(),
 //! };
 //! let result = run(&params).unwrap();
 //! assert_eq!(result.samples, 100);
@@ -73,6 +74,7 @@ mod ring;
 mod rng;
 mod run;
 mod simd;
+mod sites;
 mod space_time;
 mod stats;
 mod zones;
@@ -85,5 +87,9 @@ pub use ring::Ring;
 pub use rng::{unit_rng, BrakeMasks, SlowStart, P_RESOLUTION_BITS};
 pub use run::{run, run_on, run_until, run_with_progress};
 pub use simd::Isa;
+pub use sites::{
+    Observe, SiteMeasure, Window, WindowMeasure, MAX_DETECTOR_SITES, MAX_PROFILE_LENGTH,
+    MAX_WINDOWS,
+};
 pub use space_time::{space_time, SpaceTime, MAX_SPACE_TIME_CELLS};
 pub use stats::{histogram_estimates, Estimate};

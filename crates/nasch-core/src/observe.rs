@@ -341,12 +341,16 @@ pub(crate) struct Detectors {
 }
 
 impl Detectors {
-    pub fn new(length: u64, detectors: u64) -> Detectors {
+    /// `detectors` detectors, with vehicle 0 at site `x0` when tracking starts.
+    pub fn new(length: u64, detectors: u64, x0: u64) -> Detectors {
         Detectors {
             length,
             spacing: length / detectors,
             last: vec![u64::MAX; detectors as usize],
-            frame: Frame::default(),
+            frame: Frame {
+                x0,
+                ..Frame::default()
+            },
             headways: Histogram::new(),
         }
     }

@@ -407,5 +407,6 @@ pub(crate) fn run(
         displacement_first_half: sampler.displacement_first_half,
         effective_p: slow.effective_p(),
         open: Some(Box::new(sampler.measure)),
+        sites: None,
     })
 }

@@ -1,6 +1,6 @@
 //! Plain run parameters and their validation.
 
-use crate::{Boundary, Initial, Model, Update, Zone};
+use crate::{Boundary, Initial, Model, Observe, Update, Zone};
 use std::fmt;
 
 /// Largest ring length: gaps are stored as `u32`, so `L − 1` must fit in one.
@@ -38,6 +38,9 @@ pub struct RunParams {
     /// Stretches of road with their own `p` and/or `vmax` ([`Zone`]), in any order, not
     /// overlapping; empty for a road alike everywhere. NaSch and slow-to-start only.
     pub zones: Vec<Zone>,
+    /// A ring's windows, named detector sites and site profile ([`Observe`]); the default
+    /// observes nothing site by site.
+    pub observe: Observe,
 }
 
 /// Most zones one road may have.
@@ -152,6 +155,7 @@ impl RunParams {
                 );
             }
         }
+        self.validate_observe()?;
         if self.warmup.checked_add(self.steps).is_none() {
             return err("warmup", "warmup + steps overflows a 64-bit counter".into());
         }
@@ -249,7 +253,8 @@ impl RunParams {
                 return err(
                     "zone",
                     format!(
-                        "zone {name} (first_site {}, {} sites) must lie within sites 1..={} of                          the road, at least 1 site long",
+                        "zone {name} (first_site {}, {} sites) must lie within sites 1..={} of \
+                         the road, at least 1 site long",
                         z.first_site, z.sites, self.length
                     ),
                 );
@@ -277,7 +282,8 @@ impl RunParams {
                 return err(
                     "zone",
                     format!(
-                        "zones {} (sites {}..={}) and {} (sites {}..={}) overlap: a site                          belongs to one zone at most",
+                        "zones {} (sites {}..={}) and {} (sites {}..={}) overlap: a site \
+                         belongs to one zone at most",
                         i + 1,
                         a.first_site,
                         a.first_site + a.sites - 1,
@@ -287,6 +293,66 @@ impl RunParams {
                     ),
                 );
             }
+        }
+        Ok(())
+    }
+
+    /// The windows, detector sites and profile of [`RunParams::observe`]: on a ring, within
+    /// its sites.
+    fn validate_observe(&self) -> Result<(), ParamError> {
+        use crate::sites::{MAX_DETECTOR_SITES, MAX_PROFILE_LENGTH, MAX_WINDOWS};
+        let o = &self.observe;
+        if o.is_empty() {
+            return Ok(());
+        }
+        if let Boundary::Open(_) = self.boundary {
+            return err(
+                "observe",
+                "an open road is observed in its bulk window and site by site already; \
+                 windows and detector sites are for rings"
+                    .into(),
+            );
+        }
+        let l = self.length;
+        if o.windows.len() > MAX_WINDOWS || o.detectors.len() > MAX_DETECTOR_SITES {
+            return err(
+                "observe",
+                format!(
+                    "at most {MAX_WINDOWS} windows and {MAX_DETECTOR_SITES} detector sites, got \
+                     {} and {}",
+                    o.windows.len(),
+                    o.detectors.len()
+                ),
+            );
+        }
+        for (i, w) in o.windows.iter().enumerate() {
+            if w.first_site == 0 || w.sites == 0 || w.first_site.saturating_add(w.sites) > l + 1 {
+                return err(
+                    "observe",
+                    format!(
+                        "window {} (first_site {}, {} sites) must lie within sites 1..={l} of \
+                         the ring, at least 1 site long",
+                        i + 1,
+                        w.first_site,
+                        w.sites
+                    ),
+                );
+            }
+        }
+        if let Some(s) = o.detectors.iter().find(|&&s| s == 0 || s > l) {
+            return err(
+                "observe",
+                format!("detector site {s} is off the ring: sites are 1..={l}"),
+            );
+        }
+        if o.profile && l > MAX_PROFILE_LENGTH {
+            return err(
+                "observe",
+                format!(
+                    "a site profile keeps two counters per site: at most {MAX_PROFILE_LENGTH} \
+                     sites, got {l}"
+                ),
+            );
         }
         Ok(())
     }

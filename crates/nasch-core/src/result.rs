@@ -1,6 +1,6 @@
 //! What one run measured: exact integer sums, and the averages read off them.
 
-use crate::Histogram;
+use crate::{Histogram, SiteMeasure};
 
 /// What one run measured. All sums are exact integers; the methods turn them into averages.
 #[derive(Clone, Debug, PartialEq)]
@@ -33,6 +33,9 @@ pub struct RunResult {
     /// the histograms, `displacement` and `jammed` are of the vehicles in its window, and
     /// `vehicles` is 0.
     pub open: Option<Box<OpenMeasure>>,
+    /// A ring's windows, detector sites and site profile ([`crate::RunParams::observe`];
+    /// `None` when it observes nothing site by site).
+    pub sites: Option<Box<SiteMeasure>>,
 }
 
 impl RunResult {

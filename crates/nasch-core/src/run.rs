@@ -2,6 +2,7 @@
 
 use crate::observe::{Accumulator, Detectors};
 use crate::progress::Reporter;
+use crate::sites::SiteObserver;
 use crate::zones::Zones;
 use crate::{
     unit_rng, Boundary, Initial, Isa, ParamError, Ring, RunParams, RunResult, SlowStart, Update,
@@ -145,20 +146,41 @@ pub(crate) fn drive(
     let mut rng = unit_rng(params.seed, params.stream);
     let mut ring = initial_ring(params, &mut rng);
     let mut acc = Accumulator::new(params.steps / params.sample_every / 2);
-    let mut detectors = params.detectors.map(|n| Detectors::new(params.length, n));
+    let mut detectors = None;
+    let mut sites =
+        (!params.observe.is_empty()).then(|| SiteObserver::new(&params.observe, params.length));
     let mut report = Reporter::new(params.vehicles);
     for t in 0..params.warmup + params.steps {
         let measuring = t >= params.warmup;
+        if t == params.warmup {
+            // On a road with zones the detectors stand at fixed sites of the road; without,
+            // their frame starts from vehicle 0 (the published time headways were measured so).
+            let (vmax, p) = (params.model.vmax(), params.model.p().unwrap_or(0.0));
+            let fixed = crate::zones::change_anything(&params.zones, vmax, p);
+            let x0 = if fixed { ring.origin() } else { 0 };
+            detectors = params
+                .detectors
+                .map(|n| Detectors::new(params.length, n, x0));
+        }
         if let Some(d) = detectors.as_mut().filter(|_| measuring) {
             d.before_step(&ring);
+        }
+        if let Some(o) = sites.as_mut().filter(|_| measuring) {
+            o.before_step(&ring);
         }
         let displacement = step(&mut ring, &mut rng);
         if let Some(d) = detectors.as_mut().filter(|_| measuring) {
             let moved = displacement.unwrap_or_else(|| ring.speeds.iter().map(|&v| v as u64).sum());
             d.after_step(&ring, moved, t - params.warmup);
         }
+        if let Some(o) = sites.as_mut().filter(|_| measuring) {
+            o.after_step(&ring, t - params.warmup);
+        }
         if measuring && (t - params.warmup + 1).is_multiple_of(params.sample_every) {
             sample(&mut acc, &ring, displacement);
+            if let Some(o) = sites.as_mut() {
+                o.sample(&ring);
+            }
         }
         if !report.step(progress) {
             return None;
@@ -178,5 +200,6 @@ pub(crate) fn drive(
         displacement_first_half: acc.displacement_first_half,
         effective_p: 0.0,
         open: None,
+        sites: sites.map(|o| Box::new(o.measure)),
     })
 }

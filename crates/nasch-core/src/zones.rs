@@ -122,6 +122,23 @@ pub(crate) struct Zones {
     words: Vec<u64>,
 }
 
+/// What zone `z` changes on a road of largest speed `vmax` and braking probability `p`: the
+/// correction of its brake words and the cap of its speeds (`None`, `None`: nothing).
+fn effect(z: &Zone, vmax: u32, p: f64) -> (Option<SlowStart>, Option<u8>) {
+    let correction =
+        z.p.map(|pz| SlowStart::new(p, pz))
+            .filter(|c| !c.is_nasch());
+    (correction, z.vmax.filter(|&v| v < vmax).map(|v| v as u8))
+}
+
+/// Whether any of `zones` changes the road of largest speed `vmax` and braking probability
+/// `p` (a road whose zones change nothing is the homogeneous road, word for word).
+pub(crate) fn change_anything(zones: &[Zone], vmax: u32, p: f64) -> bool {
+    zones
+        .iter()
+        .any(|z| !matches!(effect(z, vmax, p), (None, None)))
+}
+
 impl Zones {
     /// The zones of a road of largest speed `vmax` and braking probability `p`, on `ring` at
     /// the start; `None` when no zone changes anything (the homogeneous road's run, word for
@@ -132,10 +149,7 @@ impl Zones {
         let running: Vec<Running> = zones
             .iter()
             .filter_map(|z| {
-                let correction =
-                    z.p.map(|pz| SlowStart::new(p, pz))
-                        .filter(|c| !c.is_nasch());
-                let cap = z.vmax.filter(|&v| v < vmax).map(|v| v as u8);
+                let (correction, cap) = effect(z, vmax, p);
                 if correction.is_none() && cap.is_none() {
                     return None;
                 }

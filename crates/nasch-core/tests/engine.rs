@@ -18,6 +18,7 @@ fn params(vmax: u32, p: f64, length: u64, vehicles: u64) -> RunParams {
         initial: Initial::Random,
         boundary: nasch_core::Boundary::Ring,
         zones: Vec::new(),
+        observe: Default::default(),
     }
 }
 
@@ -373,6 +374,7 @@ fn jam_distances_of_a_hand_made_ring() {
         initial: Initial::Random,
         boundary: nasch_core::Boundary::Ring,
         zones: Vec::new(),
+        observe: Default::default(),
     };
     // A lone jammed vehicle: distance L − 1 = 9.
     let r = run(&p).unwrap();

@@ -67,6 +67,7 @@ fn params(vmax: u32, alpha: f64, beta: f64, p: f64, length: u64) -> RunParams {
             sites,
         }),
         zones: Vec::new(),
+        observe: Default::default(),
     }
 }
 

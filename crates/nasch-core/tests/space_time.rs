@@ -17,6 +17,7 @@ fn params(model: Model, length: u64, vehicles: u64) -> RunParams {
         initial: Initial::Random,
         boundary: nasch_core::Boundary::Ring,
         zones: Vec::new(),
+        observe: Default::default(),
     }
 }
 

@@ -18,6 +18,7 @@ fn params(model: Model, length: u64, c: f64, detectors: Option<u64>, stream: u64
         initial: Initial::Random,
         boundary: nasch_core::Boundary::Ring,
         zones: Vec::new(),
+        observe: Default::default(),
     }
 }
 

@@ -19,6 +19,7 @@ fn params(model: Model, length: u64, vehicles: u64, initial: Initial) -> RunPara
         initial,
         boundary: nasch_core::Boundary::Ring,
         zones: Vec::new(),
+        observe: Default::default(),
     }
 }
 

@@ -23,6 +23,7 @@ fn params(model: Model, length: u64, vehicles: u64, zones: Vec<Zone>) -> RunPara
         initial: Initial::Random,
         boundary: Boundary::Ring,
         zones,
+        observe: Default::default(),
     }
 }
 

@@ -57,6 +57,7 @@ fn params(vmax: u32, p: f64, c: f64, length: u64, steps: u64, stream: u64) -> Ru
         initial: Initial::Random,
         boundary: nasch_core::Boundary::Ring,
         zones: Vec::new(),
+        observe: Default::default(),
     }
 }
 
@@ -487,6 +488,7 @@ fn zone_rows(
         let units: Vec<RunParams> = (0..threads as u64)
             .map(|s| RunParams {
                 zones: vec![zone],
+                observe: Default::default(),
                 ..params(vmax, p, c, length, steps, s)
             })
             .collect();

@@ -174,6 +174,7 @@ pub fn unit_params(panel: &Panel, mc: &McRun, unit: Unit) -> RunParams {
         initial: mc.initial.engine(),
         boundary: mc.boundary(),
         zones: panel.zones.iter().map(|z| z.engine()).collect(),
+        observe: Default::default(),
     }
 }
 

@@ -116,23 +116,76 @@ fn result_json(r: &RunResult) -> Value {
             "car_updates": o.car_updates.to_string(),
         });
     }
+    if let Some(m) = &r.sites {
+        v["sites"] = sites_json(m);
+    }
     v
+}
+
+/// A ring's windows, detector sites and profile ([`result_json`]'s `sites`).
+fn sites_json(m: &nasch_core::SiteMeasure) -> Value {
+    let windows: Vec<Value> = m
+        .windows
+        .iter()
+        .map(|w| {
+            json!({
+                "gap": histogram_json(&w.gap),
+                "jam": histogram_json(&w.jam),
+                "speed": histogram_json(&w.speed),
+                "vehicles": w.vehicles.to_string(),
+                "displacement": w.displacement.to_string(),
+                "jammed": w.jammed.to_string(),
+            })
+        })
+        .collect();
+    json!({
+        "windows": windows,
+        "detectors": m.detectors.iter().map(histogram_json).collect::<Vec<_>>(),
+        "occupied": m.occupied,
+        "speed_sum": m.speed_sum,
+    })
+}
+
+/// The counts of [`sites_json`].
+fn sites_from(v: &Value) -> Result<nasch_core::SiteMeasure, Corrupt> {
+    let f = Fields { v };
+    let windows = f
+        .list("windows")?
+        .iter()
+        .map(|w| {
+            let f = Fields { v: w };
+            Ok(nasch_core::WindowMeasure {
+                gap: f.histogram("gap")?,
+                jam: f.histogram("jam")?,
+                speed: f.histogram("speed")?,
+                vehicles: f.u128("vehicles")?,
+                displacement: f.u128("displacement")?,
+                jammed: f.u128("jammed")?,
+            })
+        })
+        .collect::<Result<_, Corrupt>>()?;
+    let detectors = f
+        .list("detectors")?
+        .iter()
+        .map(|d| Fields { v: d }.histogram_of(d, "detectors"))
+        .collect::<Result<_, Corrupt>>()?;
+    Ok(nasch_core::SiteMeasure {
+        windows,
+        detectors,
+        occupied: f.counts("occupied")?,
+        speed_sum: f.counts("speed_sum")?,
+    })
 }
 
 /// An open road's counts ([`result_json`]'s `open`).
 fn open_from(v: &Value) -> Result<nasch_core::open::OpenMeasure, Corrupt> {
     let f = Fields { v };
-    let bad = || Corrupt::Mistyped("occupied".into(), "a list of whole numbers");
-    let occupied = f.get("occupied")?.as_array().ok_or_else(bad)?;
     Ok(nasch_core::open::OpenMeasure {
         steps: f.u64("steps")?,
         exits: f.u64("exits")?,
         exits_first_half: f.u64("exits_first_half")?,
         window_vehicles: f.u128("window_vehicles")?,
-        occupied: occupied
-            .iter()
-            .map(|k| k.as_u64().ok_or_else(bad))
-            .collect::<Result<_, _>>()?,
+        occupied: f.counts("occupied")?,
         car_updates: f.u128("car_updates")?,
     })
 }
@@ -255,10 +308,19 @@ impl Fields<'_> {
             .as_array()
             .ok_or_else(|| Corrupt::Mistyped(key.into(), "a list"))
     }
+    fn counts(&self, key: &str) -> Result<Vec<u64>, Corrupt> {
+        let bad = || Corrupt::Mistyped(key.into(), "a list of whole numbers");
+        let list = self.get(key)?.as_array().ok_or_else(bad)?;
+        list.iter().map(|k| k.as_u64().ok_or_else(bad)).collect()
+    }
     fn histogram(&self, key: &str) -> Result<Histogram, Corrupt> {
+        self.histogram_of(self.get(key)?, key)
+    }
+    /// The histogram `v` (found under `key`).
+    fn histogram_of(&self, v: &Value, key: &str) -> Result<Histogram, Corrupt> {
         let bad = || Corrupt::Mistyped(key.into(), "a list of [x, count] pairs");
         let mut h = Histogram::new();
-        for pair in self.get(key)?.as_array().ok_or_else(bad)? {
+        for pair in v.as_array().ok_or_else(bad)? {
             match pair.as_array().map(|p| p.as_slice()) {
                 Some([x, c]) => {
                     h.add_count(x.as_u64().ok_or_else(bad)?, c.as_u64().ok_or_else(bad)?)
@@ -286,6 +348,10 @@ fn result_from(v: &Value) -> Result<RunResult, Corrupt> {
         effective_p: f64::from_bits(f.u64("effective_p_bits")?),
         open: match v.get("open") {
             Some(o) => Some(Box::new(open_from(o)?)),
+            None => None,
+        },
+        sites: match v.get("sites") {
+            Some(m) => Some(Box::new(sites_from(m)?)),
             None => None,
         },
     })

@@ -31,6 +31,7 @@ fn main() {
                     initial: Initial::Random,
                     boundary: nasch_core::Boundary::Ring,
                     zones: Vec::new(),
+                    observe: Default::default(),
                 })
                 .unwrap()
             })

@@ -35,6 +35,7 @@ fn replicas(c: f64) -> (f64, Vec<RunResult>) {
                 initial: Initial::Random,
                 boundary: nasch_core::Boundary::Ring,
                 zones: Vec::new(),
+                observe: Default::default(),
             })
             .unwrap()
         })
@@ -123,6 +124,7 @@ fn asep_gap_distribution_is_geometric() {
                 initial: Initial::Random,
                 boundary: nasch_core::Boundary::Ring,
                 zones: Vec::new(),
+                observe: Default::default(),
             })
             .unwrap()
         })
@@ -171,6 +173,7 @@ fn multispin_vmax1_agrees_with_the_exact_finite_ring() {
                     initial: Initial::Random,
                     boundary: nasch_core::Boundary::Ring,
                     zones: Vec::new(),
+                    observe: Default::default(),
                 })
                 .unwrap()
             })
@@ -238,6 +241,7 @@ fn the_open_road_agrees_with_its_exact_stationary_state() {
                         sites: SITES as u64,
                     }),
                     zones: Vec::new(),
+                    observe: Default::default(),
                 })
                 .unwrap();
                 *r.open.unwrap()
@@ -310,6 +314,7 @@ fn a_ring_with_zones_agrees_with_its_exact_stationary_state() {
                 initial: Initial::Random,
                 boundary: nasch_core::Boundary::Ring,
                 zones: zones.clone(),
+                observe: Default::default(),
             })
             .unwrap()
         })
@@ -389,6 +394,7 @@ fn an_open_road_with_a_zone_agrees_with_its_exact_stationary_state() {
                         sites: SITES as u64,
                     }),
                     zones: vec![zone],
+                    observe: Default::default(),
                 })
                 .unwrap();
                 *r.open.unwrap()
