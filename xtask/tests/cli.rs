@@ -368,16 +368,50 @@ const BAD: &[Bad] = &[
         allowed: "series[2] is a theory curve (two_cluster)",
     },
     Bad {
-        what: "a density profile of a ring",
+        what: "a window off the ring",
         text: |_, head| {
-            format!(
-                "{}[[series]]\ndensity = 0.2\n",
-                head.replace("\"gap\"", "\"density_profile\"")
-                    .replace("x_max = 15\n", "")
-            )
+            format!("{head}[[window]]\nname = \"up\"\nfirst_site = 450\nsites = 100\n[[series]]\ndensity = 0.2\nwindow = \"up\"\n")
         },
-        field: "figure.observable",
-        allowed: "a density profile is an open road's",
+        field: "window[0]",
+        allowed: "sites 450..=549 run off series[0]'s ring of 500 sites",
+    },
+    Bad {
+        what: "a series naming no window",
+        text: |_, head| {
+            format!("{head}[[window]]\nname = \"up\"\nfirst_site = 10\nsites = 100\n[[series]]\ndensity = 0.2\nwindow = \"down\"\n")
+        },
+        field: "series[0].window",
+        allowed: "no [[window]] is called \"down\"; the panel's windows are: \"up\"",
+    },
+    Bad {
+        what: "a detector outside its window",
+        text: |_, head| {
+            format!("{head}[[window]]\nname = \"up\"\nfirst_site = 10\nsites = 100\ndetector = 200\n[[series]]\ndensity = 0.2\n")
+        },
+        field: "window[0].detector",
+        allowed: "the detector is a site of the window, 10..=109, got 200",
+    },
+    Bad {
+        what: "two windows of one name",
+        text: |_, head| {
+            format!("{head}[[window]]\nname = \"up\"\nfirst_site = 10\nsites = 10\n[[window]]\nname = \"up\"\nfirst_site = 30\nsites = 10\n[[series]]\ndensity = 0.2\n")
+        },
+        field: "window[1].name",
+        allowed: "is called \"up\" already",
+    },
+    Bad {
+        what: "a homogeneous series on a panel without zones",
+        text: |_, head| format!("{head}[[series]]\ndensity = 0.2\nhomogeneous = true\n"),
+        field: "homogeneous",
+        allowed: "this panel has no [[zone]]",
+    },
+    Bad {
+        what: "a profile claim on a panel of distributions",
+        text: |_, head| {
+            format!("{head}[[window]]\nname = \"a\"\nfirst_site = 10\nsites = 10\n[[window]]\nname = \"b\"\nfirst_site = 30\nsites = 10\n[[series]]\ndensity = 0.2\n[[expect]]\nhigher_in = [\"a\", \"b\"]\n")
+        },
+        field: "expect[0].higher_in",
+        allowed: "for density_profile or speed_profile panels",
     },
 ];
 

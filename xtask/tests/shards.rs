@@ -218,6 +218,39 @@ fn time_headways_shard_and_merge_to_the_bytes_of_a_single_run() {
     );
 }
 
+/// Windows on a ring with a zone (time headways at their detectors, a homogeneous series
+/// beside them) and a profile of the ring shard and merge to the bytes of a single run: the
+/// site-by-site counts travel in the shard files.
+#[test]
+fn windows_and_profiles_shard_and_merge_to_the_bytes_of_a_single_run() {
+    let dir = scratch("window-shards");
+    let head = GOOD.split("[[series]]").next().unwrap();
+    let road = "[[zone]]\nfirst_site = 201\nsites = 100\np = 0.9\n\
+        [[window]]\nname = \"up\"\nfirst_site = 101\nsites = 100\n\
+        [[window]]\nname = \"down\"\nfirst_site = 301\nsites = 100\ndetector = 310\n";
+    let series = "[[series]]\ndensity = 0.3\nwindow = \"up\"\n\
+        [[series]]\ndensity = 0.3\nwindow = \"down\"\n\
+        [[series]]\ndensity = 0.3\nhomogeneous = true\n";
+    let headways = head.replace("\"gap\"", "\"time_headway\"");
+    let profile = head
+        .replace("\"gap\"", "\"speed_profile\"")
+        .replace("x_max = 15\n", "");
+    for (i, text) in [
+        format!("{headways}{road}{series}"),
+        format!("{profile}{road}[[series]]\ndensity = 0.3\n[[series]]\ndensity = 0.6\n"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let sub = dir.join(format!("panel{i}"));
+        std::fs::create_dir_all(&sub).unwrap();
+        let cfg = write(&sub, "small.toml", text);
+        figures_ok(&cfg, &sub.join("single"));
+        let single = pictures_and_data(&sub.join("single"));
+        merges_to(&cfg, &[2, 3], &sub, &single, "merged windows differ");
+    }
+}
+
 #[test]
 fn shards_merge_to_the_bytes_of_a_single_run_for_any_count_and_order() {
     let dir = scratch("shards");

@@ -270,6 +270,7 @@ impl OpenSampler {
             measure: OpenMeasure {
                 steps,
                 occupied: vec![0; length as usize],
+                speed_sum: vec![0; length as usize],
                 ..OpenMeasure::default()
             },
         }
@@ -279,8 +280,9 @@ impl OpenSampler {
     pub fn sample(&mut self, road: &OpenRoad) {
         self.samples += 1;
         let (x, v) = (road.positions(), road.speeds());
-        for &s in x {
+        for (&s, &u) in x.iter().zip(v) {
             self.measure.occupied[s as usize - 1] += 1;
+            self.measure.speed_sum[s as usize - 1] += u as u64;
         }
         // Front first, so the window is the index range of sites in first .. end.
         let lo = x.partition_point(|&s| s >= self.end);

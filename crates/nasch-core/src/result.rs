@@ -96,6 +96,8 @@ pub struct OpenMeasure {
     pub window_vehicles: u128,
     /// Per site `1..=L`, the samples at which it was occupied.
     pub occupied: Vec<u64>,
+    /// Per site `1..=L`, Σ over samples of the speed of the vehicle standing there.
+    pub speed_sum: Vec<u64>,
     /// Vehicle updates done, warm-up included.
     pub car_updates: u128,
 }

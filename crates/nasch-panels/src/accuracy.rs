@@ -63,7 +63,7 @@ pub fn rows(r: &PanelResult) -> Vec<Row> {
             p,
             flux_mc: summary.flux,
             flux_theory: th.theory_flux,
-            tv: (r.panel.observable != crate::config::ObservableName::DensityProfile)
+            tv: (!r.panel.observable.is_profile())
                 .then(|| replica_distance(&mc.per_replica, &curve)),
         });
     }

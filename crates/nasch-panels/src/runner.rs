@@ -173,8 +173,60 @@ pub fn unit_params(panel: &Panel, mc: &McRun, unit: Unit) -> RunParams {
         detectors: mc.detectors,
         initial: mc.initial.engine(),
         boundary: mc.boundary(),
-        zones: panel.zones.iter().map(|z| z.engine()).collect(),
-        observe: Default::default(),
+        zones: match mc.homogeneous {
+            true => Vec::new(),
+            false => panel.zones.iter().map(|z| z.engine()).collect(),
+        },
+        observe: observe(panel, mc),
+    }
+}
+
+/// What a ring of `mc` observes site by site: the panel's windows (with their detectors on a
+/// time-headway panel), and its sites on a profile panel.
+fn observe(panel: &Panel, mc: &McRun) -> nasch_core::Observe {
+    if mc.open.is_some() {
+        return nasch_core::Observe::default();
+    }
+    let headways = panel.observable == ObservableName::TimeHeadway;
+    nasch_core::Observe {
+        windows: panel.windows.iter().map(|w| w.engine()).collect(),
+        detectors: match headways {
+            true => panel.windows.iter().map(|w| w.detector).collect(),
+            false => Vec::new(),
+        },
+        profile: panel.observable.is_profile(),
+    }
+}
+
+/// What run `r` of a series of `mc` measured in the series' `[[window]]`, if it has one.
+fn window_of<'a>(mc: &McRun, r: &'a RunResult) -> Option<&'a nasch_core::WindowMeasure> {
+    r.sites.as_deref()?.windows.get(mc.window?)
+}
+
+/// The histogram of `panel`'s observable in run `r` of a series of `mc`: the whole ring's
+/// (the open road's window's), or its `[[window]]`'s.
+fn histogram_of<'a>(panel: &Panel, mc: &McRun, r: &'a RunResult) -> &'a Histogram {
+    let window = window_of(mc, r).zip(mc.window).map(|(w, i)| (i, w));
+    let sites = r.sites.as_deref();
+    match (panel.observable, window) {
+        (ObservableName::Gap, Some((_, w))) => &w.gap,
+        (ObservableName::JamDistance, Some((_, w))) => &w.jam,
+        (ObservableName::Speed, Some((_, w))) => &w.speed,
+        (ObservableName::TimeHeadway, Some((i, _))) => sites
+            .and_then(|m| m.detectors.get(i))
+            .unwrap_or(&r.time_headway),
+        (ObservableName::Gap, _) => &r.gap,
+        (ObservableName::JamDistance, _) => &r.jam,
+        (ObservableName::TimeHeadway, _) => &r.time_headway,
+        // A space-time panel has no histogram units (see `run_space_time`); a profile is not
+        // a histogram (`profile_estimates`).
+        (
+            ObservableName::Speed
+            | ObservableName::SpaceTime
+            | ObservableName::DensityProfile
+            | ObservableName::SpeedProfile,
+            _,
+        ) => &r.speed,
     }
 }
 
@@ -453,23 +505,10 @@ pub fn run_space_time(panel: &Panel) -> Result<PanelResult, Error> {
 }
 
 fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> SeriesResult {
-    let (points, per_replica, observations) = if panel.observable == ObservableName::DensityProfile
-    {
-        profile_estimates(runs)
+    let (points, per_replica, observations) = if panel.observable.is_profile() {
+        profile_estimates(runs, panel.observable == ObservableName::SpeedProfile)
     } else {
-        let hists: Vec<&Histogram> = runs
-            .iter()
-            .map(|r| match panel.observable {
-                ObservableName::Gap => &r.gap,
-                ObservableName::JamDistance => &r.jam,
-                // A space-time panel has no histogram units (see `run_space_time`).
-                // A density profile is not a histogram (`profile_estimates` above).
-                ObservableName::Speed
-                | ObservableName::SpaceTime
-                | ObservableName::DensityProfile => &r.speed,
-                ObservableName::TimeHeadway => &r.time_headway,
-            })
-            .collect();
+        let hists: Vec<&Histogram> = runs.iter().map(|r| histogram_of(panel, mc, r)).collect();
         let per_replica = hists
             .iter()
             .map(|h| (0..=panel.x_max).map(|x| h.probability(x)).collect())
@@ -507,8 +546,11 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
         per_replica,
         mc: Some(McSummary {
             flux: scalar(&|r| r.flux()),
-            jammed_fraction: scalar(&|r| r.jammed_fraction()),
-            mean_speed: scalar(&|r| r.mean_speed()),
+            jammed_fraction: scalar(&|r| match window_of(mc, r) {
+                Some(w) => w.jammed as f64 / (w.vehicles as f64).max(1.0),
+                None => r.jammed_fraction(),
+            }),
+            mean_speed: scalar(&|r| window_of(mc, r).map_or(r.mean_speed(), |w| w.mean_speed())),
             flux_drift: scalar(&|r| {
                 let (a, b) = r.flux_halves();
                 b - a
@@ -516,12 +558,16 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
             samples_per_replica: runs[0].samples,
             observations,
             car_updates,
-            window_density: mc.open.map(|o| {
-                scalar(&|r| {
+            window_density: match (mc.open, mc.window) {
+                (Some(o), _) => Some(scalar(&|r| {
                     let w = r.open.as_ref().map_or(0, |m| m.window_vehicles);
                     w as f64 / (o.sites as f64 * r.samples as f64)
-                })
-            }),
+                })),
+                (None, Some(i)) => Some(scalar(&|r| {
+                    window_of(mc, r).map_or(0.0, |w| w.density(panel.windows[i].sites, r.samples))
+                })),
+                (None, None) => None,
+            },
             effective_p: mc.model.p().map(|_| runs[0].effective_p),
             max_rel_stderr,
         }),
@@ -531,17 +577,28 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
     }
 }
 
-/// An open road's occupation of sites `1..=L` (point `i` is site `i + 1`) with errors from the
-/// replicas, each replica's profile, and the observations behind each point (samples summed
-/// over replicas).
-fn profile_estimates(runs: &[RunResult]) -> (Vec<Estimate>, Vec<Vec<f64>>, u64) {
+/// A road's occupation of sites `1..=L` (point `i` is site `i + 1`), or with `speed` the mean
+/// speed of the vehicles at each site, with errors from the replicas, each replica's profile,
+/// and the observations behind each point (samples summed over replicas). A replica's mean
+/// speed at a site is its speed sum over its visits there (0 at a site it never saw occupied).
+fn profile_estimates(runs: &[RunResult], speed: bool) -> (Vec<Estimate>, Vec<Vec<f64>>, u64) {
     let per_replica: Vec<Vec<f64>> = runs
         .iter()
         .map(|r| {
             let n = r.samples as f64;
-            r.open.as_ref().map_or(Vec::new(), |o| {
-                o.occupied.iter().map(|&k| k as f64 / n).collect()
-            })
+            let (occupied, speed_sum) = match (&r.open, &r.sites) {
+                (Some(o), _) => (&o.occupied, &o.speed_sum),
+                (None, Some(m)) => (&m.occupied, &m.speed_sum),
+                (None, None) => return Vec::new(),
+            };
+            match speed {
+                false => occupied.iter().map(|&k| k as f64 / n).collect(),
+                true => occupied
+                    .iter()
+                    .zip(speed_sum)
+                    .map(|(&k, &v)| v as f64 / (k as f64).max(1.0))
+                    .collect(),
+            }
         })
         .collect();
     let sites = per_replica.iter().map(Vec::len).min().unwrap_or(0);

@@ -113,6 +113,7 @@ fn result_json(r: &RunResult) -> Value {
             "exits_first_half": o.exits_first_half,
             "window_vehicles": o.window_vehicles.to_string(),
             "occupied": o.occupied,
+            "speed_sum": o.speed_sum,
             "car_updates": o.car_updates.to_string(),
         });
     }
@@ -186,6 +187,7 @@ fn open_from(v: &Value) -> Result<nasch_core::open::OpenMeasure, Corrupt> {
         exits_first_half: f.u64("exits_first_half")?,
         window_vehicles: f.u128("window_vehicles")?,
         occupied: f.counts("occupied")?,
+        speed_sum: f.counts("speed_sum")?,
         car_updates: f.u128("car_updates")?,
     })
 }

@@ -237,7 +237,8 @@ fn draw_chart<DB: DrawingBackend, Y>(
 where
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
-    let (x_label, y_label) = axis_labels(r.panel.observable);
+    let open = r.panel.series.iter().any(|s| s.source.open().is_some());
+    let (x_label, y_label) = axis_labels(r.panel.observable, open);
     let mut chart = ChartBuilder::on(root)
         .caption(
             caption,
@@ -286,14 +287,17 @@ where
     Ok(())
 }
 
-/// The x and y axis titles of a panel of `observable`.
-fn axis_labels(observable: ObservableName) -> (&'static str, &'static str) {
+/// The x and y axis titles of a panel of `observable` (on an `open` road, or rings).
+fn axis_labels(observable: ObservableName, open: bool) -> (&'static str, &'static str) {
     match observable {
         ObservableName::Gap => ("gap j (empty sites in front of a vehicle)", "P(j)"),
         ObservableName::JamDistance => ("distance k between successive jams (sites)", "P(k)"),
         ObservableName::Speed => ("speed v (sites moved in the last step)", "P(v)"),
         ObservableName::SpaceTime => ("site", "time step"),
-        ObservableName::DensityProfile => ("site x (1 = entry)", "occupation ρ(x)"),
+        ObservableName::DensityProfile if open => ("site x (1 = entry)", "occupation ρ(x)"),
+        ObservableName::DensityProfile => ("site x of the ring", "occupation ρ(x)"),
+        ObservableName::SpeedProfile if open => ("site x (1 = entry)", "mean speed v(x)"),
+        ObservableName::SpeedProfile => ("site x of the ring", "mean speed v(x)"),
         ObservableName::TimeHeadway => (
             "time headway t (steps between two vehicles crossing a detector)",
             "P(t)",

@@ -490,6 +490,62 @@ pub fn flux_plateau(r: &PanelResult, e: &Expectation) -> Outcome {
     flux_within(r, e, &what, false, &|_| Ok(plateau))
 }
 
+/// `higher_in` (`higher`) or `equal_in`: the mean of series `s`'s profile over window `a`
+/// minus its mean over window `b`, replica by replica; its mean over the replicas above the
+/// Student-t threshold of its standard error (tail [`FLUX_FAMILY_ALPHA`]), or within it.
+pub fn profile_windows(
+    r: &PanelResult,
+    s: &SeriesResult,
+    (a, b): (usize, usize),
+    higher: bool,
+) -> Outcome {
+    let (wa, wb) = (&r.panel.windows[a], &r.panel.windows[b]);
+    let mean_over = |p: &[f64], w: &crate::config::WindowSpec| {
+        let sites = p.get(w.first_site as usize - 1..w.last_site() as usize);
+        sites.map(|v| v.iter().sum::<f64>() / v.len() as f64)
+    };
+    let diffs: Option<Vec<f64>> = s
+        .per_replica
+        .iter()
+        .map(|p| Some(mean_over(p, wa)? - mean_over(p, wb)?))
+        .collect();
+    let Some(diffs) = diffs.filter(|d| d.len() >= 2) else {
+        return Outcome::failed(format!(
+            "{}: no profile of two replicas or more over windows \"{}\" and \"{}\"",
+            name(s),
+            wa.name,
+            wb.name
+        ));
+    };
+    let d = Estimate::from_replicas(&diffs);
+    let threshold = super::student::two_sided_quantile(FLUX_FAMILY_ALPHA, diffs.len() as f64 - 1.0);
+    let z = d.mean / d.stderr;
+    let (passed, key, verb) = match higher {
+        true => (z > threshold, "higher_in", "above"),
+        false => (z.abs() <= threshold, "equal_in", "equal to"),
+    };
+    Outcome {
+        passed,
+        summary: format!(
+            "{}: {key}: \"{}\" {verb} \"{}\": mean difference {:.4} ± {:.4} ({z:.1}σ, \
+             threshold {threshold:.1}σ)",
+            name(s),
+            wa.name,
+            wb.name,
+            d.mean,
+            d.stderr
+        ),
+        details: format!(
+            "the profile's mean over sites {}..={} minus its mean over {}..={}, replica by \
+             replica",
+            wa.first_site,
+            wa.last_site(),
+            wb.first_site,
+            wb.last_site()
+        ),
+    }
+}
+
 /// The jammed branch of the slow-to-start model on an infinite ring: one jam whose front
 /// recedes at `1 − p0` sites per step, so `J = (1 − p0)(1 − c)` (README, "Slow to start").
 pub fn jam_branch_flux(p0: f64, c: f64) -> f64 {

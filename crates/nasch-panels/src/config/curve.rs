@@ -32,6 +32,13 @@ pub struct McRun {
     /// An open road's entry, exit and bulk window (`None`: a ring, and left out of the JSON).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub open: Option<OpenRoad>,
+    /// The index in [`super::Panel::windows`] of the `[[window]]` whose histograms the series
+    /// shows (`None`: the whole ring; left out of the JSON then).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub window: Option<usize>,
+    /// Whether the ring runs without the panel's zones (left out of the JSON when not).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub homogeneous: bool,
 }
 
 /// The ends of an open road and the window its bulk observables are measured in.
@@ -163,11 +170,10 @@ impl TheoryCurve {
             computed,
         };
         let Some(theory_observable) = observable.theory() else {
-            return Err(Error::Run(
-                "no theory draws a space-time diagram: a space-time series is Monte \
-                        Carlo (remove the source)"
-                    .into(),
-            ));
+            return Err(Error::Run(format!(
+                "no theory draws a {}: its series are Monte Carlo (remove the source)",
+                observable.title().to_lowercase()
+            )));
         };
         nasch_theory::check(curve.computed, theory_observable, vmax, curve.density).map_err(
             |e| {

@@ -69,6 +69,11 @@ pub enum Claim {
     FluxOnJamBranch,
     /// `flux_plateau = true`: one flux at every selected density (a bottleneck's capacity).
     FluxPlateau,
+    /// `higher_in = ["a", "b"]`: on a profile panel, the mean of the profile over window `a`
+    /// above its mean over window `b` (indices into [`super::Panel::windows`]).
+    HigherIn(usize, usize),
+    /// `equal_in = ["a", "b"]`: the two means equal within the errors.
+    EqualIn(usize, usize),
 }
 
 impl Claim {
@@ -105,6 +110,8 @@ impl Claim {
                 | Claim::FluxAgreesWith(_)
                 | Claim::FluxOnJamBranch
                 | Claim::FluxPlateau
+                | Claim::HigherIn(..)
+                | Claim::EqualIn(..)
         )
     }
 
@@ -262,6 +269,58 @@ impl Table<'_> {
         Ok(Bound { x: rb.x, min, max })
     }
 
+    /// `higher_in` and `equal_in`, with their keys.
+    fn profile_claims(&self) -> Result<Vec<(Claim, &'static str)>, ConfigError> {
+        let r = self.r;
+        let mut claims = Vec::new();
+        if let Some(v) = &r.higher_in {
+            let (a, b) = self.windows(v, "higher_in")?;
+            claims.push((Claim::HigherIn(a, b), "higher_in"));
+        }
+        if let Some(v) = &r.equal_in {
+            let (a, b) = self.windows(v, "equal_in")?;
+            claims.push((Claim::EqualIn(a, b), "equal_in"));
+        }
+        Ok(claims)
+    }
+
+    /// `higher_in` / `equal_in`: two windows of a profile panel, by name.
+    fn windows(&self, v: &Spanned<Vec<String>>, key: &str) -> Result<(usize, usize), ConfigError> {
+        let err = |m: String| self.src.error(Some(v.span().start), self.field(key), m);
+        if !self.panel.observable.is_profile() {
+            return Err(err(
+                "compares a profile's means over two windows: for density_profile or \
+                 speed_profile panels"
+                    .into(),
+            ));
+        }
+        let names: Vec<String> = self
+            .panel
+            .windows
+            .iter()
+            .map(|w| format!("\"{}\"", w.name))
+            .collect();
+        let find = |n: &String| {
+            let i = self.panel.windows.iter().position(|w| w.name == *n);
+            i.ok_or_else(|| {
+                err(format!(
+                    "no [[window]] is called \"{n}\"; the panel's windows are: {}",
+                    if names.is_empty() {
+                        "none".to_string()
+                    } else {
+                        names.join(", ")
+                    }
+                ))
+            })
+        };
+        match v.get_ref().as_slice() {
+            [a, b] if a != b => Ok((find(a)?, find(b)?)),
+            _ => Err(err(
+                "give two different windows by name, [\"upstream\", \"downstream\"]".into(),
+            )),
+        }
+    }
+
     fn theory(&self, s: Source, key: &str) -> Result<TheoryName, ConfigError> {
         let Some(t) = s.theory() else {
             return Err(self.error(
@@ -339,13 +398,14 @@ impl Table<'_> {
             differs.transpose()?.map(Claim::DiffersMoreAtLowerDensity),
             key,
         );
+        claims.extend(self.profile_claims()?);
         if claims.is_empty() {
             return Err(self.src.error(
                 Some(self.start),
                 format!("expect[{}]", self.i),
                 "no claim: give one of peaks, peak_at, mode_at, mode_at_least, mode_at_most, \
                  mass_below, mass_at, agrees_with, flux_agrees_with, flux_on_jam_branch, flux_plateau, \
-                 stationary, increasing_at, outer_peak_decreasing, differs_more_at_lower_density, \
+                 higher_in, equal_in, stationary, increasing_at, outer_peak_decreasing, differs_more_at_lower_density, \
                  coexistence, regime, coexistence_somewhere",
             ));
         }
@@ -394,7 +454,11 @@ impl Table<'_> {
         let sigmas = sigmas.unwrap_or(match claim {
             Claim::AgreesWith(_) => AGREE_SIGMAS,
             // Set from the family-wise error rate and the replicas at evaluation (0: not given).
-            Claim::FluxAgreesWith(_) | Claim::FluxOnJamBranch | Claim::FluxPlateau => 0.0,
+            Claim::FluxAgreesWith(_)
+            | Claim::FluxOnJamBranch
+            | Claim::FluxPlateau
+            | Claim::HigherIn(..)
+            | Claim::EqualIn(..) => 0.0,
             _ => PEAK_SIGMAS,
         });
         let line = self.src.line(self.start);

@@ -53,6 +53,7 @@ mod space_time;
 mod span;
 pub mod sweep;
 pub mod title;
+mod windows;
 mod zones;
 
 pub use curve::{theory_label, McRun, TheoryCurve};
@@ -66,6 +67,7 @@ pub use sources::{Source, SourceInfo, TheoryName};
 pub use space_time::{Window, MAX_DIAGRAMS};
 pub use span::{ConfigError, ConfigText};
 pub use sweep::{Grid, Sweep};
+pub use windows::WindowSpec;
 pub use zones::ZoneSpec;
 
 use serde::Serialize;
@@ -309,6 +311,10 @@ pub struct Panel {
     /// fingerprints).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub zones: Vec<ZoneSpec>,
+    /// `[[window]]`: stretches of the ring observed on their own (left out of the JSON when
+    /// there are none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub windows: Vec<WindowSpec>,
     /// The claims to check.
     pub expect: Vec<Expectation>,
     /// The config file, and its text (shard files carry it, so that a merge rebuilds the panel).
@@ -350,7 +356,7 @@ impl Panel {
         let f = &raw.figure;
         let id = run::figure_id(&src, &f.id)?;
         let (defaults, run) = run::model_and_run(&src, &raw)?;
-        let (series, grids) = series::all(&src, &raw, &defaults)?;
+        let (mut series, grids) = series::all(&src, &raw, &defaults)?;
         let sweep = sweep::sweep_spec(&src, &raw, grids)?;
         let window = space_time::window(&src, &raw, &series)?;
         let kind = match (sweep, window) {
@@ -359,6 +365,27 @@ impl Panel {
             (None, None) => PanelKind::Distributions,
         };
         let zones = zones::all(&src, &raw.zone, &series, &kind)?;
+        if let (true, Some(h)) = (
+            zones.is_empty(),
+            raw.series
+                .iter()
+                .find_map(|s| s.get_ref().homogeneous.as_ref()),
+        ) {
+            return Err(src.at(
+                h,
+                "homogeneous",
+                "homogeneous = true runs a series without the panel's zones; this panel has no \
+                 [[zone]]: remove the key",
+            ));
+        }
+        let windows = windows::all(
+            &src,
+            &raw.window,
+            &raw.series,
+            &mut series,
+            &kind,
+            f.observable,
+        )?;
         let x_max = x_max(&src, &raw, &kind, &series)?;
         if let Some(o) = &raw.observe {
             if !series.iter().any(|s| s.source.open().is_some()) {
@@ -366,7 +393,8 @@ impl Panel {
                     o,
                     "observe",
                     "[observe] is the bulk window of an open road; this panel has none \
-                     (set model.boundary = \"open\") : remove the table",
+                     (set model.boundary = \"open\"): remove the table, or name stretches of \
+                     a ring with [[window]] tables",
                 ));
             }
         }
@@ -388,6 +416,7 @@ impl Panel {
             series,
             kind,
             zones,
+            windows,
             expect: Vec::new(),
             path: src.path.to_path_buf(),
             text: text.to_string(),
@@ -426,7 +455,7 @@ impl Panel {
 
     /// The first x value: site 1 of a density profile, else 0.
     pub fn first_x(&self) -> u64 {
-        (self.observable == ObservableName::DensityProfile) as u64
+        self.observable.is_profile() as u64
     }
 }
 
@@ -440,16 +469,14 @@ fn x_max(
 ) -> Result<u64, ConfigError> {
     let f = &raw.figure;
     Ok(match (&f.x_max, kind) {
-        (Some(x), _) if f.observable == ObservableName::DensityProfile => {
+        (Some(x), _) if f.observable.is_profile() => {
             return Err(src.at(
                 x,
                 "figure.x_max",
-                "a density profile has one point per site of its road: remove the key",
+                "a profile has one point per site of its road: remove the key",
             ))
         }
-        (None, _) if f.observable == ObservableName::DensityProfile => {
-            profile_length(src, raw, series)?
-        }
+        (None, _) if f.observable.is_profile() => profile_length(src, raw, series)?,
         (Some(x), _) => *x.get_ref(),
         // A space-time panel has no x axis of values; its colours are the speeds.
         (None, PanelKind::SpaceTime(_)) => 0,
@@ -484,7 +511,7 @@ fn layout(
     })
 }
 
-/// A density profile's x axis, sites `1..=L`: every Monte Carlo series is an open road, all of
+/// A profile's x axis, sites `1..=L`: every Monte Carlo series is a road (open, or a ring) of
 /// one length.
 fn profile_length(
     src: &ConfigText,
@@ -492,32 +519,18 @@ fn profile_length(
     series: &[Series],
 ) -> Result<u64, ConfigError> {
     let roads: Vec<&McRun> = series.iter().filter_map(|s| s.mc()).collect();
-    if let Some(s) = series
-        .iter()
-        .find(|s| s.is_mc() && s.source.open().is_none())
-    {
-        return Err(src.at(
-            &raw.figure.id,
-            "figure.observable",
-            format!(
-                "a density profile is an open road's; series \"{}\" (line {}) is a ring (set \
-                 boundary = \"open\" with alpha and beta)",
-                s.label, s.line
-            ),
-        ));
-    }
     match roads.first() {
         None => Err(src.at(
             &raw.figure.id,
             "figure.observable",
-            "a density profile needs at least one Monte Carlo open road to set its sites",
+            "a profile needs at least one Monte Carlo road to set its sites",
         )),
         Some(first) => match roads.iter().find(|m| m.length != first.length) {
             Some(m) => Err(src.at(
                 &raw.figure.id,
                 "run.length",
                 format!(
-                    "a density profile's series share one road: lengths {} and {} differ",
+                    "a profile's series share one road: lengths {} and {} differ",
                     first.length, m.length
                 ),
             )),

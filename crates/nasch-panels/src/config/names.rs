@@ -48,8 +48,10 @@ config_words! {
         TimeHeadway = "time_headway",
         /// A window of sites over steps.
         SpaceTime = "space_time",
-        /// The occupation of each site of an open road.
+        /// The occupation of each site of the road.
         DensityProfile = "density_profile",
+        /// The mean speed of the vehicles at each site of a ring.
+        SpeedProfile = "speed_profile",
     }
 }
 
@@ -63,7 +65,7 @@ impl ObservableName {
             ObservableName::Speed => nasch_theory::Observable::Speed,
             ObservableName::TimeHeadway => nasch_theory::Observable::TimeHeadway,
             ObservableName::DensityProfile => nasch_theory::Observable::DensityProfile,
-            ObservableName::SpaceTime => return None,
+            ObservableName::SpaceTime | ObservableName::SpeedProfile => return None,
         })
     }
 
@@ -76,7 +78,16 @@ impl ObservableName {
             ObservableName::TimeHeadway => "Time-headway distribution",
             ObservableName::SpaceTime => "Space-time diagram",
             ObservableName::DensityProfile => "Density profile",
+            ObservableName::SpeedProfile => "Speed profile",
         }
+    }
+
+    /// Whether it is a value per site of the road (x = site, from 1).
+    pub fn is_profile(self) -> bool {
+        matches!(
+            self,
+            ObservableName::DensityProfile | ObservableName::SpeedProfile
+        )
     }
 }
 

@@ -25,6 +25,18 @@ pub(super) struct RawConfig {
     pub expect: Vec<Spanned<RawExpect>>,
     #[serde(default)]
     pub zone: Vec<Spanned<RawZone>>,
+    #[serde(default)]
+    pub window: Vec<Spanned<RawWindow>>,
+}
+
+/// `[[window]]`: a stretch of a ring observed on its own.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawWindow {
+    pub name: Spanned<String>,
+    pub first_site: Spanned<u64>,
+    pub sites: Spanned<u64>,
+    pub detector: Option<Spanned<u64>>,
 }
 
 /// `[[zone]]`: a stretch of road with its own `p` and/or `vmax`.
@@ -190,6 +202,10 @@ pub(super) struct RawSeries {
     pub warmup: Option<u64>,
     pub steps: Option<Spanned<u64>>,
     pub marker: Option<Marker>,
+    /// The `[[window]]` whose histograms the series shows.
+    pub window: Option<Spanned<String>>,
+    /// Runs the ring without the panel's zones.
+    pub homogeneous: Option<Spanned<bool>>,
 }
 
 #[derive(Deserialize)]
@@ -207,6 +223,8 @@ pub(super) struct RawExpect {
     pub flux_agrees_with: Option<Source>,
     pub flux_on_jam_branch: Option<bool>,
     pub flux_plateau: Option<bool>,
+    pub higher_in: Option<Spanned<Vec<String>>>,
+    pub equal_in: Option<Spanned<Vec<String>>>,
     pub peak_at: Option<u64>,
     pub mode_at: Option<u64>,
     pub mode_at_least: Option<u64>,

@@ -466,7 +466,7 @@ impl Ctx<'_> {
             .x_max
             .as_ref()
             .filter(|x| *x.get_ref() > l - 1)
-            .filter(|_| self.raw.figure.observable != super::ObservableName::DensityProfile)
+            .filter(|_| !self.raw.figure.observable.is_profile())
         {
             return Err(self.src.at(
                 x_max,
@@ -549,6 +549,9 @@ impl Ctx<'_> {
                 .as_ref()
                 .map_or(self.defaults.initial, |v| *v.get_ref()),
             open,
+            // Filled in by `windows::all` once the windows are read.
+            window: None,
+            homogeneous: r.homogeneous.as_ref().is_some_and(|h| *h.get_ref()),
         })
     }
 

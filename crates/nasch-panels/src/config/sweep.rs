@@ -451,6 +451,8 @@ fn point_series(
         warmup: t.warmup,
         steps: t.steps.clone(),
         marker: None,
+        window: None,
+        homogeneous: None,
     }
 }
 

@@ -255,6 +255,12 @@ pub(super) fn default_label(
         tags.push(format!("L = {}", l.get_ref()));
     }
     tags.extend(source_tag);
+    if let Some(w) = &r.window {
+        tags.push(w.get_ref().clone());
+    }
+    if r.homogeneous.as_ref().is_some_and(|h| *h.get_ref()) {
+        tags.push("no zone".to_string());
+    }
     let head = match (&r.density, source.open()) {
         (_, Some((alpha, beta))) => format!("α = {alpha}, β = {beta}"),
         (Some(c), None) => format!("c = {}", c.get_ref()),

@@ -74,8 +74,11 @@ pub(super) fn all(
         ));
     }
     apart(src, &zones)?;
+    // A homogeneous series runs without the zones.
     for (j, s) in series.iter().enumerate() {
-        on_series(src, &zones, j, s, kind)?;
+        if !s.mc().is_some_and(|m| m.homogeneous) {
+            on_series(src, &zones, j, s, kind)?;
+        }
     }
     Ok(zones.into_iter().map(|(z, _)| z).collect())
 }
