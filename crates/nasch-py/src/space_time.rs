@@ -41,7 +41,6 @@ pub(crate) fn space_time<'py>(
         seed,
         initial,
         zones: Vec::new(),
-        observe: Default::default(),
     };
     let mut root = common.config("space_time")?;
     let mut window = Table::new();
