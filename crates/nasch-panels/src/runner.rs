@@ -194,7 +194,7 @@ fn observe(panel: &Panel, mc: &McRun) -> nasch_core::Observe {
             true => panel.windows.iter().map(|w| w.detector).collect(),
             false => Vec::new(),
         },
-        profile: panel.observable.is_profile(),
+        profile: panel.observable.is_profile() || panel.record_profile,
     }
 }
 

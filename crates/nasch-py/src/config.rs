@@ -15,6 +15,9 @@ fn parameter(field: &str) -> String {
     if let Some(rest) = field.strip_prefix("zone[") {
         return format!("zones[{rest}");
     }
+    if let Some(rest) = field.strip_prefix("window[") {
+        return format!("windows[{rest}");
+    }
     let last = field.rsplit('.').next().unwrap_or(field);
     match last {
         "kind" => "model",
@@ -31,6 +34,31 @@ fn argument_error(e: &ConfigError) -> PyErr {
 
 /// One zone as Python passes it: `(first_site, sites, p, vmax)`.
 pub(crate) type ZoneArg = (i64, i64, Option<f64>, Option<i64>);
+
+/// One window as Python passes it: `(name, first_site, sites, detector)`.
+pub(crate) type WindowArg = (String, i64, i64, Option<i64>);
+
+/// Adds `windows` to config `root` as `[[window]]` tables.
+pub(crate) fn add_windows(root: &mut Table, windows: &[WindowArg]) -> PyResult<()> {
+    let mut tables = Vec::new();
+    for (i, (name, first_site, sites, detector)) in windows.iter().enumerate() {
+        let key = |k: &str| format!("windows[{i}].{k}");
+        let mut w = Table::new();
+        w.insert("name".into(), Value::String(name.clone()));
+        set(
+            &mut w,
+            "first_site",
+            whole(&key("first_site"), Some(*first_site))?,
+        );
+        set(&mut w, "sites", whole(&key("sites"), Some(*sites))?);
+        set(&mut w, "detector", whole(&key("detector"), *detector)?);
+        tables.push(Value::Table(w));
+    }
+    if !tables.is_empty() {
+        root.insert("window".into(), Value::Array(tables));
+    }
+    Ok(())
+}
 
 /// A config file's error: file, line and field, as the CLI prints it.
 pub(crate) fn file_error(e: &ConfigError) -> PyErr {

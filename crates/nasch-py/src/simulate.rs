@@ -11,21 +11,63 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use toml::{Table, Value};
 
-/// The largest value any replica saw of `observable` (the x range a simulation returns).
+/// The largest value any replica saw of `observable`, on the ring or in a window (the x range
+/// a simulation returns).
 fn largest(results: &[nasch_core::RunResult], observable: ObservableName) -> u64 {
+    let top = |h: &nasch_core::Histogram| h.iter().map(|(x, _)| x).max().unwrap_or(0);
     results
         .iter()
-        .filter_map(|r| {
-            let h = match observable {
+        .map(|r| {
+            let ring = match observable {
                 ObservableName::Gap => &r.gap,
                 ObservableName::JamDistance => &r.jam,
                 ObservableName::Speed => &r.speed,
                 _ => &r.time_headway,
             };
-            h.iter().map(|(x, _)| x).max()
+            let windows = r.sites.as_deref().map_or(0, |m| {
+                let w = m.windows.iter().map(|w| match observable {
+                    ObservableName::Gap => top(&w.gap),
+                    ObservableName::JamDistance => top(&w.jam),
+                    ObservableName::Speed => top(&w.speed),
+                    _ => 0,
+                });
+                w.chain(m.detectors.iter().map(top)).max().unwrap_or(0)
+            });
+            top(ring).max(windows)
         })
         .max()
         .unwrap_or(0)
+}
+
+/// Per window of the run, its distributions (those of `wanted`) and scalars; `variant(name,
+/// window)` is the config of observable `name` shown in `window`.
+fn window_results<'py>(
+    py: Python<'py>,
+    windows: &[crate::config::WindowArg],
+    wanted: &[(&'static str, ObservableName)],
+    results: &[nasch_core::RunResult],
+    variant: &dyn Fn(&str, Option<&str>) -> PyResult<Table>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    for (name, ..) in windows {
+        let (w, configs) = (PyDict::new(py), PyDict::new(py));
+        for &(observable, _) in wanted {
+            let (panel, text) = self::panel(&variant(observable, Some(name))?, "nasch.simulate")?;
+            let r = runner::assemble(&panel, results.to_vec()).map_err(run_error)?;
+            w.set_item(observable, distribution(py, &r, 0)?)?;
+            configs.set_item(observable, text)?;
+            if let Some(mc) = r.series[0].mc.as_ref() {
+                if let Some(d) = &mc.window_density {
+                    w.set_item("density", estimate(py, d)?)?;
+                }
+                w.set_item("mean_speed", estimate(py, &mc.mean_speed)?)?;
+                w.set_item("jammed_fraction", estimate(py, &mc.jammed_fraction)?)?;
+            }
+        }
+        w.set_item("configs", configs)?;
+        out.set_item(name, w)?;
+    }
+    Ok(out)
 }
 
 const OBSERVABLES: [(&str, ObservableName); 4] = [
@@ -89,10 +131,25 @@ fn scalars(py: Python<'_>, out: &Bound<'_, PyDict>, r: &PanelResult) -> PyResult
     Ok(())
 }
 
+/// The density and speed profiles of the run (`config(name)` is the config of profile `name`).
+fn profiles(
+    py: Python<'_>,
+    out: &Bound<'_, PyDict>,
+    results: &[nasch_core::RunResult],
+    config: &dyn Fn(&str) -> PyResult<Table>,
+) -> PyResult<()> {
+    for name in ["density_profile", "speed_profile"] {
+        let (p, _) = self::panel(&config(name)?, "nasch.simulate")?;
+        let r = runner::assemble(&p, results.to_vec()).map_err(run_error)?;
+        out.set_item(name, distribution(py, &r, 0)?)?;
+    }
+    Ok(())
+}
+
 /// See `nasch.simulate`.
 #[pyfunction]
 #[pyo3(signature = (model, vmax, p, p0, density, length, warmup, steps, sample_every, replicas,
-    seed, initial, observables, detectors, x_max, threads, progress, zones))]
+    seed, initial, observables, detectors, x_max, threads, progress, zones, windows, profile))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate<'py>(
     py: Python<'py>,
@@ -114,6 +171,8 @@ pub(crate) fn simulate<'py>(
     threads: Option<i64>,
     progress: bool,
     zones: Vec<crate::config::ZoneArg>,
+    windows: Vec<crate::config::WindowArg>,
+    profile: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let wanted = wanted(&observables)?;
     let common = Common {
@@ -131,30 +190,37 @@ pub(crate) fn simulate<'py>(
         zones,
     };
     let headways = wanted.iter().any(|&(n, _)| n == "time_headway");
-    // The config of the observable `name` with `x_max` (detectors only for time headways,
-    // which do not change the trajectory: every observable comes from the same runs).
-    let config_for = |name: &str, x: i64| -> PyResult<Table> {
+    // The config of the observable `name` with `x_max` (none for a profile), shown in
+    // `window` (detectors only for time headways, which do not change the trajectory: every
+    // observable comes from the same runs).
+    let config_in = |name: &str, x: Option<i64>, window: Option<&str>| -> PyResult<Table> {
         let mut root = common.config(name)?;
         let mut figure = table(&mut root, "figure");
-        set(&mut figure, "x_max", whole("x_max", Some(x))?);
+        set(&mut figure, "x_max", whole("x_max", x)?);
         root.insert("figure".into(), Value::Table(figure));
         if name == "time_headway" {
             let mut run = table(&mut root, "run");
             set(&mut run, "detectors", whole("detectors", detectors)?);
             root.insert("run".into(), Value::Table(run));
         }
+        crate::config::add_windows(&mut root, &windows)?;
         let mut series = Table::new();
         series.insert("density".into(), Value::Float(density));
+        if let Some(w) = window {
+            series.insert("window".into(), Value::String(w.into()));
+        }
         root.insert("series".into(), Value::Array(vec![Value::Table(series)]));
         Ok(root)
     };
+    let config_for = |name: &str, x: i64| config_in(name, Some(x), None);
     if detectors.is_some() && !headways {
         return Err(PyValueError::new_err(
             "detectors: only time headways have detectors; add \"time_headway\" to observables",
         ));
     }
     let run_as = if headways { "time_headway" } else { "gap" };
-    let (panel, _) = self::panel(&config_for(run_as, x_max.unwrap_or(0))?, "nasch.simulate")?;
+    let (mut panel, _) = self::panel(&config_for(run_as, x_max.unwrap_or(0))?, "nasch.simulate")?;
+    panel.record_profile = profile;
     let results = interruptible(py, threads, move |stop| {
         let units = runner::units(&panel);
         runner::run_units_until(&panel, &units, &Bar::new(progress), stop)
@@ -178,5 +244,15 @@ pub(crate) fn simulate<'py>(
     };
     scalars(py, &out, &r)?;
     out.set_item("configs", configs)?;
+    let x_of = |name: &str| {
+        let kind = OBSERVABLES.iter().find(|(n, _)| *n == name).map(|o| o.1);
+        x_max.unwrap_or_else(|| kind.map_or(0, |k| largest(&results, k) as i64))
+    };
+    let variant = |name: &str, window: Option<&str>| config_in(name, Some(x_of(name)), window);
+    let in_windows = window_results(py, &windows, &wanted, &results, &variant)?;
+    out.set_item("windows", in_windows)?;
+    if profile {
+        profiles(py, &out, &results, &|name| config_in(name, None, None))?;
+    }
     Ok(out)
 }

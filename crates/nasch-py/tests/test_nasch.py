@@ -69,6 +69,43 @@ def test_zones_are_the_cli_run_and_a_zone_of_the_road_s_own_values_changes_nothi
     assert sw["flux"][0] == r.flux.mean
 
 
+SLIPPERY = [dict(first_site=201, sites=100, p=0.9)]
+WINDOWS = [dict(name="up", first_site=101, sites=80), dict(name="down", first_site=321, sites=80,
+                                                          detector=330)]
+
+
+def test_windows_are_the_cli_run_and_change_nothing_else(xtask, tmp_path):
+    r = nasch.simulate(**SMALL, zones=SLIPPERY, windows=WINDOWS)
+    for name in ("up", "down"):
+        for observable in ("gap", "time_headway"):
+            d = getattr(r.windows[name], observable)
+            rows = cli_rows(xtask, tmp_path, r.windows[name].configs[observable])
+            assert [float(row["probability"]) for row in rows] == list(d.p), (name, observable)
+    plain = nasch.simulate(**SMALL, zones=SLIPPERY)
+    assert plain.windows == {}
+    assert r.flux == plain.flux and np.array_equal(r.gap.p, plain.gap.p)
+    assert np.array_equal(r.time_headway.p, plain.time_headway.p)
+    # A queue upstream of the slippery zone, free flow downstream.
+    up, down = r.windows["up"], r.windows["down"]
+    assert up.density.mean > down.density.mean + 5 * (up.density.stderr + down.density.stderr)
+    assert up.jammed_fraction.mean > down.jammed_fraction.mean
+    assert down.mean_speed.mean > up.mean_speed.mean
+
+
+def test_a_window_of_the_whole_ring_is_the_ring_and_the_profile_adds_up():
+    whole = [dict(name="all", first_site=1, sites=500)]
+    r = nasch.simulate(**SMALL, windows=whole, profile=True, observables=["gap", "speed"])
+    w = r.windows["all"]
+    assert np.array_equal(w.gap.p, r.gap.p) and np.array_equal(w.speed.p, r.speed.p)
+    assert w.density.mean == pytest.approx(0.2, abs=1e-12) and w.mean_speed == r.mean_speed
+    assert len(r.density_profile.x) == 500 and r.density_profile.x[0] == 1
+    # Per replica the occupations add up to the vehicles, and Σ ρ(x) v(x) to the flux times L.
+    assert r.density_profile.per_replica.sum(axis=1) == pytest.approx([100.0] * 3, rel=1e-12)
+    flux = (r.density_profile.per_replica * r.speed_profile.per_replica).sum(axis=1) / 500
+    assert flux.mean() == pytest.approx(r.flux.mean, rel=1e-9)
+    assert nasch.simulate(**SMALL, observables=["gap"]).density_profile is None
+
+
 def test_theory_gives_the_rust_values():
     # Eq. (12) for vmax = 1, and its flux and jammed fraction; the exact open road.
     t = nasch.theory("two_cluster", "gap", vmax=1, p=0.5, density=0.2, x_max=10)
@@ -201,6 +238,18 @@ BAD = [
     (dict(zones=[dict(first_site=-1, sites=100, p=0.5)]), ValueError,
      "zones[0].first_site: must be a whole number >= 0"),
     (dict(zones=[3]), TypeError, "zones[0]: expected a mapping"),
+    (dict(windows=[dict(name="a", first_site=450, sites=100)]), ValueError,
+     "windows[0]: sites 450..=549 run off series[0]'s ring of 500 sites"),
+    (dict(windows=[dict(name="a", first_site=10, sites=0)]), ValueError,
+     "windows[0].sites: a window has at least 1 site"),
+    (dict(windows=[dict(name="a", first_site=10, sites=10, detector=30)]), ValueError,
+     "windows[0].detector: the detector is a site of the window, 10..=19, got 30"),
+    (dict(windows=[dict(name="a", first_site=1, sites=5), dict(name="a", first_site=9, sites=5)]),
+     ValueError, "windows[1].name: window[0] is called \"a\" already"),
+    (dict(windows=[dict(first_site=1, sites=5)]), ValueError, "windows[0]: name is required"),
+    (dict(windows=[dict(name="a", first_site=1, sites=5, width=2)]), ValueError,
+     "windows[0]: unknown key 'width'"),
+    (dict(windows=["up"]), TypeError, "windows[0]: expected a mapping"),
 ]
 
 

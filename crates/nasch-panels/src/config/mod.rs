@@ -325,6 +325,10 @@ pub struct Panel {
     pub text: String,
     /// Whether `--quick` reduced `run.steps`.
     pub quick: bool,
+    /// Whether the rings record their site profile whatever the observable (`nasch.simulate`
+    /// returns profiles beside distributions from the same runs); not part of a config.
+    #[serde(skip)]
+    pub record_profile: bool,
 }
 
 impl Panel {
@@ -421,6 +425,7 @@ impl Panel {
             path: src.path.to_path_buf(),
             text: text.to_string(),
             quick: false,
+            record_profile: false,
         };
         panel.expect = expect::all(&src, &raw.expect, &panel)?;
         let replicas_at = raw.run.as_ref().and_then(|r| r.replicas.as_ref());

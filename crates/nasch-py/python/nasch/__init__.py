@@ -24,7 +24,7 @@ from __future__ import annotations
 import json as _json
 import numbers as _numbers
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Dict, List, Literal, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
@@ -41,6 +41,7 @@ __all__ = [
     "Estimate",
     "Distribution",
     "Simulation",
+    "Window",
     "TheoryCurve",
     "PanelData",
     "SweepColumns",
@@ -55,10 +56,11 @@ __all__ = [
 
 #: A model: NaSch, its slow-to-start variant (needs ``p0``), or the ASEP.
 Model = Literal["nasch", "vdr", "asep"]
-#: What a distribution is of (a density profile is an open road's, from ``theory`` only; no
-#: theory draws a space-time diagram).
+#: What a distribution is of (profiles are per site: ``theory`` draws an open road's density
+#: profile, ``simulate(profile=True)`` measures both; no theory draws a space-time diagram or
+#: a speed profile).
 Observable = Literal["gap", "jam_distance", "speed", "time_headway", "space_time",
-                     "density_profile"]
+                     "density_profile", "speed_profile"]
 #: A theory source.
 Source = Literal["mean_field", "two_cluster", "exact_ring", "comf", "comf2", "n_cluster",
                  "exact_open"]
@@ -158,6 +160,35 @@ def _str(name: str, v):
 
 
 _ZONE_KEYS = ("first_site", "sites", "p", "vmax")
+_WINDOW_KEYS = ("name", "first_site", "sites", "detector")
+
+
+def _windows(windows) -> list:
+    """``windows`` (mappings with ``name``, ``first_site``, ``sites`` and optionally
+    ``detector``) as the engine's tuples; a wrong key or type is an error naming
+    ``windows[i]``."""
+    if isinstance(windows, Mapping):
+        windows = [windows]
+    out = []
+    for i, w in enumerate(windows):
+        name = f"windows[{i}]"
+        if not isinstance(w, Mapping):
+            raise TypeError(f"{name}: expected a mapping with name, first_site, sites and "
+                            f"optionally detector, got {type(w).__name__} {w!r}")
+        unknown = [k for k in w if k not in _WINDOW_KEYS]
+        if unknown:
+            raise ValueError(f"{name}: unknown key {unknown[0]!r}, expected some of "
+                             "name, first_site, sites, detector")
+        for k in ("name", "first_site", "sites"):
+            if k not in w:
+                raise ValueError(f"{name}: {k} is required")
+        out.append((
+            _str(f"{name}.name", w["name"]),
+            _int(f"{name}.first_site", w["first_site"]),
+            _int(f"{name}.sites", w["sites"]),
+            _int(f"{name}.detector", w.get("detector")),
+        ))
+    return out
 
 
 def _zones(zones) -> list:
@@ -196,6 +227,36 @@ def _distribution(d: dict) -> Distribution:
 
 
 @dataclass(frozen=True)
+class Window:
+    """What ``nasch.simulate`` measured in one of its ``windows``: the vehicles standing on the
+    window's sites at each sample.
+
+    Attributes
+    ----------
+    gap, jam_distance, speed, time_headway : Distribution or None
+        The distributions asked for (the time headways at the window's detector site).
+    density : Estimate
+        Vehicles per site of the window.
+    mean_speed : Estimate
+        Mean speed of its vehicles.
+    jammed_fraction : Estimate
+        Share of its vehicles at speed 0.
+    configs : dict of str to str
+        Per observable, the TOML config that ``cargo xtask figures --config`` runs to the same
+        numbers (its series shows the window).
+    """
+
+    gap: Optional[Distribution]
+    jam_distance: Optional[Distribution]
+    speed: Optional[Distribution]
+    time_headway: Optional[Distribution]
+    density: Estimate
+    mean_speed: Estimate
+    jammed_fraction: Estimate
+    configs: Dict[str, str]
+
+
+@dataclass(frozen=True)
 class Simulation:
     """What ``nasch.simulate`` measured.
 
@@ -224,6 +285,11 @@ class Simulation:
     configs : dict of str to str
         Per observable, the TOML config that ``cargo xtask figures --config`` runs to the same
         numbers.
+    windows : dict of str to Window
+        Per window asked for (by name), its distributions and scalars.
+    density_profile, speed_profile : Distribution or None
+        With ``profile=True``: per site ``x = 1..=length`` the occupation and the mean speed of
+        the vehicles there (in ``p``), with errors from the replicas.
     """
 
     gap: Optional[Distribution]
@@ -243,6 +309,9 @@ class Simulation:
     effective_p: Optional[float]
     stream: str
     configs: Dict[str, str]
+    windows: Dict[str, Window] = field(default_factory=dict)
+    density_profile: Optional[Distribution] = None
+    speed_profile: Optional[Distribution] = None
 
     def _distributions(self) -> Dict[str, Distribution]:
         names = ("gap", "jam_distance", "speed", "time_headway")
@@ -283,6 +352,8 @@ def simulate(
     threads: Optional[int] = None,
     progress: bool = False,
     zones: Sequence[Mapping] = (),
+    windows: Sequence[Mapping] = (),
+    profile: bool = False,
 ) -> Simulation:
     """Simulate a ring of ``length`` sites at density ``density`` and measure its distributions.
 
@@ -326,6 +397,14 @@ def simulate(
         ``{"first_site": s, "sites": n, "p": q, "vmax": v}`` (sites numbered ``1..=length``;
         ``p`` and/or ``vmax``); a vehicle uses the zone of the site it stands on at the start
         of the step. NaSch and VDR only; zones may not overlap.
+    windows : sequence of mappings
+        Stretches of the ring observed on their own, each ``{"name": n, "first_site": s,
+        "sites": k, "detector": d}`` (``detector``, the site whose leaving vehicles give the
+        window's time headways, defaults to the window's middle): their distributions and
+        scalars are in ``Simulation.windows[n]``, from the same runs.
+    profile : bool
+        Also measure the density and the mean speed at every site (``density_profile``,
+        ``speed_profile``).
 
     Returns
     -------
@@ -352,9 +431,22 @@ def simulate(
         _int("threads", threads),
         bool(progress),
         _zones(zones),
+        _windows(windows),
+        bool(profile),
     )
-    dist = {k: _distribution(d[k]) if k in d else None for k in
-            ("gap", "jam_distance", "speed", "time_headway")}
+    names = ("gap", "jam_distance", "speed", "time_headway")
+    dist = {k: _distribution(d[k]) if k in d else None for k in names}
+    in_windows = {
+        name: Window(
+            **{k: _distribution(w[k]) if k in w else None for k in names},
+            density=_estimate(w["density"]),
+            mean_speed=_estimate(w["mean_speed"]),
+            jammed_fraction=_estimate(w["jammed_fraction"]),
+            configs=dict(w["configs"]),
+        )
+        for name, w in d["windows"].items()
+    }
+    profiles = {k: _distribution(d[k]) for k in ("density_profile", "speed_profile") if k in d}
     return Simulation(
         **dist,
         flux=_estimate(d["flux"]),
@@ -370,6 +462,8 @@ def simulate(
         effective_p=d["effective_p"],
         stream=d["stream"],
         configs=dict(d["configs"]),
+        windows=in_windows,
+        **profiles,
     )
 
 

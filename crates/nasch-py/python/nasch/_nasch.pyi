@@ -28,6 +28,8 @@ def simulate(
     threads: Optional[int],
     progress: bool,
     zones: List[Tuple[int, int, Optional[float], Optional[int]]],
+    windows: List[Tuple[str, int, int, Optional[int]]],
+    profile: bool,
 ) -> Dict[str, Any]: ...
 def theory(
     source: str,
