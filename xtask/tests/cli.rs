@@ -368,6 +368,17 @@ const BAD: &[Bad] = &[
         allowed: "series[2] is a theory curve (two_cluster)",
     },
     Bad {
+        what: "an exact ring with zones beyond 14 sites",
+        text: |_, head| {
+            format!(
+                "{}[[zone]]\nfirst_site = 10\nsites = 10\np = 0.9\n[[series]]\ndensity = 0.2\n[[series]]\ndensity = 0.2\nsource = \"exact_ring\"\n",
+                head.replace("\"gap\"", "\"density_profile\"").replace("x_max = 15\n", "")
+            )
+        },
+        field: "zone[0]",
+        allowed: "series[1] is a theory curve (exact_ring) on the road with these zones",
+    },
+    Bad {
         what: "a window off the ring",
         text: |_, head| {
             format!("{head}[[window]]\nname = \"up\"\nfirst_site = 450\nsites = 100\n[[series]]\ndensity = 0.2\nwindow = \"up\"\n")

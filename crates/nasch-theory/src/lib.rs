@@ -103,6 +103,10 @@ pub enum Theory {
         vehicles: u64,
         /// Random braking probability.
         p: f64,
+        /// Stretches with a braking probability of their own (empty: none). With zones the
+        /// ring has at most 14 sites and gives the flux and the density profile
+        /// ([`zoned_ring::ZonedRing`]).
+        zones: zoned_ring::ZonedP,
     },
     /// Car-oriented mean field ([`comf`]), any `vmax ≤ 20`; gaps and speeds.
     Comf {
@@ -134,6 +138,10 @@ pub enum Theory {
         alpha: f64,
         /// Exit probability.
         beta: f64,
+        /// Stretches with a braking probability of their own (empty: none). With zones the
+        /// road is the zones' road of at most 12 sites, its whole profile exact
+        /// ([`open_road::OpenChain::zoned`]).
+        zones: zoned_ring::ZonedP,
     },
 }
 
@@ -218,7 +226,12 @@ pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Resul
             }
             n_cluster::check(vmax, n, c, p)
         }
-        Theory::ExactOpen { p, alpha, beta } => {
+        Theory::ExactOpen {
+            p,
+            alpha,
+            beta,
+            zones,
+        } => {
             check_two_cluster_vmax(vmax)?;
             if observable != Observable::DensityProfile {
                 return Err(DomainError::Unsupported {
@@ -227,7 +240,27 @@ pub fn check(theory: Theory, observable: Observable, vmax: u32, c: f64) -> Resul
                               compare the bulk's gaps with two_cluster at the bulk density",
                 });
             }
+            if zones.length() > open_road::MAX_CHAIN_SITES as u64 {
+                return Err(DomainError::Outside {
+                    parameter: "length",
+                    value: zones.length() as f64,
+                    allowed: "the exact open road with zones has at most 12 sites",
+                });
+            }
             open_road::bulk(alpha, beta, p).map(|_| ())
+        }
+        Theory::ExactRing { zones, .. }
+            if !zones.is_empty() || observable == Observable::DensityProfile =>
+        {
+            check_two_cluster_vmax(vmax)?;
+            if observable != Observable::DensityProfile {
+                return Err(DomainError::Unsupported {
+                    observable,
+                    allowed: "the exact ring with zones gives the flux and the density at each \
+                              site (observable = \"density_profile\")",
+                });
+            }
+            Ok(())
         }
         _ if observable == Observable::DensityProfile => Err(DomainError::Unsupported {
             observable,
@@ -258,7 +291,12 @@ pub fn evaluate(
             length,
             vehicles,
             p,
+            zones,
         } => {
+            if !zones.is_empty() || observable == Observable::DensityProfile {
+                check(theory, observable, vmax, c)?;
+                return exact_profile(theory, vmax, x_max);
+            }
             check_two_cluster_vmax(vmax)?;
             if observable == Observable::TimeHeadway {
                 return Err(DomainError::Unsupported {
@@ -281,7 +319,11 @@ pub fn evaluate(
                 jammed_fraction: Some(jammed),
             });
         }
-        Theory::ExactOpen { p, alpha, beta } => {
+        Theory::ExactOpen { zones, .. } if !zones.is_empty() => {
+            check(theory, observable, vmax, c)?;
+            return exact_profile(theory, vmax, x_max);
+        }
+        Theory::ExactOpen { p, alpha, beta, .. } => {
             check(theory, observable, vmax, c)?;
             let b = open_road::bulk(alpha, beta, p)?;
             return Ok(Curve {
@@ -420,6 +462,54 @@ pub fn solve_until(
         | Theory::ExactRing { .. }
         | Theory::ExactOpen { .. } => return Ok(None),
     }))
+}
+
+/// The exact density profile (`x = 1..=L`, 0 at `x = 0`, padded to `x_max`) and flux or current
+/// of a small road: a ring (with zones or without), or an open road with zones.
+fn exact_profile(theory: Theory, vmax: u32, x_max: u64) -> Result<Curve, DomainError> {
+    check(theory, Observable::DensityProfile, vmax, 0.5)?;
+    let (profile, flux) = match theory {
+        Theory::ExactRing {
+            length,
+            vehicles,
+            p,
+            zones,
+        } if zones.is_empty() => {
+            // Alike everywhere: every site is occupied with probability N/L.
+            let r = finite_ring::FiniteRing::new(length, vehicles, p)?;
+            let c = vehicles as f64 / length as f64;
+            (vec![c; length as usize], r.flux())
+        }
+        Theory::ExactRing {
+            vehicles, p, zones, ..
+        } => {
+            let r = zoned_ring::ZonedRing::solve(vehicles as usize, &zones.per_site(p))?;
+            let l = zones.length() as usize;
+            ((0..l).map(|x| r.density(x)).collect(), r.flux())
+        }
+        Theory::ExactOpen {
+            p,
+            alpha,
+            beta,
+            zones,
+        } => {
+            let chain = open_road::OpenChain::zoned(alpha, beta, &zones.per_site(p))?;
+            (chain.profile(), chain.current())
+        }
+        _ => {
+            return Err(DomainError::Unsupported {
+                observable: Observable::DensityProfile,
+                allowed: "exact_ring and exact_open give a density profile",
+            })
+        }
+    };
+    let mut p = vec![0.0];
+    p.extend(profile);
+    Ok(Curve {
+        p: padded(&p, x_max),
+        flux: Some(flux),
+        jammed_fraction: None,
+    })
 }
 
 /// `P(x)` for `x = 0..=x_max` of `theory` at density `c` (unused by [`Theory::ExactRing`], whose

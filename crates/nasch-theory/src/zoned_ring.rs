@@ -18,6 +18,89 @@ use std::sync::atomic::AtomicBool;
 /// Largest ring (`C(14, 7) = 3432` configurations, at most `2^7` moves each).
 pub const MAX_LENGTH: usize = 14;
 
+/// Most zones of a [`ZonedP`].
+pub const MAX_EXACT_ZONES: usize = 8;
+
+/// A small road's braking probability site by site: the road's own `p`, and up to
+/// [`MAX_EXACT_ZONES`] stretches with their own (the exact solutions of rings and open roads
+/// with zones, [`ZonedRing`] and [`crate::open_road::OpenChain::zoned`]). Empty: the road is
+/// alike everywhere. A plain value (`Copy`), so that a [`crate::Theory`] can carry it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ZonedP {
+    /// Sites of the road (0 when there are no zones).
+    length: u8,
+    count: u8,
+    /// `(first site 1..=L, sites, p)`.
+    zones: [(u8, u8, f64); MAX_EXACT_ZONES],
+}
+
+impl ZonedP {
+    /// The zones `(first_site, sites, p)` (sites numbered `1..=length`) of a road of `length`
+    /// sites, at most 14 of them: on the road, not overlapping, `p` in `[0, 1]`.
+    pub fn new(length: u64, zones: &[(u64, u64, f64)]) -> Result<ZonedP, DomainError> {
+        let mut out = ZonedP::default();
+        if zones.is_empty() {
+            return Ok(out);
+        }
+        if !(2..=MAX_LENGTH as u64).contains(&length) {
+            return Err(domain(
+                "length",
+                length as f64,
+                "the exact solutions of a road with zones have 2 to 14 sites",
+            ));
+        }
+        if zones.len() > MAX_EXACT_ZONES {
+            return Err(domain(
+                "zones",
+                zones.len() as f64,
+                "at most 8 zones for the exact solutions",
+            ));
+        }
+        let mut taken = 0u32;
+        for (i, &(first, sites, p)) in zones.iter().enumerate() {
+            if first == 0 || sites == 0 || first + sites > length + 1 {
+                return Err(domain(
+                    "first_site",
+                    first as f64,
+                    "a zone lies on the road, sites 1..=L, at least 1 site long",
+                ));
+            }
+            if !(0.0..=1.0).contains(&p) {
+                return Err(domain("p", p, "0 <= p <= 1 in a zone"));
+            }
+            let mask = ((1u32 << sites) - 1) << (first - 1);
+            if taken & mask != 0 {
+                return Err(domain("first_site", first as f64, "zones do not overlap"));
+            }
+            taken |= mask;
+            out.zones[i] = (first as u8, sites as u8, p);
+        }
+        out.length = length as u8;
+        out.count = zones.len() as u8;
+        Ok(out)
+    }
+
+    /// Whether the road is alike everywhere.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// Sites of the road (0 without zones).
+    pub fn length(&self) -> u64 {
+        self.length as u64
+    }
+
+    /// The braking probability of each site (0-based) of the road whose own is `p`.
+    pub fn per_site(&self, p: f64) -> Vec<f64> {
+        let mut out = vec![p; self.length as usize];
+        for &(first, sites, q) in &self.zones[..self.count as usize] {
+            let start = first as usize - 1;
+            out[start..start + sites as usize].fill(q);
+        }
+        out
+    }
+}
+
 /// The stationary state of one ring with a braking probability per site.
 #[derive(Clone, Debug)]
 pub struct ZonedRing {
@@ -146,6 +229,41 @@ impl ZonedRing {
 mod tests {
     use super::*;
     use crate::finite_ring::FiniteRing;
+
+    /// The zones of a small road site by site, and a `Theory` that carries them: its profile
+    /// is the zoned chain's, site 1 at `x = 1`; bad zones are domain errors.
+    #[test]
+    fn zones_become_a_p_per_site_and_a_theory_s_profile() {
+        let z = ZonedP::new(12, &[(4, 4, 0.8), (10, 2, 0.05)]).unwrap();
+        let per_site = z.per_site(0.25);
+        assert_eq!(per_site[..4], [0.25, 0.25, 0.25, 0.8]);
+        assert_eq!(per_site[9..], [0.05, 0.05, 0.25]);
+        let ring = crate::Theory::ExactRing {
+            length: 12,
+            vehicles: 5,
+            p: 0.25,
+            zones: z,
+        };
+        let curve =
+            crate::evaluate(ring, crate::Observable::DensityProfile, 1, 5.0 / 12.0, 12).unwrap();
+        let exact = ZonedRing::solve(5, &per_site).unwrap();
+        assert_eq!(curve.p[0], 0.0);
+        for x in 0..12 {
+            assert_eq!(curve.p[x + 1], exact.density(x));
+        }
+        assert_eq!(curve.flux, Some(exact.flux()));
+        let gaps = crate::evaluate(ring, crate::Observable::Gap, 1, 5.0 / 12.0, 12);
+        assert!(gaps.is_err(), "a zoned ring has no gap distribution here");
+        for bad in [
+            ZonedP::new(20, &[(1, 2, 0.5)]),
+            ZonedP::new(12, &[(11, 3, 0.5)]),
+            ZonedP::new(12, &[(1, 4, 0.5), (4, 2, 0.1)]),
+            ZonedP::new(12, &[(1, 4, 1.5)]),
+        ] {
+            assert!(bad.is_err(), "{bad:?}");
+        }
+        assert!(ZonedP::new(500, &[]).unwrap().is_empty());
+    }
 
     /// With the same `p` everywhere it is the homogeneous finite ring's closed form.
     #[test]

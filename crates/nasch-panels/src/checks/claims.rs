@@ -149,9 +149,11 @@ fn curve_for(
 ) -> Result<Vec<f64>, Outcome> {
     let failed = |e: &dyn std::fmt::Display| Outcome::failed(format!("{}: {e}", name(s)));
     let curve = curve.map_err(|e| Outcome::failed(e.to_string()))?;
+    // A theory's curve starts at x = 0, a profile's points at site 1.
+    let first = r.panel.first_x() as usize;
     r.solves
         .curve(&curve, r.panel.observable, r.panel.x_max)
-        .map(|c| c.p)
+        .map(|c| c.p.into_iter().skip(first).collect())
         .map_err(|e| failed(&e))
 }
 
@@ -160,13 +162,15 @@ pub fn agrees_with(r: &PanelResult, s: &SeriesResult, t: TheoryName, sigmas: f64
     let Some(run) = s.series.mc() else {
         return Outcome::failed(format!("{}: not a Monte Carlo series", name(s)));
     };
-    let th = match curve_for(r, s, TheoryCurve::for_run(t, r.panel.observable, run)) {
+    let curve = TheoryCurve::for_run(t, r.panel.observable, run, &r.panel.zones);
+    let infinite = curve.as_ref().map_or(true, |c| c.infinite_road());
+    let th = match curve_for(r, s, curve) {
         Ok(th) => th,
         Err(failed) => return failed,
     };
     // An infinite-ring theory differs from a ring of L sites by O(1/L) (measured: at most
-    // 0.56/L); the exact finite-ring result does not.
-    let allowance = if t.infinite_ring() {
+    // 0.56/L); the exact finite-ring result, and an exact small road with zones, do not.
+    let allowance = if infinite {
         1.0 / run.length as f64
     } else {
         0.0
@@ -176,7 +180,9 @@ pub fn agrees_with(r: &PanelResult, s: &SeriesResult, t: TheoryName, sigmas: f64
     let observations = s.mc.as_ref().map_or(1, |m| m.observations).max(1) as f64;
     let mut worst = (0usize, 0.0f64);
     let mut bad = Vec::new();
-    for (x, (pt, &tv)) in s.points.iter().zip(&th).enumerate() {
+    let first = r.panel.first_x() as usize;
+    for (i, (pt, &tv)) in s.points.iter().zip(&th).enumerate() {
+        let x = i + first;
         let sigma = pt.stderr.max((tv.max(0.0) / observations).sqrt());
         let tol = sigmas * sigma + allowance;
         let d = (pt.mean - tv).abs();
@@ -191,7 +197,7 @@ pub fn agrees_with(r: &PanelResult, s: &SeriesResult, t: TheoryName, sigmas: f64
             ));
         }
     }
-    let within = if t.infinite_ring() {
+    let within = if infinite {
         format!("{sigmas}σ + 1/L")
     } else {
         format!("{sigmas}σ")
@@ -430,14 +436,15 @@ pub const FLUX_FAMILY_ALPHA: f64 = 1e-4;
 /// `flux_agrees_with = theory`, over the expectation's series: each Monte Carlo flux equals the
 /// theory's at its density (and ring, for `exact_ring`).
 pub fn flux_agrees_with(r: &PanelResult, e: &Expectation, t: TheoryName) -> Outcome {
-    let slack = t.infinite_ring();
+    // With zones exact_open is the exact chain of the small road itself.
+    let slack = t.infinite_ring() && (t != TheoryName::ExactOpen || r.panel.zones.is_empty());
     // The exact open road's current comes with its profile, whatever the panel draws.
     let observable = match t {
         TheoryName::ExactOpen => crate::config::ObservableName::DensityProfile,
         _ => r.panel.observable,
     };
     let theory = |run: &McRun| {
-        TheoryCurve::for_run(t, observable, run)
+        TheoryCurve::for_run(t, observable, run, &r.panel.zones)
             .and_then(|c| {
                 let refused = |e: nasch_theory::DomainError| Error::Run(e.to_string());
                 r.solves.curve(&c, observable, 0).map_err(refused)

@@ -5,7 +5,7 @@
 use super::models::{ModelKind, ModelSpec};
 use super::names::{InitialName, ObservableName};
 use super::sources::{Context, Request, TheoryName};
-use super::ModelColumns;
+use super::{ModelColumns, ZoneSpec};
 use crate::Error;
 use nasch_theory::Theory;
 use serde::Serialize;
@@ -207,7 +207,12 @@ impl TheoryCurve {
                     .into(),
             ));
         };
-        let computed = Theory::ExactOpen { p, alpha, beta };
+        let computed = Theory::ExactOpen {
+            p,
+            alpha,
+            beta,
+            zones: Default::default(),
+        };
         let refused = |e: nasch_theory::DomainError| Error::Run(e.to_string());
         let bulk = nasch_theory::open_road::bulk(alpha, beta, p).map_err(refused)?;
         if let Some(o) = observable.theory() {
@@ -228,17 +233,72 @@ impl TheoryCurve {
     }
 
     /// The curve for comparison with a Monte Carlo run at its realised density (an open
-    /// road's `exact_open` at its entry and exit).
+    /// road's `exact_open` at its entry and exit), on its road with the panel's `zones` (none
+    /// for a homogeneous run).
     pub fn for_run(
         theory: TheoryName,
         observable: ObservableName,
         run: &McRun,
+        zones: &[ZoneSpec],
     ) -> Result<TheoryCurve, Error> {
         let model = ModelColumns::of(run.model);
-        if let (TheoryName::ExactOpen, Some(o)) = (theory, run.open) {
-            return TheoryCurve::open(observable, model, o.alpha, o.beta);
+        let curve = match (theory, run.open) {
+            (TheoryName::ExactOpen, Some(o)) => {
+                TheoryCurve::open(observable, model, o.alpha, o.beta)?
+            }
+            _ => TheoryCurve::new(theory, observable, model, run.density(), run.length, None)?,
+        };
+        match zones.is_empty() || run.homogeneous {
+            true => Ok(curve),
+            false => curve.with_zones(observable, zones, run.length),
         }
-        TheoryCurve::new(theory, observable, model, run.density(), run.length, None)
+    }
+
+    /// This exact curve (`exact_ring`, `exact_open`) on a road of `length` sites with `zones`
+    /// (NaSch `vmax = 1` with a braking probability per site, at most 14 sites on a ring and 12
+    /// on an open road); the other theories are of a road alike everywhere.
+    pub fn with_zones(
+        self,
+        observable: ObservableName,
+        zones: &[ZoneSpec],
+        length: u64,
+    ) -> Result<TheoryCurve, Error> {
+        let stretches: Vec<(u64, u64, f64)> = zones
+            .iter()
+            .filter_map(|z| Some((z.first_site, z.sites, z.p?)))
+            .collect();
+        let refused = |e: nasch_theory::DomainError| Error::Run(e.to_string());
+        let z = nasch_theory::zoned_ring::ZonedP::new(length, &stretches).map_err(refused)?;
+        let computed = match self.computed {
+            Theory::ExactRing {
+                length,
+                vehicles,
+                p,
+                ..
+            } => Theory::ExactRing {
+                length,
+                vehicles,
+                p,
+                zones: z,
+            },
+            Theory::ExactOpen { p, alpha, beta, .. } => Theory::ExactOpen {
+                p,
+                alpha,
+                beta,
+                zones: z,
+            },
+            _ => {
+                return Err(Error::Run(format!(
+                    "{} is a theory of a road alike everywhere; with zones only the exact small \
+                     roads are known (exact_ring, exact_open)",
+                    self.theory.as_str()
+                )))
+            }
+        };
+        if let Some(o) = observable.theory() {
+            nasch_theory::check(computed, o, self.vmax, self.density).map_err(refused)?;
+        }
+        Ok(TheoryCurve { computed, ..self })
     }
 
     /// The `vmax = 1` curve at a run's density and `p`, which `differs_more_at_lower_density`
@@ -254,6 +314,14 @@ impl TheoryCurve {
             p: run.model.p(),
         };
         TheoryCurve::new(theory, observable, model, run.density(), run.length, None)
+    }
+
+    /// Whether the curve is of an infinite road, which a road of `L` sites differs from by
+    /// `O(1/L)`: the infinite-ring theories and the bulk of `exact_open`, but not an exact
+    /// small road with zones.
+    pub fn infinite_road(&self) -> bool {
+        self.theory.infinite_ring()
+            && !matches!(self.computed, Theory::ExactOpen { zones, .. } if !zones.is_empty())
     }
 
     /// The theory computed, with its parameters.

@@ -506,11 +506,15 @@ impl Table<'_> {
                 ));
             }
             let curve = match *claim {
-                Claim::AgreesWith(t) => TheoryCurve::for_run(t, self.panel.observable, run),
-                Claim::FluxAgreesWith(t @ TheoryName::ExactOpen) => {
-                    TheoryCurve::for_run(t, ObservableName::DensityProfile, run)
+                Claim::AgreesWith(t) => {
+                    TheoryCurve::for_run(t, self.panel.observable, run, &self.panel.zones)
                 }
-                Claim::FluxAgreesWith(t) => TheoryCurve::for_run(t, self.panel.observable, run),
+                Claim::FluxAgreesWith(t @ TheoryName::ExactOpen) => {
+                    TheoryCurve::for_run(t, ObservableName::DensityProfile, run, &self.panel.zones)
+                }
+                Claim::FluxAgreesWith(t) => {
+                    TheoryCurve::for_run(t, self.panel.observable, run, &self.panel.zones)
+                }
                 Claim::DiffersMoreAtLowerDensity(t) => {
                     TheoryCurve::at_vmax_1(t, self.panel.observable, run)
                 }

@@ -368,28 +368,7 @@ impl Panel {
             (None, Some(w)) => PanelKind::SpaceTime(w),
             (None, None) => PanelKind::Distributions,
         };
-        let zones = zones::all(&src, &raw.zone, &series, &kind)?;
-        if let (true, Some(h)) = (
-            zones.is_empty(),
-            raw.series
-                .iter()
-                .find_map(|s| s.get_ref().homogeneous.as_ref()),
-        ) {
-            return Err(src.at(
-                h,
-                "homogeneous",
-                "homogeneous = true runs a series without the panel's zones; this panel has no \
-                 [[zone]]: remove the key",
-            ));
-        }
-        let windows = windows::all(
-            &src,
-            &raw.window,
-            &raw.series,
-            &mut series,
-            &kind,
-            f.observable,
-        )?;
+        let (zones, windows) = road(&src, &raw, &mut series, &kind, run.length)?;
         let x_max = x_max(&src, &raw, &kind, &series)?;
         if let Some(o) = &raw.observe {
             if !series.iter().any(|s| s.source.open().is_some()) {
@@ -462,6 +441,35 @@ impl Panel {
     pub fn first_x(&self) -> u64 {
         self.observable.is_profile() as u64
     }
+}
+
+/// The `[[zone]]` and `[[window]]` tables of `raw`, checked against its series (the exact
+/// theories solved with the zones, each series' window named); `road` is `run.length`.
+fn road(
+    src: &ConfigText,
+    raw: &raw::RawConfig,
+    series: &mut [Series],
+    kind: &PanelKind,
+    road: u64,
+) -> Result<(Vec<ZoneSpec>, Vec<WindowSpec>), ConfigError> {
+    let observable = raw.figure.observable;
+    let zones = zones::all(src, &raw.zone, series, kind)?;
+    let theories = (observable, road);
+    zones::on_theories(src, &zones, &raw.zone, series, &raw.series, theories)?;
+    let homogeneous = raw
+        .series
+        .iter()
+        .find_map(|s| s.get_ref().homogeneous.as_ref());
+    if let (true, Some(h)) = (zones.is_empty(), homogeneous) {
+        return Err(src.at(
+            h,
+            "homogeneous",
+            "homogeneous = true runs a series without the panel's zones; this panel has no \
+             [[zone]]: remove the key",
+        ));
+    }
+    let windows = windows::all(src, &raw.window, &raw.series, series, kind, observable)?;
+    Ok((zones, windows))
 }
 
 /// `figure.x_max`: required, except for a density profile (one point per site, never written)

@@ -197,6 +197,7 @@ static EXACT_RING: SourceInfo = SourceInfo {
             length: r.length,
             vehicles: r.vehicles,
             p,
+            zones: Default::default(),
         })
     },
     message: |e, c| {

@@ -13,9 +13,9 @@
 //! NaSch and the slow-to-start model, on rings and open roads; the theories are of a road alike
 //! everywhere, so a panel with zones has Monte Carlo series only.
 
-use super::raw::RawZone;
+use super::raw::{RawSeries, RawZone};
 use super::span::{ConfigError, ConfigText};
-use super::{PanelKind, Series, SeriesSource};
+use super::{ObservableName, PanelKind, Series, SeriesSource};
 use serde::Serialize;
 use toml::Spanned;
 
@@ -124,6 +124,8 @@ fn on_series(
     };
     let mc = match &s.source {
         SeriesSource::MonteCarlo(m) => m,
+        // The exact small roads are solved with the zones (`on_theories`).
+        SeriesSource::Theory(_) if matches!(kind, PanelKind::Distributions) => return Ok(()),
         SeriesSource::Theory(t) => {
             return Err(src.at(
                 first,
@@ -170,6 +172,47 @@ fn on_series(
                 ),
             ));
         }
+    }
+    Ok(())
+}
+
+/// The theory curves of a panel of `[[series]]` on the road with `zones`: the exact small
+/// roads (`exact_ring`, `exact_open`) are solved with them; any other theory, being of a road
+/// alike everywhere, only on a series with `homogeneous = true`.
+pub(super) fn on_theories(
+    src: &ConfigText,
+    zones: &[ZoneSpec],
+    raw: &[Spanned<RawZone>],
+    series: &mut [Series],
+    raw_series: &[Spanned<RawSeries>],
+    (observable, road): (ObservableName, u64),
+) -> Result<(), ConfigError> {
+    let Some(first) = raw.first().filter(|_| !zones.is_empty()) else {
+        return Ok(());
+    };
+    for (j, (s, r)) in series.iter_mut().zip(raw_series).enumerate() {
+        let r = r.get_ref();
+        let SeriesSource::Theory(t) = &s.source else {
+            continue;
+        };
+        if r.homogeneous.as_ref().is_some_and(|h| *h.get_ref()) {
+            continue;
+        }
+        let length = t
+            .length
+            .unwrap_or(r.length.as_ref().map_or(road, |v| *v.get_ref()));
+        let zoned = t.with_zones(observable, zones, length).map_err(|why| {
+            src.at(
+                first,
+                "zone[0]",
+                format!(
+                    "series[{j}] is a theory curve ({}) on the road with these zones: {why} \
+                     (give the series homogeneous = true for the road without them)",
+                    t.theory.as_str()
+                ),
+            )
+        })?;
+        s.source = SeriesSource::Theory(zoned);
     }
     Ok(())
 }
