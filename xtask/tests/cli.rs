@@ -379,6 +379,28 @@ const BAD: &[Bad] = &[
         allowed: "series[1] is a theory curve (exact_ring) on the road with these zones",
     },
     Bad {
+        what: "a zone change without a zone",
+        text: |_, head| format!("{head}[[series]]\ndensity = 0.2\nzone_sites = 10\n"),
+        field: "series[0].zone_sites",
+        allowed: "this panel has none: add a [[zone]] table",
+    },
+    Bad {
+        what: "a zone change onto the next zone",
+        text: |_, head| {
+            format!("{head}[[zone]]\nfirst_site = 10\nsites = 10\np = 0.9\n[[zone]]\nfirst_site = 30\nsites = 10\np = 0.1\n[[series]]\ndensity = 0.2\nzone_sites = 30\n")
+        },
+        field: "zone[1]",
+        allowed: "with series[0]'s zone change (zone of 30 sites): overlaps zone[0]",
+    },
+    Bad {
+        what: "a zone change's p above 1",
+        text: |_, head| {
+            format!("{head}[[zone]]\nfirst_site = 10\nsites = 10\np = 0.9\n[[series]]\ndensity = 0.2\nzone_p = 1.5\n")
+        },
+        field: "series[0].zone_p",
+        allowed: "a zone's braking probability is in [0, 1], got 1.5",
+    },
+    Bad {
         what: "a window off the ring",
         text: |_, head| {
             format!("{head}[[window]]\nname = \"up\"\nfirst_site = 450\nsites = 100\n[[series]]\ndensity = 0.2\nwindow = \"up\"\n")

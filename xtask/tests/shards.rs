@@ -142,6 +142,56 @@ fn a_sweep_with_zones_shards_and_merges_to_the_bytes_of_a_single_run() {
     merges_to(&cfg, &[2, 3], &dir, &single, "merged zoned sweep differs");
 }
 
+/// A sweep over the zone's length and p, with a table of the road without the zone beside it,
+/// shards and merges to the bytes of a single run, and its CSV names each point's zone.
+#[test]
+fn a_sweep_over_a_zone_s_length_and_p_shards_and_merges_to_the_bytes_of_a_single_run() {
+    let dir = scratch("zone-axis-shards");
+    let table = "[sweep]\nvmax = [2, 5]\np = [0.25, 0.5]\ndensity = { from = 0.05, to = 0.2, step = 0.05 }\n";
+    let text = SWEEP
+        .replace("plot = \"coexistence\"", "plot = \"fundamental_diagram\"")
+        .replace(
+            table,
+            "[[sweep]]\nvmax = 2\np = 0.25\nzone_sites = [20, 100]\nzone_p = [0.6, 0.9]\ndensity = [0.1, 0.2]\n\
+             [[sweep]]\nvmax = 2\np = 0.25\nhomogeneous = true\ndensity = [0.1, 0.2]\n",
+        )
+        + "[[zone]]\nfirst_site = 101\nsites = 100\np = 0.8\n";
+    assert!(
+        text.contains("zone_sites"),
+        "the SWEEP table changed: {text}"
+    );
+    let cfg = write(&dir, "small.toml", &text);
+    figures_ok(&cfg, &dir.join("single"));
+    let single = pictures_and_data(&dir.join("single"));
+    let csv = String::from_utf8(single[0].clone()).unwrap();
+    assert!(
+        csv.lines()
+            .next()
+            .unwrap()
+            .ends_with(",zone_p,zone_sites,zone_vmax"),
+        "{csv}"
+    );
+    assert!(
+        csv.contains(",0.9,20,\n") && csv.contains(",0.6,100,\n"),
+        "{csv}"
+    );
+    let fluxes: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(8).unwrap())
+        .collect();
+    assert_eq!(fluxes.len(), 10);
+    let mut distinct = fluxes.clone();
+    distinct.sort();
+    distinct.dedup();
+    assert_eq!(
+        distinct.len(),
+        10,
+        "every zone gives its own flux: {fluxes:?}"
+    );
+    merges_to(&cfg, &[3], &dir, &single, "merged zone sweep differs");
+}
+
 #[test]
 fn an_open_road_sweep_shards_and_merges_to_the_bytes_of_a_single_run() {
     let dir = scratch("open-shards");

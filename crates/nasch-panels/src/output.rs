@@ -3,7 +3,7 @@
 
 use crate::config::ModelColumns;
 use crate::rows::{
-    Column, DistributionRow, Line, OpenCells, SpaceTimeRow, StartCells, SweepRow, Table,
+    Column, DistributionRow, Line, OpenCells, SpaceTimeRow, StartCells, SweepRow, Table, ZoneCells,
 };
 use crate::runner::{PanelResult, Shown};
 use crate::Error;
@@ -129,6 +129,29 @@ fn has_open_columns(r: &PanelResult) -> bool {
     r.series.iter().any(|s| s.series.source.open().is_some())
 }
 
+/// Whether `r`'s CSV has the zone columns ([`ZoneCells`]): only if some series changes the
+/// first zone or runs without the zones, so that every other panel's CSV keeps its columns.
+fn has_zone_columns(r: &PanelResult) -> bool {
+    r.series
+        .iter()
+        .filter_map(|s| s.series.mc())
+        .any(|m| m.homogeneous || !m.zone.is_none())
+}
+
+/// Series `d`'s zone cells: the first zone its run drives on.
+fn zone_cells(r: &PanelResult, d: &crate::config::Series) -> ZoneCells {
+    let first = d.mc().and_then(|m| {
+        crate::config::zones_of_run(&r.panel.zones, m)
+            .first()
+            .copied()
+    });
+    ZoneCells {
+        zone_p: first.and_then(|z| z.p),
+        zone_sites: first.map(|z| z.sites),
+        zone_vmax: first.and_then(|z| z.vmax),
+    }
+}
+
 /// Series `d`'s open-road cells: its entry and exit, and a Monte Carlo road's bulk window.
 fn open_cells(d: &crate::config::Series) -> OpenCells {
     let Some((alpha, beta)) = d.source.open() else {
@@ -185,10 +208,16 @@ pub fn distribution_table(r: &PanelResult) -> Table<DistributionRow> {
                 row,
                 start: start_cells(d),
                 open: open_cells(d),
+                zone: zone_cells(r, d),
             });
         }
     }
-    Table { lines, start, open }
+    Table {
+        lines,
+        start,
+        open,
+        zone: has_zone_columns(r),
+    }
 }
 
 /// The CSV of a panel of distributions ([`distribution_table`]).
@@ -284,6 +313,7 @@ pub fn space_time_table(r: &PanelResult) -> Table<SpaceTimeRow> {
                 row,
                 start: start_cells(&s.series),
                 open: OpenCells::default(),
+                zone: ZoneCells::default(),
             });
         }
     }
@@ -291,6 +321,7 @@ pub fn space_time_table(r: &PanelResult) -> Table<SpaceTimeRow> {
         lines,
         start: has_start_columns(r),
         open: false,
+        zone: false,
     }
 }
 
@@ -385,6 +416,7 @@ pub fn sweep_table(r: &PanelResult, sw: &crate::sweep::SweepResult) -> Table<Swe
             row,
             start: start_cells(s),
             open: open_cells(s),
+            zone: zone_cells(r, s),
         });
     }
     for line in &sw.lines {
@@ -406,10 +438,16 @@ pub fn sweep_table(r: &PanelResult, sw: &crate::sweep::SweepResult) -> Table<Swe
                 row,
                 start: StartCells::default(),
                 open: OpenCells::default(),
+                zone: ZoneCells::default(),
             });
         }
     }
-    Table { lines, start, open }
+    Table {
+        lines,
+        start,
+        open,
+        zone: has_zone_columns(r),
+    }
 }
 
 /// Peak positions, `;`-separated.

@@ -278,6 +278,20 @@ csv_row! {
     }
 }
 
+csv_row! {
+    /// The columns of a panel some of whose series change its first zone or run without the
+    /// zones, after all others: the first zone as the row's run has it (empty cells for a run
+    /// without zones, a theory, or a value the zone leaves to the road).
+    pub struct ZoneCells {
+        /// The first zone's braking probability.
+        pub zone_p: Option<f64>,
+        /// Its sites.
+        pub zone_sites: Option<u64>,
+        /// Its largest speed.
+        pub zone_vmax: Option<u32>,
+    }
+}
+
 /// One row of a table: its own columns, then the optional groups.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Line<R> {
@@ -287,6 +301,8 @@ pub struct Line<R> {
     pub start: StartCells,
     /// The open-road columns.
     pub open: OpenCells,
+    /// The zone columns.
+    pub zone: ZoneCells,
 }
 
 /// A CSV table of rows of kind `R`, with the optional column groups it has: the start columns
@@ -300,6 +316,8 @@ pub struct Table<R> {
     pub start: bool,
     /// Whether it has the [`OpenCells`] columns.
     pub open: bool,
+    /// Whether it has the [`ZoneCells`] columns.
+    pub zone: bool,
 }
 
 /// A column of a table, as the Python package hands it over.
@@ -335,6 +353,14 @@ impl<R: Row> Table<R> {
                     .zip(OpenCells::NUMERIC.iter().copied()),
             );
         }
+        if self.zone {
+            cols.extend(
+                ZoneCells::COLUMNS
+                    .iter()
+                    .copied()
+                    .zip(ZoneCells::NUMERIC.iter().copied()),
+            );
+        }
         cols
     }
 
@@ -345,6 +371,9 @@ impl<R: Row> Table<R> {
         }
         if self.open {
             cells.extend(line.open.cells());
+        }
+        if self.zone {
+            cells.extend(line.zone.cells());
         }
         cells
     }
@@ -411,11 +440,13 @@ mod tests {
             },
             start: StartCells::default(),
             open: OpenCells::default(),
+            zone: ZoneCells::default(),
         };
         let t = Table {
             lines: vec![line(0, 0.25), line(1, 0.1)],
             start: true,
             open: false,
+            zone: false,
         };
         let csv = t.csv();
         let mut lines = csv.lines();

@@ -173,10 +173,10 @@ pub fn unit_params(panel: &Panel, mc: &McRun, unit: Unit) -> RunParams {
         detectors: mc.detectors,
         initial: mc.initial.engine(),
         boundary: mc.boundary(),
-        zones: match mc.homogeneous {
-            true => Vec::new(),
-            false => panel.zones.iter().map(|z| z.engine()).collect(),
-        },
+        zones: crate::config::zones_of_run(&panel.zones, mc)
+            .iter()
+            .map(|z| z.engine())
+            .collect(),
         observe: observe(panel, mc),
     }
 }
@@ -448,7 +448,11 @@ fn assemble_curves(
         series.push(data);
     }
     let shown = match &panel.kind {
-        PanelKind::Sweep(sweep) => Shown::Sweep(crate::sweep::analyse(sweep, &series)),
+        PanelKind::Sweep(sweep) => Shown::Sweep(crate::sweep::analyse(
+            sweep,
+            &series,
+            !panel.zones.is_empty(),
+        )),
         PanelKind::Distributions | PanelKind::SpaceTime(_) => Shown::Distributions,
     };
     Ok(PanelResult {

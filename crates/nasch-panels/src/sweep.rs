@@ -15,7 +15,7 @@
 
 use crate::checks::{find_peaks, Peak, PEAK_SIGMAS};
 use crate::config::ModelColumns;
-use crate::config::{InitialName, ModelKind, Regime, SeriesSource, Sweep, TheoryName};
+use crate::config::{InitialName, ModelKind, Regime, SeriesSource, Sweep, TheoryName, ZoneChange};
 use crate::result::SeriesResult;
 use nasch_core::Estimate;
 
@@ -40,6 +40,10 @@ pub struct Point {
     pub length: u64,
     /// Steps discarded before measuring.
     pub warmup: u64,
+    /// What the point changes of the panel's first zone.
+    pub zone: ZoneChange,
+    /// Whether the point's ring runs without the panel's zones.
+    pub homogeneous: bool,
     /// Flux.
     pub flux: Estimate,
     /// Fraction of vehicles at speed 0.
@@ -112,6 +116,10 @@ pub struct Curve {
     pub warmup: u64,
     /// Whether the legend names the ring length and the warm-up (they differ between curves).
     pub names_ring: (bool, bool),
+    /// What the curve's points change of the panel's first zone.
+    pub zone: ZoneChange,
+    /// Whether its rings run without the panel's zones.
+    pub homogeneous: bool,
     /// Indices into [`SweepResult::points`].
     pub points: Vec<usize>,
     /// The fitted flux maximum, or why there is none.
@@ -176,6 +184,12 @@ impl Curve {
         }
         if self.names_ring.1 {
             parts.push(format!("warm-up {}", self.warmup));
+        }
+        if !self.zone.is_none() {
+            parts.push(self.zone.tag());
+        }
+        if self.homogeneous {
+            parts.push("no zone".into());
         }
         if parts.is_empty() {
             self.name(&[])
@@ -298,8 +312,8 @@ impl TheoryLine {
     }
 }
 
-/// A sweep panel's analysis, from its series' data.
-pub fn analyse(sweep: &Sweep, series: &[SeriesResult]) -> SweepResult {
+/// A sweep panel's analysis, from its series' data (`zoned`: the panel has zones).
+pub fn analyse(sweep: &Sweep, series: &[SeriesResult], zoned: bool) -> SweepResult {
     let points: Vec<Point> = series
         .iter()
         .enumerate()
@@ -321,6 +335,8 @@ pub fn analyse(sweep: &Sweep, series: &[SeriesResult]) -> SweepResult {
                 density: mc.window_density.map_or(s.series.density(), |w| w.mean),
                 length: s.series.length().unwrap_or(0),
                 warmup: s.series.mc().map_or(0, |m| m.warmup),
+                zone: s.series.mc().map_or(ZoneChange::default(), |m| m.zone),
+                homogeneous: s.series.mc().is_some_and(|m| m.homogeneous),
                 flux: mc.flux,
                 jammed_fraction: mc.jammed_fraction,
                 gap_zero: s.points.first().copied().unwrap_or(Estimate {
@@ -340,7 +356,7 @@ pub fn analyse(sweep: &Sweep, series: &[SeriesResult]) -> SweepResult {
             })
         })
         .collect();
-    let curves = curves(&points, sweep);
+    let curves = curves(&points, sweep, zoned);
     SweepResult {
         points,
         curves,
@@ -402,12 +418,15 @@ fn theory_lines(series: &[SeriesResult]) -> Vec<TheoryLine> {
     out
 }
 
-fn curves(points: &[Point], sweep: &Sweep) -> Vec<Curve> {
+fn curves(points: &[Point], sweep: &Sweep, zoned: bool) -> Vec<Curve> {
     let mut out: Vec<Curve> = Vec::new();
     for (i, pt) in points.iter().enumerate() {
         let key = (pt.kind, pt.vmax, pt.p, pt.p0, pt.initial);
-        let same =
-            |c: &Curve| c.model_key() == key && (c.length, c.warmup) == (pt.length, pt.warmup);
+        let same = |c: &Curve| {
+            c.model_key() == key
+                && (c.length, c.warmup) == (pt.length, pt.warmup)
+                && (c.zone, c.homogeneous) == (pt.zone, pt.homogeneous)
+        };
         match out.iter_mut().find(|c| same(c)) {
             Some(c) => c.points.push(i),
             None => out.push(Curve {
@@ -419,6 +438,8 @@ fn curves(points: &[Point], sweep: &Sweep) -> Vec<Curve> {
                 length: pt.length,
                 warmup: pt.warmup,
                 names_ring: (false, false),
+                zone: pt.zone,
+                homogeneous: pt.homogeneous,
                 points: vec![i],
                 maximum: Err(NoMaximum::NoPoints),
             }),
@@ -452,6 +473,9 @@ fn curves(points: &[Point], sweep: &Sweep) -> Vec<Curve> {
         c.maximum = if sweep.plot == crate::config::SweepPlot::PhaseDiagram {
             // An open road's grid is over entry and exit: its density is an outcome.
             Err(NoMaximum::OpenRoad)
+        } else if zoned && !c.homogeneous {
+            // A bottleneck's J(c) has a plateau, not a maximum to fit a parabola to.
+            Err(NoMaximum::Zoned)
         } else if c.initial.is_random() {
             flux_maximum(&xy, sweep.fit_half_width)
         } else {
@@ -493,6 +517,8 @@ pub enum NoMaximum {
     OpenRoad,
     /// A branch followed from a prepared start: its largest flux is where the branch ends.
     Branch,
+    /// A ring with zones, whose flux has a plateau (`flux_plateau` claims measure it).
+    Zoned,
 }
 
 impl std::fmt::Display for NoMaximum {
@@ -515,6 +541,10 @@ impl std::fmt::Display for NoMaximum {
                 "the fitted maximum lies outside the fitted points (c = {c}): refine the grid"
             ),
             NoMaximum::OpenRoad => write!(f, "an open road's sweep: no maximum of J(c) fitted"),
+            NoMaximum::Zoned => write!(
+                f,
+                "a ring with zones: its flux has a plateau, no maximum of J(c) is fitted"
+            ),
             NoMaximum::Branch => write!(
                 f,
                 "a branch from a prepared start: no maximum fitted (see branch_end)"

@@ -10,7 +10,7 @@ use crate::{
 };
 use nasch_panels::config::{Marker, ModelKind, Regime, SweepPlot, TheoryName};
 use nasch_panels::runner::PanelResult;
-use nasch_panels::sweep::{Curve, SweepResult, TheoryLine};
+use nasch_panels::sweep::{Curve, NoMaximum, SweepResult, TheoryLine};
 use nasch_panels::Error;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -674,6 +674,7 @@ fn draw_flux_curve<'a, DB: DrawingBackend + 'a>(
             "{name}: c_m = {:.4} ± {:.4}, J_max = {:.4} ± {:.4}",
             m.c_m.mean, m.c_m.stderr, m.j_max.mean, m.j_max.stderr
         ),
+        Err(NoMaximum::Zoned) => name,
         Err(_) if !curve.initial.is_random() => name,
         Err(_) => format!("{name}: no maximum in the grid"),
     };

@@ -497,6 +497,80 @@ pub fn flux_plateau(r: &PanelResult, e: &Expectation) -> Outcome {
     flux_within(r, e, &what, false, &|_| Ok(plateau))
 }
 
+/// `flux_plateau_limit`: the selected fluxes, each on a ring whose first zone has `ℓ` sites and
+/// its own `p_z` (one for all), fit `J(ℓ) = J∞ + a/ℓ` by weighted least squares; every point
+/// within the family-wise Student-t threshold of the fitted line, and `J∞` within it of
+/// `(1 − √p_z)/2`, the maximal flux of the homogeneous NaSch `vmax = 1` road at `p_z` (Eq. 12's
+/// flux at `c = 1/2`). The fitted `a` is the zone's finite-length correction, measured.
+pub fn flux_plateau_limit(r: &PanelResult, e: &Expectation) -> Outcome {
+    let mut pts: Vec<(f64, Estimate, f64)> = Vec::new();
+    for &j in &e.series {
+        let s = &r.series[j];
+        let (Some(run), Some(mc)) = (s.series.mc(), s.mc.as_ref()) else {
+            return Outcome::failed(format!("{}: not a Monte Carlo series", name(s)));
+        };
+        let zones = crate::config::zones_of_run(&r.panel.zones, run);
+        let (Some(z), 1) = (zones.first(), run.model.vmax()) else {
+            return Outcome::failed(format!("{}: needs a zone and vmax = 1", name(s)));
+        };
+        let Some(pz) = z.p else {
+            return Outcome::failed(format!("{}: its first zone has no p of its own", name(s)));
+        };
+        pts.push((1.0 / z.sites as f64, mc.flux, pz));
+    }
+    let pz = pts[0].2;
+    let mut lengths: Vec<u64> = pts.iter().map(|p| p.0.to_bits()).collect();
+    lengths.sort_unstable();
+    lengths.dedup();
+    if pts.iter().any(|p| p.2 != pz) || lengths.len() < 3 {
+        return Outcome::failed(
+            "flux_plateau_limit: needs three zone lengths or more, with one zone p".into(),
+        );
+    }
+    // Weighted least squares of J on x = 1/ℓ.
+    let (mut s0, mut s1, mut s2, mut t0, mut t1) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for &(x, j, _) in &pts {
+        let w = 1.0 / (j.stderr * j.stderr);
+        (s0, s1, s2) = (s0 + w, s1 + w * x, s2 + w * x * x);
+        (t0, t1) = (t0 + w * j.mean, t1 + w * x * j.mean);
+    }
+    let det = s0 * s2 - s1 * s1;
+    let (j_inf, a) = ((s2 * t0 - s1 * t1) / det, (s0 * t1 - s1 * t0) / det);
+    let (j_err, a_err) = ((s2 / det).sqrt(), (s0 / det).sqrt());
+    let n = pts.len() as f64;
+    let nu = r.panel.run.replicas as f64 - 1.0;
+    // Each point's error is estimated from its replicas; J∞'s from all of them together.
+    let quantile = |nu: f64| super::student::two_sided_quantile(FLUX_FAMILY_ALPHA / (n + 1.0), nu);
+    let (threshold, limit_threshold) = match e.sigmas {
+        s if s > 0.0 => (s, s),
+        _ => (quantile(nu), quantile(n * nu - 2.0)),
+    };
+    let exact = (1.0 - pz.sqrt()) / 2.0;
+    let lengths = lengths.len();
+    let z_inf = (j_inf - exact) / j_err;
+    let worst = pts
+        .iter()
+        .map(|&(x, j, _)| ((j.mean - j_inf - a * x) / j.stderr).abs())
+        .fold(0.0, f64::max);
+    Outcome {
+        passed: z_inf.abs() <= limit_threshold && worst <= threshold,
+        summary: format!(
+            "{} points of {lengths} zone lengths: flux_plateau_limit: J(ℓ) = J∞ + a/ℓ with J∞ = \
+             {j_inf:.6} ± {j_err:.6} ({z_inf:.1}σ from (1 − √{pz})/2 = {exact:.6}, threshold \
+             {limit_threshold:.1}σ), a = {a:.4} ± {a_err:.4}; largest residual {worst:.1}σ \
+             (threshold {threshold:.1}σ)",
+            pts.len()
+        ),
+        details: format!(
+            "points (1/ℓ, J): {}",
+            pts.iter()
+                .map(|(x, j, _)| format!("({x:.4}, {:.6} ± {:.6})", j.mean, j.stderr))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
 /// `higher_in` (`higher`) or `equal_in`: the mean of series `s`'s profile over window `a`
 /// minus its mean over window `b`, replica by replica; its mean over the replicas above the
 /// Student-t threshold of its standard error (tail [`FLUX_FAMILY_ALPHA`]), or within it.

@@ -135,6 +135,7 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
         Claim::FluxAgreesWith(t) => claims::flux_agrees_with(r, e, *t),
         Claim::FluxOnJamBranch => claims::flux_on_jam_branch(r, e),
         Claim::FluxPlateau => claims::flux_plateau(r, e),
+        Claim::FluxPlateauLimit => claims::flux_plateau_limit(r, e),
         Claim::HigherIn(a, b) => claims::profile_windows(r, one, (*a, *b), true),
         Claim::EqualIn(a, b) => claims::profile_windows(r, one, (*a, *b), false),
     }

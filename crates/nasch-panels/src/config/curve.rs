@@ -5,7 +5,7 @@
 use super::models::{ModelKind, ModelSpec};
 use super::names::{InitialName, ObservableName};
 use super::sources::{Context, Request, TheoryName};
-use super::{ModelColumns, ZoneSpec};
+use super::{ModelColumns, ZoneChange, ZoneSpec};
 use crate::Error;
 use nasch_theory::Theory;
 use serde::Serialize;
@@ -39,6 +39,9 @@ pub struct McRun {
     /// Whether the ring runs without the panel's zones (left out of the JSON when not).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub homogeneous: bool,
+    /// What the run changes of the panel's first zone (left out of the JSON when nothing).
+    #[serde(skip_serializing_if = "ZoneChange::is_none")]
+    pub zone: ZoneChange,
 }
 
 /// The ends of an open road and the window its bulk observables are measured in.
@@ -248,9 +251,10 @@ impl TheoryCurve {
             }
             _ => TheoryCurve::new(theory, observable, model, run.density(), run.length, None)?,
         };
-        match zones.is_empty() || run.homogeneous {
+        let zones = super::zones::of_run(zones, run);
+        match zones.is_empty() {
             true => Ok(curve),
-            false => curve.with_zones(observable, zones, run.length),
+            false => curve.with_zones(observable, &zones, run.length),
         }
     }
 

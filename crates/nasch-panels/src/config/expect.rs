@@ -69,6 +69,9 @@ pub enum Claim {
     FluxOnJamBranch,
     /// `flux_plateau = true`: one flux at every selected density (a bottleneck's capacity).
     FluxPlateau,
+    /// `flux_plateau_limit = true`: the fluxes of zones of several lengths `ℓ` fit
+    /// `J(ℓ) = J∞ + a/ℓ`, `J∞` the zone's own maximal flux (NaSch `vmax = 1`).
+    FluxPlateauLimit,
     /// `higher_in = ["a", "b"]`: on a profile panel, the mean of the profile over window `a`
     /// above its mean over window `b` (indices into [`super::Panel::windows`]).
     HigherIn(usize, usize),
@@ -97,6 +100,7 @@ impl Claim {
                     | Claim::FluxAgreesWith(_)
                     | Claim::FluxOnJamBranch
                     | Claim::FluxPlateau
+                    | Claim::FluxPlateauLimit
             )
     }
 
@@ -110,6 +114,7 @@ impl Claim {
                 | Claim::FluxAgreesWith(_)
                 | Claim::FluxOnJamBranch
                 | Claim::FluxPlateau
+                | Claim::FluxPlateauLimit
                 | Claim::HigherIn(..)
                 | Claim::EqualIn(..)
         )
@@ -381,6 +386,11 @@ impl Table<'_> {
                 "flux_on_jam_branch",
             ),
             (r.flux_plateau, Claim::FluxPlateau, "flux_plateau"),
+            (
+                r.flux_plateau_limit,
+                Claim::FluxPlateauLimit,
+                "flux_plateau_limit",
+            ),
         ] {
             match set {
                 Some(true) => push(Some(claim), key),
@@ -405,7 +415,7 @@ impl Table<'_> {
                 format!("expect[{}]", self.i),
                 "no claim: give one of peaks, peak_at, mode_at, mode_at_least, mode_at_most, \
                  mass_below, mass_at, agrees_with, flux_agrees_with, flux_on_jam_branch, flux_plateau, \
-                 higher_in, equal_in, stationary, increasing_at, outer_peak_decreasing, differs_more_at_lower_density, \
+                 flux_plateau_limit, higher_in, equal_in, stationary, increasing_at, outer_peak_decreasing, differs_more_at_lower_density, \
                  coexistence, regime, coexistence_somewhere",
             ));
         }
@@ -457,6 +467,7 @@ impl Table<'_> {
             Claim::FluxAgreesWith(_)
             | Claim::FluxOnJamBranch
             | Claim::FluxPlateau
+            | Claim::FluxPlateauLimit
             | Claim::HigherIn(..)
             | Claim::EqualIn(..) => 0.0,
             _ => PEAK_SIGMAS,

@@ -68,7 +68,7 @@ pub use space_time::{Window, MAX_DIAGRAMS};
 pub use span::{ConfigError, ConfigText};
 pub use sweep::{Grid, Sweep};
 pub use windows::WindowSpec;
-pub use zones::ZoneSpec;
+pub use zones::{of_run as zones_of_run, ZoneChange, ZoneSpec};
 
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -456,10 +456,12 @@ fn road(
     let zones = zones::all(src, &raw.zone, series, kind)?;
     let theories = (observable, road);
     zones::on_theories(src, &zones, &raw.zone, series, &raw.series, theories)?;
+    let tables = raw.sweep.as_ref().map_or(&[][..], |t| t.as_slice());
     let homogeneous = raw
         .series
         .iter()
-        .find_map(|s| s.get_ref().homogeneous.as_ref());
+        .find_map(|s| s.get_ref().homogeneous.as_ref())
+        .or(tables.iter().find_map(|t| t.homogeneous.as_ref()));
     if let (true, Some(h)) = (zones.is_empty(), homogeneous) {
         return Err(src.at(
             h,

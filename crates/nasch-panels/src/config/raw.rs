@@ -166,6 +166,12 @@ pub(super) struct RawSweep {
     pub length: Option<Spanned<u64>>,
     pub warmup: Option<u64>,
     pub steps: Option<Spanned<u64>>,
+    /// Runs the table's rings without the panel's zones.
+    pub homogeneous: Option<Spanned<bool>>,
+    /// Axes of the panel's first zone: its `p`, its sites and its `vmax`.
+    pub zone_p: Option<Spanned<toml::Value>>,
+    pub zone_sites: Option<Spanned<toml::Value>>,
+    pub zone_vmax: Option<Spanned<toml::Value>>,
     /// Theory flux lines over the table's `(vmax, p)`: `[{ source = "comf" }, …]`.
     #[serde(default)]
     pub theory: Vec<Spanned<RawSweepTheory>>,
@@ -206,6 +212,10 @@ pub(super) struct RawSeries {
     pub window: Option<Spanned<String>>,
     /// Runs the ring without the panel's zones.
     pub homogeneous: Option<Spanned<bool>>,
+    /// Changes to the panel's first zone for this series.
+    pub zone_p: Option<Spanned<f64>>,
+    pub zone_sites: Option<Spanned<u64>>,
+    pub zone_vmax: Option<Spanned<u64>>,
 }
 
 #[derive(Deserialize)]
@@ -223,6 +233,7 @@ pub(super) struct RawExpect {
     pub flux_agrees_with: Option<Source>,
     pub flux_on_jam_branch: Option<bool>,
     pub flux_plateau: Option<bool>,
+    pub flux_plateau_limit: Option<bool>,
     pub higher_in: Option<Spanned<Vec<String>>>,
     pub equal_in: Option<Spanned<Vec<String>>>,
     pub peak_at: Option<u64>,

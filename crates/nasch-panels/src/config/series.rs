@@ -552,6 +552,54 @@ impl Ctx<'_> {
             // Filled in by `windows::all` once the windows are read.
             window: None,
             homogeneous: r.homogeneous.as_ref().is_some_and(|h| *h.get_ref()),
+            zone: self.zone_change()?,
+        })
+    }
+
+    /// `zone_p`, `zone_sites`, `zone_vmax`: the series' change to the panel's first zone.
+    fn zone_change(&self) -> Result<super::ZoneChange, ConfigError> {
+        let r = self.s.get_ref();
+        let given = [
+            (r.zone_p.as_ref().map(|v| v.span()), "zone_p"),
+            (r.zone_sites.as_ref().map(|v| v.span()), "zone_sites"),
+            (r.zone_vmax.as_ref().map(|v| v.span()), "zone_vmax"),
+        ];
+        let Some((Some(at), key)) = given.into_iter().find(|g| g.0.is_some()) else {
+            return Ok(super::ZoneChange::default());
+        };
+        if self.raw.zone.is_empty() {
+            return Err(self.src.error(
+                Some(at.start),
+                self.field(key),
+                "zone_p, zone_sites and zone_vmax change the panel's first [[zone]]; this panel \
+                 has none: add a [[zone]] table",
+            ));
+        }
+        let p = match &r.zone_p {
+            Some(v) if !(0.0..=1.0).contains(v.get_ref()) => {
+                return Err(self.src.at(
+                    v,
+                    self.field("zone_p"),
+                    format!(
+                        "a zone's braking probability is in [0, 1], got {}",
+                        v.get_ref()
+                    ),
+                ))
+            }
+            v => v.as_ref().map(|v| *v.get_ref()),
+        };
+        let positive = |v: &Option<Spanned<u64>>, key: &str| match v {
+            Some(x) if *x.get_ref() == 0 => Err(self.src.at(
+                x,
+                self.field(key),
+                format!("{key} must be at least 1, got 0"),
+            )),
+            x => Ok(x.as_ref().map(|x| *x.get_ref())),
+        };
+        Ok(super::ZoneChange {
+            p,
+            sites: positive(&r.zone_sites, "zone_sites")?,
+            vmax: positive(&r.zone_vmax, "zone_vmax")?.map(|v| v.min(u32::MAX as u64) as u32),
         })
     }
 

@@ -68,6 +68,15 @@ pub struct Grid {
     pub beta: Vec<f64>,
     /// The table's theory lines.
     pub theory: Vec<GridTheory>,
+    /// The axes of the panel's first zone: its `p`, sites and `vmax` (empty: unchanged).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub zone_p: Vec<f64>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    /// The zone's sites axis.
+    pub zone_sites: Vec<u64>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    /// The zone's vmax axis.
+    pub zone_vmax: Vec<u64>,
 }
 
 /// A theory line of a table, drawn for each of its `(vmax, p)` at `density`.
@@ -227,7 +236,9 @@ pub(super) fn grid(
             .or(t.beta.as_ref())
             .map_or(0..0, |v| v.span());
         let (vmax, p) = model_axes(src, t, &field)?;
-        let points = cells.len() * p.len() * vmax.len();
+        let zone = zone_axes(src, t, &field)?;
+        let changes = zone.changes();
+        let points = cells.len() * p.len() * vmax.len() * changes.len();
         if out.len() + points > MAX_GRID_POINTS {
             return Err(src.error(
                 Some(table_span.start),
@@ -265,25 +276,66 @@ pub(super) fn grid(
             alpha,
             beta,
             theory: Vec::new(),
+            zone_p: zone.p.iter().flatten().copied().collect(),
+            zone_sites: zone.sites.iter().flatten().copied().collect(),
+            zone_vmax: zone.vmax.iter().flatten().copied().collect(),
         });
-        for &v in &vmax {
-            for &q in &p {
-                for &cell in &cells {
-                    let (vmax, p) = (v.or(defaults.vmax.map(u64::from)), q.or(defaults.p));
-                    let label = match cell {
-                        Cell::Ring(c) => point_label(kind, vmax, p, (p0, initial), c),
-                        Cell::Open(a, b) => point_label(kind, vmax, p, (p0, initial), 0.0)
-                            .replace("c = 0", &format!("α = {a}, β = {b}")),
-                    } + &ring_tag(t);
-                    let series = point_series(t, &table_span, v, q, cell, label);
-                    out.push((name.clone(), Spanned::new(table_span.clone(), series)));
-                }
-            }
-        }
+        let table = Table {
+            t,
+            name: &name,
+            span: &table_span,
+            kind,
+            start: (p0, initial),
+        };
+        out.extend(table.points(defaults, (&vmax, &p, &changes), &cells));
         axes.push((vmax, p, density));
     }
     add_theory_lines(src, tables, &mut grids, &axes, defaults, &mut out)?;
     Ok((out, grids))
+}
+
+/// One `[[sweep]]` table, for its grid points.
+struct Table<'a> {
+    t: &'a RawSweep,
+    name: &'a str,
+    span: &'a std::ops::Range<usize>,
+    kind: ModelKind,
+    /// `(p0, initial)`.
+    start: (Option<f64>, InitialName),
+}
+
+impl Table<'_> {
+    /// Its grid points, `vmax` outermost, then `p`, the zone's axes and the cells.
+    fn points(
+        &self,
+        defaults: &Defaults,
+        (vmax, p, changes): (&Axis<u64>, &Axis<f64>, &[ZonePoint]),
+        cells: &[Cell],
+    ) -> Vec<NamedSeries> {
+        let (t, kind) = (self.t, self.kind);
+        let mut out = Vec::new();
+        for &v in vmax {
+            for &q in p {
+                for &z in changes {
+                    for &cell in cells {
+                        let (vmax, p) = (v.or(defaults.vmax.map(u64::from)), q.or(defaults.p));
+                        let label = match cell {
+                            Cell::Ring(c) => point_label(kind, vmax, p, self.start, c),
+                            Cell::Open(a, b) => point_label(kind, vmax, p, self.start, 0.0)
+                                .replace("c = 0", &format!("α = {a}, β = {b}")),
+                        } + &zone_tag(z)
+                            + &ring_tag(t);
+                        let series = point_series(t, self.span, (v, q, z), cell, label);
+                        out.push((
+                            self.name.to_string(),
+                            Spanned::new(self.span.clone(), series),
+                        ));
+                    }
+                }
+            }
+        }
+        out
+    }
 }
 
 /// One axis of a table as written: its values, or `[None]` for the [model] value.
@@ -307,6 +359,72 @@ fn model_axes(
         None => vec![None],
     };
     Ok((vmax, p))
+}
+
+/// A table's axes of the panel's first zone, each `[None]` when not given.
+struct ZoneAxes {
+    p: Axis<f64>,
+    sites: Axis<u64>,
+    vmax: Axis<u64>,
+}
+
+/// One grid point's values of the zone axes.
+type ZonePoint = (Option<f64>, Option<u64>, Option<u64>);
+
+impl ZoneAxes {
+    /// Every combination, sites outermost, then `p`, then `vmax`.
+    fn changes(&self) -> Vec<ZonePoint> {
+        let mut out = Vec::new();
+        for &n in &self.sites {
+            for &q in &self.p {
+                for &v in &self.vmax {
+                    out.push((q, n, v));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// `zone_p`, `zone_sites` and `zone_vmax` of table `t`.
+fn zone_axes(
+    src: &ConfigText,
+    t: &RawSweep,
+    field: &dyn Fn(&str) -> String,
+) -> Result<ZoneAxes, ConfigError> {
+    let whole_axis = |v: &Option<Spanned<toml::Value>>, key: &str| match v {
+        Some(v) => axis(src, v, &field(key))?
+            .into_iter()
+            .map(|x| whole(src, v, &field(key), x).map(Some))
+            .collect::<Result<Vec<_>, _>>(),
+        None => Ok(vec![None]),
+    };
+    Ok(ZoneAxes {
+        p: match &t.zone_p {
+            Some(v) => axis(src, v, &field("zone_p"))?
+                .into_iter()
+                .map(Some)
+                .collect(),
+            None => vec![None],
+        },
+        sites: whole_axis(&t.zone_sites, "zone_sites")?,
+        vmax: whole_axis(&t.zone_vmax, "zone_vmax")?,
+    })
+}
+
+/// What a grid point changes of the first zone, for its label (`, zone p = 0.6`).
+fn zone_tag((p, sites, vmax): ZonePoint) -> String {
+    let tag = super::ZoneChange {
+        p,
+        sites,
+        vmax: vmax.map(|v| v.min(u32::MAX as u64) as u32),
+    }
+    .tag();
+    if tag.is_empty() {
+        tag
+    } else {
+        format!(", {tag}")
+    }
 }
 
 /// Every table's theory lines, as theory series after all grid points (`out`), and resolved
@@ -413,18 +531,18 @@ fn cells(
 /// A table's axes as written: `vmax` and `p` (`None`: from [model]) and the densities.
 type Axes = (Vec<Option<u64>>, Vec<Option<f64>>, Vec<f64>);
 
-/// Grid point `(v, q, c)` of table `t` as a Monte Carlo `[[series]]` table labelled `label`.
+/// Grid point `(v, q, zone, c)` of table `t` as a Monte Carlo `[[series]]` table labelled
+/// `label`.
 fn point_series(
     t: &RawSweep,
     span: &std::ops::Range<usize>,
-    v: Option<u64>,
-    q: Option<f64>,
+    (v, q, (zone_p, zone_sites, zone_vmax)): (Option<u64>, Option<f64>, ZonePoint),
     cell: Cell,
     label: String,
 ) -> RawSeries {
-    let at = |axis: &Option<Spanned<toml::Value>>, x: f64| {
-        Spanned::new(axis.as_ref().map_or(span.clone(), |a| a.span()), x)
-    };
+    let spanned =
+        |axis: &Option<Spanned<toml::Value>>| axis.as_ref().map_or(span.clone(), |a| a.span());
+    let at = |axis: &Option<Spanned<toml::Value>>, x: f64| Spanned::new(spanned(axis), x);
     let (density, boundary, alpha, beta) = match cell {
         Cell::Ring(c) => (Some(at(&t.density, c)), None, None, None),
         Cell::Open(a, b) => (
@@ -452,7 +570,10 @@ fn point_series(
         steps: t.steps.clone(),
         marker: None,
         window: None,
-        homogeneous: None,
+        homogeneous: t.homogeneous.clone(),
+        zone_p: zone_p.map(|x| Spanned::new(spanned(&t.zone_p), x)),
+        zone_sites: zone_sites.map(|x| Spanned::new(spanned(&t.zone_sites), x)),
+        zone_vmax: zone_vmax.map(|x| Spanned::new(spanned(&t.zone_vmax), x)),
     }
 }
 
@@ -519,7 +640,13 @@ fn theory_line(
                     length: None,
                     warmup: None,
                     steps: None,
-                    ..point_series(t, &span, v, q, Cell::Ring(c), format!("{label}, {at}"))
+                    ..point_series(
+                        t,
+                        &span,
+                        (v, q, (None, None, None)),
+                        Cell::Ring(c),
+                        format!("{label}, {at}"),
+                    )
                 };
                 out.push(Spanned::new(span.clone(), series));
             }
@@ -572,6 +699,9 @@ fn ring_tag(t: &RawSweep) -> String {
     }
     if let Some(w) = t.warmup {
         tag += &format!(", warm-up {w}");
+    }
+    if t.homogeneous.as_ref().is_some_and(|h| *h.get_ref()) {
+        tag += ", no zone";
     }
     tag
 }

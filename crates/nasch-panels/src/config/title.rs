@@ -261,6 +261,11 @@ pub(super) fn default_label(
     if r.homogeneous.as_ref().is_some_and(|h| *h.get_ref()) {
         tags.push("no zone".to_string());
     }
+    if let SeriesSource::MonteCarlo(m) = source {
+        if !m.zone.is_none() {
+            tags.push(m.zone.tag());
+        }
+    }
     let head = match (&r.density, source.open()) {
         (_, Some((alpha, beta))) => format!("α = {alpha}, β = {beta}"),
         (Some(c), None) => format!("c = {}", c.get_ref()),

@@ -34,6 +34,59 @@ pub struct ZoneSpec {
     pub vmax: Option<u32>,
 }
 
+/// What one series changes of the panel's first `[[zone]]` (`series.zone_p`, `.zone_sites`,
+/// `.zone_vmax`; a sweep's axes of the same names): a zone's `p`, length or speed limit swept.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct ZoneChange {
+    /// Its braking probability.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p: Option<f64>,
+    /// Its sites (from its `first_site`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sites: Option<u64>,
+    /// Its largest speed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vmax: Option<u32>,
+}
+
+impl ZoneChange {
+    /// Whether it changes nothing.
+    pub fn is_none(&self) -> bool {
+        *self == ZoneChange::default()
+    }
+
+    /// The change as a label names it (`zone p = 0.6, zone of 100 sites`; empty for none).
+    pub fn tag(&self) -> String {
+        let mut parts = Vec::new();
+        if let Some(p) = self.p {
+            parts.push(format!("zone p = {p}"));
+        }
+        if let Some(v) = self.vmax {
+            parts.push(format!("zone vmax = {v}"));
+        }
+        if let Some(n) = self.sites {
+            parts.push(format!("zone of {n} sites"));
+        }
+        parts.join(", ")
+    }
+}
+
+/// The zones run `mc` drives on: none for a homogeneous run, else the panel's with the run's
+/// change to the first.
+pub fn of_run(zones: &[ZoneSpec], mc: &super::McRun) -> Vec<ZoneSpec> {
+    if mc.homogeneous {
+        return Vec::new();
+    }
+    let mut out = zones.to_vec();
+    if let Some(z) = out.first_mut() {
+        let c = mc.zone;
+        z.p = c.p.or(z.p);
+        z.sites = c.sites.unwrap_or(z.sites);
+        z.vmax = c.vmax.or(z.vmax);
+    }
+    out
+}
+
 impl ZoneSpec {
     /// The engine's zone.
     pub fn engine(&self) -> nasch_core::Zone {
@@ -146,6 +199,22 @@ fn on_series(
         ));
     }
     let road = if mc.open.is_some() { "road" } else { "ring" };
+    // The zones this run drives on (its change to the first).
+    let specs: Vec<ZoneSpec> = zones.iter().map(|z| z.0).collect();
+    let zones: Vec<(ZoneSpec, &Spanned<RawZone>)> = of_run(&specs, mc)
+        .into_iter()
+        .zip(zones.iter().map(|z| z.1))
+        .collect();
+    if !mc.zone.is_none() {
+        apart(src, &zones).map_err(|e| ConfigError {
+            message: format!(
+                "with {name}'s zone change ({}): {}",
+                mc.zone.tag(),
+                e.message
+            ),
+            ..e
+        })?;
+    }
     for (i, (z, at)) in zones.iter().enumerate() {
         if z.last_site() > mc.length {
             return Err(src.at(
