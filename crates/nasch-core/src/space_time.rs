@@ -2,6 +2,7 @@
 
 use crate::observe::Frame;
 use crate::run::initial_ring;
+use crate::zones::Zones;
 use crate::{unit_rng, Isa, ParamError, Ring, RunParams, SlowStart, Update};
 use rand_chacha::ChaCha8Rng;
 
@@ -36,7 +37,8 @@ impl SpaceTime {
 
 /// Runs `params`' warm-up, then records sites `first_site .. first_site + sites` for `steps`
 /// steps (`params.steps` and the observables are not used). Sites are counted in the frame that
-/// puts vehicle 0 at site 0 when the recording starts, as the time-headway detectors do.
+/// puts vehicle 0 at site 0 when the recording starts, as the time-headway detectors do; on a
+/// road with zones, from the road's own site 0 (`first_site = 0` is the zones' site 1).
 pub fn space_time(
     params: &RunParams,
     first_site: u64,
@@ -48,11 +50,6 @@ pub fn space_time(
         field: "space_time",
         message,
     };
-    if !params.zones.is_empty() {
-        return Err(bad(
-            "space-time diagrams of roads with zones are not recorded yet: give no zone".into(),
-        ));
-    }
     if sites == 0 || steps == 0 {
         return Err(bad("the window needs at least one site and one step".into()));
     }
@@ -77,22 +74,60 @@ pub fn space_time(
         )));
     }
     let window = (first_site, sites, steps);
+    let fixed = crate::zones::change_anything(
+        &params.zones,
+        params.model.vmax(),
+        params.model.p().unwrap_or(0.0),
+    );
     Ok(match params.model.update() {
+        Update::Parallel { vmax, p, p0 } if fixed => {
+            let slow = SlowStart::new(p, p0);
+            let mut ahead = crate::dynamics::Ahead::default();
+            // Made from the ring the run starts on, as in a run.
+            let mut zones: Option<Option<Zones>> = None;
+            record(params, window, true, |ring, rng| {
+                let mut zones = zones
+                    .get_or_insert_with(|| Zones::new(&params.zones, vmax, p, ring))
+                    .as_mut();
+                let rule = crate::dynamics::Rule {
+                    vmax: vmax as u8,
+                    slow: &slow,
+                    zones: zones.as_deref_mut(),
+                };
+                crate::dynamics::nasch_step_ahead(
+                    ring,
+                    Isa::detect(),
+                    rule,
+                    rng,
+                    &mut ahead,
+                    false,
+                );
+                if let Some(z) = zones {
+                    z.after_step(ring);
+                }
+                None
+            })
+        }
         Update::Parallel { vmax, p, p0 } => {
             let slow = SlowStart::new(p, p0);
             let mut masks = Default::default();
-            record(params, window, |ring, rng| {
+            record(params, window, false, |ring, rng| {
                 ring.step_vdr_on(Isa::detect(), vmax as u8, &slow, rng, &mut masks);
                 None
             })
         }
-        Update::RandomSequential => record(params, window, |ring, rng| Some(ring.step_asep(rng))),
+        Update::RandomSequential => {
+            record(params, window, false, |ring, rng| Some(ring.step_asep(rng)))
+        }
     })
 }
 
+/// The diagram of `params` stepped by `step`, in the road's own sites if `fixed` (a road
+/// with zones), else in vehicle 0's frame.
 fn record(
     params: &RunParams,
     (first_site, sites, steps): (u64, u64, u64),
+    fixed: bool,
     mut step: impl FnMut(&mut Ring, &mut ChaCha8Rng) -> Option<u64>,
 ) -> SpaceTime {
     let mut rng = unit_rng(params.seed, params.stream);
@@ -102,6 +137,9 @@ fn record(
     }
     let mut cells = vec![SpaceTime::EMPTY; (sites * steps) as usize];
     let mut frame = Frame::default();
+    if fixed {
+        frame.x0 = ring.origin();
+    }
     for row in cells.chunks_exact_mut(sites as usize) {
         frame.before_step(&ring);
         let moved = step(&mut ring, &mut rng)

@@ -68,3 +68,35 @@ fn a_window_larger_than_the_ring_or_memory_is_refused() {
         assert!(e.message.contains(why), "{e}");
     }
 }
+
+/// On a road with zones the window is in the road's own sites: deep inside a speed-limit zone
+/// (more than the road's vmax past its entrance, where every vehicle started its move inside
+/// it) no speed exceeds the zone's vmax, outside it they do.
+#[test]
+fn a_road_with_zones_is_drawn_at_its_own_sites() {
+    let mut p = params(Model::Nasch { vmax: 5, p: 0.25 }, 400, 60);
+    p.zones = vec![nasch_core::Zone {
+        first_site: 101,
+        sites: 100,
+        p: None,
+        vmax: Some(2),
+    }];
+    let w = space_time(&p, 0, 400, 300).unwrap();
+    let (mut inside, mut outside) = (0u8, 0u8);
+    for t in 0..w.steps {
+        for (x, &v) in w.row(t).iter().enumerate() {
+            if v == SpaceTime::EMPTY {
+                continue;
+            }
+            // 0-based sites 100..=199 are the zone's 101..=200.
+            if (105..200).contains(&x) {
+                inside = inside.max(v);
+            } else if !(100..205).contains(&x) {
+                outside = outside.max(v);
+            }
+        }
+    }
+    assert_eq!((inside, outside), (2, 5));
+    // The same windows from the same params.
+    assert_eq!(space_time(&p, 0, 400, 300).unwrap(), w);
+}

@@ -140,11 +140,9 @@ fn has_zone_columns(r: &PanelResult) -> bool {
 
 /// Series `d`'s zone cells: the first zone its run drives on.
 fn zone_cells(r: &PanelResult, d: &crate::config::Series) -> ZoneCells {
-    let first = d.mc().and_then(|m| {
-        crate::config::zones_of_run(&r.panel.zones, m)
-            .first()
-            .copied()
-    });
+    let first = d
+        .mc()
+        .and_then(|m| m.zones(&r.panel.zones).first().copied());
     ZoneCells {
         zone_p: first.and_then(|z| z.p),
         zone_sites: first.map(|z| z.sites),

@@ -173,10 +173,7 @@ pub fn unit_params(panel: &Panel, mc: &McRun, unit: Unit) -> RunParams {
         detectors: mc.detectors,
         initial: mc.initial.engine(),
         boundary: mc.boundary(),
-        zones: crate::config::zones_of_run(&panel.zones, mc)
-            .iter()
-            .map(|z| z.engine())
-            .collect(),
+        zones: mc.zones(&panel.zones).iter().map(|z| z.engine()).collect(),
         observe: observe(panel, mc),
     }
 }

@@ -178,7 +178,10 @@ impl SweepFigure<'_> {
             .draw()
             .map_err(err("mesh"))?;
         draw_cells(&mut chart, &cells, (da, db), top)?;
-        if let (ModelKind::Nasch, 1, Some(p)) = (curve.kind, curve.vmax, curve.p) {
+        // The exact boundaries are the homogeneous road's: a road with zones has none drawn.
+        let homogeneous = self.r.panel.zones.is_empty() || curve.homogeneous;
+        if let (ModelKind::Nasch, 1, Some(p), true) = (curve.kind, curve.vmax, curve.p, homogeneous)
+        {
             let corners = (
                 (a0 - da / 2.0, b0 - db / 2.0),
                 (a1 + da / 2.0, b1 + db / 2.0),

@@ -62,7 +62,9 @@ fn tiny(mut p: Panel) -> Panel {
 fn theory_pins_vmax(text: &str) -> bool {
     text.split("[[series]]").skip(1).any(|s| {
         let s = s.split("[[expect]]").next().unwrap_or("");
-        (s.contains("\"two_cluster\"") || s.contains("\"exact_open\""))
+        (s.contains("\"two_cluster\"")
+            || s.contains("\"exact_open\"")
+            || s.contains("\"exact_ring\""))
             && !s.lines().any(|l| l.trim_start().starts_with("vmax"))
     })
 }

@@ -509,7 +509,7 @@ pub fn flux_plateau_limit(r: &PanelResult, e: &Expectation) -> Outcome {
         let (Some(run), Some(mc)) = (s.series.mc(), s.mc.as_ref()) else {
             return Outcome::failed(format!("{}: not a Monte Carlo series", name(s)));
         };
-        let zones = crate::config::zones_of_run(&r.panel.zones, run);
+        let zones = run.zones(&r.panel.zones);
         let (Some(z), 1) = (zones.first(), run.model.vmax()) else {
             return Outcome::failed(format!("{}: needs a zone and vmax = 1", name(s)));
         };

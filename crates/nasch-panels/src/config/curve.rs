@@ -54,6 +54,22 @@ pub struct OpenRoad {
 }
 
 impl McRun {
+    /// The zones the run drives on: none for a homogeneous run, else `zones` (the panel's)
+    /// with the run's change to the first.
+    pub fn zones(&self, zones: &[ZoneSpec]) -> Vec<ZoneSpec> {
+        if self.homogeneous {
+            return Vec::new();
+        }
+        let mut out = zones.to_vec();
+        if let Some(z) = out.first_mut() {
+            let c = self.zone;
+            z.p = c.p.or(z.p);
+            z.sites = c.sites.unwrap_or(z.sites);
+            z.vmax = c.vmax.or(z.vmax);
+        }
+        out
+    }
+
     /// The exact bulk density of an open road, where it is known (NaSch, `vmax = 1`).
     pub fn exact_open_density(&self) -> Option<f64> {
         let m = self.model;
@@ -251,7 +267,7 @@ impl TheoryCurve {
             }
             _ => TheoryCurve::new(theory, observable, model, run.density(), run.length, None)?,
         };
-        let zones = super::zones::of_run(zones, run);
+        let zones = run.zones(zones);
         match zones.is_empty() {
             true => Ok(curve),
             false => curve.with_zones(observable, &zones, run.length),

@@ -199,7 +199,8 @@ impl Table<'_> {
         }
     }
 
-    /// Whether series `j` has the `vmax`, `p`, `initial` and `length` the table selects (every
+    /// Whether series `j` has the `vmax`, `p`, `initial`, `length` and change to the first zone
+    /// (`zone_p`, `zone_vmax`) the table selects (every
     /// series if it names none). A sweep's claims are about its Monte Carlo grid points, not its
     /// theory lines.
     fn in_filter(&self, j: usize) -> bool {
@@ -214,6 +215,13 @@ impl Table<'_> {
             && r.length
                 .as_ref()
                 .is_none_or(|l| s.length() == Some(*l.get_ref()))
+            && r.zone_p
+                .as_ref()
+                .is_none_or(|q| s.mc().is_some_and(|m| m.zone.p == Some(*q.get_ref())))
+            && r.zone_vmax.as_ref().is_none_or(|v| {
+                s.mc()
+                    .is_some_and(|m| m.zone.vmax.map(u64::from) == Some(*v.get_ref()))
+            })
     }
 
     /// `series = …` and the filters `vmax`, `p`, `initial`, `length` resolved to indices;
@@ -225,6 +233,8 @@ impl Table<'_> {
             ("p", r.p.is_some()),
             ("initial", r.initial.is_some()),
             ("length", r.length.is_some()),
+            ("zone_p", r.zone_p.is_some()),
+            ("zone_vmax", r.zone_vmax.is_some()),
         ];
         let Some(v) = &self.r.series else {
             let Some(&(key, _)) = filters.iter().find(|f| f.1) else {
@@ -236,7 +246,7 @@ impl Table<'_> {
             if all.is_empty() {
                 return Err(self.error(
                     key,
-                    "no series has the vmax, p, initial and length selected",
+                    "no series has the vmax, p, initial, length, zone_p and zone_vmax selected",
                 ));
             }
             return Ok(Some(all));

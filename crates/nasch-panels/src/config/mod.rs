@@ -68,7 +68,7 @@ pub use space_time::{Window, MAX_DIAGRAMS};
 pub use span::{ConfigError, ConfigText};
 pub use sweep::{Grid, Sweep};
 pub use windows::WindowSpec;
-pub use zones::{of_run as zones_of_run, ZoneChange, ZoneSpec};
+pub use zones::{ZoneChange, ZoneSpec};
 
 use serde::Serialize;
 use std::path::{Path, PathBuf};

@@ -222,6 +222,9 @@ pub(super) struct RawSeries {
 #[serde(deny_unknown_fields)]
 pub(super) struct RawExpect {
     pub series: Option<Spanned<toml::Value>>,
+    /// Filters on a run's change to the panel's first zone.
+    pub zone_p: Option<Spanned<f64>>,
+    pub zone_vmax: Option<Spanned<u64>>,
     pub vmax: Option<Spanned<u64>>,
     pub p: Option<Spanned<f64>>,
     pub initial: Option<Spanned<InitialName>>,

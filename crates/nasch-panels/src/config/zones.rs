@@ -71,22 +71,6 @@ impl ZoneChange {
     }
 }
 
-/// The zones run `mc` drives on: none for a homogeneous run, else the panel's with the run's
-/// change to the first.
-pub fn of_run(zones: &[ZoneSpec], mc: &super::McRun) -> Vec<ZoneSpec> {
-    if mc.homogeneous {
-        return Vec::new();
-    }
-    let mut out = zones.to_vec();
-    if let Some(z) = out.first_mut() {
-        let c = mc.zone;
-        z.p = c.p.or(z.p);
-        z.sites = c.sites.unwrap_or(z.sites);
-        z.vmax = c.vmax.or(z.vmax);
-    }
-    out
-}
-
 impl ZoneSpec {
     /// The engine's zone.
     pub fn engine(&self) -> nasch_core::Zone {
@@ -115,16 +99,8 @@ pub(super) fn all(
     for (i, z) in raw.iter().enumerate() {
         zones.push((one(src, i, z)?, z));
     }
-    let Some((_, first)) = zones.first() else {
+    if zones.is_empty() {
         return Ok(Vec::new());
-    };
-    if let PanelKind::SpaceTime(_) = kind {
-        return Err(src.at(
-            first,
-            "zone[0]",
-            "space-time diagrams of roads with zones are not drawn yet: remove the [[zone]] \
-             tables or the space-time panel",
-        ));
     }
     apart(src, &zones)?;
     // A homogeneous series runs without the zones.
@@ -201,7 +177,8 @@ fn on_series(
     let road = if mc.open.is_some() { "road" } else { "ring" };
     // The zones this run drives on (its change to the first).
     let specs: Vec<ZoneSpec> = zones.iter().map(|z| z.0).collect();
-    let zones: Vec<(ZoneSpec, &Spanned<RawZone>)> = of_run(&specs, mc)
+    let zones: Vec<(ZoneSpec, &Spanned<RawZone>)> = mc
+        .zones(&specs)
         .into_iter()
         .zip(zones.iter().map(|z| z.1))
         .collect();
