@@ -288,6 +288,12 @@ fn windows_and_profiles_shard_and_merge_to_the_bytes_of_a_single_run() {
     for (i, text) in [
         format!("{headways}{road}{series}"),
         format!("{profile}{road}[[series]]\ndensity = 0.3\n[[series]]\ndensity = 0.6\n"),
+        // An open road's windows.
+        format!(
+            "{}{road}[[series]]\nboundary = \"open\"\nalpha = 0.9\nbeta = 0.9\nwindow = \"up\"\n\
+             [[series]]\nboundary = \"open\"\nalpha = 0.9\nbeta = 0.9\nwindow = \"down\"\n",
+            head.replace("\"gap\"", "\"time_headway\"")
+        ),
     ]
     .iter()
     .enumerate()

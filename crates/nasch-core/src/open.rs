@@ -371,15 +371,26 @@ pub(crate) fn run(
         params.steps,
     );
     let mut detectors = params.detectors.map(|n| OpenDetectors::new(b, n));
+    let mut sites = (!params.observe.is_empty())
+        .then(|| crate::sites::SiteObserver::new(&params.observe, params.length));
     let mut report = crate::progress::Reporter::new(params.length);
     let mut car_updates = 0u128;
     for t in 0..params.warmup + params.steps {
         car_updates += road.positions().len() as u128;
         let measuring = t >= params.warmup;
         let tm = t.wrapping_sub(params.warmup);
-        let left = match detectors.as_mut().filter(|_| measuring) {
-            Some(d) => road.step(&slow, &exit, &entry, &mut rng, |a, c| d.crossed(a, c, tm)),
-            None => road.step(&slow, &exit, &entry, &mut rng, |_, _| {}),
+        let observer = sites.as_mut().filter(|_| measuring);
+        let left = match (detectors.as_mut().filter(|_| measuring), observer) {
+            (Some(d), None) => {
+                road.step(&slow, &exit, &entry, &mut rng, |a, c| d.crossed(a, c, tm))
+            }
+            (None, None) => road.step(&slow, &exit, &entry, &mut rng, |_, _| {}),
+            (mut d, Some(o)) => road.step(&slow, &exit, &entry, &mut rng, |a, c| {
+                if let Some(d) = d.as_deref_mut() {
+                    d.crossed(a, c, tm);
+                }
+                o.crossed_open(a, c, tm);
+            }),
         };
         if measuring {
             sampler.measure.exits += left as u64;
@@ -388,6 +399,9 @@ pub(crate) fn run(
             }
             if (tm + 1).is_multiple_of(params.sample_every) {
                 sampler.sample(&road);
+                if let Some(o) = sites.as_mut() {
+                    o.sample_open(road.positions(), road.speeds());
+                }
             }
         }
         if !report.step(progress) {
@@ -409,6 +423,6 @@ pub(crate) fn run(
         displacement_first_half: sampler.displacement_first_half,
         effective_p: slow.effective_p(),
         open: Some(Box::new(sampler.measure)),
-        sites: None,
+        sites: sites.map(|o| Box::new(o.measure)),
     })
 }

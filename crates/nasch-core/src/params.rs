@@ -305,15 +305,18 @@ impl RunParams {
         if o.is_empty() {
             return Ok(());
         }
-        if let Boundary::Open(_) = self.boundary {
+        if let (Boundary::Open(_), true) = (self.boundary, o.profile) {
             return err(
                 "observe",
-                "an open road is observed in its bulk window and site by site already; \
-                 windows and detector sites are for rings"
+                "an open road records its site profile in every run (RunResult::open): \
+                 ask for windows and detector sites only"
                     .into(),
             );
         }
-        let l = self.length;
+        let (l, road) = match self.boundary {
+            Boundary::Ring => (self.length, "ring"),
+            Boundary::Open(_) => (self.length, "road"),
+        };
         if o.windows.len() > MAX_WINDOWS || o.detectors.len() > MAX_DETECTOR_SITES {
             return err(
                 "observe",
@@ -331,7 +334,7 @@ impl RunParams {
                     "observe",
                     format!(
                         "window {} (first_site {}, {} sites) must lie within sites 1..={l} of \
-                         the ring, at least 1 site long",
+                         the {road}, at least 1 site long",
                         i + 1,
                         w.first_site,
                         w.sites
@@ -342,7 +345,7 @@ impl RunParams {
         if let Some(s) = o.detectors.iter().find(|&&s| s == 0 || s > l) {
             return err(
                 "observe",
-                format!("detector site {s} is off the ring: sites are 1..={l}"),
+                format!("detector site {s} is off the {road}: sites are 1..={l}"),
             );
         }
         if o.profile && l > MAX_PROFILE_LENGTH {

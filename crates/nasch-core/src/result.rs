@@ -33,7 +33,7 @@ pub struct RunResult {
     /// the histograms, `displacement` and `jammed` are of the vehicles in its window, and
     /// `vehicles` is 0.
     pub open: Option<Box<OpenMeasure>>,
-    /// A ring's windows, detector sites and site profile ([`crate::RunParams::observe`];
+    /// A road's windows, detector sites and (on a ring) site profile ([`crate::RunParams::observe`];
     /// `None` when it observes nothing site by site).
     pub sites: Option<Box<SiteMeasure>>,
 }

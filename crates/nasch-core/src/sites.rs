@@ -1,8 +1,9 @@
-//! A ring observed site by site: windows with histograms of their own, time headways at named
-//! detector sites, and the density and mean speed at every site ([`Observe`]). A road with
-//! zones is not alike everywhere, so what happens upstream of a zone, inside it and downstream
-//! is measured at fixed sites of the road. The ring stores gaps, not positions; its vehicles are
-//! placed from vehicle 0's site ([`Ring::origin`]), which every step path keeps.
+//! A road observed site by site: windows with histograms of their own, time headways at named
+//! detector sites, and on a ring the density and mean speed at every site ([`Observe`]; an
+//! open road records its profile anyway). A road with zones is not alike everywhere, so what
+//! happens upstream of a zone, inside it and downstream is measured at fixed sites of the road.
+//! A ring stores gaps, not positions; its vehicles are placed from vehicle 0's site
+//! ([`Ring::origin`]), which every step path keeps. An open road has its positions.
 
 use crate::{Histogram, Ring};
 
@@ -19,12 +20,14 @@ pub const MAX_PROFILE_LENGTH: u64 = 1 << 26;
 /// observes nothing and costs nothing.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Observe {
-    /// Windows, each with its own gap, jam-distance and speed histograms and sums.
+    /// Windows, each with its own gap, jam-distance and speed histograms and sums (rings and
+    /// open roads).
     pub windows: Vec<Window>,
     /// Detector sites (`1..=L`): at each, the time headways of the vehicles leaving the site
     /// (moving from it, or from behind it, to beyond it), every measured step.
     pub detectors: Vec<u64>,
-    /// The occupation and the sum of the speeds at every site, at every sample.
+    /// The occupation and the sum of the speeds at every site, at every sample (rings; an open
+    /// road records them anyway, in [`crate::open::OpenMeasure`]).
     pub profile: bool,
 }
 
@@ -165,26 +168,83 @@ impl SiteObserver {
             return;
         }
         let length = ring.length;
-        Self::place(ring, &mut self.sites);
-        for (&a, &b) in self.before.iter().zip(&self.sites) {
+        let (before, mut after) = (
+            std::mem::take(&mut self.before),
+            std::mem::take(&mut self.sites),
+        );
+        Self::place(ring, &mut after);
+        for (&a, &b) in before.iter().zip(&after) {
             // Sites moved (no vehicle moves a whole ring in one step).
             let d = if b >= a { b - a } else { b + length - a };
-            if d == 0 {
+            if d > 0 {
+                self.cross(a, d, length, t);
+            }
+        }
+        (self.before, self.sites) = (before, after);
+    }
+
+    /// Measured step `t` of an open road moved a vehicle from site `a` to site `b > a`
+    /// (1-based, `L + 1` for one that left).
+    pub fn crossed_open(&mut self, a: u64, b: u64, t: u64) {
+        self.cross(a - 1, b - a, u64::MAX, t);
+    }
+
+    /// A vehicle moved `d > 0` sites from the 0-based site `a` on a road of `length` sites
+    /// (around it if it is a ring): the detectors whose bonds it crossed.
+    fn cross(&mut self, a: u64, d: u64, length: u64, t: u64) {
+        // The bonds a .. a + d, in at most two runs of the sorted list.
+        let end = a + d;
+        let runs = [(a, end.min(length)), (0, end.saturating_sub(length))];
+        for (lo, hi) in runs.into_iter().filter(|(lo, hi)| lo < hi) {
+            let from = self.bonds.partition_point(|&(b, _)| b < lo);
+            for &(b, i) in &self.bonds[from..] {
+                if b >= hi {
+                    break;
+                }
+                let prev = std::mem::replace(&mut self.last[i], t);
+                if prev != u64::MAX {
+                    self.measure.detectors[i].add(t - prev);
+                }
+            }
+        }
+    }
+
+    /// One sample of an open road (`x`, `v` its sites and speeds, front first): the windows'
+    /// histograms and sums, as the bulk window's (no gap for the front vehicle, no jam distance
+    /// for a stopped vehicle with none stopped ahead).
+    pub fn sample_open(&mut self, x: &[u32], v: &[u8]) {
+        if self.observe.windows.is_empty() {
+            return;
+        }
+        let mut stopped_ahead: Option<u32> = None;
+        for i in 0..x.len() {
+            let gap = (i > 0).then(|| (x[i - 1] - x[i] - 1) as u64);
+            let jam = (v[i] == 0).then(|| {
+                let d = stopped_ahead.map(|a| (a - x[i] - 1) as u64);
+                stopped_ahead = Some(x[i]);
+                d
+            });
+            self.add(x[i] as u64 - 1, gap, v[i], jam);
+        }
+    }
+
+    /// Vehicle at 0-based site `x` with its gap, speed and (if stopped) distance to the next
+    /// stopped vehicle ahead, into every window holding `x`.
+    fn add(&mut self, x: u64, gap: Option<u64>, v: u8, jam: Option<Option<u64>>) {
+        for (w, m) in self.observe.windows.iter().zip(&mut self.measure.windows) {
+            if !w.holds(x) {
                 continue;
             }
-            // The bonds a .. a + d, in at most two runs of the sorted list.
-            let end = a + d;
-            let runs = [(a, end.min(length)), (0, end.saturating_sub(length))];
-            for (lo, hi) in runs.into_iter().filter(|(lo, hi)| lo < hi) {
-                let from = self.bonds.partition_point(|&(b, _)| b < lo);
-                for &(b, i) in &self.bonds[from..] {
-                    if b >= hi {
-                        break;
-                    }
-                    let prev = std::mem::replace(&mut self.last[i], t);
-                    if prev != u64::MAX {
-                        self.measure.detectors[i].add(t - prev);
-                    }
+            if let Some(g) = gap {
+                m.gap.add(g);
+            }
+            m.speed.add(v as u64);
+            m.vehicles += 1;
+            m.displacement += v as u128;
+            if let Some(d) = jam {
+                m.jammed += 1;
+                if let Some(d) = d {
+                    m.jam.add(d);
                 }
             }
         }
@@ -217,29 +277,22 @@ impl SiteObserver {
                 .filter(|(_, &v)| v == 0)
                 .map(|(&x, _)| x),
         );
+        let (sites, stopped) = (
+            std::mem::take(&mut self.sites),
+            std::mem::take(&mut self.stopped),
+        );
         let stopped_distance = |j: usize| {
-            let (a, b) = (self.stopped[j], self.stopped[(j + 1) % self.stopped.len()]);
+            let (a, b) = (stopped[j], stopped[(j + 1) % stopped.len()]);
             (if b > a { b - a } else { b + length - a }) - 1
         };
         let mut j = 0;
-        for (&x, (&g, &v)) in self.sites.iter().zip(gaps.iter().zip(speeds)) {
-            let jam = (v == 0).then(|| {
+        for (k, &x) in sites.iter().enumerate() {
+            let jam = (speeds[k] == 0).then(|| {
                 j += 1;
-                stopped_distance(j - 1)
+                Some(stopped_distance(j - 1))
             });
-            for (w, m) in self.observe.windows.iter().zip(&mut self.measure.windows) {
-                if !w.holds(x) {
-                    continue;
-                }
-                m.gap.add(g as u64);
-                m.speed.add(v as u64);
-                m.vehicles += 1;
-                m.displacement += v as u128;
-                if let Some(d) = jam {
-                    m.jam.add(d);
-                    m.jammed += 1;
-                }
-            }
+            self.add(x, Some(gaps[k] as u64), speeds[k], jam);
         }
+        (self.sites, self.stopped) = (sites, stopped);
     }
 }

@@ -254,3 +254,79 @@ fn on_a_road_with_zones_the_equally_spaced_detectors_stand_at_fixed_sites() {
     }
     assert_eq!(pooled, r.time_headway);
 }
+
+/// An open road's windows and named detectors count as its bulk window and its equally spaced
+/// detectors do (two independent implementations): a window on the bulk window's sites is the
+/// bulk window, detectors on its bonds pooled are its time headways, with zones or without.
+#[test]
+fn an_open_road_s_windows_are_its_bulk_window_s_counts() {
+    use nasch_core::open::OpenBoundary;
+    let (length, n) = (240u64, 4u64);
+    let bulk = OpenBoundary {
+        alpha: 0.6,
+        beta: 0.7,
+        first_site: 61,
+        sites: 120,
+    };
+    let spacing = bulk.sites / n;
+    let observe = Observe {
+        windows: vec![
+            Window {
+                first_site: bulk.first_site,
+                sites: bulk.sites,
+            },
+            Window {
+                first_site: 1,
+                sites: 30,
+            },
+        ],
+        // Detector k of the bulk window: the bond leaving site first_site − 1 + k·spacing.
+        detectors: (0..n).map(|k| bulk.first_site - 1 + k * spacing).collect(),
+        profile: false,
+    };
+    for zones in [Vec::new(), slippery(length)] {
+        let p = RunParams {
+            vehicles: 0,
+            boundary: Boundary::Open(bulk),
+            detectors: Some(n),
+            ..params(length, 0, zones, observe.clone())
+        };
+        let r = run(&p).unwrap();
+        let m = r.sites.as_deref().expect("observed site by site");
+        let (w, o) = (&m.windows[0], r.open.as_deref().unwrap());
+        assert_eq!(
+            (&w.gap, &w.jam, &w.speed, w.displacement, w.jammed),
+            (&r.gap, &r.jam, &r.speed, r.displacement, r.jammed)
+        );
+        assert_eq!(w.vehicles, o.window_vehicles);
+        assert!(m.windows[1].vehicles > 0 && m.windows[1].gap != w.gap);
+        let mut pooled = Histogram::new();
+        for h in &m.detectors {
+            for (x, c) in h.iter() {
+                pooled.add_count(x, c);
+            }
+        }
+        assert!(pooled.total() > 0);
+        assert_eq!(pooled, r.time_headway);
+        let plain = run(&RunParams {
+            observe: Observe::default(),
+            ..p.clone()
+        })
+        .unwrap();
+        assert_eq!(RunResult { sites: None, ..r }, plain);
+    }
+    let profile = RunParams {
+        vehicles: 0,
+        boundary: Boundary::Open(bulk),
+        ..params(
+            length,
+            0,
+            Vec::new(),
+            Observe {
+                profile: true,
+                ..Observe::default()
+            },
+        )
+    };
+    assert_eq!(run(&profile).unwrap_err().field, "observe");
+}

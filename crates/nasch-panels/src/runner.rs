@@ -178,12 +178,11 @@ pub fn unit_params(panel: &Panel, mc: &McRun, unit: Unit) -> RunParams {
     }
 }
 
-/// What a ring of `mc` observes site by site: the panel's windows (with their detectors on a
-/// time-headway panel), and its sites on a profile panel.
+/// What the road of `mc` observes site by site: the panel's windows (with their detectors on a
+/// time-headway panel), and on a ring its sites on a profile panel (an open road records them
+/// anyway).
 fn observe(panel: &Panel, mc: &McRun) -> nasch_core::Observe {
-    if mc.open.is_some() {
-        return nasch_core::Observe::default();
-    }
+    let ring = mc.open.is_none();
     let headways = panel.observable == ObservableName::TimeHeadway;
     nasch_core::Observe {
         windows: panel.windows.iter().map(|w| w.engine()).collect(),
@@ -191,7 +190,7 @@ fn observe(panel: &Panel, mc: &McRun) -> nasch_core::Observe {
             true => panel.windows.iter().map(|w| w.detector).collect(),
             false => Vec::new(),
         },
-        profile: panel.observable.is_profile() || panel.record_profile,
+        profile: ring && (panel.observable.is_profile() || panel.record_profile),
     }
 }
 
@@ -560,12 +559,12 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
             observations,
             car_updates,
             window_density: match (mc.open, mc.window) {
-                (Some(o), _) => Some(scalar(&|r| {
+                (_, Some(i)) => Some(scalar(&|r| {
+                    window_of(mc, r).map_or(0.0, |w| w.density(panel.windows[i].sites, r.samples))
+                })),
+                (Some(o), None) => Some(scalar(&|r| {
                     let w = r.open.as_ref().map_or(0, |m| m.window_vehicles);
                     w as f64 / (o.sites as f64 * r.samples as f64)
-                })),
-                (None, Some(i)) => Some(scalar(&|r| {
-                    window_of(mc, r).map_or(0.0, |w| w.density(panel.windows[i].sites, r.samples))
                 })),
                 (None, None) => None,
             },

@@ -10,9 +10,10 @@
 //!
 //! A series with `window = "upstream"` shows the window's gap, jam-distance, speed or
 //! time-headway distribution (the time headways at its detector site), and its JSON the
-//! window's density, mean speed and jammed fraction. Windows are for Monte Carlo rings on
-//! panels of distributions; `homogeneous = true` on a series runs its ring without the
-//! panel's zones, for comparison at the same sites.
+//! window's density, mean speed and jammed fraction. Windows are for Monte Carlo rings and
+//! open roads on panels of distributions (an open road's `[observe]` window stays its bulk
+//! window, which its series show when they name none); `homogeneous = true` on a series runs
+//! its road without the panel's zones, for comparison at the same sites.
 
 use super::raw::{RawSeries, RawWindow};
 use super::span::{ConfigError, ConfigText};
@@ -83,7 +84,7 @@ pub(super) fn all(
     for (j, (s, r)) in series.iter_mut().zip(raw_series).enumerate() {
         let at = Series::at(src, &windows, raw, j, r, observable);
         match &mut s.source {
-            SeriesSource::MonteCarlo(mc) => mc.window = at.on_ring(mc)?,
+            SeriesSource::MonteCarlo(mc) => mc.window = at.on_road(mc)?,
             SeriesSource::Theory(_) => at.none_on_theory()?,
         }
     }
@@ -132,39 +133,30 @@ impl<'a> Series<'a> {
         }
     }
 
-    /// Every window lies on the ring of `mc`; the index of the one the series names.
-    fn on_ring(&self, mc: &McRun) -> Result<Option<usize>, ConfigError> {
+    /// Every window lies on the road of `mc`; the index of the one the series names.
+    fn on_road(&self, mc: &McRun) -> Result<Option<usize>, ConfigError> {
         let (src, j) = (self.src, self.j);
-        if mc.open.is_none() {
-            for (i, (w, at)) in self.windows.iter().zip(self.raw).enumerate() {
-                if w.last_site() > mc.length {
-                    return Err(src.at(
-                        at,
-                        format!("window[{i}]"),
-                        format!(
-                            "sites {}..={} run off series[{j}]'s ring of {} sites (sites are \
-                             numbered 1..={})",
-                            w.first_site,
-                            w.last_site(),
-                            mc.length,
-                            mc.length
-                        ),
-                    ));
-                }
+        let road = if mc.open.is_some() { "road" } else { "ring" };
+        for (i, (w, at)) in self.windows.iter().zip(self.raw).enumerate() {
+            if w.last_site() > mc.length {
+                return Err(src.at(
+                    at,
+                    format!("window[{i}]"),
+                    format!(
+                        "sites {}..={} run off series[{j}]'s {road} of {} sites (sites are \
+                         numbered 1..={})",
+                        w.first_site,
+                        w.last_site(),
+                        mc.length,
+                        mc.length
+                    ),
+                ));
             }
         }
         let Some(name) = &self.r.get_ref().window else {
             return Ok(None);
         };
         let field = format!("series[{j}].window");
-        if mc.open.is_some() {
-            return Err(src.at(
-                name,
-                field,
-                "an open road is observed in its [observe] window; [[window]] tables are for \
-                 rings",
-            ));
-        }
         if !matches!(
             self.observable,
             ObservableName::Gap
