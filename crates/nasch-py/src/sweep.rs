@@ -10,10 +10,13 @@ use pyo3::types::PyDict;
 use std::sync::Arc;
 use toml::{Table, Value};
 
+/// The first zone's axes as Python passes them: its `p`, sites and `vmax`.
+type ZoneAxes = (Option<Vec<f64>>, Option<Vec<i64>>, Option<Vec<i64>>);
+
 /// See `nasch.sweep`: the sweep CSV's columns (built in Rust from its rows) and the config's text.
 #[pyfunction]
 #[pyo3(signature = (model, vmax, p, p0, density, length, warmup, steps, sample_every, replicas,
-    seed, initial, x_max, threads, progress, zones))]
+    seed, initial, x_max, threads, progress, zones, zone_axes))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn sweep(
     py: Python<'_>,
@@ -33,6 +36,7 @@ pub(crate) fn sweep(
     threads: Option<i64>,
     progress: bool,
     zones: Vec<crate::config::ZoneArg>,
+    zone_axes: ZoneAxes,
 ) -> PyResult<(Bound<'_, PyDict>, String)> {
     let asep = model == "asep";
     let common = Common {
@@ -77,6 +81,23 @@ pub(crate) fn sweep(
         "density".into(),
         list(density.into_iter().map(Value::Float).collect()),
     );
+    // The first zone's axes: its p, sites and vmax.
+    let (zone_p, zone_sites, zone_vmax) = zone_axes;
+    if let Some(q) = zone_p {
+        grid.insert(
+            "zone_p".into(),
+            list(q.into_iter().map(Value::Float).collect()),
+        );
+    }
+    for (key, axis) in [("zone_sites", zone_sites), ("zone_vmax", zone_vmax)] {
+        if let Some(v) = axis {
+            let mut xs = Vec::new();
+            for x in v {
+                xs.extend(whole(key, Some(x))?);
+            }
+            grid.insert(key.into(), list(xs));
+        }
+    }
     root.insert("sweep".into(), Value::Table(grid));
     let (panel, text) = self::panel(&root, "nasch.sweep")?;
     let r = interruptible(py, threads, move |stop| {

@@ -92,6 +92,20 @@ def test_windows_are_the_cli_run_and_change_nothing_else(xtask, tmp_path):
     assert down.mean_speed.mean > up.mean_speed.mean
 
 
+def test_a_sweep_over_the_zone_is_the_cli_run_and_names_each_point_s_zone(xtask, tmp_path):
+    sw = nasch.sweep(vmax=[5], p=[0.5], density=[0.2], length=500, warmup=500, steps=2000,
+                     replicas=3, seed=11, zones=SLIPPERY, zone_p=[0.6, 0.9], zone_sites=[20, 100])
+    assert list(sw["zone_p"]) == [0.6, 0.9, 0.6, 0.9] and list(sw["zone_sites"]) == [20, 20, 100, 100]
+    assert "zone_sites = [20, 100]" in sw.config
+    rows = cli_rows(xtask, tmp_path, sw.config)
+    assert [float(r["flux"]) for r in rows] == list(sw["flux"])
+    # The slipperier and longer zone carries less.
+    assert sw["flux"][3] < sw["flux"][0]
+    with pytest.raises(ValueError, match="zone_p"):
+        nasch.sweep(vmax=[5], p=[0.5], density=[0.2], length=500, steps=100, replicas=2,
+                    zone_p=[0.5])
+
+
 def test_a_window_of_the_whole_ring_is_the_ring_and_the_profile_adds_up():
     whole = [dict(name="all", first_site=1, sites=500)]
     r = nasch.simulate(**SMALL, windows=whole, profile=True, observables=["gap", "speed"])

@@ -647,6 +647,9 @@ def sweep(
     threads: Optional[int] = None,
     progress: bool = False,
     zones: Sequence[Mapping] = (),
+    zone_p: Optional[Sequence[float]] = None,
+    zone_sites: Optional[Sequence[int]] = None,
+    zone_vmax: Optional[Sequence[int]] = None,
 ) -> SweepColumns:
     """Monte Carlo over the grid ``vmax x p x density``.
 
@@ -660,6 +663,10 @@ def sweep(
         The gap distribution's peaks are sought in ``0..=x_max``.
     length, warmup, steps, sample_every, replicas, seed, model, p0, initial, threads, progress, zones
         As for ``simulate`` (the zones are those of every grid point's ring).
+    zone_p, zone_sites, zone_vmax : sequence, optional
+        Axes of the first zone's braking probability, length and speed limit (the config's
+        ``[[sweep]]`` keys of the same names): each grid point's ring has its first zone changed
+        so, and the columns ``zone_p``, ``zone_sites``, ``zone_vmax`` name it.
 
     Returns
     -------
@@ -692,6 +699,9 @@ def sweep(
         _int("threads", threads),
         bool(progress),
         _zones(zones),
+        (None if zone_p is None else [_float("zone_p", x) for x in zone_p],
+         None if zone_sites is None else [_int("zone_sites", x) for x in zone_sites],
+         None if zone_vmax is None else [_int("zone_vmax", x) for x in zone_vmax]),
     )
     out = SweepColumns(columns)
     out.config = config

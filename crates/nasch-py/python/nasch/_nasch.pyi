@@ -74,6 +74,7 @@ def sweep(
     threads: Optional[int],
     progress: bool,
     zones: List[Tuple[int, int, Optional[float], Optional[int]]],
+    zone_axes: Tuple[Optional[List[float]], Optional[List[int]], Optional[List[int]]],
 ) -> Tuple[Dict[str, Any], str]: ...
 def load_panel(path: str) -> str: ...
 def run_config(
