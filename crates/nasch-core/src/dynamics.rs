@@ -293,3 +293,47 @@ impl BrakeMasks {
         draw_masks(self, rng, isa, masks, m);
     }
 }
+
+/// A road's NaSch or slow-to-start steps one after another, with its zones: the look-ahead
+/// scratch of [`nasch_step_ahead`] and the [`Zones`], made from the ring of the first step
+/// (the zones follow their vehicles from there). A run and a space–time diagram step alike.
+pub(crate) struct ZonedSteps<'a> {
+    zones: &'a [crate::Zone],
+    vmax: u32,
+    p: f64,
+    slow: &'a SlowStart,
+    ahead: Ahead,
+    running: Option<Option<Zones>>,
+}
+
+impl<'a> ZonedSteps<'a> {
+    /// Steps of a road of largest speed `vmax` and braking `p` (the brake draw `slow`).
+    pub fn new(zones: &'a [crate::Zone], vmax: u32, p: f64, slow: &'a SlowStart) -> Self {
+        ZonedSteps {
+            zones,
+            vmax,
+            p,
+            slow,
+            ahead: Ahead::default(),
+            running: None,
+        }
+    }
+
+    /// One step on kernel `isa`; `another` as for [`nasch_step_ahead`].
+    pub fn step(&mut self, ring: &mut Ring, isa: Isa, rng: &mut ChaCha8Rng, another: bool) {
+        let (zones, vmax, p) = (self.zones, self.vmax, self.p);
+        let mut running = self
+            .running
+            .get_or_insert_with(|| Zones::new(zones, vmax, p, ring))
+            .as_mut();
+        let rule = Rule {
+            vmax: vmax as u8,
+            slow: self.slow,
+            zones: running.as_deref_mut(),
+        };
+        nasch_step_ahead(ring, isa, rule, rng, &mut self.ahead, another);
+        if let Some(z) = running {
+            z.after_step(ring);
+        }
+    }
+}

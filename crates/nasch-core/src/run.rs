@@ -3,7 +3,6 @@
 use crate::observe::{Accumulator, Detectors};
 use crate::progress::Reporter;
 use crate::sites::SiteObserver;
-use crate::zones::Zones;
 use crate::{
     unit_rng, Boundary, Initial, Isa, ParamError, Ring, RunParams, RunResult, SlowStart, Update,
 };
@@ -94,25 +93,12 @@ fn run_nasch(
     slow: SlowStart,
     progress: &mut dyn FnMut(u64) -> bool,
 ) -> Option<RunResult> {
-    let mut ahead = crate::dynamics::Ahead::default();
     let (total, mut t) = (params.warmup + params.steps, 0);
     let p = params.model.p().unwrap_or(0.0);
-    // Made from the ring the run starts on (the zones follow their vehicles from there).
-    let mut zones: Option<Option<Zones>> = None;
+    let mut steps = crate::dynamics::ZonedSteps::new(&params.zones, vmax, p, &slow);
     let r = drive(params, progress, fast_sampler(isa), |ring, rng| {
         t += 1;
-        let mut zones = zones
-            .get_or_insert_with(|| Zones::new(&params.zones, vmax, p, ring))
-            .as_mut();
-        let rule = crate::dynamics::Rule {
-            vmax: vmax as u8,
-            slow: &slow,
-            zones: zones.as_deref_mut(),
-        };
-        crate::dynamics::nasch_step_ahead(ring, isa, rule, rng, &mut ahead, t < total);
-        if let Some(z) = zones {
-            z.after_step(ring);
-        }
+        steps.step(ring, isa, rng, t < total);
         None
     });
     finished(r, slow.effective_p())

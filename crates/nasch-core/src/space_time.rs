@@ -2,7 +2,6 @@
 
 use crate::observe::Frame;
 use crate::run::initial_ring;
-use crate::zones::Zones;
 use crate::{unit_rng, Isa, ParamError, Ring, RunParams, SlowStart, Update};
 use rand_chacha::ChaCha8Rng;
 
@@ -82,29 +81,9 @@ pub fn space_time(
     Ok(match params.model.update() {
         Update::Parallel { vmax, p, p0 } if fixed => {
             let slow = SlowStart::new(p, p0);
-            let mut ahead = crate::dynamics::Ahead::default();
-            // Made from the ring the run starts on, as in a run.
-            let mut zones: Option<Option<Zones>> = None;
+            let mut steps = crate::dynamics::ZonedSteps::new(&params.zones, vmax, p, &slow);
             record(params, window, true, |ring, rng| {
-                let mut zones = zones
-                    .get_or_insert_with(|| Zones::new(&params.zones, vmax, p, ring))
-                    .as_mut();
-                let rule = crate::dynamics::Rule {
-                    vmax: vmax as u8,
-                    slow: &slow,
-                    zones: zones.as_deref_mut(),
-                };
-                crate::dynamics::nasch_step_ahead(
-                    ring,
-                    Isa::detect(),
-                    rule,
-                    rng,
-                    &mut ahead,
-                    false,
-                );
-                if let Some(z) = zones {
-                    z.after_step(ring);
-                }
+                steps.step(ring, Isa::detect(), rng, false);
                 None
             })
         }
