@@ -50,6 +50,13 @@ impl Histogram {
         }
     }
 
+    /// Adds every count of `other` (exact: integer addition).
+    pub fn merge(&mut self, other: &Histogram) {
+        for (x, n) in other.iter() {
+            self.add_count(x, n);
+        }
+    }
+
     /// Observations of exactly `x`.
     pub fn count(&self, x: u64) -> u64 {
         match self.dense.get(x as usize) {

@@ -34,6 +34,7 @@
 //!     boundary: nasch_core::Boundary::Ring,
 //!     zones: vec![],
 //!     observe: Default::default(),
+//!     lanes: Default::default(),
 //! };
 //! let result = run(&params).unwrap();
 //! assert_eq!(result.samples, 100);
@@ -45,6 +46,9 @@
 //! [`RunParams::boundary`] = [`Boundary::Open`]), NaSch with any `vmax` or the slow-to-start
 //! model, with the rules of the exact solution at `vmax = 1`; its histograms are measured in a
 //! bulk window, with the density profile and the current beside them ([`RunResult::open`]).
+//!
+//! A ring may have several lanes ([`RunParams::lanes`], [`Lanes`]): a lane-change sub-step
+//! (symmetric or keep-right rules) before the forward update of every lane.
 //!
 //! A ring or an open road may carry zones ([`RunParams::zones`], [`Zone`]): stretches with a
 //! braking probability and/or a largest speed of their own, run on the same kernels.
@@ -62,6 +66,7 @@ pub mod baseline;
 mod dynamics;
 mod histogram;
 mod keystream;
+pub mod lanes;
 mod model;
 pub mod multispin;
 mod observe;
@@ -80,6 +85,10 @@ mod stats;
 mod zones;
 
 pub use histogram::Histogram;
+pub use lanes::{
+    lane_rng, vehicles_in_lane, AheadRule, LaneChange, LaneMeasure, LaneRule, Lanes, LanesMeasure,
+    MAX_LANES,
+};
 pub use model::{Boundary, Initial, Model, Update, Zone};
 pub use params::{ParamError, RunParams, MAX_DETECTORS, MAX_LENGTH, MAX_VMAX, MAX_ZONES};
 pub use result::RunResult;

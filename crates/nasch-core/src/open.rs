@@ -424,5 +424,6 @@ pub(crate) fn run(
         effective_p: slow.effective_p(),
         open: Some(Box::new(sampler.measure)),
         sites: sites.map(|o| Box::new(o.measure)),
+        lanes: None,
     })
 }

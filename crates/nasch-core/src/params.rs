@@ -1,6 +1,6 @@
 //! Plain run parameters and their validation.
 
-use crate::{Boundary, Initial, Model, Observe, Update, Zone};
+use crate::{Boundary, Initial, Lanes, Model, Observe, Update, Zone};
 use std::fmt;
 
 /// Largest ring length: gaps are stored as `u32`, so `L − 1` must fit in one.
@@ -41,6 +41,9 @@ pub struct RunParams {
     /// A ring's windows, named detector sites and site profile ([`Observe`]); the default
     /// observes nothing site by site.
     pub observe: Observe,
+    /// The road's lanes and lane changes ([`Lanes`]; [`Lanes::ONE`]: one lane). With several,
+    /// `vehicles` counts all lanes' (`N ≤ K · L`), `length` is one lane's.
+    pub lanes: Lanes,
 }
 
 /// Most zones one road may have.
@@ -83,9 +86,29 @@ impl RunParams {
             );
         }
         if let Boundary::Open(b) = self.boundary {
+            if self.lanes != Lanes::ONE {
+                return err(
+                    "lanes",
+                    "an open road has one lane (several lanes run on a ring)".into(),
+                );
+            }
             return self.validate_open(&b);
         }
-        if self.vehicles == 0 || self.vehicles > self.length {
+        if self.lanes != Lanes::ONE {
+            self.validate_lanes()?;
+        }
+        let room = self.length * self.lanes.count.max(1) as u64;
+        if self.vehicles == 0 || self.vehicles > room {
+            if self.lanes.count > 1 {
+                return err(
+                    "vehicles",
+                    format!(
+                        "number of vehicles must be between 1 and the sites of all {} lanes \
+                         ({room}), got {}",
+                        self.lanes.count, self.vehicles
+                    ),
+                );
+            }
             return err(
                 "vehicles",
                 format!(
@@ -221,6 +244,48 @@ impl RunParams {
             }
         }
         self.validate_common()
+    }
+
+    /// A road of several lanes ([`Lanes`]): NaSch or slow-to-start on a ring, the lane
+    /// change's parameters in range, and what one lane observes only on one lane.
+    fn validate_lanes(&self) -> Result<(), ParamError> {
+        use crate::MAX_LANES;
+        let l = &self.lanes;
+        if l.count == 0 || l.count > MAX_LANES {
+            return err(
+                "lanes",
+                format!("lanes must be between 1 and {MAX_LANES}, got {}", l.count),
+            );
+        }
+        let p = l.change.p_change;
+        if !(0.0..=1.0).contains(&p) {
+            return err(
+                "p_change",
+                format!("the lane-change probability p_change must be in [0, 1], got {p}"),
+            );
+        }
+        if self.model.update() == Update::RandomSequential {
+            return err(
+                "lanes",
+                "lanes and lane changes are for NaSch and the slow-to-start model, not the ASEP"
+                    .into(),
+            );
+        }
+        let one_lane_only = [
+            (!self.zones.is_empty(), "zones"),
+            (self.detectors.is_some(), "time-headway detectors"),
+            (
+                !self.observe.is_empty(),
+                "windows, detector sites and profiles",
+            ),
+        ];
+        if let Some((_, what)) = one_lane_only.iter().find(|(on, _)| *on) {
+            return err(
+                "lanes",
+                format!("{what} are measured on one lane only (lanes = 1), not on several"),
+            );
+        }
+        Ok(())
     }
 
     /// The zones: on the road, not overlapping, with `p` in `[0, 1]` and `vmax` in
@@ -364,7 +429,7 @@ impl RunParams {
     /// come and go, half its sites (the count it reports is exact, this is a guess).
     pub fn work_per_step(&self) -> u64 {
         match self.boundary {
-            Boundary::Ring => self.vehicles,
+            Boundary::Ring => self.vehicles.max(1),
             Boundary::Open(_) => (self.length / 2).max(1),
         }
     }

@@ -1,6 +1,6 @@
 //! What one run measured: exact integer sums, and the averages read off them.
 
-use crate::{Histogram, SiteMeasure};
+use crate::{Histogram, LanesMeasure, SiteMeasure};
 
 /// What one run measured. All sums are exact integers; the methods turn them into averages.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,6 +36,10 @@ pub struct RunResult {
     /// A road's windows, detector sites and (on a ring) site profile ([`crate::RunParams::observe`];
     /// `None` when it observes nothing site by site).
     pub sites: Option<Box<SiteMeasure>>,
+    /// A road of several lanes: each lane's observables and the lane changes
+    /// ([`crate::RunParams::lanes`]; `None` on one lane). The fields above are then the whole
+    /// road's: `length` is `K · L`, so that the flux and the density read per lane.
+    pub lanes: Option<Box<LanesMeasure>>,
 }
 
 impl RunResult {

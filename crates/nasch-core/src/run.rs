@@ -56,6 +56,15 @@ fn run_on_until(
     progress: &mut dyn FnMut(u64) -> bool,
 ) -> Result<Option<RunResult>, ParamError> {
     params.validate()?;
+    if let (true, Update::Parallel { p, p0, .. }) = (params.lanes.count > 1, params.model.update())
+    {
+        return Ok(crate::lanes::run(
+            params,
+            isa,
+            SlowStart::new(p, p0),
+            progress,
+        ));
+    }
     if let Boundary::Open(b) = &params.boundary {
         let Update::Parallel { p, p0, .. } = params.model.update() else {
             return Err(ParamError {
@@ -187,5 +196,6 @@ pub(crate) fn drive(
         effective_p: 0.0,
         open: None,
         sites: sites.map(|o| Box::new(o.measure)),
+        lanes: None,
     })
 }

@@ -19,6 +19,7 @@ fn params(vmax: u32, p: f64, length: u64, vehicles: u64) -> RunParams {
         boundary: nasch_core::Boundary::Ring,
         zones: Vec::new(),
         observe: Default::default(),
+        lanes: Default::default(),
     }
 }
 
@@ -375,6 +376,7 @@ fn jam_distances_of_a_hand_made_ring() {
         boundary: nasch_core::Boundary::Ring,
         zones: Vec::new(),
         observe: Default::default(),
+        lanes: Default::default(),
     };
     // A lone jammed vehicle: distance L − 1 = 9.
     let r = run(&p).unwrap();

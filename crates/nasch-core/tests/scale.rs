@@ -24,6 +24,7 @@ fn ring_of_10_to_8_sites_runs() {
         boundary: nasch_core::Boundary::Ring,
         zones: Vec::new(),
         observe: Default::default(),
+        lanes: Default::default(),
     };
     let r = run(&p).unwrap();
     assert_eq!(r.samples, 2);
@@ -49,6 +50,7 @@ fn ten_to_the_ten_car_updates_keep_exact_counts() {
         boundary: nasch_core::Boundary::Ring,
         zones: Vec::new(),
         observe: Default::default(),
+        lanes: Default::default(),
     };
     assert_eq!(p.car_updates(), 10_000_000_000);
     let r = run(&p).unwrap();

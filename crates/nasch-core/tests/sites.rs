@@ -25,6 +25,7 @@ fn params(length: u64, vehicles: u64, zones: Vec<Zone>, observe: Observe) -> Run
         boundary: Boundary::Ring,
         zones,
         observe,
+        lanes: Default::default(),
     }
 }
 
@@ -188,6 +189,7 @@ fn a_window_of_the_whole_ring_is_the_ring_itself() {
         assert_eq!(
             RunResult {
                 sites: None,
+                lanes: None,
                 ..r.clone()
             },
             plain

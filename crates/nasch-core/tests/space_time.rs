@@ -18,6 +18,7 @@ fn params(model: Model, length: u64, vehicles: u64) -> RunParams {
         boundary: nasch_core::Boundary::Ring,
         zones: Vec::new(),
         observe: Default::default(),
+        lanes: Default::default(),
     }
 }
 

@@ -19,6 +19,7 @@ fn params(model: Model, length: u64, c: f64, detectors: Option<u64>, stream: u64
         boundary: nasch_core::Boundary::Ring,
         zones: Vec::new(),
         observe: Default::default(),
+        lanes: Default::default(),
     }
 }
 

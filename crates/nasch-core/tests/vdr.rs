@@ -20,6 +20,7 @@ fn params(model: Model, length: u64, vehicles: u64, initial: Initial) -> RunPara
         boundary: nasch_core::Boundary::Ring,
         zones: Vec::new(),
         observe: Default::default(),
+        lanes: Default::default(),
     }
 }
 

@@ -24,6 +24,7 @@ fn params(model: Model, length: u64, vehicles: u64, zones: Vec<Zone>) -> RunPara
         boundary: Boundary::Ring,
         zones,
         observe: Default::default(),
+        lanes: Default::default(),
     }
 }
 

@@ -58,6 +58,7 @@ fn params(vmax: u32, p: f64, c: f64, length: u64, steps: u64, stream: u64) -> Ru
         boundary: nasch_core::Boundary::Ring,
         zones: Vec::new(),
         observe: Default::default(),
+        lanes: Default::default(),
     }
 }
 
@@ -154,6 +155,18 @@ pub const ZONE_CASES: [ZoneCase; 4] = [
 
 /// The row name of the homogeneous ring beside a ring with a zone.
 pub const ZONE_BESIDE: &str = "the same ring without the zone";
+
+/// Roads of several lanes `(lanes, rule)` at NaSch `vmax = 5`, `p = 0.5`, `c = 0.1` per lane,
+/// every lane change taken (`p_change = 1`), each beside one lane of the same length and
+/// density.
+pub const LANE_CASES: [(u32, nasch_core::LaneRule); 3] = [
+    (2, nasch_core::LaneRule::Symmetric),
+    (2, nasch_core::LaneRule::KeepRight),
+    (3, nasch_core::LaneRule::Symmetric),
+];
+
+/// The row name of one lane beside a road of several lanes.
+pub const LANE_BESIDE: &str = "one lane at the same density";
 
 /// Open-road cases `(vmax, p, alpha, beta)`: the exact solution's maximal-current phase at
 /// `vmax = 1`, and `vmax = 5` fed as fast as the entry can. A road of [`OPEN_LENGTH`] sites,
@@ -336,6 +349,7 @@ pub fn run_bench(
     }
     rows.extend(vdr_rows(length, steps, threads, best, progress)?);
     rows.extend(zone_rows(length, steps, threads, best, progress)?);
+    rows.extend(lane_rows(length, steps, threads, best, progress)?);
     rows.extend(open_rows(steps, threads, best, progress)?);
     Ok(rows)
 }
@@ -498,6 +512,49 @@ fn zone_rows(
     Ok(rows)
 }
 
+/// [`LANE_CASES`]: a road of `K` lanes of `length` sites on one thread and on all, and one
+/// lane at the same density on one thread, in rounds.
+fn lane_rows(
+    length: u64,
+    steps: u64,
+    threads: usize,
+    best: Isa,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<BenchRow>, Error> {
+    let (vmax, p, c) = (5, 0.5, 0.1);
+    let mut rows = Vec::new();
+    for (count, rule) in LANE_CASES {
+        let name = match rule {
+            nasch_core::LaneRule::Symmetric => "symmetric",
+            nasch_core::LaneRule::KeepRight => "keep-right",
+        };
+        let case = format!(
+            "NaSch vmax = {vmax}, p = {p}, c = {c}, {count} lanes ({name}, p_change = 1), L = {length}"
+        );
+        let lanes = nasch_core::Lanes {
+            count,
+            change: nasch_core::LaneChange {
+                p_change: 1.0,
+                rule,
+                ..nasch_core::LaneChange::NONE
+            },
+        };
+        let units: Vec<RunParams> = (0..threads as u64)
+            .map(|s| {
+                let one = params(vmax, p, c, length, steps, s);
+                RunParams {
+                    vehicles: one.vehicles * count as u64,
+                    lanes,
+                    ..one
+                }
+            })
+            .collect();
+        let plain = params(vmax, p, c, length, steps, 0);
+        rows.extend(beside(&case, best, &units, LANE_BESIDE, &plain, progress)?);
+    }
+    Ok(rows)
+}
+
 /// The engine on `units` (the first on one thread, all on all threads) and, on one thread,
 /// the run `other` it is read against (`name`), in rounds.
 fn beside(
@@ -577,6 +634,16 @@ pub fn summary_markdown(rows: &[BenchRow]) -> String {
         if let (Some(z), Some(h)) = (find(case, &best, true), find(case, &plain, true)) {
             s += &format!(
                 "\n{case}: car-updates/s against the ring without the zone, one thread: {:.2}; all threads / 1 thread: {}.\n",
+                z / h,
+                ratio(case, &best)
+            );
+        }
+    }
+    for case in cases.iter().filter(|c| c.contains(" lanes (")) {
+        let one = format!("{LANE_BESIDE} ({})", Isa::detect().name());
+        if let (Some(z), Some(h)) = (find(case, &best, true), find(case, &one, true)) {
+            s += &format!(
+                "\n{case}: {z:.3e} car-updates/s on one thread, {:.2} of one lane's; all threads / 1 thread: {}.\n",
                 z / h,
                 ratio(case, &best)
             );

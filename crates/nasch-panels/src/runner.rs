@@ -175,6 +175,7 @@ pub fn unit_params(panel: &Panel, mc: &McRun, unit: Unit) -> RunParams {
         boundary: mc.boundary(),
         zones: mc.zones(&panel.zones).iter().map(|z| z.engine()).collect(),
         observe: observe(panel, mc),
+        lanes: Default::default(),
     }
 }
 

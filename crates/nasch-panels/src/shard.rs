@@ -120,7 +120,59 @@ fn result_json(r: &RunResult) -> Value {
     if let Some(m) = &r.sites {
         v["sites"] = sites_json(m);
     }
+    if let Some(m) = &r.lanes {
+        v["lanes"] = lanes_json(m);
+    }
     v
+}
+
+/// A road of several lanes: each lane's counts and the lane changes ([`result_json`]'s
+/// `lanes`).
+fn lanes_json(m: &nasch_core::LanesMeasure) -> Value {
+    let lanes: Vec<Value> = m
+        .lanes
+        .iter()
+        .map(|l| {
+            json!({
+                "gap": histogram_json(&l.gap),
+                "jam": histogram_json(&l.jam),
+                "speed": histogram_json(&l.speed),
+                "displacement": l.displacement.to_string(),
+                "jammed": l.jammed.to_string(),
+                "vehicles": l.vehicles.to_string(),
+                "vehicle_steps": l.vehicle_steps.to_string(),
+                "changes_out": l.changes_out,
+            })
+        })
+        .collect();
+    json!({ "steps": m.steps, "changes": m.changes, "lanes": lanes })
+}
+
+/// The counts of [`lanes_json`].
+fn lanes_from(v: &Value) -> Result<nasch_core::LanesMeasure, Corrupt> {
+    let f = Fields { v };
+    let lanes = f
+        .list("lanes")?
+        .iter()
+        .map(|l| {
+            let f = Fields { v: l };
+            Ok(nasch_core::LaneMeasure {
+                gap: f.histogram("gap")?,
+                jam: f.histogram("jam")?,
+                speed: f.histogram("speed")?,
+                displacement: f.u128("displacement")?,
+                jammed: f.u128("jammed")?,
+                vehicles: f.u128("vehicles")?,
+                vehicle_steps: f.u128("vehicle_steps")?,
+                changes_out: f.u64("changes_out")?,
+            })
+        })
+        .collect::<Result<_, Corrupt>>()?;
+    Ok(nasch_core::LanesMeasure {
+        steps: f.u64("steps")?,
+        changes: f.u64("changes")?,
+        lanes,
+    })
 }
 
 /// A ring's windows, detector sites and profile ([`result_json`]'s `sites`).
@@ -354,6 +406,10 @@ fn result_from(v: &Value) -> Result<RunResult, Corrupt> {
         },
         sites: match v.get("sites") {
             Some(m) => Some(Box::new(sites_from(m)?)),
+            None => None,
+        },
+        lanes: match v.get("lanes") {
+            Some(m) => Some(Box::new(lanes_from(m)?)),
             None => None,
         },
     })

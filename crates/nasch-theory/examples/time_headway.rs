@@ -32,6 +32,7 @@ fn main() {
                     boundary: nasch_core::Boundary::Ring,
                     zones: Vec::new(),
                     observe: Default::default(),
+                    lanes: Default::default(),
                 })
                 .unwrap()
             })

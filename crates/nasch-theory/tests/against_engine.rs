@@ -36,6 +36,7 @@ fn replicas(c: f64) -> (f64, Vec<RunResult>) {
                 boundary: nasch_core::Boundary::Ring,
                 zones: Vec::new(),
                 observe: Default::default(),
+                lanes: Default::default(),
             })
             .unwrap()
         })
@@ -125,6 +126,7 @@ fn asep_gap_distribution_is_geometric() {
                 boundary: nasch_core::Boundary::Ring,
                 zones: Vec::new(),
                 observe: Default::default(),
+                lanes: Default::default(),
             })
             .unwrap()
         })
@@ -174,6 +176,7 @@ fn multispin_vmax1_agrees_with_the_exact_finite_ring() {
                     boundary: nasch_core::Boundary::Ring,
                     zones: Vec::new(),
                     observe: Default::default(),
+                    lanes: Default::default(),
                 })
                 .unwrap()
             })
@@ -242,6 +245,7 @@ fn the_open_road_agrees_with_its_exact_stationary_state() {
                     }),
                     zones: Vec::new(),
                     observe: Default::default(),
+                    lanes: Default::default(),
                 })
                 .unwrap();
                 *r.open.unwrap()
@@ -315,6 +319,7 @@ fn a_ring_with_zones_agrees_with_its_exact_stationary_state() {
                 boundary: nasch_core::Boundary::Ring,
                 zones: zones.clone(),
                 observe: Default::default(),
+                lanes: Default::default(),
             })
             .unwrap()
         })
@@ -395,6 +400,7 @@ fn an_open_road_with_a_zone_agrees_with_its_exact_stationary_state() {
                     }),
                     zones: vec![zone],
                     observe: Default::default(),
+                    lanes: Default::default(),
                 })
                 .unwrap();
                 *r.open.unwrap()

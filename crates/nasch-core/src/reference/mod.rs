@@ -6,6 +6,10 @@
 //! brake bits exactly as the fast engine does (one [`BrakeMasks::mask`] per 64 vehicles, in
 //! vehicle order), so for the same `(seed, stream)` both produce the same trajectory.
 
+mod lanes;
+
+pub use lanes::ReferenceLanes;
+
 use crate::run::{drive, fast_sampler};
 use crate::{BrakeMasks, ParamError, Ring, RunParams, RunResult, SlowStart, Update, Zone};
 use rand::RngCore;

@@ -1,0 +1,228 @@
+//! A road of several lanes site by site, straight from the rules of [`crate::lanes`]: the
+//! oracle of its engine. Each lane is a lattice of sites holding a speed or nothing; a lane
+//! change is found by walking the lattice, and each lane's forward step is
+//! [`ReferenceRing`]'s.
+
+use super::ReferenceRing;
+use crate::lanes::{change_rng, initial_lane, lane_rng};
+use crate::{AheadRule, BrakeMasks, LaneChange, LaneRule, Ring, RunParams, SlowStart, Update};
+use rand_chacha::ChaCha8Rng;
+
+/// Lanes of sites, each with the site of its vehicle 0 (where its brake words start).
+#[derive(Clone, Debug)]
+pub struct ReferenceLanes {
+    sites: Vec<Vec<Option<u8>>>,
+    origin: Vec<u64>,
+    change: LaneChange,
+    vmax: u32,
+    slow: SlowStart,
+    rngs: Vec<ChaCha8Rng>,
+    change_rng: ChaCha8Rng,
+    t: u64,
+}
+
+impl ReferenceLanes {
+    /// The road of `params` at its start (the same lanes as the engine's, from the same words).
+    /// `None` for the ASEP.
+    pub fn new(params: &RunParams) -> Option<ReferenceLanes> {
+        let Update::Parallel { vmax, p, p0 } = params.model.update() else {
+            return None;
+        };
+        let k = params.lanes.count;
+        let mut rngs: Vec<ChaCha8Rng> = (0..k)
+            .map(|j| lane_rng(params.seed, params.stream, j))
+            .collect();
+        let mut sites = Vec::new();
+        let mut origin = Vec::new();
+        for j in 0..k {
+            let ring = initial_lane(params, j, &mut rngs[j as usize]);
+            let mut lane = vec![None; params.length as usize];
+            for (x, &v) in ring.positions().iter().zip(ring.speeds()) {
+                lane[*x as usize] = Some(v);
+            }
+            sites.push(lane);
+            origin.push(ring.origin());
+        }
+        Some(ReferenceLanes {
+            sites,
+            origin,
+            change: params.lanes.change,
+            vmax,
+            slow: SlowStart::new(p, p0),
+            rngs,
+            change_rng: change_rng(params.seed, params.stream),
+            t: 0,
+        })
+    }
+
+    fn length(&self) -> u64 {
+        self.sites[0].len() as u64
+    }
+
+    /// Lane `k`'s vehicles' sites in its order: from its vehicle 0's site on, cyclically.
+    fn order(&self, k: usize) -> Vec<u64> {
+        let l = self.length();
+        (0..l)
+            .map(|d| (self.origin[k] + d) % l)
+            .filter(|&x| self.sites[k][x as usize].is_some())
+            .collect()
+    }
+
+    /// Empty sites ahead of site `x` in lane `k` (at most `L − 1`).
+    fn ahead(&self, k: usize, x: u64) -> u64 {
+        let l = self.length();
+        (1..l)
+            .take_while(|d| self.sites[k][((x + d) % l) as usize].is_none())
+            .count() as u64
+    }
+
+    /// Empty sites behind site `x` in lane `k`.
+    fn behind(&self, k: usize, x: u64) -> u64 {
+        let l = self.length();
+        (1..l)
+            .take_while(|d| self.sites[k][((x + l - d) % l) as usize].is_none())
+            .count() as u64
+    }
+
+    /// Whether a vehicle at site `x` wanting `l` sites may move to lane `j`.
+    fn safe(&self, j: usize, x: u64, l: u64) -> bool {
+        let look_back = self.change.look_back.unwrap_or(self.vmax) as u64;
+        let gap = self.ahead(j, x);
+        let ahead = match self.change.ahead {
+            AheadRule::GapAtLeast => gap >= l,
+            AheadRule::GapAbove => gap > l,
+        };
+        self.sites[j][x as usize].is_none() && ahead && self.behind(j, x) >= look_back
+    }
+
+    /// The lane the vehicle at site `x` of lane `k` targets this step.
+    fn target(&self, k: usize, x: u64) -> Option<usize> {
+        let v = self.sites[k][x as usize]? as u64;
+        let l = (v + 1).min(self.vmax as u64);
+        let short = self.ahead(k, x) < l;
+        let lanes = self.sites.len();
+        let left = (k + 1 < lanes && self.safe(k + 1, x, l)).then_some(k + 1);
+        let right = (k > 0 && self.safe(k - 1, x, l)).then(|| k - 1);
+        match self.change.rule {
+            LaneRule::Symmetric if !short => None,
+            LaneRule::Symmetric if self.t.is_multiple_of(2) => left.or(right),
+            LaneRule::Symmetric => right.or(left),
+            LaneRule::KeepRight => left.filter(|_| short).or(right),
+        }
+    }
+
+    /// The lane-change sub-step; returns the number of vehicles that changed.
+    fn change_lanes(&mut self) -> usize {
+        if self.change.p_change == 0.0 {
+            return 0;
+        }
+        let lanes = self.sites.len();
+        // (from, site, to) of every vehicle with a target, in lane order, then vehicle order.
+        let mut wanted: Vec<(usize, u64, usize)> = Vec::new();
+        for k in 0..lanes {
+            for x in self.order(k) {
+                if let Some(j) = self.target(k, x) {
+                    wanted.push((k, x, j));
+                }
+            }
+        }
+        if self.change.p_change < 1.0 {
+            let mut masks = vec![0u64; wanted.len().div_ceil(64)];
+            BrakeMasks::new(self.change.p_change).fill(&mut self.change_rng, &mut masks);
+            let mut i = 0;
+            wanted.retain(|_| {
+                i += 1;
+                super::bit(&masks, i - 1)
+            });
+        }
+        // Two vehicles onto one site: the one moving left on even steps.
+        let even = self.t.is_multiple_of(2);
+        let taken: Vec<(usize, u64, usize)> = wanted
+            .iter()
+            .copied()
+            .filter(|&(k, x, j)| {
+                let rival = wanted
+                    .iter()
+                    .any(|&(k2, x2, j2)| j2 == j && x2 == x && k2 != k);
+                let moving_left = j == k + 1;
+                !rival || moving_left == even
+            })
+            .collect();
+        let l = self.length();
+        for &(k, x, j) in &taken {
+            let v = self.sites[k][x as usize].take();
+            assert!(
+                self.sites[j][x as usize].is_none(),
+                "two vehicles on lane {j} site {x}"
+            );
+            self.sites[j][x as usize] = v;
+        }
+        // A lane's vehicle 0: the first vehicle at or after the old one's site.
+        for k in 0..lanes {
+            if let Some(d) =
+                (0..l).find(|d| self.sites[k][((self.origin[k] + d) % l) as usize].is_some())
+            {
+                self.origin[k] = (self.origin[k] + d) % l;
+            }
+        }
+        taken.len()
+    }
+
+    /// One step: the lane changes, then each lane's forward step (its own words).
+    pub fn step(&mut self) -> usize {
+        let changed = self.change_lanes();
+        let l = self.length();
+        for k in 0..self.sites.len() {
+            let order = self.order(k);
+            if order.is_empty() {
+                continue;
+            }
+            let mut lane = ReferenceRing {
+                speeds: order
+                    .iter()
+                    .map(|&x| self.sites[k][x as usize].unwrap_or(0))
+                    .collect(),
+                occupied: self.sites[k].iter().map(|s| s.is_some()).collect(),
+                positions: order,
+            };
+            lane.step_vdr(self.vmax, &self.slow, &mut self.rngs[k]);
+            self.sites[k] = vec![None; l as usize];
+            for (&x, &v) in lane.positions.iter().zip(&lane.speeds) {
+                assert!(
+                    self.sites[k][x as usize].is_none(),
+                    "two vehicles on site {x}"
+                );
+                self.sites[k][x as usize] = Some(v);
+            }
+            self.origin[k] = lane.positions[0];
+        }
+        self.t += 1;
+        changed
+    }
+
+    /// Lane `k` as the engine stores it: a [`Ring`] from its vehicle 0.
+    pub fn lane(&self, k: usize) -> Ring {
+        let l = self.length();
+        let order = self.order(k);
+        let n = order.len();
+        Ring {
+            length: l,
+            gaps: (0..n)
+                .map(|i| ((order[(i + 1) % n] + 2 * l - order[i] - 1) % l) as u32)
+                .collect(),
+            speeds: order
+                .iter()
+                .map(|&x| self.sites[k][x as usize].unwrap_or(0))
+                .collect(),
+            origin: self.origin[k],
+        }
+    }
+
+    /// Vehicles per lane.
+    pub fn counts(&self) -> Vec<usize> {
+        self.sites
+            .iter()
+            .map(|s| s.iter().filter(|x| x.is_some()).count())
+            .collect()
+    }
+}

@@ -1,0 +1,303 @@
+//! Roads of several lanes ([`Lanes`]): every kernel in lockstep with the site-by-site
+//! reference, lanes without lane changes are single-lane rings to the byte, no two vehicles
+//! ever share a site, and bad lane parameters are errors.
+
+use nasch_core::lanes::trace;
+use nasch_core::reference::ReferenceLanes;
+use nasch_core::{
+    lane_rng, run, vehicles_in_lane, AheadRule, BrakeMasks, Initial, Isa, LaneChange, LaneRule,
+    Lanes, Model, Ring, RunParams,
+};
+
+fn params(model: Model, length: u64, vehicles: u64, lanes: Lanes) -> RunParams {
+    RunParams {
+        model,
+        length,
+        vehicles,
+        warmup: 100,
+        steps: 200,
+        sample_every: 1,
+        seed: 37,
+        stream: 3,
+        detectors: None,
+        initial: Initial::Random,
+        boundary: nasch_core::Boundary::Ring,
+        zones: vec![],
+        observe: Default::default(),
+        lanes,
+    }
+}
+
+fn lanes(
+    count: u32,
+    p_change: f64,
+    rule: LaneRule,
+    ahead: AheadRule,
+    look_back: Option<u32>,
+) -> Lanes {
+    Lanes {
+        count,
+        change: LaneChange {
+            p_change,
+            rule,
+            ahead,
+            look_back,
+        },
+    }
+}
+
+/// Each lane of the engine equals the reference's lane after every step.
+fn lockstep(p: &RunParams, steps: u64) {
+    for isa in Isa::available() {
+        let mut reference = ReferenceLanes::new(p).unwrap();
+        let mut t = 0;
+        trace(p, isa, steps, &mut |road: &[Ring]| {
+            reference.step();
+            t += 1;
+            for (k, lane) in road.iter().enumerate() {
+                assert_eq!(
+                    *lane,
+                    reference.lane(k),
+                    "{isa:?}, lane {k} after step {t}: {p:?}"
+                );
+            }
+        });
+        assert_eq!(t, steps);
+    }
+}
+
+#[test]
+fn every_kernel_steps_as_the_reference() {
+    use AheadRule::*;
+    use LaneRule::*;
+    let nasch = |vmax, p| Model::Nasch { vmax, p };
+    let cases = [
+        (
+            nasch(5, 0.5),
+            100,
+            30,
+            lanes(2, 1.0, Symmetric, GapAtLeast, None),
+        ),
+        (
+            nasch(5, 0.3),
+            150,
+            120,
+            lanes(2, 0.5, Symmetric, GapAbove, None),
+        ),
+        (
+            nasch(5, 0.25),
+            200,
+            330,
+            lanes(3, 0.8, Symmetric, GapAtLeast, Some(2)),
+        ),
+        (
+            nasch(2, 0.5),
+            90,
+            200,
+            lanes(4, 1.0, Symmetric, GapAtLeast, Some(0)),
+        ),
+        (
+            nasch(5, 0.5),
+            120,
+            70,
+            lanes(2, 1.0, KeepRight, GapAtLeast, None),
+        ),
+        (
+            nasch(3, 0.1),
+            100,
+            150,
+            lanes(3, 0.7, KeepRight, GapAbove, Some(1)),
+        ),
+        (
+            nasch(1, 0.5),
+            80,
+            100,
+            lanes(2, 1.0, Symmetric, GapAtLeast, None),
+        ),
+        (
+            nasch(5, 0.5),
+            300,
+            5,
+            lanes(3, 1.0, Symmetric, GapAtLeast, None),
+        ),
+        (
+            nasch(5, 0.5),
+            50,
+            149,
+            lanes(3, 1.0, Symmetric, GapAtLeast, Some(0)),
+        ),
+        (
+            Model::Vdr {
+                vmax: 5,
+                p: 0.1,
+                p0: 0.6,
+            },
+            200,
+            160,
+            lanes(2, 0.9, Symmetric, GapAtLeast, None),
+        ),
+    ];
+    for (model, length, vehicles, lanes) in cases {
+        for initial in [Initial::Random, Initial::Homogeneous, Initial::Megajam] {
+            let p = RunParams {
+                initial,
+                ..params(model, length, vehicles, lanes)
+            };
+            lockstep(&p, 300);
+        }
+    }
+}
+
+/// Three lanes and more: two vehicles target one site of the middle lane from both sides, and
+/// the rule (the left-mover on even steps) decides, as the reference does.
+#[test]
+fn a_contested_site_goes_by_the_documented_rule() {
+    let p = RunParams {
+        initial: Initial::Megajam,
+        ..params(
+            Model::Nasch { vmax: 5, p: 0.5 },
+            40,
+            60,
+            lanes(3, 1.0, LaneRule::Symmetric, AheadRule::GapAtLeast, Some(0)),
+        )
+    };
+    lockstep(&p, 400);
+}
+
+/// Without lane changes lane `k` is the single-lane ring of its vehicles, drawn from the
+/// lane's own generator: to the byte, step by step; lane 0's generator is the unit's own, so
+/// lane 0's run is `run` of one lane.
+#[test]
+fn lanes_without_changes_are_single_lane_rings() {
+    let model = Model::Nasch { vmax: 5, p: 0.3 };
+    let (length, vehicles, count) = (500, 371, 3);
+    let p = params(
+        model,
+        length,
+        vehicles,
+        lanes(count, 0.0, LaneRule::Symmetric, AheadRule::GapAtLeast, None),
+    );
+    let brake = BrakeMasks::new(0.3);
+    let mut single: Vec<(Ring, rand_chacha::ChaCha8Rng)> = (0..count)
+        .map(|k| {
+            let mut rng = lane_rng(p.seed, p.stream, k);
+            let n = vehicles_in_lane(vehicles, count, k);
+            (Ring::random(length, n, &mut rng), rng)
+        })
+        .collect();
+    let mut masks = Vec::new();
+    trace(&p, Isa::detect(), 300, &mut |road: &[Ring]| {
+        for ((ring, rng), lane) in single.iter_mut().zip(road) {
+            ring.step_nasch(5, &brake, rng, &mut masks);
+            assert_eq!(ring, lane);
+        }
+    });
+    let several = run(&p).unwrap();
+    let one = run(&RunParams {
+        vehicles: vehicles_in_lane(vehicles, count, 0),
+        lanes: Lanes::ONE,
+        ..p.clone()
+    })
+    .unwrap();
+    let lane0 = &several.lanes.as_ref().unwrap().lanes[0];
+    assert_eq!(lane0.gap, one.gap);
+    assert_eq!(lane0.jam, one.jam);
+    assert_eq!(lane0.speed, one.speed);
+    assert_eq!(lane0.displacement, one.displacement);
+    assert_eq!(several.lanes.as_ref().unwrap().changes, 0);
+}
+
+/// A long run of three lanes: every step each lane's sites are distinct (its gaps add up to
+/// the ring) and no vehicle is lost or made; the run's totals are its lanes' sums.
+#[test]
+fn no_collision_and_no_vehicle_lost_on_a_long_run() {
+    let p = params(
+        Model::Nasch { vmax: 5, p: 0.25 },
+        1000,
+        900,
+        lanes(3, 1.0, LaneRule::Symmetric, AheadRule::GapAtLeast, None),
+    );
+    let mut steps = 0;
+    trace(&p, Isa::detect(), 20_000, &mut |road: &[Ring]| {
+        steps += 1;
+        let mut vehicles = 0;
+        for lane in road {
+            let sites: u64 = lane.gaps().iter().map(|&g| g as u64 + 1).sum();
+            assert!(
+                lane.vehicles() == 0 || sites == lane.length(),
+                "step {steps}"
+            );
+            vehicles += lane.vehicles();
+        }
+        assert_eq!(vehicles, 900, "step {steps}");
+    });
+    let r = run(&p).unwrap();
+    let m = r.lanes.as_ref().unwrap();
+    let gaps: u64 = m.lanes.iter().map(|l| l.gap.total()).sum();
+    assert_eq!(gaps, r.gap.total());
+    assert_eq!(r.gap.total(), 900 * r.samples);
+    let moved: u128 = m.lanes.iter().map(|l| l.displacement).sum();
+    assert_eq!(moved, r.displacement);
+    assert!(m.changes > 0);
+    assert!((r.flux() - moved as f64 / (3000.0 * r.samples as f64)).abs() < 1e-15);
+}
+
+/// Changes counted by the run are the changes the reference makes.
+#[test]
+fn the_run_counts_the_reference_changes() {
+    let p = RunParams {
+        warmup: 0,
+        steps: 300,
+        ..params(
+            Model::Nasch { vmax: 5, p: 0.5 },
+            200,
+            180,
+            lanes(2, 0.6, LaneRule::KeepRight, AheadRule::GapAtLeast, None),
+        )
+    };
+    let mut reference = ReferenceLanes::new(&p).unwrap();
+    let changes: usize = (0..300).map(|_| reference.step()).sum();
+    let r = run(&p).unwrap();
+    assert_eq!(r.lanes.unwrap().changes, changes as u64);
+}
+
+#[test]
+fn bad_lanes_are_errors() {
+    let ok = params(
+        Model::Nasch { vmax: 5, p: 0.5 },
+        100,
+        150,
+        lanes(2, 0.5, LaneRule::Symmetric, AheadRule::GapAtLeast, None),
+    );
+    assert!(ok.validate().is_ok());
+    let with = |f: &dyn Fn(&mut RunParams)| {
+        let mut p = ok.clone();
+        f(&mut p);
+        p.validate().unwrap_err()
+    };
+    assert_eq!(with(&|p| p.lanes.count = 0).field, "lanes");
+    assert_eq!(with(&|p| p.lanes.count = 9).field, "lanes");
+    assert_eq!(with(&|p| p.lanes.change.p_change = 1.5).field, "p_change");
+    assert_eq!(
+        with(&|p| p.lanes.change.p_change = f64::NAN).field,
+        "p_change"
+    );
+    assert_eq!(with(&|p| p.model = Model::Asep).field, "lanes");
+    assert_eq!(with(&|p| p.vehicles = 201).field, "vehicles");
+    assert_eq!(with(&|p| p.detectors = Some(2)).field, "lanes");
+    let open = with(&|p| {
+        p.vehicles = 0;
+        p.boundary = nasch_core::Boundary::Open(nasch_core::open::OpenBoundary {
+            alpha: 0.5,
+            beta: 0.5,
+            first_site: 1,
+            sites: 10,
+        })
+    });
+    assert_eq!(open.field, "lanes");
+    let full = RunParams {
+        vehicles: 200,
+        ..ok.clone()
+    };
+    assert!(full.validate().is_ok());
+}
