@@ -483,9 +483,8 @@ impl Changer {
 /// which are is not predictable).
 fn candidates(lane: &Ring, vmax: u32, everyone: bool, rel: &mut Vec<u64>, out: &mut Vec<u32>) {
     let n = lane.gaps.len();
-    rel.clear();
+    // Every entry is written below: growing without clearing first zeroes only new ones.
     rel.resize(n, 0);
-    out.clear();
     out.resize(n + 1, 0);
     let mut x = 0u64;
     let mut k = 0usize;

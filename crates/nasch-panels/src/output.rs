@@ -3,7 +3,8 @@
 
 use crate::config::ModelColumns;
 use crate::rows::{
-    Column, DistributionRow, Line, OpenCells, SpaceTimeRow, StartCells, SweepRow, Table, ZoneCells,
+    Column, DistributionRow, LaneCells, Line, OpenCells, SpaceTimeRow, StartCells, SweepRow, Table,
+    ZoneCells,
 };
 use crate::runner::{PanelResult, Shown};
 use crate::Error;
@@ -150,6 +151,40 @@ fn zone_cells(r: &PanelResult, d: &crate::config::Series) -> ZoneCells {
     }
 }
 
+/// Whether `r`'s CSV has the lane columns ([`LaneCells`]): only a panel with a road of
+/// several lanes.
+fn has_lane_columns(r: &PanelResult) -> bool {
+    r.series
+        .iter()
+        .filter_map(|s| s.series.mc())
+        .any(|m| !m.lanes.is_one())
+}
+
+/// Series `s`'s lane cells: its lanes, the lane it shows, and what they measured.
+fn lane_cells(s: &crate::result::SeriesResult) -> LaneCells {
+    let Some(m) = s.series.mc().filter(|m| !m.lanes.is_one()) else {
+        return LaneCells::default();
+    };
+    let list = |xs: &[nasch_core::Estimate], f: fn(&nasch_core::Estimate) -> f64| {
+        let text: Vec<String> = xs.iter().map(|e| f(e).to_string()).collect();
+        text.join(";")
+    };
+    let summary = s.mc.as_ref().and_then(|x| x.lanes.as_ref());
+    let (share, flux) = summary.map_or((&[][..], &[][..]), |l| (&l.share[..], &l.flux[..]));
+    LaneCells {
+        lanes: Some(m.lanes.count),
+        lane: m.lane.map(|k| k + 1),
+        lane_rule: Some(m.lanes.rule.as_str()),
+        p_change: Some(m.lanes.p_change),
+        lane_change_rate: summary.map(|l| l.change_rate.mean),
+        lane_change_rate_stderr: summary.map(|l| l.change_rate.stderr),
+        lane_shares: list(share, |e| e.mean),
+        lane_share_stderrs: list(share, |e| e.stderr),
+        lane_fluxes: list(flux, |e| e.mean),
+        lane_flux_stderrs: list(flux, |e| e.stderr),
+    }
+}
+
 /// Series `d`'s open-road cells: its entry and exit, and a Monte Carlo road's bulk window.
 fn open_cells(d: &crate::config::Series) -> OpenCells {
     let Some((alpha, beta)) = d.source.open() else {
@@ -207,6 +242,7 @@ pub fn distribution_table(r: &PanelResult) -> Table<DistributionRow> {
                 start: start_cells(d),
                 open: open_cells(d),
                 zone: zone_cells(r, d),
+                lanes: lane_cells(s),
             });
         }
     }
@@ -215,6 +251,7 @@ pub fn distribution_table(r: &PanelResult) -> Table<DistributionRow> {
         start,
         open,
         zone: has_zone_columns(r),
+        lanes: has_lane_columns(r),
     }
 }
 
@@ -268,6 +305,13 @@ fn series_json(i: usize, s: &crate::result::SeriesResult) -> Value {
         if let Some(w) = &m.window_density {
             v["window_density"] = estimate(w);
         }
+        if let Some(l) = &m.lanes {
+            v["lanes"] = json!({
+                "change_rate": estimate(&l.change_rate),
+                "share": l.share.iter().map(estimate).collect::<Vec<_>>(),
+                "flux": l.flux.iter().map(estimate).collect::<Vec<_>>(),
+            });
+        }
         v["flux_drift_second_minus_first_half"] = estimate(&m.flux_drift);
         v["effective_p"] = json!(m.effective_p);
         v["max_rel_stderr_where_p_ge_1e-3"] =
@@ -312,6 +356,7 @@ pub fn space_time_table(r: &PanelResult) -> Table<SpaceTimeRow> {
                 start: start_cells(&s.series),
                 open: OpenCells::default(),
                 zone: ZoneCells::default(),
+                lanes: LaneCells::default(),
             });
         }
     }
@@ -320,6 +365,7 @@ pub fn space_time_table(r: &PanelResult) -> Table<SpaceTimeRow> {
         start: has_start_columns(r),
         open: false,
         zone: false,
+        lanes: false,
     }
 }
 
@@ -415,6 +461,7 @@ pub fn sweep_table(r: &PanelResult, sw: &crate::sweep::SweepResult) -> Table<Swe
             start: start_cells(s),
             open: open_cells(s),
             zone: zone_cells(r, s),
+            lanes: lane_cells(&r.series[pt.series]),
         });
     }
     for line in &sw.lines {
@@ -437,6 +484,7 @@ pub fn sweep_table(r: &PanelResult, sw: &crate::sweep::SweepResult) -> Table<Swe
                 start: StartCells::default(),
                 open: OpenCells::default(),
                 zone: ZoneCells::default(),
+                lanes: LaneCells::default(),
             });
         }
     }
@@ -445,6 +493,7 @@ pub fn sweep_table(r: &PanelResult, sw: &crate::sweep::SweepResult) -> Table<Swe
         start,
         open,
         zone: has_zone_columns(r),
+        lanes: has_lane_columns(r),
     }
 }
 

@@ -31,6 +31,20 @@ pub struct McSummary {
     pub window_density: Option<Estimate>,
     /// Largest `stderr / P` over bins with `P ≥ PRECISION_FLOOR`, and its `x`.
     pub max_rel_stderr: Option<(f64, u64)>,
+    /// A road of several lanes: its lane changes and each lane's share of the vehicles and
+    /// flux (`None` on one lane).
+    pub lanes: Option<LaneSummary>,
+}
+
+/// What a road of several lanes measured lane by lane, with errors from the replicas.
+#[derive(Clone, Debug)]
+pub struct LaneSummary {
+    /// Lane changes per vehicle per step.
+    pub change_rate: Estimate,
+    /// Each lane's share of the vehicles (lane 1, the right-hand one, first).
+    pub share: Vec<Estimate>,
+    /// Each lane's flux `Σ v / L` over its own `L` sites.
+    pub flux: Vec<Estimate>,
 }
 
 /// One curve's data.

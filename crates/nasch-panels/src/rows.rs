@@ -292,6 +292,33 @@ csv_row! {
     }
 }
 
+csv_row! {
+    /// The columns of a panel with a road of several lanes, after all others (empty cells for
+    /// a series of one lane or a theory). Lanes are numbered from 1, the right-hand lane.
+    pub struct LaneCells {
+        /// Lanes of the road.
+        pub lanes: Option<u32>,
+        /// The lane the row's histogram is of (empty: the whole road).
+        pub lane: Option<u32>,
+        /// The lane-change rule.
+        pub lane_rule: Option<&'static str>,
+        /// The lane-change probability.
+        pub p_change: Option<f64>,
+        /// Lane changes per vehicle per step.
+        pub lane_change_rate: Option<f64>,
+        /// Its standard error.
+        pub lane_change_rate_stderr: Option<f64>,
+        /// Each lane's share of the vehicles, lane 1 first, `;`-separated.
+        pub lane_shares: String,
+        /// Their standard errors.
+        pub lane_share_stderrs: String,
+        /// Each lane's flux over its own sites, `;`-separated.
+        pub lane_fluxes: String,
+        /// Their standard errors.
+        pub lane_flux_stderrs: String,
+    }
+}
+
 /// One row of a table: its own columns, then the optional groups.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Line<R> {
@@ -303,6 +330,8 @@ pub struct Line<R> {
     pub open: OpenCells,
     /// The zone columns.
     pub zone: ZoneCells,
+    /// The lane columns.
+    pub lanes: LaneCells,
 }
 
 /// A CSV table of rows of kind `R`, with the optional column groups it has: the start columns
@@ -318,6 +347,8 @@ pub struct Table<R> {
     pub open: bool,
     /// Whether it has the [`ZoneCells`] columns.
     pub zone: bool,
+    /// Whether it has the [`LaneCells`] columns.
+    pub lanes: bool,
 }
 
 /// A column of a table, as the Python package hands it over.
@@ -361,6 +392,14 @@ impl<R: Row> Table<R> {
                     .zip(ZoneCells::NUMERIC.iter().copied()),
             );
         }
+        if self.lanes {
+            cols.extend(
+                LaneCells::COLUMNS
+                    .iter()
+                    .copied()
+                    .zip(LaneCells::NUMERIC.iter().copied()),
+            );
+        }
         cols
     }
 
@@ -374,6 +413,9 @@ impl<R: Row> Table<R> {
         }
         if self.zone {
             cells.extend(line.zone.cells());
+        }
+        if self.lanes {
+            cells.extend(line.lanes.cells());
         }
         cells
     }
@@ -441,12 +483,14 @@ mod tests {
             start: StartCells::default(),
             open: OpenCells::default(),
             zone: ZoneCells::default(),
+            lanes: LaneCells::default(),
         };
         let t = Table {
             lines: vec![line(0, 0.25), line(1, 0.1)],
             start: true,
             open: false,
             zone: false,
+            lanes: false,
         };
         let csv = t.csv();
         let mut lines = csv.lines();

@@ -8,7 +8,7 @@
 
 use crate::config::{McRun, ObservableName, Panel, PanelKind, Series, SeriesSource, TheoryCurve};
 use crate::progress::Progress;
-use crate::result::{McSummary, SeriesResult, PRECISION_FLOOR};
+use crate::result::{LaneSummary, McSummary, SeriesResult, PRECISION_FLOOR};
 use crate::sweep::SweepResult;
 use crate::Error;
 use nasch_core::{histogram_estimates, Estimate, Histogram, RunParams, RunResult};
@@ -175,7 +175,7 @@ pub fn unit_params(panel: &Panel, mc: &McRun, unit: Unit) -> RunParams {
         boundary: mc.boundary(),
         zones: mc.zones(&panel.zones).iter().map(|z| z.engine()).collect(),
         observe: observe(panel, mc),
-        lanes: Default::default(),
+        lanes: mc.lanes.engine(),
     }
 }
 
@@ -200,9 +200,22 @@ fn window_of<'a>(mc: &McRun, r: &'a RunResult) -> Option<&'a nasch_core::WindowM
     r.sites.as_deref()?.windows.get(mc.window?)
 }
 
+/// What run `r` of a series of `mc` measured in the series' lane, if it shows one.
+fn lane_of<'a>(mc: &McRun, r: &'a RunResult) -> Option<&'a nasch_core::LaneMeasure> {
+    r.lanes.as_deref()?.lanes.get(mc.lane? as usize)
+}
+
 /// The histogram of `panel`'s observable in run `r` of a series of `mc`: the whole ring's
-/// (the open road's window's), or its `[[window]]`'s.
+/// (the open road's window's), or its `[[window]]`'s, or its lane's.
 fn histogram_of<'a>(panel: &Panel, mc: &McRun, r: &'a RunResult) -> &'a Histogram {
+    if let Some(l) = lane_of(mc, r) {
+        match panel.observable {
+            ObservableName::Gap => return &l.gap,
+            ObservableName::JamDistance => return &l.jam,
+            ObservableName::Speed => return &l.speed,
+            _ => {}
+        }
+    }
     let window = window_of(mc, r).zip(mc.window).map(|(w, i)| (i, w));
     let sites = r.sites.as_deref();
     match (panel.observable, window) {
@@ -546,12 +559,12 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
         points,
         per_replica,
         mc: Some(McSummary {
-            flux: scalar(&|r| r.flux()),
-            jammed_fraction: scalar(&|r| match window_of(mc, r) {
-                Some(w) => w.jammed as f64 / (w.vehicles as f64).max(1.0),
-                None => r.jammed_fraction(),
+            flux: scalar(&|r| match lane_of(mc, r) {
+                Some(l) => l.flux(mc.length, r.samples),
+                None => r.flux(),
             }),
-            mean_speed: scalar(&|r| window_of(mc, r).map_or(r.mean_speed(), |w| w.mean_speed())),
+            jammed_fraction: scalar(&|r| jammed_fraction_of(mc, r)),
+            mean_speed: scalar(&|r| mean_speed_of(mc, r)),
             flux_drift: scalar(&|r| {
                 let (a, b) = r.flux_halves();
                 b - a
@@ -560,6 +573,9 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
             observations,
             car_updates,
             window_density: match (mc.open, mc.window) {
+                _ if mc.lane.is_some() => Some(scalar(&|r| {
+                    lane_of(mc, r).map_or(0.0, |l| l.density(mc.length, r.samples))
+                })),
                 (_, Some(i)) => Some(scalar(&|r| {
                     window_of(mc, r).map_or(0.0, |w| w.density(panel.windows[i].sites, r.samples))
                 })),
@@ -571,11 +587,58 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
             },
             effective_p: mc.model.p().map(|_| runs[0].effective_p),
             max_rel_stderr,
+            lanes: lane_summary(mc, runs),
         }),
         theory_flux: None,
         theory_jammed_fraction: None,
         refused: None,
     }
+}
+
+/// The jammed fraction of run `r` where series `mc` looks: its window, its lane or the road.
+fn jammed_fraction_of(mc: &McRun, r: &RunResult) -> f64 {
+    match (window_of(mc, r), lane_of(mc, r)) {
+        (Some(w), _) => w.jammed as f64 / (w.vehicles as f64).max(1.0),
+        (None, Some(l)) => l.jammed as f64 / (l.vehicles as f64).max(1.0),
+        (None, None) => r.jammed_fraction(),
+    }
+}
+
+/// The mean speed of run `r` where series `mc` looks: its window, its lane or the road.
+fn mean_speed_of(mc: &McRun, r: &RunResult) -> f64 {
+    match (window_of(mc, r), lane_of(mc, r)) {
+        (Some(w), _) => w.mean_speed(),
+        (None, Some(l)) => l.displacement as f64 / (l.vehicles as f64).max(1.0),
+        (None, None) => r.mean_speed(),
+    }
+}
+
+/// A road of several lanes' changes and each lane's share and flux, over the replicas.
+fn lane_summary(mc: &McRun, runs: &[RunResult]) -> Option<LaneSummary> {
+    if mc.lanes.is_one() {
+        return None;
+    }
+    let measures: Vec<&nasch_core::LanesMeasure> =
+        runs.iter().filter_map(|r| r.lanes.as_deref()).collect();
+    let each = |f: &dyn Fn(&nasch_core::LanesMeasure) -> f64| {
+        Estimate::from_replicas(&measures.iter().map(|m| f(m)).collect::<Vec<_>>())
+    };
+    let lanes = mc.lanes.count as usize;
+    let samples = runs.first().map_or(1, |r| r.samples);
+    Some(LaneSummary {
+        change_rate: each(&|m| m.change_rate()),
+        share: (0..lanes)
+            .map(|k| {
+                each(&|m| {
+                    let all: u128 = m.lanes.iter().map(|l| l.vehicles).sum();
+                    m.lanes[k].vehicles as f64 / (all as f64).max(1.0)
+                })
+            })
+            .collect(),
+        flux: (0..lanes)
+            .map(|k| each(&|m| m.lanes[k].flux(mc.length, samples)))
+            .collect(),
+    })
 }
 
 /// A road's occupation of sites `1..=L` (point `i` is site `i + 1`), or with `speed` the mean

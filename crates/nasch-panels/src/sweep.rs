@@ -15,7 +15,10 @@
 
 use crate::checks::{find_peaks, Peak, PEAK_SIGMAS};
 use crate::config::ModelColumns;
-use crate::config::{InitialName, ModelKind, Regime, SeriesSource, Sweep, TheoryName, ZoneChange};
+use crate::config::{
+    InitialName, LaneSpec, ModelKind, Regime, SeriesSource, Sweep, TheoryName, ZoneChange,
+};
+use crate::result::LaneSummary;
 use crate::result::SeriesResult;
 use nasch_core::Estimate;
 
@@ -44,6 +47,10 @@ pub struct Point {
     pub zone: ZoneChange,
     /// Whether the point's ring runs without the panel's zones.
     pub homogeneous: bool,
+    /// The point's lanes and lane changes.
+    pub lanes: LaneSpec,
+    /// What its lanes measured (`None` on one lane).
+    pub lane_summary: Option<LaneSummary>,
     /// Flux.
     pub flux: Estimate,
     /// Fraction of vehicles at speed 0.
@@ -120,6 +127,8 @@ pub struct Curve {
     pub zone: ZoneChange,
     /// Whether its rings run without the panel's zones.
     pub homogeneous: bool,
+    /// The lanes of its roads.
+    pub lanes: LaneSpec,
     /// Indices into [`SweepResult::points`].
     pub points: Vec<usize>,
     /// The fitted flux maximum, or why there is none.
@@ -190,6 +199,11 @@ impl Curve {
         }
         if self.homogeneous {
             parts.push("no zone".into());
+        }
+        if !shared(&|c| c.lanes.tag()) && !self.lanes.is_one() {
+            parts.push(self.lanes.tag());
+        } else if !shared(&|c| c.lanes.tag()) {
+            parts.push("1 lane".into());
         }
         if parts.is_empty() {
             self.name(&[])
@@ -337,6 +351,8 @@ pub fn analyse(sweep: &Sweep, series: &[SeriesResult], zoned: bool) -> SweepResu
                 warmup: s.series.mc().map_or(0, |m| m.warmup),
                 zone: s.series.mc().map_or(ZoneChange::default(), |m| m.zone),
                 homogeneous: s.series.mc().is_some_and(|m| m.homogeneous),
+                lanes: s.series.mc().map_or(LaneSpec::ONE, |m| m.lanes),
+                lane_summary: mc.lanes.clone(),
                 flux: mc.flux,
                 jammed_fraction: mc.jammed_fraction,
                 gap_zero: s.points.first().copied().unwrap_or(Estimate {
@@ -426,6 +442,7 @@ fn curves(points: &[Point], sweep: &Sweep, zoned: bool) -> Vec<Curve> {
             c.model_key() == key
                 && (c.length, c.warmup) == (pt.length, pt.warmup)
                 && (c.zone, c.homogeneous) == (pt.zone, pt.homogeneous)
+                && c.lanes == pt.lanes
         };
         match out.iter_mut().find(|c| same(c)) {
             Some(c) => c.points.push(i),
@@ -440,6 +457,7 @@ fn curves(points: &[Point], sweep: &Sweep, zoned: bool) -> Vec<Curve> {
                 names_ring: (false, false),
                 zone: pt.zone,
                 homogeneous: pt.homogeneous,
+                lanes: pt.lanes,
                 points: vec![i],
                 maximum: Err(NoMaximum::NoPoints),
             }),
@@ -453,6 +471,7 @@ fn curves(points: &[Point], sweep: &Sweep, zoned: bool) -> Vec<Curve> {
             .then(a.p0.unwrap_or(0.0).total_cmp(&b.p0.unwrap_or(0.0)))
             .then(a.initial.as_str().cmp(b.initial.as_str()))
             .then((a.length, a.warmup).cmp(&(b.length, b.warmup)))
+            .then(a.lanes.count.cmp(&b.lanes.count))
     });
     for i in 0..out.len() {
         let others = || out.iter().filter(|c| c.model_key() == out[i].model_key());

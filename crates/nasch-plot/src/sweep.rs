@@ -44,6 +44,8 @@ impl Figure for SweepFigure<'_> {
         match plot {
             Some(SweepPlot::Coexistence) => self.coexistence(root),
             Some(SweepPlot::PhaseDiagram) => self.phase_diagram(root),
+            Some(SweepPlot::LaneChangeRate) => self.lane_chart(root, false),
+            Some(SweepPlot::LaneUsage) => self.lane_chart(root, true),
             _ => self.fundamental_diagram(root),
         }
     }
@@ -303,6 +305,84 @@ impl SweepFigure<'_> {
         }
         for (label, style) in styles.legend(sw, !exact_drawn.is_empty()) {
             legend_line(&mut chart, &label, BLACK, style)?;
+        }
+        self.legend(&mut chart)
+    }
+
+    /// What roads of several lanes measured against density: with `usage` each lane's share
+    /// of the vehicles (one colour per road, one marker per lane, the even share dotted), else
+    /// the lane changes per vehicle per step (one colour and marker per road). Roads of one
+    /// lane are left out.
+    fn lane_chart<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+        usage: bool,
+    ) -> Result<(), Error> {
+        let sw = self.sw;
+        let curves: Vec<&Curve> = sw.curves.iter().filter(|c| !c.lanes.is_one()).collect();
+        // Each drawn line: its points, colour, marker and legend label.
+        type Line = (Vec<(f64, nasch_core::Estimate)>, RGBColor, Marker, String);
+        let mut lines: Vec<Line> = Vec::new();
+        for (k, curve) in curves.iter().enumerate() {
+            let color = PALETTE[k % PALETTE.len()];
+            let name = curve.legend_label(&sw.curves);
+            let summaries: Vec<(f64, &nasch_panels::result::LaneSummary)> = curve
+                .points
+                .iter()
+                .filter_map(|&i| Some((sw.points[i].density, sw.points[i].lane_summary.as_ref()?)))
+                .collect();
+            if !usage {
+                let marker = Marker::CYCLE[k % Marker::CYCLE.len()];
+                let pts = summaries.iter().map(|&(c, l)| (c, l.change_rate)).collect();
+                lines.push((pts, color, marker, name));
+                continue;
+            }
+            for lane in 0..curve.lanes.count as usize {
+                let pts = summaries
+                    .iter()
+                    .filter_map(|&(c, l)| Some((c, *l.share.get(lane)?)))
+                    .collect();
+                let marker = Marker::CYCLE[lane % Marker::CYCLE.len()];
+                let side = match (lane, curve.lanes.count as usize) {
+                    (0, _) => " (right)",
+                    (l, n) if l + 1 == n => " (left)",
+                    _ => "",
+                };
+                lines.push((
+                    pts,
+                    color,
+                    marker,
+                    format!("{name}: lane {}{side}", lane + 1),
+                ));
+            }
+        }
+        let top = lines
+            .iter()
+            .flat_map(|l| l.0.iter().map(|(_, e)| e.mean + e.stderr))
+            .fold(0.0, f64::max)
+            .max(1e-6);
+        let y_desc = match usage {
+            true => "share of the vehicles in the lane",
+            false => "lane changes per vehicle per step",
+        };
+        let mut chart = captioned_chart(
+            root,
+            &self.r.panel.title,
+            0.0..c_top(sw) * 1.02,
+            0.0..top * 1.15,
+            ("density c (vehicles per site, per lane)", y_desc),
+        )?;
+        if usage {
+            // The even share of each road, where the lanes would be used alike.
+            let mut shares: Vec<u32> = curves.iter().map(|c| c.lanes.count).collect();
+            shares.dedup();
+            for k in shares {
+                let y = 1.0 / k as f64;
+                draw_plain_line(&mut chart, &[(0.0, y), (c_top(sw), y)], BLACK, 2)?;
+            }
+        }
+        for (pts, color, marker, label) in &lines {
+            draw_estimates(&mut chart, pts, (*color, *marker), label)?;
         }
         self.legend(&mut chart)
     }
@@ -638,39 +718,12 @@ fn draw_flux_curve<'a, DB: DrawingBackend + 'a>(
     (color, marker): (RGBColor, Marker),
     c_max: f64,
 ) -> Result<(), Error> {
-    let shown: Vec<usize> = curve
+    let pts: Vec<(f64, nasch_core::Estimate)> = curve
         .points
         .iter()
-        .copied()
-        .filter(|&i| within(sw.points[i].density, c_max))
+        .map(|&i| (sw.points[i].density, sw.points[i].flux))
+        .filter(|&(c, _)| within(c, c_max))
         .collect();
-    let pts: Vec<(f64, f64)> = shown
-        .iter()
-        .map(|&i| (sw.points[i].density, sw.points[i].flux.mean))
-        .collect();
-    chart
-        .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(1)))
-        .map_err(err("lines"))?;
-    for &i in &shown {
-        let pt = &sw.points[i];
-        let (c, e) = (pt.density, pt.flux);
-        if e.stderr > 0.0 {
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(c, e.mean - e.stderr), (c, e.mean + e.stderr)],
-                    color.stroke_width(1),
-                )))
-                .map_err(err("error bars"))?;
-        }
-    }
-    let strokes = marker_strokes(marker, 4);
-    for stroke in strokes.iter().filter(|s| !s.is_empty()) {
-        chart
-            .draw_series(pts.iter().map(|&p| {
-                EmptyElement::at(p) + PathElement::new(stroke.clone(), color.stroke_width(1))
-            }))
-            .map_err(err("markers"))?;
-    }
     let name = curve.legend_label(&sw.curves);
     let label = match &curve.maximum {
         Ok(m) => format!(
@@ -681,16 +734,7 @@ fn draw_flux_curve<'a, DB: DrawingBackend + 'a>(
         Err(_) if !curve.initial.is_random() => name,
         Err(_) => format!("{name}: no maximum in the grid"),
     };
-    chart
-        .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
-        .map_err(err("legend"))?
-        .label(label)
-        .legend(move |(x, y)| {
-            EmptyElement::at((x + 10, y))
-                + PathElement::new(vec![(-10, 0), (10, 0)], color.stroke_width(1))
-                + PathElement::new(strokes[0].clone(), color.stroke_width(1))
-                + PathElement::new(strokes[1].clone(), color.stroke_width(1))
-        });
+    draw_estimates(chart, &pts, (color, marker), &label)?;
     if let Some(m) = curve
         .maximum
         .as_ref()
@@ -716,6 +760,50 @@ fn draw_flux_curve<'a, DB: DrawingBackend + 'a>(
             )))
             .map_err(err("maximum"))?;
     }
+    Ok(())
+}
+
+/// Points `(c, y ± σ)` joined by a line in `color`, with their error bars and `marker`, and a
+/// legend entry `label`.
+fn draw_estimates<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    pts: &[(f64, nasch_core::Estimate)],
+    (color, marker): (RGBColor, Marker),
+    label: &str,
+) -> Result<(), Error> {
+    let means: Vec<(f64, f64)> = pts.iter().map(|&(c, e)| (c, e.mean)).collect();
+    chart
+        .draw_series(LineSeries::new(
+            means.iter().copied(),
+            color.stroke_width(1),
+        ))
+        .map_err(err("lines"))?;
+    for &(c, e) in pts.iter().filter(|(_, e)| e.stderr > 0.0) {
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(c, e.mean - e.stderr), (c, e.mean + e.stderr)],
+                color.stroke_width(1),
+            )))
+            .map_err(err("error bars"))?;
+    }
+    let strokes = marker_strokes(marker, 4);
+    for stroke in strokes.iter().filter(|s| !s.is_empty()) {
+        chart
+            .draw_series(means.iter().map(|&p| {
+                EmptyElement::at(p) + PathElement::new(stroke.clone(), color.stroke_width(1))
+            }))
+            .map_err(err("markers"))?;
+    }
+    chart
+        .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+        .map_err(err("legend"))?
+        .label(label)
+        .legend(move |(x, y)| {
+            EmptyElement::at((x + 10, y))
+                + PathElement::new(vec![(-10, 0), (10, 0)], color.stroke_width(1))
+                + PathElement::new(strokes[0].clone(), color.stroke_width(1))
+                + PathElement::new(strokes[1].clone(), color.stroke_width(1))
+        });
     Ok(())
 }
 

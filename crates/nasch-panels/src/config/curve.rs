@@ -5,7 +5,7 @@
 use super::models::{ModelKind, ModelSpec};
 use super::names::{InitialName, ObservableName};
 use super::sources::{Context, Request, TheoryName};
-use super::{ModelColumns, ZoneChange, ZoneSpec};
+use super::{LaneSpec, ModelColumns, ZoneChange, ZoneSpec};
 use crate::Error;
 use nasch_theory::Theory;
 use serde::Serialize;
@@ -42,6 +42,13 @@ pub struct McRun {
     /// What the run changes of the panel's first zone (left out of the JSON when nothing).
     #[serde(skip_serializing_if = "ZoneChange::is_none")]
     pub zone: ZoneChange,
+    /// The road's lanes and lane changes (left out of the JSON for one lane).
+    #[serde(skip_serializing_if = "LaneSpec::is_one")]
+    pub lanes: LaneSpec,
+    /// The lane whose histograms and scalars the series shows, 0-based (`None`: the whole
+    /// road; left out of the JSON then).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lane: Option<u32>,
 }
 
 /// The ends of an open road and the window its bulk observables are measured in.
@@ -94,13 +101,14 @@ impl McRun {
         }
     }
 
-    /// The realised density `N/L`; on an open road the exact bulk density where it is known
+    /// The realised density `N/L` (`N/(K L)` on `K` lanes); on an open road the exact bulk density where it is known
     /// (NaSch `vmax = 1`), else 0 (unknown; the measured one is the run's window density).
     pub fn density(&self) -> f64 {
         if self.open.is_some() {
             return self.exact_open_density().unwrap_or(0.0);
         }
-        self.vehicles as f64 / self.length as f64
+        // Per lane: N / (K L).
+        self.vehicles as f64 / (self.length * self.lanes.count as u64) as f64
     }
 }
 

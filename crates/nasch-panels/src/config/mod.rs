@@ -41,6 +41,7 @@
 //! records the peaks of its gap distribution in `0..=x_max`.
 mod curve;
 mod expect;
+mod lanes;
 pub mod memory;
 #[macro_use]
 mod names;
@@ -58,10 +59,11 @@ mod zones;
 
 pub use curve::{theory_label, McRun, TheoryCurve};
 pub use expect::{Bound, Claim, Expectation, AGREE_SIGMAS, PEAK_SIGMAS};
+pub use lanes::LaneSpec;
 pub use models::{ModelInfo, ModelKind, ModelSpec};
 pub use names::{
-    BoundaryName, InitialName, Layout, LegendPosition, Marker, ObservableName, Regime, SweepPlot,
-    YScale,
+    AheadName, BoundaryName, InitialName, LaneRuleName, Layout, LegendPosition, Marker,
+    ObservableName, Regime, SweepPlot, YScale,
 };
 pub use sources::{Source, SourceInfo, TheoryName};
 pub use space_time::{Window, MAX_DIAGRAMS};

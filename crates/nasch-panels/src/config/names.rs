@@ -225,6 +225,10 @@ config_words! {
         Coexistence = "coexistence",
         /// An open road's current over the `(α, β)` plane, one map per table.
         PhaseDiagram = "phase_diagram",
+        /// Lane changes per vehicle per step against density, one curve per road.
+        LaneChangeRate = "lane_change_rate",
+        /// Each lane's share of the vehicles against density, one line per lane and road.
+        LaneUsage = "lane_usage",
     }
 }
 
@@ -235,6 +239,8 @@ impl SweepPlot {
             SweepPlot::FundamentalDiagram => "Fundamental diagram",
             SweepPlot::Coexistence => "Coexistence of free flow and jams",
             SweepPlot::PhaseDiagram => "Open road: current over entry and exit",
+            SweepPlot::LaneChangeRate => "Lane changes per vehicle per step",
+            SweepPlot::LaneUsage => "Lane usage: share of the vehicles in each lane",
         }
     }
 }
@@ -248,5 +254,45 @@ config_words! {
         Ring = "ring",
         /// An open road.
         Open = "open",
+    }
+}
+
+config_words! {
+    /// Which lanes a vehicle targets ([`nasch_core::LaneRule`]).
+    pub enum LaneRuleName {
+        /// Either neighbouring lane, to overtake.
+        Symmetric = "symmetric",
+        /// Left to overtake, right whenever safe.
+        KeepRight = "keep_right",
+    }
+}
+
+impl LaneRuleName {
+    /// The engine's rule.
+    pub fn engine(self) -> nasch_core::LaneRule {
+        match self {
+            LaneRuleName::Symmetric => nasch_core::LaneRule::Symmetric,
+            LaneRuleName::KeepRight => nasch_core::LaneRule::KeepRight,
+        }
+    }
+}
+
+config_words! {
+    /// The lane change's condition on the gap ahead in the target lane ([`nasch_core::AheadRule`]).
+    pub enum AheadName {
+        /// `gap ≥ l`.
+        GapGeL = "gap_ge_l",
+        /// `gap > l`, Rickert et al.'s strict form.
+        GapGtL = "gap_gt_l",
+    }
+}
+
+impl AheadName {
+    /// The engine's rule.
+    pub fn engine(self) -> nasch_core::AheadRule {
+        match self {
+            AheadName::GapGeL => nasch_core::AheadRule::GapAtLeast,
+            AheadName::GapGtL => nasch_core::AheadRule::GapAbove,
+        }
     }
 }

@@ -3,8 +3,8 @@
 
 use super::models::ModelKind;
 use super::names::{
-    BoundaryName, InitialName, Layout, LegendPosition, Marker, ObservableName, Regime, SweepPlot,
-    YScale,
+    AheadName, BoundaryName, InitialName, LaneRuleName, Layout, LegendPosition, Marker,
+    ObservableName, Regime, SweepPlot, YScale,
 };
 use super::sources::Source;
 use serde::Deserialize;
@@ -75,6 +75,12 @@ pub(super) struct RawModel {
     pub boundary: Option<Spanned<BoundaryName>>,
     pub alpha: Option<Spanned<f64>>,
     pub beta: Option<Spanned<f64>>,
+    /// Lanes and the lane change ([`super::lanes`]).
+    pub lanes: Option<Spanned<u64>>,
+    pub p_change: Option<Spanned<f64>>,
+    pub lane_rule: Option<Spanned<LaneRuleName>>,
+    pub lane_ahead: Option<Spanned<AheadName>>,
+    pub look_back: Option<Spanned<u64>>,
 }
 
 /// `[observe]`: the bulk window of an open road.
@@ -172,6 +178,12 @@ pub(super) struct RawSweep {
     pub zone_p: Option<Spanned<toml::Value>>,
     pub zone_sites: Option<Spanned<toml::Value>>,
     pub zone_vmax: Option<Spanned<toml::Value>>,
+    /// Lanes and the lane change ([`super::lanes`]).
+    pub lanes: Option<Spanned<u64>>,
+    pub p_change: Option<Spanned<f64>>,
+    pub lane_rule: Option<Spanned<LaneRuleName>>,
+    pub lane_ahead: Option<Spanned<AheadName>>,
+    pub look_back: Option<Spanned<u64>>,
     /// Theory flux lines over the table's `(vmax, p)`: `[{ source = "comf" }, …]`.
     #[serde(default)]
     pub theory: Vec<Spanned<RawSweepTheory>>,
@@ -216,6 +228,14 @@ pub(super) struct RawSeries {
     pub zone_p: Option<Spanned<f64>>,
     pub zone_sites: Option<Spanned<u64>>,
     pub zone_vmax: Option<Spanned<u64>>,
+    /// Lanes and the lane change ([`super::lanes`]).
+    pub lanes: Option<Spanned<u64>>,
+    pub p_change: Option<Spanned<f64>>,
+    pub lane_rule: Option<Spanned<LaneRuleName>>,
+    pub lane_ahead: Option<Spanned<AheadName>>,
+    pub look_back: Option<Spanned<u64>>,
+    /// The lane whose histograms the series shows, `1..=lanes` (1 the right-hand lane).
+    pub lane: Option<Spanned<u64>>,
 }
 
 #[derive(Deserialize)]

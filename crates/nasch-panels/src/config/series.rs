@@ -381,6 +381,17 @@ impl Ctx<'_> {
         let Some(theory) = m.source.theory() else {
             return self.mc_run(m).map(SeriesSource::MonteCarlo);
         };
+        // No theory has lanes: lane keys on a theory series are refused.
+        super::lanes::of_series(&super::lanes::Road {
+            src: self.src,
+            raw: self.raw,
+            name: self.name,
+            series: self.s,
+            theory: true,
+            parallel: m.kind != ModelKind::Asep,
+            open: m.open.is_some(),
+            length: self.defaults.length,
+        })?;
         if let Some(v) = &r.initial {
             return Err(self.src.at(
                 v,
@@ -502,11 +513,23 @@ impl Ctx<'_> {
             Some(v) => check_length(self.src, v, &self.field("length"))?,
             None => self.defaults.length,
         };
+        let (lanes, lane) = super::lanes::of_series(&super::lanes::Road {
+            src: self.src,
+            raw: self.raw,
+            name: self.name,
+            series: self.s,
+            theory: m.source != Source::Mc,
+            parallel: m.kind != ModelKind::Asep,
+            open: m.open.is_some(),
+            length: l,
+        })?;
+        // Density reads per lane: c · K · L vehicles on K lanes of L sites.
+        let room = l * lanes.count as u64;
         let n = if m.open.is_some() {
             self.check_open_length(l)?;
             0
         } else {
-            (m.c * l as f64).round() as u64
+            ((m.c * room as f64).round() as u64).min(room)
         };
         if n == 0 && m.open.is_none() {
             let d = r.density.as_ref().expect("a ring series has a density");
@@ -540,7 +563,7 @@ impl Ctx<'_> {
         Ok(McRun {
             model,
             length: l,
-            vehicles: n.min(l),
+            vehicles: n,
             warmup: r.warmup.unwrap_or(self.defaults.warmup),
             steps: self.steps()?,
             detectors: self.detectors(detector_span)?,
@@ -553,6 +576,8 @@ impl Ctx<'_> {
             window: None,
             homogeneous: r.homogeneous.as_ref().is_some_and(|h| *h.get_ref()),
             zone: self.zone_change()?,
+            lanes,
+            lane,
         })
     }
 

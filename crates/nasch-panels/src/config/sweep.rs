@@ -164,12 +164,34 @@ pub(super) fn sweep_spec(
         .plot
         .as_ref()
         .map_or(SweepPlot::FundamentalDiagram, |p| *p.get_ref());
+    check_lane_plot(src, raw, plot)?;
     Ok(Some(Sweep {
         plot,
         fit_half_width,
         zoom: zoom(src, f.zoom.as_ref(), plot, &grids)?,
         grids,
     }))
+}
+
+/// A lane plot needs roads of several lanes.
+fn check_lane_plot(src: &ConfigText, raw: &RawConfig, plot: SweepPlot) -> Result<(), ConfigError> {
+    let lanes_set = raw.model.as_ref().is_some_and(|m| m.lanes.is_some())
+        || raw
+            .sweep
+            .as_ref()
+            .is_some_and(|t| t.as_slice().iter().any(|t| t.lanes.is_some()));
+    if !matches!(plot, SweepPlot::LaneChangeRate | SweepPlot::LaneUsage) || lanes_set {
+        return Ok(());
+    }
+    Err(src.error(
+        raw.figure.plot.as_ref().map(|p| p.span().start),
+        "figure.plot",
+        format!(
+            "plot = \"{}\" draws what roads of several lanes measure: set lanes (2 or more) \
+             in [model] or in a [sweep] table",
+            plot.as_str()
+        ),
+    ))
 }
 
 /// `figure.zoom`: a density inside the grids' range, for a fundamental diagram.
@@ -574,6 +596,12 @@ fn point_series(
         zone_p: zone_p.map(|x| Spanned::new(spanned(&t.zone_p), x)),
         zone_sites: zone_sites.map(|x| Spanned::new(spanned(&t.zone_sites), x)),
         zone_vmax: zone_vmax.map(|x| Spanned::new(spanned(&t.zone_vmax), x)),
+        lanes: t.lanes.clone(),
+        p_change: t.p_change.clone(),
+        lane_rule: t.lane_rule.clone(),
+        lane_ahead: t.lane_ahead.clone(),
+        look_back: t.look_back.clone(),
+        lane: None,
     }
 }
 
@@ -640,6 +668,13 @@ fn theory_line(
                     length: None,
                     warmup: None,
                     steps: None,
+                    // A theory is of one lane: its line is drawn beside every curve of its
+                    // (vmax, p), whatever their lanes.
+                    lanes: None,
+                    p_change: None,
+                    lane_rule: None,
+                    lane_ahead: None,
+                    look_back: None,
                     ..point_series(
                         t,
                         &span,
@@ -702,6 +737,21 @@ fn ring_tag(t: &RawSweep) -> String {
     }
     if t.homogeneous.as_ref().is_some_and(|h| *h.get_ref()) {
         tag += ", no zone";
+    }
+    if let Some(k) = &t.lanes {
+        tag += &format!(", {} lanes", k.get_ref());
+    }
+    if let Some(r) = &t.lane_rule {
+        tag += &format!(", {}", r.get_ref().as_str());
+    }
+    if let Some(p) = &t.p_change {
+        tag += &format!(", p_change = {}", p.get_ref());
+    }
+    if let Some(a) = &t.lane_ahead {
+        tag += &format!(", {}", a.get_ref().as_str());
+    }
+    if let Some(b) = &t.look_back {
+        tag += &format!(", look_back = {}", b.get_ref());
     }
     tag
 }

@@ -265,6 +265,13 @@ pub(super) fn default_label(
         if !m.zone.is_none() {
             tags.push(m.zone.tag());
         }
+        // Lanes the series sets itself (the panel's own, from [model], go in the title).
+        if r.lanes.is_some() || r.p_change.is_some() || r.lane_rule.is_some() {
+            tags.push(m.lanes.tag());
+        }
+        if let Some(k) = m.lane {
+            tags.push(format!("lane {}", k + 1));
+        }
     }
     let head = match (&r.density, source.open()) {
         (_, Some((alpha, beta))) => format!("α = {alpha}, β = {beta}"),
