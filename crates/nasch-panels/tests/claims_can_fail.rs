@@ -206,3 +206,67 @@ fn a_regime_claim_fails_when_the_peaks_say_otherwise() {
     .to_string();
     assert!(e.contains("test.toml:") && e.contains("regime"), "{e}");
 }
+
+#[test]
+fn lane_claims_fail_when_false() {
+    // Two lanes, vmax 5, p 0.25: the symmetric rule beside keep-right, on a grid across the
+    // flux maximum (c_m near 0.13).
+    let base = r#"
+[figure]
+id = "lanes"
+observable = "gap"
+x_max = 30
+plot = "lane_usage"
+[model]
+vmax = 5
+p = 0.25
+lanes = 2
+p_change = 1.0
+[run]
+length = 1000
+warmup = 1000
+steps = 4000
+sample_every = 10
+replicas = 16
+seed = 5
+[[sweep]]
+lane_rule = "symmetric"
+density = { from = 0.02, to = 0.36, step = 0.02 }
+[[sweep]]
+lane_rule = "keep_right"
+density = { from = 0.02, to = 0.36, step = 0.02 }
+"#;
+    // One run for the true claims (the first three) and the false ones.
+    let o = outcomes(&format!(
+        "{base}[[expect]]\nlane_rule = \"symmetric\"\nlanes_alike = true\n\
+         [[expect]]\nlane_rule = \"keep_right\"\nmore_in_lane = 1\n\
+         [[expect]]\nlane_rule = \"symmetric\"\nchange_rate_peak_above_flux_maximum = true\n\
+         [[expect]]\nlane_rule = \"keep_right\"\nlanes_alike = true\n\
+         [[expect]]\nlane_rule = \"symmetric\"\nmore_in_lane = 1\n\
+         [[expect]]\nlane_rule = \"keep_right\"\nmore_in_lane = 2\n"
+    ));
+    assert_eq!(o.len(), 6);
+    for (k, (ok, line)) in o.iter().enumerate() {
+        assert_eq!(*ok, k < 3, "{line}");
+    }
+    // Below the flux maximum only: the rate is largest at the last point, short of c_m.
+    let low = base.replace("to = 0.36", "to = 0.12").replace(
+        "[[sweep]]\nlane_rule = \"keep_right\"\ndensity = { from = 0.02, to = 0.12, step = 0.02 }\n",
+        "",
+    );
+    let o = outcomes(&format!(
+        "{low}[[expect]]\nchange_rate_peak_above_flux_maximum = true\n"
+    ));
+    assert!(!o[0].0, "{}", o[0].1);
+    // A lane claim on one lane, and lane 0, are config errors naming the field.
+    for text in [
+        format!("{VMAX5}[[expect]]\nlanes_alike = true\n"),
+        format!("{base}[[expect]]\nmore_in_lane = 0\n"),
+    ] {
+        let e = Panel::from_toml(Path::new("test.toml"), &text)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("test.toml:") && e.contains("expect[0]."), "{e}");
+    }
+}

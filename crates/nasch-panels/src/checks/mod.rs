@@ -79,6 +79,7 @@
 
 pub mod claims;
 pub mod distance;
+mod lanes;
 pub mod peaks;
 pub mod report;
 pub mod student;
@@ -138,6 +139,9 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
         Claim::FluxPlateauLimit => claims::flux_plateau_limit(r, e),
         Claim::HigherIn(a, b) => claims::profile_windows(r, one, (*a, *b), true),
         Claim::EqualIn(a, b) => claims::profile_windows(r, one, (*a, *b), false),
+        Claim::LanesAlike => lanes::lanes_alike(r, e),
+        Claim::MoreInLane(k) => lanes::more_in_lane(r, e, *k),
+        Claim::ChangeRatePeakAboveFluxMaximum => lanes::change_rate_peak(r, e),
     }
 }
 

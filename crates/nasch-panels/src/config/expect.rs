@@ -77,6 +77,15 @@ pub enum Claim {
     HigherIn(usize, usize),
     /// `equal_in = ["a", "b"]`: the two means equal within the errors.
     EqualIn(usize, usize),
+    /// `lanes_alike = true`: on roads of several lanes, every lane holds `1/K` of the vehicles
+    /// and carries lane 1's flux, within the errors.
+    LanesAlike,
+    /// `more_in_lane = k`: lane `k` (0-based here, 1-based in a config) holds more than an
+    /// even share `1/K` of the vehicles.
+    MoreInLane(usize),
+    /// `change_rate_peak_above_flux_maximum = true`: over the selected grid points of one
+    /// curve, the lane-change rate is largest at a density above the flux maximum `c_m`.
+    ChangeRatePeakAboveFluxMaximum,
 }
 
 impl Claim {
@@ -101,6 +110,9 @@ impl Claim {
                     | Claim::FluxOnJamBranch
                     | Claim::FluxPlateau
                     | Claim::FluxPlateauLimit
+                    | Claim::LanesAlike
+                    | Claim::MoreInLane(_)
+                    | Claim::ChangeRatePeakAboveFluxMaximum
             )
     }
 
@@ -117,6 +129,9 @@ impl Claim {
                 | Claim::FluxPlateauLimit
                 | Claim::HigherIn(..)
                 | Claim::EqualIn(..)
+                | Claim::LanesAlike
+                | Claim::MoreInLane(_)
+                | Claim::ChangeRatePeakAboveFluxMaximum
         )
     }
 
@@ -170,6 +185,13 @@ pub(super) fn all(
     Ok(out)
 }
 
+/// What a table without a claim is told.
+const NO_CLAIM: &str = "no claim: give one of peaks, peak_at, mode_at, mode_at_least, \
+     mode_at_most, mass_below, mass_at, agrees_with, flux_agrees_with, flux_on_jam_branch, \
+     flux_plateau, flux_plateau_limit, higher_in, equal_in, stationary, increasing_at, \
+     outer_peak_decreasing, differs_more_at_lower_density, coexistence, regime, \
+     coexistence_somewhere, lanes_alike, more_in_lane, change_rate_peak_above_flux_maximum";
+
 /// One `[[expect]]` table.
 struct Table<'a> {
     src: &'a ConfigText<'a>,
@@ -222,6 +244,14 @@ impl Table<'_> {
                 s.mc()
                     .is_some_and(|m| m.zone.vmax.map(u64::from) == Some(*v.get_ref()))
             })
+            && r.lanes.as_ref().is_none_or(|k| {
+                s.mc()
+                    .is_some_and(|m| u64::from(m.lanes.count) == *k.get_ref())
+            })
+            && r.lane_rule.as_ref().is_none_or(|q| {
+                s.mc()
+                    .is_some_and(|m| !m.lanes.is_one() && m.lanes.rule == *q.get_ref())
+            })
     }
 
     /// `series = …` and the filters `vmax`, `p`, `initial`, `length` resolved to indices;
@@ -235,6 +265,8 @@ impl Table<'_> {
             ("length", r.length.is_some()),
             ("zone_p", r.zone_p.is_some()),
             ("zone_vmax", r.zone_vmax.is_some()),
+            ("lanes", r.lanes.is_some()),
+            ("lane_rule", r.lane_rule.is_some()),
         ];
         let Some(v) = &self.r.series else {
             let Some(&(key, _)) = filters.iter().find(|f| f.1) else {
@@ -246,7 +278,8 @@ impl Table<'_> {
             if all.is_empty() {
                 return Err(self.error(
                     key,
-                    "no series has the vmax, p, initial, length, zone_p and zone_vmax selected",
+                    "no series has the vmax, p, initial, length, zone_p, zone_vmax, lanes and \
+                     lane_rule selected",
                 ));
             }
             return Ok(Some(all));
@@ -296,6 +329,38 @@ impl Table<'_> {
             let (a, b) = self.windows(v, "equal_in")?;
             claims.push((Claim::EqualIn(a, b), "equal_in"));
         }
+        Ok(claims)
+    }
+
+    /// `lanes_alike`, `more_in_lane` and `change_rate_peak_above_flux_maximum`, with their keys.
+    fn lane_claims(&self) -> Result<Vec<(Claim, &'static str)>, ConfigError> {
+        let r = self.r;
+        let mut claims = Vec::new();
+        let only_true = |set: Option<bool>, key: &'static str, claim: Claim| match set {
+            Some(true) => Ok(Some((claim, key))),
+            Some(false) => {
+                Err(self.error(key, "only `true` is meaningful; remove the key otherwise"))
+            }
+            None => Ok(None),
+        };
+        claims.extend(only_true(r.lanes_alike, "lanes_alike", Claim::LanesAlike)?);
+        if let Some(k) = &r.more_in_lane {
+            let lane = *k.get_ref();
+            if lane == 0 {
+                let at = Some(k.span().start);
+                return Err(self.src.error(
+                    at,
+                    self.field("more_in_lane"),
+                    "lanes are numbered from 1 (the right-hand lane)",
+                ));
+            }
+            claims.push((Claim::MoreInLane(lane as usize - 1), "more_in_lane"));
+        }
+        claims.extend(only_true(
+            r.change_rate_peak_above_flux_maximum,
+            "change_rate_peak_above_flux_maximum",
+            Claim::ChangeRatePeakAboveFluxMaximum,
+        )?);
         Ok(claims)
     }
 
@@ -419,15 +484,10 @@ impl Table<'_> {
             key,
         );
         claims.extend(self.profile_claims()?);
+        claims.extend(self.lane_claims()?);
         if claims.is_empty() {
-            return Err(self.src.error(
-                Some(self.start),
-                format!("expect[{}]", self.i),
-                "no claim: give one of peaks, peak_at, mode_at, mode_at_least, mode_at_most, \
-                 mass_below, mass_at, agrees_with, flux_agrees_with, flux_on_jam_branch, flux_plateau, \
-                 flux_plateau_limit, higher_in, equal_in, stationary, increasing_at, outer_peak_decreasing, differs_more_at_lower_density, \
-                 coexistence, regime, coexistence_somewhere",
-            ));
+            let at = Some(self.start);
+            return Err(self.src.error(at, format!("expect[{}]", self.i), NO_CLAIM));
         }
         Ok(claims)
     }
@@ -471,6 +531,7 @@ impl Table<'_> {
             return Err(self.error(key, "no series to check"));
         }
         self.check_theory(&claim, key, &series)?;
+        self.check_one_curve(&claim, key, &series)?;
         let sigmas = sigmas.unwrap_or(match claim {
             Claim::AgreesWith(_) => AGREE_SIGMAS,
             // Set from the family-wise error rate and the replicas at evaluation (0: not given).
@@ -479,7 +540,10 @@ impl Table<'_> {
             | Claim::FluxPlateau
             | Claim::FluxPlateauLimit
             | Claim::HigherIn(..)
-            | Claim::EqualIn(..) => 0.0,
+            | Claim::EqualIn(..)
+            | Claim::LanesAlike
+            | Claim::MoreInLane(_)
+            | Claim::ChangeRatePeakAboveFluxMaximum => 0.0,
             _ => PEAK_SIGMAS,
         });
         let line = self.src.line(self.start);
@@ -516,6 +580,7 @@ impl Table<'_> {
         for &j in series {
             let s = &self.panel.series[j];
             let Some(run) = s.mc() else { continue };
+            self.check_lanes(claim, key, s, run)?;
             if *claim == Claim::FluxOnJamBranch && run.model.p0().is_none() {
                 return Err(self.error(
                     key,
@@ -544,6 +609,54 @@ impl Table<'_> {
             curve.map_err(|why| self.error(key, format!("series \"{}\": {why}", s.label)))?;
         }
         Ok(())
+    }
+}
+
+impl Table<'_> {
+    /// Where the lane-change rate peaks is a claim about one curve's grid points.
+    fn check_one_curve(
+        &self,
+        claim: &Claim,
+        key: &str,
+        series: &[usize],
+    ) -> Result<(), ConfigError> {
+        let spec = |j: usize| self.panel.series[j].mc().map(|m| (m.lanes, m.model));
+        if *claim == Claim::ChangeRatePeakAboveFluxMaximum
+            && series.iter().any(|&j| spec(j) != spec(series[0]))
+        {
+            return Err(self.error(
+                key,
+                "select the grid points of one curve (one model, lanes and lane rule), e.g. \
+                 with lanes = 2",
+            ));
+        }
+        Ok(())
+    }
+
+    /// A lane claim is about a road of several lanes, with the lane it names.
+    fn check_lanes(
+        &self,
+        claim: &Claim,
+        key: &str,
+        s: &super::Series,
+        run: &super::McRun,
+    ) -> Result<(), ConfigError> {
+        let k = run.lanes.count as usize;
+        let bad = match *claim {
+            Claim::LanesAlike | Claim::ChangeRatePeakAboveFluxMaximum if k < 2 => {
+                format!(
+                    "series \"{}\" has one lane: this claim is about roads of several",
+                    s.label
+                )
+            }
+            Claim::MoreInLane(lane) if lane >= k || k < 2 => format!(
+                "series \"{}\" has {k} lane(s): more_in_lane must name one of 1..={k} on a road \
+                 of several lanes",
+                s.label
+            ),
+            _ => return Ok(()),
+        };
+        Err(self.error(key, bad))
     }
 }
 

@@ -249,6 +249,12 @@ pub(super) struct RawExpect {
     pub p: Option<Spanned<f64>>,
     pub initial: Option<Spanned<InitialName>>,
     pub length: Option<Spanned<u64>>,
+    /// Filters on a run's lanes and lane rule.
+    pub lanes: Option<Spanned<u64>>,
+    pub lane_rule: Option<Spanned<LaneRuleName>>,
+    pub lanes_alike: Option<bool>,
+    pub more_in_lane: Option<Spanned<u64>>,
+    pub change_rate_peak_above_flux_maximum: Option<bool>,
     pub peaks: Option<u64>,
     pub coexistence: Option<bool>,
     pub regime: Option<Regime>,
