@@ -77,6 +77,7 @@ pub mod reference;
 mod result;
 mod ring;
 mod rng;
+pub mod road;
 mod run;
 mod simd;
 mod sites;

@@ -58,7 +58,7 @@ fn run_on_until(
     params.validate()?;
     if let (true, Update::Parallel { p, p0, .. }) = (params.lanes.count > 1, params.model.update())
     {
-        return Ok(crate::lanes::run(
+        return Ok(crate::road::run(
             params,
             isa,
             SlowStart::new(p, p0),

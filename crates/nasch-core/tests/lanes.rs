@@ -2,8 +2,8 @@
 //! reference, lanes without lane changes are single-lane rings to the byte, no two vehicles
 //! ever share a site, and bad lane parameters are errors.
 
-use nasch_core::lanes::trace;
 use nasch_core::reference::ReferenceLanes;
+use nasch_core::road::trace;
 use nasch_core::{
     lane_rng, run, vehicles_in_lane, AheadRule, BrakeMasks, Initial, Isa, LaneChange, LaneRule,
     Lanes, Model, Ring, RunParams,

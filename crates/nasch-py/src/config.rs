@@ -21,6 +21,10 @@ fn parameter(field: &str) -> String {
     let last = field.rsplit('.').next().unwrap_or(field);
     match last {
         "kind" => "model",
+        "p_change" => "lane_change.p_change",
+        "lane_rule" => "lane_change.rule",
+        "lane_ahead" => "lane_change.ahead",
+        "look_back" => "lane_change.look_back",
         "" => "config",
         _ => last,
     }
@@ -34,6 +38,9 @@ fn argument_error(e: &ConfigError) -> PyErr {
 
 /// One zone as Python passes it: `(first_site, sites, p, vmax)`.
 pub(crate) type ZoneArg = (i64, i64, Option<f64>, Option<i64>);
+
+/// The lane change as Python passes it: `(p_change, rule, ahead, look_back)`.
+pub(crate) type LaneArg = (Option<f64>, Option<String>, Option<String>, Option<i64>);
 
 /// One window as Python passes it: `(name, first_site, sites, detector)`.
 pub(crate) type WindowArg = (String, i64, i64, Option<i64>);
@@ -113,6 +120,9 @@ pub(crate) struct Common {
     pub(crate) initial: Option<String>,
     /// `[[zone]]` tables.
     pub(crate) zones: Vec<ZoneArg>,
+    /// Lanes (`None`: one) and the lane change.
+    pub(crate) lanes: Option<i64>,
+    pub(crate) lane_change: LaneArg,
 }
 
 impl Common {
@@ -132,6 +142,13 @@ impl Common {
         set(&mut model, "vmax", whole("vmax", vmax)?);
         set(&mut model, "p", p.map(Value::Float));
         set(&mut model, "p0", self.p0.map(Value::Float));
+        set(&mut model, "lanes", whole("lanes", self.lanes)?);
+        let (p_change, rule, ahead, look_back) = &self.lane_change;
+        set(&mut model, "p_change", p_change.map(Value::Float));
+        set(&mut model, "lane_rule", rule.clone().map(Value::String));
+        set(&mut model, "lane_ahead", ahead.clone().map(Value::String));
+        let look_back = whole("lane_change.look_back", *look_back)?;
+        set(&mut model, "look_back", look_back);
         root.insert("model".into(), Value::Table(model));
         let mut run = Table::new();
         for (key, v) in [

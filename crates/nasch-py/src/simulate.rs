@@ -6,6 +6,7 @@ use crate::interrupt::interruptible;
 use crate::progress::Bar;
 use nasch_panels::config::ObservableName;
 use nasch_panels::runner::{self, PanelResult};
+use numpy::{IntoPyArray, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -66,6 +67,57 @@ fn window_results<'py>(
         }
         w.set_item("configs", configs)?;
         out.set_item(name, w)?;
+    }
+    Ok(out)
+}
+
+/// A road of several lanes: its lane summary, and each wanted distribution lane by lane (`p`
+/// and `stderr` with the lane axis first; lane 1, the right-hand one, first). `variant(name,
+/// lane)` is the config of observable `name` shown in the 1-based `lane`.
+fn lane_results<'py>(
+    py: Python<'py>,
+    summary: &nasch_panels::result::LaneSummary,
+    wanted: &[(&'static str, ObservableName)],
+    results: &[nasch_core::RunResult],
+    variant: &dyn Fn(&str, i64) -> PyResult<Table>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    let k = summary.share.len();
+    out.set_item("count", k)?;
+    out.set_item("change_rate", estimate(py, &summary.change_rate)?)?;
+    let by_lane = |v: &[nasch_core::Estimate]| -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item(
+            "mean",
+            v.iter()
+                .map(|e| e.mean)
+                .collect::<Vec<f64>>()
+                .into_pyarray(py),
+        )?;
+        let se: Vec<f64> = v.iter().map(|e| e.stderr).collect();
+        d.set_item("stderr", se.into_pyarray(py))?;
+        Ok(d)
+    };
+    out.set_item("share", by_lane(&summary.share)?)?;
+    out.set_item("flux", by_lane(&summary.flux)?)?;
+    for &(name, _) in wanted {
+        let (mut x, mut p, mut se) = (Vec::new(), Vec::new(), Vec::new());
+        for lane in 1..=k as i64 {
+            let (panel, _) = self::panel(&variant(name, lane)?, "nasch.simulate")?;
+            let r = runner::assemble(&panel, results.to_vec()).map_err(run_error)?;
+            let s = &r.series[0];
+            x = (0..s.points.len() as u64)
+                .map(|i| i + r.panel.first_x())
+                .collect();
+            p.extend(s.points.iter().map(|e| e.mean));
+            se.extend(s.points.iter().map(|e| e.stderr));
+        }
+        let d = PyDict::new(py);
+        let n = x.len();
+        d.set_item("x", x.into_pyarray(py))?;
+        d.set_item("p", p.into_pyarray(py).reshape([k, n])?)?;
+        d.set_item("stderr", se.into_pyarray(py).reshape([k, n])?)?;
+        out.set_item(name, d)?;
     }
     Ok(out)
 }
@@ -146,10 +198,56 @@ fn profiles(
     Ok(())
 }
 
+/// The config of an observable with `x_max` (none for a profile), shown in a window or a lane.
+type ConfigIn<'a> = dyn Fn(&str, Option<i64>, Option<&str>, Option<i64>) -> PyResult<Table> + 'a;
+
+/// What a simulation measured besides the ring's distributions and scalars, from its runs.
+struct Parts<'a> {
+    results: &'a [nasch_core::RunResult],
+    wanted: &'a [(&'static str, ObservableName)],
+    windows: &'a [crate::config::WindowArg],
+    profile: bool,
+    x_max: Option<i64>,
+}
+
+impl Parts<'_> {
+    /// Each window's distributions and scalars, the profiles if asked for, and the lanes' part
+    /// of a road of several lanes, into `out`.
+    fn add(
+        &self,
+        py: Python<'_>,
+        out: &Bound<'_, PyDict>,
+        r: &PanelResult,
+        config_in: &ConfigIn,
+    ) -> PyResult<()> {
+        let results = self.results;
+        let x_of = |name: &str| {
+            let kind = OBSERVABLES.iter().find(|(n, _)| *n == name).map(|o| o.1);
+            let largest = || kind.map_or(0, |k| largest(results, k) as i64);
+            self.x_max.unwrap_or_else(largest)
+        };
+        let variant =
+            |name: &str, window: Option<&str>| config_in(name, Some(x_of(name)), window, None);
+        let in_windows = window_results(py, self.windows, self.wanted, results, &variant)?;
+        out.set_item("windows", in_windows)?;
+        if self.profile {
+            profiles(py, out, results, &|name| config_in(name, None, None, None))?;
+        }
+        if let Some(summary) = r.series[0].mc.as_ref().and_then(|m| m.lanes.as_ref()) {
+            let in_lane =
+                |name: &str, lane: i64| config_in(name, Some(x_of(name)), None, Some(lane));
+            let per_lane = lane_results(py, summary, self.wanted, results, &in_lane)?;
+            out.set_item("lanes", per_lane)?;
+        }
+        Ok(())
+    }
+}
+
 /// See `nasch.simulate`.
 #[pyfunction]
 #[pyo3(signature = (model, vmax, p, p0, density, length, warmup, steps, sample_every, replicas,
-    seed, initial, observables, detectors, x_max, threads, progress, zones, windows, profile))]
+    seed, initial, observables, detectors, x_max, threads, progress, zones, windows, profile,
+    lanes, lane_change))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate<'py>(
     py: Python<'py>,
@@ -173,6 +271,8 @@ pub(crate) fn simulate<'py>(
     zones: Vec<crate::config::ZoneArg>,
     windows: Vec<crate::config::WindowArg>,
     profile: bool,
+    lanes: Option<i64>,
+    lane_change: crate::config::LaneArg,
 ) -> PyResult<Bound<'py, PyDict>> {
     let wanted = wanted(&observables)?;
     let common = Common {
@@ -188,12 +288,14 @@ pub(crate) fn simulate<'py>(
         seed,
         initial,
         zones,
+        lanes,
+        lane_change,
     };
     let headways = wanted.iter().any(|&(n, _)| n == "time_headway");
     // The config of the observable `name` with `x_max` (none for a profile), shown in
     // `window` (detectors only for time headways, which do not change the trajectory: every
     // observable comes from the same runs).
-    let config_in = |name: &str, x: Option<i64>, window: Option<&str>| -> PyResult<Table> {
+    let config_in = |name: &str, x: Option<i64>, window: Option<&str>, lane: Option<i64>| {
         let mut root = common.config(name)?;
         let mut figure = table(&mut root, "figure");
         set(&mut figure, "x_max", whole("x_max", x)?);
@@ -209,10 +311,11 @@ pub(crate) fn simulate<'py>(
         if let Some(w) = window {
             series.insert("window".into(), Value::String(w.into()));
         }
+        set(&mut series, "lane", lane.map(Value::Integer));
         root.insert("series".into(), Value::Array(vec![Value::Table(series)]));
-        Ok(root)
+        Ok::<Table, PyErr>(root)
     };
-    let config_for = |name: &str, x: i64| config_in(name, Some(x), None);
+    let config_for = |name: &str, x: i64| config_in(name, Some(x), None, None);
     if detectors.is_some() && !headways {
         return Err(PyValueError::new_err(
             "detectors: only time headways have detectors; add \"time_headway\" to observables",
@@ -244,15 +347,13 @@ pub(crate) fn simulate<'py>(
     };
     scalars(py, &out, &r)?;
     out.set_item("configs", configs)?;
-    let x_of = |name: &str| {
-        let kind = OBSERVABLES.iter().find(|(n, _)| *n == name).map(|o| o.1);
-        x_max.unwrap_or_else(|| kind.map_or(0, |k| largest(&results, k) as i64))
+    let parts = Parts {
+        results: &results,
+        wanted: &wanted,
+        windows: &windows,
+        profile,
+        x_max,
     };
-    let variant = |name: &str, window: Option<&str>| config_in(name, Some(x_of(name)), window);
-    let in_windows = window_results(py, &windows, &wanted, &results, &variant)?;
-    out.set_item("windows", in_windows)?;
-    if profile {
-        profiles(py, &out, &results, &|name| config_in(name, None, None))?;
-    }
+    parts.add(py, &out, &r, &config_in)?;
     Ok(out)
 }

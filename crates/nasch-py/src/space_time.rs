@@ -41,6 +41,8 @@ pub(crate) fn space_time<'py>(
         seed,
         initial,
         zones: Vec::new(),
+        lanes: None,
+        lane_change: Default::default(),
     };
     let mut root = common.config("space_time")?;
     let mut window = Table::new();

@@ -52,6 +52,8 @@ pub(crate) fn sweep(
         seed,
         initial,
         zones,
+        lanes: None,
+        lane_change: Default::default(),
     };
     let mut root = common.config("gap")?;
     let mut model_table = table(&mut root, "model");

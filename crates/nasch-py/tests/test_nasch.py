@@ -264,7 +264,42 @@ BAD = [
     (dict(windows=[dict(name="a", first_site=1, sites=5, width=2)]), ValueError,
      "windows[0]: unknown key 'width'"),
     (dict(windows=["up"]), TypeError, "windows[0]: expected a mapping"),
+    (dict(lanes=0), ValueError, "lanes: lanes must be between 1 and 8, got 0"),
+    (dict(lanes=9), ValueError, "lanes: lanes must be between 1 and 8, got 9"),
+    (dict(lanes=2, lane_change=dict(p_change=1.5)), ValueError,
+     "lane_change.p_change: the lane-change probability p_change must be in [0, 1], got 1.5"),
+    (dict(lanes=2, lane_change=dict(rule="overtake")), ValueError, "lane_change.rule:"),
+    (dict(lanes=2, lane_change=dict(ahead="far")), ValueError, "lane_change.ahead:"),
+    (dict(lanes=2, lane_change=dict(rules="symmetric")), ValueError,
+     "lane_change: unknown key 'rules'"),
+    (dict(lane_change=dict(p_change=0.5)), ValueError, "lane_change.p_change:"),
+    (dict(lanes=2, model="asep", vmax=None, p=None), ValueError, "lanes:"),
+    (dict(lanes=2, observables=["time_headway"]), ValueError, "lanes"),
+    (dict(lanes="2"), TypeError, "lanes: expected a whole number"),
 ]
+
+
+def test_two_lanes_have_a_lane_axis_and_without_changes_are_one_lane_twice():
+    two = nasch.simulate(**dict(SMALL, lanes=2, lane_change=dict(p_change=1.0)))
+    lanes = two.lanes
+    assert lanes is not None and lanes.count == 2 and two.time_headway is None
+    assert lanes.gap.p.shape == (2, len(lanes.gap.x)) == lanes.gap.stderr.shape
+    assert lanes.share.shape == (2,) and abs(lanes.share.sum() - 1.0) < 1e-12
+    assert lanes.change_rate.mean > 0
+    # Per lane the probabilities sum to one; the total is the vehicle-weighted mix.
+    assert np.allclose(lanes.gap.p.sum(axis=1), 1.0)
+    assert two.vehicles == round(SMALL["density"] * 2 * two.length)
+    # No changes: the lanes are independent rings of N/K vehicles, lane 1 drawing from the
+    # replica's own stream (lane k from word k * 2**64 of it): lane 1 is the one-lane ring of the
+    # same density, to the last bit.
+    still = nasch.simulate(**dict(SMALL, lanes=2, lane_change=dict(p_change=0.0)))
+    assert still.lanes.change_rate.mean == 0.0
+    one = nasch.simulate(**dict(SMALL, observables=["gap"]))
+    assert one.lanes is None and still.vehicles == 2 * one.vehicles
+    n = len(one.gap.p)
+    assert np.array_equal(still.lanes.gap.p[0, :n], one.gap.p)
+    assert not still.lanes.gap.p[0, n:].any()
+    assert not np.array_equal(still.lanes.gap.p[1, :n], one.gap.p)
 
 
 @pytest.mark.parametrize("kwargs, kind, words", BAD, ids=[str(b[0]) for b in BAD])

@@ -4,7 +4,8 @@
 //! [`ReferenceRing`]'s.
 
 use super::ReferenceRing;
-use crate::lanes::{change_rng, initial_lane, lane_rng};
+use crate::lanes::{change_rng, lane_rng};
+use crate::road::initial_lane;
 use crate::{AheadRule, BrakeMasks, LaneChange, LaneRule, Ring, RunParams, SlowStart, Update};
 use rand_chacha::ChaCha8Rng;
 

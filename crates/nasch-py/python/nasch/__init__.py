@@ -42,6 +42,8 @@ __all__ = [
     "Distribution",
     "Simulation",
     "Window",
+    "Lanes",
+    "LaneDistribution",
     "TheoryCurve",
     "PanelData",
     "SweepColumns",
@@ -218,12 +220,96 @@ def _zones(zones) -> list:
     return out
 
 
+_LANE_KEYS = ("p_change", "rule", "ahead", "look_back")
+
+
+def _lane_change(lane_change) -> tuple:
+    """``lane_change`` (a mapping with some of ``p_change``, ``rule``, ``ahead``,
+    ``look_back``) as the engine's tuple; a wrong key or type is an error naming it."""
+    if lane_change is None:
+        return (None, None, None, None)
+    if not isinstance(lane_change, Mapping):
+        raise TypeError("lane_change: expected a mapping with some of p_change, rule, ahead, "
+                        f"look_back, got {type(lane_change).__name__} {lane_change!r}")
+    unknown = [k for k in lane_change if k not in _LANE_KEYS]
+    if unknown:
+        raise ValueError(f"lane_change: unknown key {unknown[0]!r}, expected some of "
+                         "p_change, rule, ahead, look_back")
+    return (
+        _float("lane_change.p_change", lane_change.get("p_change")),
+        _str("lane_change.rule", lane_change.get("rule")),
+        _str("lane_change.ahead", lane_change.get("ahead")),
+        _int("lane_change.look_back", lane_change.get("look_back")),
+    )
+
+
 def _estimate(d: dict) -> Estimate:
     return Estimate(d["mean"], d["stderr"])
 
 
 def _distribution(d: dict) -> Distribution:
     return Distribution(d["x"], d["p"], d["stderr"], d["per_replica"])
+
+
+@dataclass(frozen=True)
+class LaneDistribution:
+    """A distribution lane by lane: ``p[k]`` and ``stderr[k]`` of lane ``k + 1`` (lane 1 the
+    right-hand one) at ``x``.
+
+    Attributes
+    ----------
+    x : numpy.ndarray of int, shape (n,)
+    p, stderr : numpy.ndarray of float, shape (lanes, n)
+    """
+
+    x: np.ndarray
+    p: np.ndarray
+    stderr: np.ndarray
+
+
+@dataclass(frozen=True)
+class Lanes:
+    """What ``nasch.simulate`` measured lane by lane on a road of several lanes.
+
+    Attributes
+    ----------
+    count : int
+        Lanes ``K``.
+    change_rate : Estimate
+        Lane changes per vehicle per step.
+    share, share_stderr : numpy.ndarray, shape (lanes,)
+        Each lane's share of the vehicles (lane 1, the right-hand one, first), with errors.
+    flux, flux_stderr : numpy.ndarray, shape (lanes,)
+        Each lane's flux ``sum of v / L`` over its own ``L`` sites.
+    gap, jam_distance, speed : LaneDistribution or None
+        The distributions asked for, with a lane axis.
+    """
+
+    count: int
+    change_rate: Estimate
+    share: np.ndarray
+    share_stderr: np.ndarray
+    flux: np.ndarray
+    flux_stderr: np.ndarray
+    gap: Optional[LaneDistribution] = None
+    jam_distance: Optional[LaneDistribution] = None
+    speed: Optional[LaneDistribution] = None
+
+
+def _lanes(d: Optional[dict]) -> Optional[Lanes]:
+    if d is None:
+        return None
+    per = {k: LaneDistribution(d[k]["x"], d[k]["p"], d[k]["stderr"])
+           for k in ("gap", "jam_distance", "speed") if k in d}
+    return Lanes(
+        count=d["count"],
+        change_rate=_estimate(d["change_rate"]),
+        share=d["share"]["mean"],
+        share_stderr=d["share"]["stderr"],
+        flux=d["flux"]["mean"],
+        flux_stderr=d["flux"]["stderr"],
+        **per,
+    )
 
 
 @dataclass(frozen=True)
@@ -290,6 +376,9 @@ class Simulation:
     density_profile, speed_profile : Distribution or None
         With ``profile=True``: per site ``x = 1..=length`` the occupation and the mean speed of
         the vehicles there (in ``p``), with errors from the replicas.
+    lanes : Lanes or None
+        With ``lanes >= 2``: the lane-change rate, each lane's share of the vehicles and flux,
+        and the distributions lane by lane (the others are of all lanes together).
     """
 
     gap: Optional[Distribution]
@@ -312,6 +401,7 @@ class Simulation:
     windows: Dict[str, Window] = field(default_factory=dict)
     density_profile: Optional[Distribution] = None
     speed_profile: Optional[Distribution] = None
+    lanes: Optional[Lanes] = None
 
     def _distributions(self) -> Dict[str, Distribution]:
         names = ("gap", "jam_distance", "speed", "time_headway")
@@ -344,7 +434,7 @@ def simulate(
     replicas: int = 8,
     seed: int = 1997,
     model: Model = "nasch",
-    observables: Sequence[Observable] = ("gap", "jam_distance", "speed", "time_headway"),
+    observables: Optional[Sequence[Observable]] = None,
     detectors: Optional[int] = None,
     x_max: Optional[int] = None,
     p0: Optional[float] = None,
@@ -354,6 +444,8 @@ def simulate(
     zones: Sequence[Mapping] = (),
     windows: Sequence[Mapping] = (),
     profile: bool = False,
+    lanes: int = 1,
+    lane_change: Optional[Mapping] = None,
 ) -> Simulation:
     """Simulate a ring of ``length`` sites at density ``density`` and measure its distributions.
 
@@ -364,9 +456,9 @@ def simulate(
     p : float, optional
         Braking probability: 0.5 for NaSch and VDR if not given; the ASEP has none.
     density : float
-        Vehicles per site ``c``, ``0 < c <= 1``; ``N = round(c L)`` vehicles.
+        Vehicles per site ``c``, ``0 < c <= 1``; ``N = round(c K L)`` vehicles on ``K`` lanes.
     length : int
-        Ring sites ``L``.
+        Ring sites ``L`` (of each lane).
     warmup, steps : int
         Steps discarded, then measured.
     sample_every : int
@@ -377,8 +469,9 @@ def simulate(
         The run's seed.
     model : {"nasch", "vdr", "asep"}
         The update rule; ``"vdr"`` (slow to start) needs ``p0``.
-    observables : sequence of {"gap", "jam_distance", "speed", "time_headway"}
-        What to measure; all come from the same runs.
+    observables : sequence of {"gap", "jam_distance", "speed", "time_headway"}, optional
+        What to measure; all come from the same runs (all four if not given; without
+        ``time_headway`` on several lanes, which have no detectors yet).
     detectors : int, optional
         Time-headway detectors, equally spaced bonds (every bond if not given; must divide
         ``length``).
@@ -405,11 +498,25 @@ def simulate(
     profile : bool
         Also measure the density and the mean speed at every site (``density_profile``,
         ``speed_profile``).
+    lanes : int
+        Lanes ``K`` of ``length`` sites each, ``1..=8`` (NaSch and VDR on a ring); density and
+        flux read per lane (``N/(K L)``, ``sum of v/(K L)``), per-lane numbers in
+        ``Simulation.lanes``.
+    lane_change : mapping, optional
+        The lane change before every step's forward update (Rickert et al. 1996), with some of
+        ``p_change`` (probability that a vehicle with a target changes, default 1),
+        ``rule`` (``"symmetric"``, default, or ``"keep_right"``), ``ahead`` (``"gap_ge_l"``,
+        default: the gap ahead in the target lane at least ``l = min(v + 1, vmax)``, or
+        ``"gap_gt_l"``), ``look_back`` (empty sites needed behind the target site, default
+        ``vmax``). docs/config.md, "Several lanes", pins the rules.
 
     Returns
     -------
     Simulation
     """
+    if observables is None:
+        names = ("gap", "jam_distance", "speed", "time_headway")
+        observables = names if lanes == 1 else names[:3]
     if isinstance(observables, str):
         observables = [observables]
     d = _nasch.simulate(
@@ -433,6 +540,8 @@ def simulate(
         _zones(zones),
         _windows(windows),
         bool(profile),
+        None if lanes == 1 else _int("lanes", lanes),
+        _lane_change(lane_change),
     )
     names = ("gap", "jam_distance", "speed", "time_headway")
     dist = {k: _distribution(d[k]) if k in d else None for k in names}
@@ -463,6 +572,7 @@ def simulate(
         stream=d["stream"],
         configs=dict(d["configs"]),
         windows=in_windows,
+        lanes=_lanes(d.get("lanes")),
         **profiles,
     )
 

@@ -30,6 +30,8 @@ def simulate(
     zones: List[Tuple[int, int, Optional[float], Optional[int]]],
     windows: List[Tuple[str, int, int, Optional[int]]],
     profile: bool,
+    lanes: Optional[int],
+    lane_change: Tuple[Optional[float], Optional[str], Optional[str], Optional[int]],
 ) -> Dict[str, Any]: ...
 def theory(
     source: str,

@@ -1,0 +1,542 @@
+//! The engine of a road of several lanes ([`crate::lanes`] has the rules): the lane-change
+//! sub-step (candidates, targets, contested sites, the `p_change` draws, the splice of each
+//! lane's vehicles) and the forward update of every lane on the single-lane kernels;
+//! [`trace`] steps a road for the tests.
+
+use crate::dynamics::ZonedSteps;
+use crate::lanes::{change_rng, lane_rng, vehicles_in_lane, AheadRule, LaneChange, LaneMeasure};
+use crate::lanes::{LaneRule, LanesMeasure};
+use crate::observe::Accumulator;
+use crate::progress::Reporter;
+use crate::{BrakeMasks, Histogram, Initial, Isa, Ring, RunParams, RunResult, SlowStart, Update};
+use rand_chacha::ChaCha8Rng;
+
+/// A ring of `length` sites with no vehicle on it.
+fn empty_lane(length: u64) -> Ring {
+    Ring {
+        length,
+        gaps: Vec::new(),
+        speeds: Vec::new(),
+        origin: 0,
+    }
+}
+
+/// Lane `k`'s ring at the start ([`RunParams::initial`], the lane's own share of vehicles).
+pub(crate) fn initial_lane(params: &RunParams, k: u32, rng: &mut ChaCha8Rng) -> Ring {
+    let n = vehicles_in_lane(params.vehicles, params.lanes.count, k);
+    let l = params.length;
+    if n == 0 {
+        return empty_lane(l);
+    }
+    match params.initial {
+        Initial::Random => Ring::random(l, n, rng),
+        Initial::Homogeneous => Ring::homogeneous(l, n, params.model.vmax() as u8),
+        Initial::Megajam => Ring::megajam(l, n),
+    }
+}
+
+/// A vehicle's move to another lane, decided for this step.
+#[derive(Clone, Copy, Debug)]
+struct Move {
+    from: usize,
+    /// Index in its lane.
+    vehicle: usize,
+    to: usize,
+    /// Its site (absolute, `0..L`).
+    site: u64,
+}
+
+/// The lane-change sub-step with its scratch space, kept between steps.
+pub(crate) struct Changer {
+    change: LaneChange,
+    vmax: u32,
+    look_back: u64,
+    draw: BrakeMasks,
+    /// Per lane, each vehicle's site relative to the lane's vehicle 0.
+    rel: Vec<Vec<u64>>,
+    wanted: Vec<Move>,
+    /// Per lane, the vehicles that may want to change ([`candidates`]).
+    candidates: Vec<Vec<u32>>,
+    masks: Vec<u64>,
+    /// Per lane, the indices of the vehicles leaving it, and the arrivals (site relative to
+    /// the lane's vehicle 0, speed).
+    leaving: Vec<Vec<usize>>,
+    arriving: Vec<Vec<(u64, u8)>>,
+    /// A lane after the changes, sites and speeds ([`splice`]).
+    merged: (Vec<u64>, Vec<u8>),
+}
+
+/// Where a site of a lane stands among the lane's vehicles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Beside {
+    occupied: bool,
+    /// Empty sites ahead of the site (`L − 1` in an empty lane).
+    ahead: u64,
+    /// Empty sites behind it.
+    behind: u64,
+}
+
+/// A walk along one lane's vehicles for sites met in increasing order (relative to the lane's
+/// vehicle 0, with one wrap past its end): each lookup moves on from the last, so a lane is
+/// walked once per sub-step instead of searched per vehicle.
+#[derive(Clone, Copy, Debug, Default)]
+struct Cursor {
+    next: usize,
+    last: u64,
+}
+
+impl Cursor {
+    /// Where `site` stands among the vehicles of `lane`, whose sites relative to its vehicle 0
+    /// are `rel`.
+    fn beside(&mut self, lane: &Ring, rel: &[u64], site: u64) -> Beside {
+        let l = lane.length;
+        let n = rel.len();
+        if n == 0 {
+            return Beside {
+                occupied: false,
+                ahead: l - 1,
+                behind: l - 1,
+            };
+        }
+        let r = wrap(site + l - lane.origin, l);
+        if r < self.last {
+            self.next = 0;
+        }
+        self.last = r;
+        let mut i = self.next;
+        while i < n && rel[i] < r {
+            i += 1;
+        }
+        self.next = i;
+        if i < n && rel[i] == r {
+            return Beside {
+                occupied: true,
+                ahead: 0,
+                behind: 0,
+            };
+        }
+        let next = if i < n { rel[i] } else { rel[0] + l };
+        let prev = if i > 0 { rel[i - 1] } else { rel[n - 1] };
+        Beside {
+            occupied: false,
+            ahead: next - r - 1,
+            behind: (r + l - prev) % l - 1,
+        }
+    }
+}
+
+impl Changer {
+    pub fn new(change: LaneChange, vmax: u32) -> Changer {
+        Changer {
+            change,
+            vmax,
+            look_back: change.look_back.unwrap_or(vmax) as u64,
+            draw: BrakeMasks::new(change.p_change),
+            rel: Vec::new(),
+            wanted: Vec::new(),
+            candidates: Vec::new(),
+            masks: Vec::new(),
+            leaving: Vec::new(),
+            arriving: Vec::new(),
+            merged: (Vec::new(), Vec::new()),
+        }
+    }
+
+    /// Whether a move of a vehicle wanting `l` sites to a site described by `b` is safe.
+    fn safe(&self, b: Beside, l: u64) -> bool {
+        let ahead = match self.change.ahead {
+            AheadRule::GapAtLeast => b.ahead >= l,
+            AheadRule::GapAbove => b.ahead > l,
+        };
+        !b.occupied && ahead && b.behind >= self.look_back
+    }
+
+    /// The lane vehicle `i` of lane `k` targets at step `t`, if any; `cursors` walk the
+    /// lanes to the right and to the left of `k`.
+    fn target(
+        &self,
+        road: &[Ring],
+        (k, i, site): (usize, usize, u64),
+        t: u64,
+        cursors: &mut [Cursor; 2],
+    ) -> Option<usize> {
+        let lane = &road[k];
+        let l = (lane.speeds[i] as u64 + 1).min(self.vmax as u64);
+        let short = (lane.gaps[i] as u64) < l;
+        let left = (k + 1 < road.len()).then_some(k + 1);
+        let right = k.checked_sub(1);
+        // Left only to overtake; right to overtake (symmetric) or whenever safe (keep right).
+        let wants_left = short;
+        let wants_right = short || self.change.rule == LaneRule::KeepRight;
+        let [c_right, c_left] = cursors;
+        let safe = |j: usize, c: &mut Cursor| self.safe(c.beside(&road[j], &self.rel[j], site), l);
+        let left = left.filter(|_| wants_left).filter(|&j| safe(j, c_left));
+        let right = right.filter(|_| wants_right).filter(|&j| safe(j, c_right));
+        match self.change.rule {
+            LaneRule::Symmetric if t.is_multiple_of(2) => left.or(right),
+            LaneRule::Symmetric => right.or(left),
+            LaneRule::KeepRight => left.or(right),
+        }
+    }
+
+    /// The lane-change sub-step of step `t`; returns the changes out of each lane into `out`.
+    pub fn step(&mut self, road: &mut [Ring], t: u64, rng: &mut ChaCha8Rng, out: &mut [u64]) {
+        if self.change.p_change == 0.0 {
+            return;
+        }
+        self.rel.resize_with(road.len(), Vec::new);
+        self.candidates.resize_with(road.len(), Vec::new);
+        self.wanted.clear();
+        let keep_right = self.change.rule == LaneRule::KeepRight;
+        for (k, lane) in road.iter().enumerate() {
+            // Under the keep-right rule every vehicle off the right lane may move right; else
+            // only those whose gap is short of `l` want to change.
+            let everyone = keep_right && k > 0;
+            candidates(
+                lane,
+                self.vmax,
+                everyone,
+                &mut self.rel[k],
+                &mut self.candidates[k],
+            );
+        }
+        for k in 0..road.len() {
+            let (length, origin) = (road[k].length, road[k].origin);
+            let mut cursors = [Cursor::default(); 2];
+            for c in 0..self.candidates[k].len() {
+                let i = self.candidates[k][c] as usize;
+                let site = wrap(origin + self.rel[k][i], length);
+                if let Some(to) = self.target(road, (k, i, site), t, &mut cursors) {
+                    self.wanted.push(Move {
+                        from: k,
+                        vehicle: i,
+                        to,
+                        site,
+                    });
+                }
+            }
+        }
+        if self.change.p_change < 1.0 {
+            self.masks.clear();
+            self.masks.resize(self.wanted.len().div_ceil(64), 0);
+            self.draw.fill(rng, &mut self.masks);
+            let masks = &self.masks;
+            let mut n = 0;
+            self.wanted.retain(|_| {
+                let keep = masks[n / 64] >> (n % 64) & 1 == 1;
+                n += 1;
+                keep
+            });
+        }
+        self.resolve(t);
+        if self.wanted.is_empty() {
+            return;
+        }
+        for m in &self.wanted {
+            out[m.from] += 1;
+        }
+        self.apply(road);
+    }
+
+    /// Drops the losers of two moves onto one site: on even steps the move to the left wins.
+    fn resolve(&mut self, t: u64) {
+        // Moves onto one site come from both sides of its lane: sort by (lane, site).
+        if self.wanted.len() < 2 || !self.wanted.iter().any(|m| m.to != m.from + 1) {
+            return;
+        }
+        let mut order: Vec<usize> = (0..self.wanted.len()).collect();
+        order.sort_by_key(|&i| (self.wanted[i].to, self.wanted[i].site, self.wanted[i].from));
+        let mut lose = vec![false; self.wanted.len()];
+        for w in order.windows(2) {
+            let (a, b) = (self.wanted[w[0]], self.wanted[w[1]]);
+            if a.to == b.to && a.site == b.site {
+                // `a` comes from the lane on the right (moving left), `b` from the left.
+                let loser = if t.is_multiple_of(2) { w[1] } else { w[0] };
+                lose[loser] = true;
+            }
+        }
+        let mut n = 0;
+        self.wanted.retain(|_| {
+            let keep = !lose[n];
+            n += 1;
+            keep
+        });
+    }
+
+    /// Moves the vehicles of `self.wanted` and rebuilds each lane's gaps in its order.
+    fn apply(&mut self, road: &mut [Ring]) {
+        let k = road.len();
+        self.leaving.resize_with(k, Vec::new);
+        self.arriving.resize_with(k, Vec::new);
+        self.leaving.iter_mut().for_each(Vec::clear);
+        self.arriving.iter_mut().for_each(Vec::clear);
+        // `wanted` is in lane order and, within a lane, in vehicle order: each lane's leavers
+        // come sorted.
+        for m in &self.wanted {
+            self.leaving[m.from].push(m.vehicle);
+            let to = &road[m.to];
+            let r = wrap(m.site + to.length - to.origin, to.length);
+            self.arriving[m.to].push((r, road[m.from].speeds[m.vehicle]));
+        }
+        for (j, lane) in road.iter_mut().enumerate() {
+            if self.arriving[j].is_empty() && self.leaving[j].is_empty() {
+                continue;
+            }
+            self.arriving[j].sort_unstable();
+            splice(
+                &self.rel[j],
+                &lane.speeds,
+                &self.leaving[j],
+                &self.arriving[j],
+                &mut self.merged,
+            );
+            rebuild(lane, &self.merged);
+        }
+    }
+}
+
+/// Each vehicle's site relative to the lane's vehicle 0 into `rel`, and into `out` the
+/// vehicles that may want to change: all of them if `everyone`, else those whose gap is short
+/// of `l = min(v + 1, vmax)`. One pass without branches (most vehicles are not candidates, and
+/// which are is not predictable).
+fn candidates(lane: &Ring, vmax: u32, everyone: bool, rel: &mut Vec<u64>, out: &mut Vec<u32>) {
+    let n = lane.gaps.len();
+    // Every entry is written below: growing without clearing first zeroes only new ones.
+    rel.resize(n, 0);
+    out.resize(n + 1, 0);
+    let mut x = 0u64;
+    let mut k = 0usize;
+    for (i, ((&g, &v), r)) in lane
+        .gaps
+        .iter()
+        .zip(&lane.speeds)
+        .zip(rel.iter_mut())
+        .enumerate()
+    {
+        *r = x;
+        x += g as u64 + 1;
+        out[k] = i as u32;
+        k += (everyone || g < (v as u32 + 1).min(vmax)) as usize;
+    }
+    out.truncate(k);
+}
+
+/// `x` reduced into `0..l` for `x < 2 l`.
+fn wrap(x: u64, l: u64) -> u64 {
+    if x >= l {
+        x - l
+    } else {
+        x
+    }
+}
+
+/// A lane's vehicles after the changes into `out` (sites relative to its old vehicle 0, then
+/// speeds), sorted by site: the vehicles at `rel` with `speeds` but those `leaving` (sorted
+/// indices), and the `arriving` ones (sorted by site; never on a site the lane holds). Runs of
+/// vehicles that stay are copied whole.
+fn splice(
+    rel: &[u64],
+    speeds: &[u8],
+    leaving: &[usize],
+    arriving: &[(u64, u8)],
+    out: &mut (Vec<u64>, Vec<u8>),
+) {
+    let (sites, speed) = out;
+    sites.clear();
+    speed.clear();
+    let n = rel.len();
+    let (mut i, mut a) = (0, 0);
+    let copy = |from: usize, to: usize, sites: &mut Vec<u64>, speed: &mut Vec<u8>| {
+        sites.extend_from_slice(&rel[from..to]);
+        speed.extend_from_slice(&speeds[from..to]);
+    };
+    for end in leaving.iter().copied().chain(std::iter::once(n)) {
+        // Stayers `i..end`, with the arrivals that come before the last of them.
+        while i < end && a < arriving.len() && arriving[a].0 < rel[end - 1] {
+            let at = i + rel[i..end].partition_point(|&r| r < arriving[a].0);
+            copy(i, at, sites, speed);
+            sites.push(arriving[a].0);
+            speed.push(arriving[a].1);
+            a += 1;
+            i = at;
+        }
+        copy(i, end, sites, speed);
+        i = end + 1;
+    }
+    for &(r, v) in &arriving[a..] {
+        sites.push(r);
+        speed.push(v);
+    }
+}
+
+/// `lane` holding the vehicles `(sites relative to its old vehicle 0, speeds)`, sorted by site.
+fn rebuild(lane: &mut Ring, (sites, speeds): &(Vec<u64>, Vec<u8>)) {
+    let l = lane.length;
+    lane.gaps.clear();
+    lane.speeds.clear();
+    let Some(&first) = sites.first() else {
+        return;
+    };
+    lane.gaps
+        .extend(sites.windows(2).map(|w| (w[1] - w[0] - 1) as u32));
+    lane.gaps
+        .push((first + l - sites[sites.len() - 1] - 1) as u32);
+    lane.speeds.extend_from_slice(speeds);
+    lane.origin = (lane.origin + first) % l;
+}
+
+/// A road of several lanes as it runs: its lanes, their generators and the lane changer.
+struct Road<'a> {
+    lanes: Vec<Ring>,
+    rngs: Vec<ChaCha8Rng>,
+    change_rng: ChaCha8Rng,
+    changer: Changer,
+    steps: Vec<ZonedSteps<'a>>,
+    /// Changes out of each lane in the last step.
+    out: Vec<u64>,
+    t: u64,
+}
+
+impl<'a> Road<'a> {
+    /// The road at the start of `params` (lanes placed from their own generators).
+    fn new(params: &RunParams, slow: &'a SlowStart) -> Road<'a> {
+        let lanes = params.lanes;
+        let (vmax, p) = (params.model.vmax(), params.model.p().unwrap_or(0.0));
+        let mut rngs: Vec<ChaCha8Rng> = (0..lanes.count)
+            .map(|j| lane_rng(params.seed, params.stream, j))
+            .collect();
+        let road = (0..lanes.count)
+            .map(|j| initial_lane(params, j, &mut rngs[j as usize]))
+            .collect();
+        Road {
+            lanes: road,
+            rngs,
+            change_rng: change_rng(params.seed, params.stream),
+            changer: Changer::new(lanes.change, vmax),
+            steps: (0..lanes.count)
+                .map(|_| ZonedSteps::new(&[], vmax, p, slow))
+                .collect(),
+            out: vec![0; lanes.count as usize],
+            t: 0,
+        }
+    }
+
+    /// One step: the lane changes, then every lane's forward update.
+    fn step(&mut self, isa: Isa) {
+        self.out.iter_mut().for_each(|o| *o = 0);
+        let t = self.t;
+        self.changer
+            .step(&mut self.lanes, t, &mut self.change_rng, &mut self.out);
+        for ((lane, s), rng) in self
+            .lanes
+            .iter_mut()
+            .zip(&mut self.steps)
+            .zip(&mut self.rngs)
+        {
+            if !lane.gaps.is_empty() {
+                s.step(lane, isa, rng, false);
+            }
+        }
+        self.t += 1;
+    }
+}
+
+/// Steps the road of `params` (several lanes) `steps` times on kernel `isa` from its start,
+/// showing `each` the lanes after every step: the engine's trajectory, for the lockstep test
+/// against [`crate::reference::ReferenceLanes`].
+pub fn trace(params: &RunParams, isa: Isa, steps: u64, each: &mut dyn FnMut(&[Ring])) {
+    let Update::Parallel { p, p0, .. } = params.model.update() else {
+        return;
+    };
+    let slow = SlowStart::new(p, p0);
+    let mut road = Road::new(params, &slow);
+    for _ in 0..steps {
+        road.step(isa);
+        each(&road.lanes);
+    }
+}
+
+/// A run of a road of several lanes: `slow` is the forward step's brake draw.
+pub(crate) fn run(
+    params: &RunParams,
+    isa: Isa,
+    slow: SlowStart,
+    progress: &mut dyn FnMut(u64) -> bool,
+) -> Option<RunResult> {
+    let k = params.lanes.count as usize;
+    let mut road = Road::new(params, &slow);
+    let half = params.steps / params.sample_every / 2;
+    let mut acc: Vec<Accumulator> = (0..k).map(|_| Accumulator::new(half)).collect();
+    let mut measure = LanesMeasure {
+        lanes: vec![LaneMeasure::default(); k],
+        ..LanesMeasure::default()
+    };
+    let mut report = Reporter::new(params.vehicles);
+    for t in 0..params.warmup + params.steps {
+        let measuring = t >= params.warmup;
+        if measuring {
+            for (m, lane) in measure.lanes.iter_mut().zip(&road.lanes) {
+                m.vehicle_steps += lane.gaps.len() as u128;
+            }
+        }
+        road.step(isa);
+        if measuring {
+            for (m, &o) in measure.lanes.iter_mut().zip(&road.out) {
+                m.changes_out += o;
+                measure.changes += o;
+            }
+        }
+        if measuring && (t - params.warmup + 1).is_multiple_of(params.sample_every) {
+            for ((a, lane), m) in acc.iter_mut().zip(&road.lanes).zip(&mut measure.lanes) {
+                a.sample(isa, lane, None);
+                m.vehicles += lane.gaps.len() as u128;
+            }
+        }
+        if !report.step(progress) {
+            return None;
+        }
+    }
+    report.finish(progress);
+    measure.steps = params.steps;
+    Some(total(params, acc, measure, slow.effective_p()))
+}
+
+/// The road's result: every lane's counts added, each lane's kept in [`RunResult::lanes`].
+fn total(
+    params: &RunParams,
+    acc: Vec<Accumulator>,
+    mut measure: LanesMeasure,
+    effective_p: f64,
+) -> RunResult {
+    let mut r = RunResult {
+        length: params.length * params.lanes.count as u64,
+        vehicles: params.vehicles,
+        samples: acc.first().map_or(0, |a| a.samples),
+        gap: Histogram::new(),
+        jam: Histogram::new(),
+        speed: Histogram::new(),
+        time_headway: Histogram::new(),
+        displacement: 0,
+        jammed: 0,
+        displacement_first_half: 0,
+        effective_p,
+        open: None,
+        sites: None,
+        lanes: None,
+    };
+    for (a, m) in acc.into_iter().zip(&mut measure.lanes) {
+        r.gap.merge(&a.gap);
+        r.jam.merge(&a.jam);
+        r.speed.merge(&a.speed);
+        r.displacement += a.displacement;
+        r.jammed += a.jammed;
+        r.displacement_first_half += a.displacement_first_half;
+        m.gap = a.gap;
+        m.jam = a.jam;
+        m.speed = a.speed;
+        m.displacement = a.displacement;
+        m.jammed = a.jammed;
+    }
+    r.lanes = Some(Box::new(measure));
+    r
+}
