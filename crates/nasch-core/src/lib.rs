@@ -101,5 +101,5 @@ pub use sites::{
     Observe, SiteMeasure, Window, WindowMeasure, MAX_DETECTOR_SITES, MAX_PROFILE_LENGTH,
     MAX_WINDOWS,
 };
-pub use space_time::{space_time, SpaceTime, MAX_SPACE_TIME_CELLS};
+pub use space_time::{space_time, space_time_lanes, SpaceTime, MAX_SPACE_TIME_CELLS};
 pub use stats::{histogram_estimates, Estimate};

@@ -44,33 +44,12 @@ pub fn space_time(
     sites: u64,
     steps: u64,
 ) -> Result<SpaceTime, ParamError> {
-    params.validate()?;
-    let bad = |message: String| ParamError {
-        field: "space_time",
-        message,
-    };
-    if sites == 0 || steps == 0 {
-        return Err(bad("the window needs at least one site and one step".into()));
-    }
-    if first_site
-        .checked_add(sites)
-        .is_none_or(|end| end > params.length)
-    {
-        return Err(bad(format!(
-            "the window (sites {first_site} to {}) is larger than the ring of {} sites",
-            first_site as u128 + sites as u128 - 1,
-            params.length
-        )));
-    }
-    if sites
-        .checked_mul(steps)
-        .is_none_or(|n| n > MAX_SPACE_TIME_CELLS)
-    {
-        return Err(bad(format!(
-            "a window of {sites} sites × {steps} steps takes {} bytes; at most \
-             {MAX_SPACE_TIME_CELLS} (one byte per cell)",
-            sites as u128 * steps as u128
-        )));
+    check_window(params, first_site, sites, steps, 1)?;
+    if params.lanes.count > 1 {
+        return Err(ParamError {
+            field: "lanes",
+            message: "a road of several lanes has one diagram per lane: space_time_lanes".into(),
+        });
     }
     let window = (first_site, sites, steps);
     let fixed = crate::zones::change_anything(
@@ -99,6 +78,94 @@ pub fn space_time(
             record(params, window, false, |ring, rng| Some(ring.step_asep(rng)))
         }
     })
+}
+
+/// The parameters are valid and the window of `sites × steps` cells on each of `lanes` lanes
+/// lies on the road and fits in memory.
+fn check_window(
+    params: &RunParams,
+    first_site: u64,
+    sites: u64,
+    steps: u64,
+    lanes: u64,
+) -> Result<(), ParamError> {
+    params.validate()?;
+    let bad = |message: String| ParamError {
+        field: "space_time",
+        message,
+    };
+    if sites == 0 || steps == 0 {
+        return Err(bad("the window needs at least one site and one step".into()));
+    }
+    if first_site
+        .checked_add(sites)
+        .is_none_or(|end| end > params.length)
+    {
+        return Err(bad(format!(
+            "the window (sites {first_site} to {}) is larger than the ring of {} sites",
+            first_site as u128 + sites as u128 - 1,
+            params.length
+        )));
+    }
+    if sites
+        .checked_mul(steps)
+        .and_then(|n| n.checked_mul(lanes))
+        .is_none_or(|n| n > MAX_SPACE_TIME_CELLS)
+    {
+        let of_lanes = match lanes {
+            1 => String::new(),
+            k => format!(" × {k} lanes"),
+        };
+        return Err(bad(format!(
+            "a window of {sites} sites × {steps} steps{of_lanes} takes {} bytes; at most \
+             {MAX_SPACE_TIME_CELLS} (one byte per cell)",
+            sites as u128 * steps as u128 * lanes as u128
+        )));
+    }
+    Ok(())
+}
+
+/// A road of several lanes (`RunParams::lanes`): after the warm-up, each lane's diagram of
+/// sites `first_site .. first_site + sites` for `steps` steps, lane 0 (the right-hand one)
+/// first. The lanes lie side by side, so the sites are the road's own (from each lane's
+/// `Ring::origin`), the same for every lane; row `t` is the state after measured step `t + 1`.
+pub fn space_time_lanes(
+    params: &RunParams,
+    first_site: u64,
+    sites: u64,
+    steps: u64,
+) -> Result<Vec<SpaceTime>, ParamError> {
+    let k = params.lanes.count.max(1);
+    check_window(params, first_site, sites, steps, k as u64)?;
+    if k == 1 {
+        return Ok(vec![space_time(params, first_site, sites, steps)?]);
+    }
+    let blank = SpaceTime {
+        first_site,
+        sites,
+        steps,
+        cells: vec![SpaceTime::EMPTY; (sites * steps) as usize],
+    };
+    let mut out = vec![blank; k as usize];
+    let (w, l) = (sites as usize, params.length);
+    let mut t = 0u64;
+    crate::road::trace(params, Isa::detect(), params.warmup + steps, &mut |lanes| {
+        if let Some(row) = t.checked_sub(params.warmup) {
+            for (lane, d) in lanes.iter().zip(&mut out) {
+                let cells = &mut d.cells[row as usize * w..(row as usize + 1) * w];
+                let mut x = lane.origin();
+                for (&g, &v) in lane.gaps.iter().zip(&lane.speeds) {
+                    let site = x % l;
+                    if site >= first_site && site < first_site + sites {
+                        cells[(site - first_site) as usize] = v;
+                    }
+                    x += g as u64 + 1;
+                }
+            }
+        }
+        t += 1;
+    });
+    Ok(out)
 }
 
 /// The diagram of `params` stepped by `step`, in the road's own sites if `fixed` (a road

@@ -301,3 +301,58 @@ fn bad_lanes_are_errors() {
     };
     assert!(full.validate().is_ok());
 }
+
+#[test]
+fn the_space_time_of_lanes_is_their_trajectory_at_the_road_sites() {
+    let p = RunParams {
+        warmup: 50,
+        ..params(
+            Model::Nasch { vmax: 5, p: 0.25 },
+            300,
+            150,
+            lanes(2, 1.0, LaneRule::Symmetric, AheadRule::GapAtLeast, None),
+        )
+    };
+    let steps = 40;
+    let diagrams = nasch_core::space_time_lanes(&p, 0, p.length, steps).unwrap();
+    assert_eq!(diagrams.len(), 2);
+    // The same road stepped by the engine: every row is its lanes after that step, each
+    // vehicle at its own site (from the lane's vehicle 0 at `Ring::origin`) with its speed.
+    let mut t = 0u64;
+    trace(
+        &p,
+        Isa::detect(),
+        p.warmup + steps,
+        &mut |road: &[Ring]| {
+            t += 1;
+            let Some(row) = t.checked_sub(p.warmup + 1) else {
+                return;
+            };
+            for (lane, d) in road.iter().zip(&diagrams) {
+                let mut want = vec![nasch_core::SpaceTime::EMPTY; p.length as usize];
+                let mut x = lane.origin();
+                for (&g, &v) in lane.gaps().iter().zip(lane.speeds()) {
+                    want[(x % p.length) as usize] = v;
+                    x += g as u64 + 1;
+                }
+                assert_eq!(d.row(row), &want[..], "row {row}");
+            }
+        },
+    );
+    // Every vehicle is in one lane's row, every row.
+    for row in 0..steps {
+        let n: usize = diagrams
+            .iter()
+            .map(|d| {
+                d.row(row)
+                    .iter()
+                    .filter(|&&c| c != nasch_core::SpaceTime::EMPTY)
+                    .count()
+            })
+            .sum();
+        assert_eq!(n as u64, p.vehicles, "row {row}");
+    }
+    // A road of several lanes has one diagram per lane: the single-lane call refuses it.
+    assert!(nasch_core::space_time(&p, 0, 10, 10).is_err());
+    assert!(nasch_core::space_time_lanes(&p, 0, 0, 10).is_err());
+}

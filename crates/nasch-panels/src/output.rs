@@ -376,6 +376,7 @@ pub fn space_time_csv(r: &PanelResult) -> String {
 
 /// A space-time panel's JSON: the config, each diagram's stream and occupancy, how it ran.
 pub fn space_time_json(r: &PanelResult, commit: Option<&str>) -> String {
+    let runs = crate::runner::space_time_runs(&r.panel);
     let diagrams: Vec<Value> = r
         .series
         .iter()
@@ -393,7 +394,7 @@ pub fn space_time_json(r: &PanelResult, commit: Option<&str>) -> String {
                 "density": s.series.density(),
                 "length": s.series.length(),
                 "vehicles": s.series.vehicles(),
-                "stream": format!("{i} << 32"),
+                "stream": format!("{} << 32", runs[i]),
                 "mean_occupied_sites_per_row": occupied as f64 / d.steps as f64,
             })
         })

@@ -477,8 +477,25 @@ fn assemble_curves(
     })
 }
 
-/// The diagrams of a space-time panel, in parallel: series `i` on stream `i << 32` (its
-/// replica 0) under the panel's seed, the window recorded after the warm-up.
+/// For each series of a space-time panel, the series whose run it shows: itself, or for a
+/// series that shows one lane (`lane`), the first series that differs from it in the lane
+/// only, so that the lanes of one road come from one run.
+pub fn space_time_runs(panel: &Panel) -> Vec<usize> {
+    let key = |j: usize| {
+        let mc = panel.series[j].mc()?;
+        mc.lane.map(|_| McRun { lane: None, ..*mc })
+    };
+    (0..panel.series.len())
+        .map(|i| match key(i) {
+            Some(k) => (0..i).find(|&j| key(j) == Some(k)).unwrap_or(i),
+            None => i,
+        })
+        .collect()
+}
+
+/// The diagrams of a space-time panel, in parallel: each run of [`space_time_runs`], series
+/// `i` on stream `i << 32` (its replica 0) under the panel's seed, the window recorded after
+/// the warm-up.
 pub fn run_space_time(panel: &Panel) -> Result<PanelResult, Error> {
     let PanelKind::SpaceTime(w) = panel.kind else {
         return Err(Error::Run(format!(
@@ -486,9 +503,12 @@ pub fn run_space_time(panel: &Panel) -> Result<PanelResult, Error> {
             panel.id
         )));
     };
-    let diagrams = (0..panel.series.len())
-        .into_par_iter()
-        .map(|i| {
+    let runs = space_time_runs(panel);
+    let firsts: Vec<usize> = (0..runs.len()).filter(|&i| runs[i] == i).collect();
+    // Each run once (every lane of a road of several), then each series' lane of its run.
+    let recorded = firsts
+        .par_iter()
+        .map(|&i| {
             let s = &panel.series[i];
             let mc = s
                 .mc()
@@ -501,10 +521,17 @@ pub fn run_space_time(panel: &Panel) -> Result<PanelResult, Error> {
                     replica: 0,
                 },
             );
-            nasch_core::space_time(&params, w.first_site, w.sites, w.steps)
+            nasch_core::space_time_lanes(&params, w.first_site, w.sites, w.steps)
                 .map_err(|e| Error::Run(format!("series \"{}\": {e}", s.label)))
         })
         .collect::<Result<Vec<_>, _>>()?;
+    let diagrams = (0..runs.len())
+        .map(|i| {
+            let run = firsts.iter().position(|&f| f == runs[i]).unwrap_or(0);
+            let lane = panel.series[i].mc().and_then(|m| m.lane).unwrap_or(0);
+            recorded[run][lane as usize].clone()
+        })
+        .collect();
     let series = panel.series.iter().map(SeriesResult::bare).collect();
     Ok(PanelResult {
         panel: panel.clone(),

@@ -14,7 +14,9 @@
 //! Density and flux read per lane: `N = round(c · K · L)` vehicles on `K` lanes of `L` sites,
 //! `J = Σ v / (K L)`. Lanes are numbered `1..=K` from the right in a config (lane 1 is the
 //! engine's lane 0). Several lanes are for NaSch and the slow-to-start model on a ring, Monte
-//! Carlo only (no theory has lanes), without zones, windows or time headways (yet).
+//! Carlo only (no theory has lanes), without zones, windows, time headways or profiles (yet). A
+//! space-time series shows one lane (`lane`); series that differ only in their lane show the
+//! lanes of one run (`runner::space_time_runs`).
 
 use super::names::{AheadName, LaneRuleName, ObservableName};
 use super::raw::{RawConfig, RawModel, RawSeries};
@@ -273,11 +275,22 @@ pub(super) fn of_series(road: &Road) -> Result<(LaneSpec, Option<u32>), ConfigEr
         ahead: pick(mine.ahead, model.ahead).map_or(AheadName::GapGeL, |v| *v.1.get_ref()),
         look_back: road.look_back(pick(mine.look_back, model.look_back))?,
     };
-    Ok((spec, road.lane(count)?))
+    let lane = road.lane(count)?;
+    if road.raw.figure.observable == ObservableName::SpaceTime && lane.is_none() {
+        return Err(src.error(
+            Some(road.series.span().start),
+            format!("{}.lane", road.name),
+            format!(
+                "a space-time diagram shows one lane: set lane = 1..={count} (series that \
+                 differ only in lane show the lanes of one run)"
+            ),
+        ));
+    }
+    Ok((spec, lane))
 }
 
 /// What several lanes cannot go with (yet): the ASEP, theories, open roads, zones, windows,
-/// time headways and space–time diagrams.
+/// time headways and profiles.
 fn refuse_beside(road: &Road, at: std::ops::Range<usize>) -> Result<(), ConfigError> {
     let raw = road.raw;
     let observable = raw.figure.observable;
@@ -300,8 +313,8 @@ fn refuse_beside(road: &Road, at: std::ops::Range<usize>) -> Result<(), ConfigEr
         Some("windows are on one lane only: remove the [[window]] tables or set lanes = 1")
     } else if observable == ObservableName::TimeHeadway {
         Some("time headways are measured on one lane only (so far): set lanes = 1")
-    } else if observable == ObservableName::SpaceTime || observable.is_profile() {
-        Some("space-time diagrams and profiles are of one lane only (so far): set lanes = 1")
+    } else if observable.is_profile() {
+        Some("profiles are of one lane only (so far): set lanes = 1")
     } else {
         None
     };

@@ -1,0 +1,150 @@
+//! Bad lane keys in a config are errors naming the file, the line, the field and what is
+//! allowed; good ones give the engine the lanes asked for.
+
+use nasch_panels::config::Panel;
+use std::path::Path;
+
+const HEAD: &str = "[figure]\nid = \"t\"\nobservable = \"gap\"\nx_max = 20\n[run]\nlength = 100\nwarmup = 10\nsteps = 100\nreplicas = 2\n";
+
+fn panel(model: &str, series: &str) -> Result<Panel, String> {
+    let text = format!("{HEAD}[model]\n{model}\n[[series]]\ndensity = 0.2\n{series}\n");
+    Panel::from_toml(Path::new("lanes.toml"), &text).map_err(|e| e.to_string())
+}
+
+#[test]
+fn bad_lane_keys_name_line_field_and_what_is_allowed() {
+    let cases: &[(&str, &str, &str, &str)] = &[
+        (
+            "vmax = 5\np = 0.5\nlanes = 0",
+            "",
+            "lanes",
+            "between 1 and 8, got 0",
+        ),
+        (
+            "vmax = 5\np = 0.5\nlanes = 9",
+            "",
+            "lanes",
+            "between 1 and 8, got 9",
+        ),
+        (
+            "vmax = 5\np = 0.5\nlanes = 2\np_change = 1.5",
+            "",
+            "model.p_change",
+            "[0, 1], got 1.5",
+        ),
+        (
+            "vmax = 5\np = 0.5\nlanes = 2\np_change = -0.1",
+            "",
+            "model.p_change",
+            "[0, 1]",
+        ),
+        (
+            "vmax = 5\np = 0.5\nlanes = 2\nlane_rule = \"left\"",
+            "",
+            "model.lane_rule",
+            "`symmetric` or `keep_right`",
+        ),
+        (
+            "vmax = 5\np = 0.5\nlanes = 2\nlane_ahead = \"far\"",
+            "",
+            "model.lane_ahead",
+            "gap_ge_l",
+        ),
+        (
+            "vmax = 5\np = 0.5\np_change = 0.5",
+            "",
+            "p_change",
+            "set lanes",
+        ),
+        (
+            "vmax = 5\np = 0.5\nlanes = 2",
+            "lane = 3",
+            "series[0].lane",
+            "lanes are 1..=2",
+        ),
+        ("vmax = 5\np = 0.5", "lane = 1", "series[0].lane", "lanes"),
+        (
+            "kind = \"asep\"\nlanes = 2",
+            "",
+            "lanes",
+            "the ASEP has none",
+        ),
+        (
+            "vmax = 5\np = 0.5",
+            "source = \"mean_field\"\nlanes = 2",
+            "lanes",
+            "no theory has lanes",
+        ),
+    ];
+    for (model, series, field, why) in cases {
+        let e = panel(model, series).map(|_| ()).expect_err(model);
+        assert!(e.starts_with("lanes.toml:"), "{model}: {e}");
+        let line = e["lanes.toml:".len()..].chars().next();
+        assert!(
+            line.is_some_and(|c| c.is_ascii_digit()),
+            "{model}: no line: {e}"
+        );
+        assert!(
+            e.contains(field),
+            "{model} / {series}: no field {field}: {e}"
+        );
+        assert!(e.contains(why), "{model} / {series}: no `{why}`: {e}");
+    }
+}
+
+#[test]
+fn lane_keys_reach_the_engine() {
+    let p = panel(
+        "vmax = 5\np = 0.5\nlanes = 3\np_change = 0.5\nlane_rule = \"keep_right\"\nlane_ahead = \"gap_gt_l\"\nlook_back = 2",
+        "lane = 2",
+    )
+    .unwrap();
+    let run = p.series[0].mc().unwrap();
+    let lanes = run.lanes.engine();
+    assert_eq!(lanes.count, 3);
+    assert_eq!(lanes.change.p_change, 0.5);
+    assert_eq!(lanes.change.rule, nasch_core::LaneRule::KeepRight);
+    assert_eq!(lanes.change.ahead, nasch_core::AheadRule::GapAbove);
+    assert_eq!(lanes.change.look_back, Some(2));
+    assert_eq!(run.lane, Some(1));
+    // Density per lane: round(c K L) vehicles.
+    assert_eq!(p.series[0].vehicles(), Some(60));
+}
+
+#[test]
+fn a_space_time_panel_shows_the_lanes_of_one_run() {
+    let text = |series: &str| {
+        format!(
+            "[figure]\nid = \"st\"\nobservable = \"space_time\"\n[model]\nvmax = 5\np = 0.25\nlanes = 2\n\
+             [run]\nlength = 200\nwarmup = 100\nseed = 4\n[space_time]\nfirst_site = 0\nsites = 200\nsteps = 30\n{series}"
+        )
+    };
+    let two = "[[series]]\ndensity = 0.2\nlane = 1\n[[series]]\ndensity = 0.2\nlane = 2\n[[series]]\ndensity = 0.3\nlane = 2\n";
+    let p = Panel::from_toml(Path::new("st.toml"), &text(two)).unwrap();
+    assert_eq!(nasch_panels::runner::space_time_runs(&p), vec![0, 0, 2]);
+    let r = nasch_panels::runner::run_space_time(&p).unwrap();
+    let d = r.diagrams();
+    // The first two series are the two lanes of one road of 80 vehicles: every row holds them
+    // all between the two lanes.
+    let occupied = |k: usize, t: u64| {
+        d[k].row(t)
+            .iter()
+            .filter(|&&c| c != nasch_core::SpaceTime::EMPTY)
+            .count()
+    };
+    for t in 0..30 {
+        assert_eq!(occupied(0, t) + occupied(1, t), 80, "row {t}");
+    }
+    let json = nasch_panels::output::space_time_json(&r, None);
+    assert!(json.contains("\"stream\": \"0 << 32\""), "{json}");
+    assert!(json.contains("\"stream\": \"2 << 32\""), "{json}");
+    // Without `lane` a space-time series of several lanes is an error naming it.
+    let e = Panel::from_toml(Path::new("st.toml"), &text("[[series]]\ndensity = 0.2\n"))
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("st.toml:") && e.contains("series[0].lane"),
+        "{e}"
+    );
+}
