@@ -24,7 +24,13 @@
 //!    takes it, on odd steps the one moving right; the other stays. A vehicle changes lane at
 //!    its site with its speed.
 //! 2. *Forward*: every lane makes one NaSch step (steps 1–4 of §2.2) or slow-to-start step,
-//!    exactly as a single-lane ring does.
+//!    exactly as a single-lane ring does. Without passing on the right
+//!    ([`LaneChange::pass_on_right`] `false`), a vehicle at site `x` of lane `k < K − 1` counts
+//!    as its gap the smaller of its own and `y − x − 1 + w`, where `y` is the site of the first
+//!    vehicle of lane `k + 1` at or after `x` and `w` its speed, both at the start of the
+//!    forward sub-step (`y = x`: `w − 1`, at least 0): it stays behind where that vehicle
+//!    would be without braking, so it never draws level with it. Everything of the step that
+//!    reads a gap (slowing to it, the slow-to-start model's "can start") reads this one.
 //!
 //! Steps are counted from 0 at the start of the warm-up.
 //!
@@ -83,6 +89,9 @@ pub struct LaneChange {
     pub ahead: AheadRule,
     /// Empty sites needed behind the target site; `None`: `vmax`.
     pub look_back: Option<u32>,
+    /// Whether a vehicle may pass the vehicles of the lane to its left (`false`: no passing on
+    /// the right, the forward rule of the module docs).
+    pub pass_on_right: bool,
 }
 
 impl LaneChange {
@@ -92,6 +101,7 @@ impl LaneChange {
         rule: LaneRule::Symmetric,
         ahead: AheadRule::GapAtLeast,
         look_back: None,
+        pass_on_right: true,
     };
 }
 

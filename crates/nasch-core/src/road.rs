@@ -395,6 +395,9 @@ struct Road<'a> {
     /// Changes out of each lane in the last step.
     out: Vec<u64>,
     t: u64,
+    /// Without passing on the right: how much each vehicle's gap was shortened for the
+    /// forward sub-step (scratch).
+    shortened: Option<Vec<u32>>,
 }
 
 impl<'a> Road<'a> {
@@ -418,26 +421,74 @@ impl<'a> Road<'a> {
                 .collect(),
             out: vec![0; lanes.count as usize],
             t: 0,
+            shortened: (!lanes.change.pass_on_right).then(Vec::new),
         }
     }
 
-    /// One step: the lane changes, then every lane's forward update.
+    /// One step: the lane changes, then every lane's forward update (from the right-hand
+    /// lane on, so that without passing on the right each lane reads its left neighbour as it
+    /// was at the start of the forward sub-step).
     fn step(&mut self, isa: Isa) {
         self.out.iter_mut().for_each(|o| *o = 0);
         let t = self.t;
         self.changer
             .step(&mut self.lanes, t, &mut self.change_rng, &mut self.out);
-        for ((lane, s), rng) in self
-            .lanes
-            .iter_mut()
-            .zip(&mut self.steps)
-            .zip(&mut self.rngs)
-        {
-            if !lane.gaps.is_empty() {
-                s.step(lane, isa, rng, false);
+        for k in 0..self.lanes.len() {
+            let (here, left) = self.lanes.split_at_mut(k + 1);
+            let lane = &mut here[k];
+            if lane.gaps.is_empty() {
+                continue;
+            }
+            let short = match (&mut self.shortened, left.first()) {
+                (Some(short), Some(left)) if !left.gaps.is_empty() => {
+                    shorten_behind(lane, left, short);
+                    Some(short)
+                }
+                _ => None,
+            };
+            self.steps[k].step(lane, isa, &mut self.rngs[k], false);
+            if let Some(short) = short {
+                // The kernel moved the gaps on from the shortened ones: add back what was cut.
+                for (g, &d) in lane.gaps.iter_mut().zip(short.iter()) {
+                    *g += d;
+                }
             }
         }
         self.t += 1;
+    }
+}
+
+/// No passing on the right ([`crate::lanes`] states the rule): each gap of `lane` cut to
+/// `d + w − 1` (at least 0) for the first vehicle of `left` at or after the vehicle's site, `d`
+/// sites ahead with speed `w`; what was cut into `short`. One walk along both lanes.
+fn shorten_behind(lane: &mut Ring, left: &Ring, short: &mut Vec<u32>) {
+    let (l, n, x0) = (lane.length, left.gaps.len(), lane.origin);
+    short.clear();
+    // Sites relative to this lane's vehicle 0; `first` the left vehicle nearest at or after it.
+    let rel = |y: u64| wrap(y + l - x0, l);
+    let (mut first, mut nearest, mut y) = ((0, left.origin), u64::MAX, left.origin);
+    for (j, &g) in left.gaps.iter().enumerate() {
+        if rel(y) < nearest {
+            (first, nearest) = ((j, y), rel(y));
+        }
+        y = wrap(y + g as u64 + 1, l);
+    }
+    let ((mut j, mut y), mut r, mut passed) = (first, nearest, 0);
+    let mut s = 0u64;
+    for g in lane.gaps.iter_mut() {
+        // From `first` on the left vehicles' relative sites grow; after all of them, `first`
+        // again one lap on.
+        while r < s {
+            y = wrap(y + left.gaps[j] as u64 + 1, l);
+            j = if j + 1 == n { 0 } else { j + 1 };
+            passed += 1;
+            r = rel(y) + if passed >= n { l } else { 0 };
+        }
+        let cap = (r - s + left.speeds[j] as u64).saturating_sub(1);
+        let cut = (*g as u64).saturating_sub(cap) as u32;
+        short.push(cut);
+        s += *g as u64 + 1;
+        *g -= cut;
     }
 }
 

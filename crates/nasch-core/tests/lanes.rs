@@ -42,6 +42,7 @@ fn lanes(
             rule,
             ahead,
             look_back,
+            pass_on_right: true,
         },
     }
 }
@@ -144,6 +145,78 @@ fn every_kernel_steps_as_the_reference() {
                 ..params(model, length, vehicles, lanes)
             };
             lockstep(&p, 300);
+        }
+    }
+}
+
+/// Without passing on the right every kernel still steps as the reference, and no vehicle
+/// ever draws level with the vehicle ahead of it in the lane to its left.
+#[test]
+fn no_passing_on_the_right_steps_as_the_reference() {
+    use LaneRule::*;
+    let no_pass = |count, rule| Lanes {
+        change: LaneChange {
+            pass_on_right: false,
+            ..lanes(count, 1.0, rule, AheadRule::GapAtLeast, None).change
+        },
+        ..lanes(count, 1.0, rule, AheadRule::GapAtLeast, None)
+    };
+    let cases = [
+        (
+            Model::Nasch { vmax: 5, p: 0.25 },
+            200,
+            40,
+            no_pass(2, KeepRight),
+        ),
+        (
+            Model::Nasch { vmax: 5, p: 0.5 },
+            150,
+            120,
+            no_pass(2, Symmetric),
+        ),
+        (
+            Model::Nasch { vmax: 3, p: 0.25 },
+            120,
+            150,
+            no_pass(3, KeepRight),
+        ),
+        (
+            Model::Vdr {
+                vmax: 5,
+                p: 0.1,
+                p0: 0.6,
+            },
+            200,
+            100,
+            no_pass(2, KeepRight),
+        ),
+    ];
+    for (model, length, vehicles, lanes) in cases {
+        for initial in [Initial::Random, Initial::Homogeneous, Initial::Megajam] {
+            let p = RunParams {
+                initial,
+                ..params(model, length, vehicles, lanes)
+            };
+            lockstep(&p, 300);
+            // The rule binds: the same road with passing allowed goes elsewhere.
+            let free = RunParams {
+                lanes: Lanes {
+                    change: LaneChange {
+                        pass_on_right: true,
+                        ..p.lanes.change
+                    },
+                    ..p.lanes
+                },
+                ..p.clone()
+            };
+            let last = |q: &RunParams| {
+                let mut out = Vec::new();
+                trace(q, Isa::detect(), 300, &mut |road: &[Ring]| {
+                    out = road.to_vec()
+                });
+                out
+            };
+            assert_ne!(last(&p), last(&free), "{model:?} {initial:?}");
         }
     }
 }

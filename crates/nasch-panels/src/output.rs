@@ -176,6 +176,11 @@ fn lane_cells(s: &crate::result::SeriesResult) -> LaneCells {
         lane: m.lane.map(|k| k + 1),
         lane_rule: Some(m.lanes.rule.as_str()),
         p_change: Some(m.lanes.p_change),
+        pass_on_right: Some(if m.lanes.pass_on_right {
+            "true"
+        } else {
+            "false"
+        }),
         lane_change_rate: summary.map(|l| l.change_rate.mean),
         lane_change_rate_stderr: summary.map(|l| l.change_rate.stderr),
         lane_shares: list(share, |e| e.mean),

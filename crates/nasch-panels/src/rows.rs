@@ -304,6 +304,8 @@ csv_row! {
         pub lane_rule: Option<&'static str>,
         /// The lane-change probability.
         pub p_change: Option<f64>,
+        /// Whether a vehicle may pass on the right (`true`, `false`).
+        pub pass_on_right: Option<&'static str>,
         /// Lane changes per vehicle per step.
         pub lane_change_rate: Option<f64>,
         /// Its standard error.

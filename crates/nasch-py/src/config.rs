@@ -25,6 +25,7 @@ fn parameter(field: &str) -> String {
         "lane_rule" => "lane_change.rule",
         "lane_ahead" => "lane_change.ahead",
         "look_back" => "lane_change.look_back",
+        "pass_on_right" => "lane_change.pass_on_right",
         "" => "config",
         _ => last,
     }
@@ -39,8 +40,14 @@ fn argument_error(e: &ConfigError) -> PyErr {
 /// One zone as Python passes it: `(first_site, sites, p, vmax)`.
 pub(crate) type ZoneArg = (i64, i64, Option<f64>, Option<i64>);
 
-/// The lane change as Python passes it: `(p_change, rule, ahead, look_back)`.
-pub(crate) type LaneArg = (Option<f64>, Option<String>, Option<String>, Option<i64>);
+/// The lane change as Python passes it: `(p_change, rule, ahead, look_back, pass_on_right)`.
+pub(crate) type LaneArg = (
+    Option<f64>,
+    Option<String>,
+    Option<String>,
+    Option<i64>,
+    Option<bool>,
+);
 
 /// One window as Python passes it: `(name, first_site, sites, detector)`.
 pub(crate) type WindowArg = (String, i64, i64, Option<i64>);
@@ -143,7 +150,12 @@ impl Common {
         set(&mut model, "p", p.map(Value::Float));
         set(&mut model, "p0", self.p0.map(Value::Float));
         set(&mut model, "lanes", whole("lanes", self.lanes)?);
-        let (p_change, rule, ahead, look_back) = &self.lane_change;
+        let (p_change, rule, ahead, look_back, pass_on_right) = &self.lane_change;
+        set(
+            &mut model,
+            "pass_on_right",
+            pass_on_right.map(Value::Boolean),
+        );
         set(&mut model, "p_change", p_change.map(Value::Float));
         set(&mut model, "lane_rule", rule.clone().map(Value::String));
         set(&mut model, "lane_ahead", ahead.clone().map(Value::String));

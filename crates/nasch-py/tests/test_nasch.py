@@ -276,6 +276,9 @@ BAD = [
     (dict(lanes=2, model="asep", vmax=None, p=None), ValueError, "lanes:"),
     (dict(lanes=2, observables=["time_headway"]), ValueError, "lanes"),
     (dict(lanes="2"), TypeError, "lanes: expected a whole number"),
+    (dict(lanes=2, lane_change=dict(pass_on_right="no")), TypeError,
+     "lane_change.pass_on_right: expected True or False"),
+    (dict(lane_change=dict(pass_on_right=False)), ValueError, "lane_change.pass_on_right:"),
 ]
 
 
@@ -300,6 +303,12 @@ def test_two_lanes_have_a_lane_axis_and_without_changes_are_one_lane_twice():
     assert np.array_equal(still.lanes.gap.p[0, :n], one.gap.p)
     assert not still.lanes.gap.p[0, n:].any()
     assert not np.array_equal(still.lanes.gap.p[1, :n], one.gap.p)
+    # No passing on the right changes the road.
+    strict = nasch.simulate(**dict(SMALL, lanes=2, observables=["gap"],
+                                   lane_change=dict(rule="keep_right", pass_on_right=False)))
+    loose = nasch.simulate(**dict(SMALL, lanes=2, observables=["gap"],
+                                  lane_change=dict(rule="keep_right")))
+    assert strict.flux.mean != loose.flux.mean
 
 
 @pytest.mark.parametrize("kwargs, kind, words", BAD, ids=[str(b[0]) for b in BAD])

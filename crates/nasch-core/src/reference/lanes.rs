@@ -186,7 +186,12 @@ impl ReferenceLanes {
                 occupied: self.sites[k].iter().map(|s| s.is_some()).collect(),
                 positions: order,
             };
-            lane.step_vdr(self.vmax, &self.slow, &mut self.rngs[k]);
+            match self.limits(k) {
+                Some(limits) => {
+                    lane.step_vdr_limited(self.vmax, &self.slow, &limits, &mut self.rngs[k])
+                }
+                None => lane.step_vdr(self.vmax, &self.slow, &mut self.rngs[k]),
+            }
             self.sites[k] = vec![None; l as usize];
             for (&x, &v) in lane.positions.iter().zip(&lane.speeds) {
                 assert!(
@@ -199,6 +204,28 @@ impl ReferenceLanes {
         }
         self.t += 1;
         changed
+    }
+
+    /// Without passing on the right, the gap each vehicle of lane `k` (in its order) may read:
+    /// `d + w − 1` (at least 0) for the first vehicle of lane `k + 1` at or `d` sites after its
+    /// site, with speed `w`, site by site as the forward sub-step starts.
+    fn limits(&self, k: usize) -> Option<Vec<u64>> {
+        let left = self.sites.get(k + 1)?;
+        if self.change.pass_on_right || left.iter().all(|s| s.is_none()) {
+            return None;
+        }
+        let l = self.length();
+        let limits = self
+            .order(k)
+            .iter()
+            .map(|&x| {
+                let (d, w) = (0..l)
+                    .find_map(|d| left[((x + d) % l) as usize].map(|w| (d, w as u64)))
+                    .unwrap_or((l, 0));
+                (d + w).saturating_sub(1)
+            })
+            .collect();
+        Some(limits)
     }
 
     /// Lane `k` as the engine stores it: a [`Ring`] from its vehicle 0.

@@ -63,7 +63,7 @@ impl ReferenceRing {
         let mut masks = vec![0u64; n.div_ceil(64)];
         brake.fill(rng, &mut masks);
         let bits: Vec<bool> = (0..n).map(|i| bit(&masks, i)).collect();
-        self.update(&vec![vmax; n], &bits);
+        self.update(&vec![vmax; n], &bits, None);
     }
 
     /// One slow-to-start (VDR) time step: a vehicle at rest before step 1 brakes in step 3
@@ -86,10 +86,35 @@ impl ReferenceRing {
         zones: &[Zone],
         rng: &mut impl RngCore,
     ) {
+        self.step_limited(vmax, slow, (p, zones), None, rng)
+    }
+
+    /// [`ReferenceRing::step_vdr`] with vehicle `i`'s gap read as at most `limits[i]`: the
+    /// forward rule without passing on the right on a road of several lanes
+    /// ([`crate::lanes`]); slowing to the gap and "can start" both read the smaller.
+    pub fn step_vdr_limited(
+        &mut self,
+        vmax: u32,
+        slow: &SlowStart,
+        limits: &[u64],
+        rng: &mut impl RngCore,
+    ) {
+        self.step_limited(vmax, slow, (0.0, &[]), Some(limits), rng)
+    }
+
+    fn step_limited(
+        &mut self,
+        vmax: u32,
+        slow: &SlowStart,
+        (p, zones): (f64, &[Zone]),
+        limits: Option<&[u64]>,
+        rng: &mut impl RngCore,
+    ) {
         let n = self.positions.len();
+        let limit = |i: usize| limits.map_or(u64::MAX, |l| l[i]);
         // At rest and with an empty site ahead: the vehicles whose start p0 decides.
         let can_start: Vec<bool> = (0..n)
-            .map(|i| self.speeds[i] == 0 && self.gap_up_to(i, 1) == 1)
+            .map(|i| self.speeds[i] == 0 && self.gap_up_to(i, 1).min(limit(i)) == 1)
             .collect();
         let mut masks = vec![0u64; n.div_ceil(64)];
         slow.brake.fill(rng, &mut masks);
@@ -109,11 +134,12 @@ impl ReferenceRing {
                 }
             }
         }
-        self.update(&caps, &bits);
+        self.update(&caps, &bits, limits);
     }
 
-    /// Steps 1 to 4 with the largest speed and the brake bit of each vehicle given.
-    fn update(&mut self, caps: &[u32], brake_bits: &[bool]) {
+    /// Steps 1 to 4 with the largest speed and the brake bit of each vehicle given (and the
+    /// largest gap it may read, if `limits`).
+    fn update(&mut self, caps: &[u32], brake_bits: &[bool], limits: Option<&[u64]>) {
         let n = self.positions.len();
         let l = self.occupied.len() as u64;
         // Step 1: acceleration.
@@ -127,6 +153,7 @@ impl ReferenceRing {
         // Step 2: deceleration due to the vehicle ahead.
         for i in 0..n {
             let gap = self.gap_up_to(i, self.speeds[i] as u64);
+            let gap = limits.map_or(gap, |l| gap.min(l[i]));
             if (self.speeds[i] as u64) > gap {
                 self.speeds[i] = gap as u8;
             }

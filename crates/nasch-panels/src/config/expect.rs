@@ -252,6 +252,10 @@ impl Table<'_> {
                 s.mc()
                     .is_some_and(|m| !m.lanes.is_one() && m.lanes.rule == *q.get_ref())
             })
+            && r.pass_on_right.as_ref().is_none_or(|b| {
+                s.mc()
+                    .is_some_and(|m| !m.lanes.is_one() && m.lanes.pass_on_right == *b.get_ref())
+            })
     }
 
     /// `series = …` and the filters `vmax`, `p`, `initial`, `length` resolved to indices;
@@ -267,6 +271,7 @@ impl Table<'_> {
             ("zone_vmax", r.zone_vmax.is_some()),
             ("lanes", r.lanes.is_some()),
             ("lane_rule", r.lane_rule.is_some()),
+            ("pass_on_right", r.pass_on_right.is_some()),
         ];
         let Some(v) = &self.r.series else {
             let Some(&(key, _)) = filters.iter().find(|f| f.1) else {
@@ -278,8 +283,8 @@ impl Table<'_> {
             if all.is_empty() {
                 return Err(self.error(
                     key,
-                    "no series has the vmax, p, initial, length, zone_p, zone_vmax, lanes and \
-                     lane_rule selected",
+                    "no series has the vmax, p, initial, length, zone_p, zone_vmax, lanes, \
+                     lane_rule and pass_on_right selected",
                 ));
             }
             return Ok(Some(all));

@@ -9,6 +9,7 @@
 //! lane_rule = "symmetric" # or "keep_right"
 //! lane_ahead = "gap_ge_l" # or "gap_gt_l" (Rickert et al.)
 //! look_back = 5           # empty sites needed behind; default vmax
+//! pass_on_right = false   # no passing on the right (default true)
 //! ```
 //!
 //! Density and flux read per lane: `N = round(c · K · L)` vehicles on `K` lanes of `L` sites,
@@ -38,6 +39,8 @@ pub struct LaneSpec {
     /// Empty sites needed behind the target site (`None`: `vmax`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub look_back: Option<u32>,
+    /// Whether a vehicle may pass the vehicles of the lane to its left.
+    pub pass_on_right: bool,
 }
 
 impl LaneSpec {
@@ -48,6 +51,7 @@ impl LaneSpec {
         rule: LaneRuleName::Symmetric,
         ahead: AheadName::GapGeL,
         look_back: None,
+        pass_on_right: true,
     };
 
     /// Whether it is the single-lane road.
@@ -64,6 +68,7 @@ impl LaneSpec {
                 rule: self.rule.engine(),
                 ahead: self.ahead.engine(),
                 look_back: self.look_back,
+                pass_on_right: self.pass_on_right,
             },
         }
     }
@@ -83,6 +88,9 @@ impl LaneSpec {
         if self.p_change != 1.0 {
             s += &format!(", p_change = {}", self.p_change);
         }
+        if !self.pass_on_right {
+            s += ", no passing on the right";
+        }
         s
     }
 }
@@ -94,6 +102,7 @@ struct Keys<'a> {
     rule: Option<&'a Spanned<LaneRuleName>>,
     ahead: Option<&'a Spanned<AheadName>>,
     look_back: Option<&'a Spanned<u64>>,
+    pass_on_right: Option<&'a Spanned<bool>>,
 }
 
 impl<'a> Keys<'a> {
@@ -104,6 +113,7 @@ impl<'a> Keys<'a> {
             rule: r.lane_rule.as_ref(),
             ahead: r.lane_ahead.as_ref(),
             look_back: r.look_back.as_ref(),
+            pass_on_right: r.pass_on_right.as_ref(),
         }
     }
 
@@ -114,6 +124,7 @@ impl<'a> Keys<'a> {
             rule: m.and_then(|m| m.lane_rule.as_ref()),
             ahead: m.and_then(|m| m.lane_ahead.as_ref()),
             look_back: m.and_then(|m| m.look_back.as_ref()),
+            pass_on_right: m.and_then(|m| m.pass_on_right.as_ref()),
         }
     }
 
@@ -124,6 +135,7 @@ impl<'a> Keys<'a> {
             (self.rule.map(|v| v.span()), "lane_rule"),
             (self.ahead.map(|v| v.span()), "lane_ahead"),
             (self.look_back.map(|v| v.span()), "look_back"),
+            (self.pass_on_right.map(|v| v.span()), "pass_on_right"),
         ]
         .into_iter()
         .find_map(|(s, k)| Some((s?, k)))
@@ -274,6 +286,7 @@ pub(super) fn of_series(road: &Road) -> Result<(LaneSpec, Option<u32>), ConfigEr
         rule: pick(mine.rule, model.rule).map_or(LaneRuleName::Symmetric, |v| *v.1.get_ref()),
         ahead: pick(mine.ahead, model.ahead).map_or(AheadName::GapGeL, |v| *v.1.get_ref()),
         look_back: road.look_back(pick(mine.look_back, model.look_back))?,
+        pass_on_right: pick(mine.pass_on_right, model.pass_on_right).is_none_or(|v| *v.1.get_ref()),
     };
     let lane = road.lane(count)?;
     if road.raw.figure.observable == ObservableName::SpaceTime && lane.is_none() {

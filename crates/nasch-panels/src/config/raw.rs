@@ -81,6 +81,7 @@ pub(super) struct RawModel {
     pub lane_rule: Option<Spanned<LaneRuleName>>,
     pub lane_ahead: Option<Spanned<AheadName>>,
     pub look_back: Option<Spanned<u64>>,
+    pub pass_on_right: Option<Spanned<bool>>,
 }
 
 /// `[observe]`: the bulk window of an open road.
@@ -184,6 +185,7 @@ pub(super) struct RawSweep {
     pub lane_rule: Option<Spanned<LaneRuleName>>,
     pub lane_ahead: Option<Spanned<AheadName>>,
     pub look_back: Option<Spanned<u64>>,
+    pub pass_on_right: Option<Spanned<bool>>,
     /// Theory flux lines over the table's `(vmax, p)`: `[{ source = "comf" }, …]`.
     #[serde(default)]
     pub theory: Vec<Spanned<RawSweepTheory>>,
@@ -234,6 +236,7 @@ pub(super) struct RawSeries {
     pub lane_rule: Option<Spanned<LaneRuleName>>,
     pub lane_ahead: Option<Spanned<AheadName>>,
     pub look_back: Option<Spanned<u64>>,
+    pub pass_on_right: Option<Spanned<bool>>,
     /// The lane whose histograms the series shows, `1..=lanes` (1 the right-hand lane).
     pub lane: Option<Spanned<u64>>,
 }
@@ -249,9 +252,10 @@ pub(super) struct RawExpect {
     pub p: Option<Spanned<f64>>,
     pub initial: Option<Spanned<InitialName>>,
     pub length: Option<Spanned<u64>>,
-    /// Filters on a run's lanes and lane rule.
+    /// Filters on a run's lanes, lane rule and passing on the right.
     pub lanes: Option<Spanned<u64>>,
     pub lane_rule: Option<Spanned<LaneRuleName>>,
+    pub pass_on_right: Option<Spanned<bool>>,
     pub lanes_alike: Option<bool>,
     pub more_in_lane: Option<Spanned<u64>>,
     pub change_rate_peak_above_flux_maximum: Option<bool>,

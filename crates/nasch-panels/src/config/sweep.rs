@@ -601,6 +601,7 @@ fn point_series(
         lane_rule: t.lane_rule.clone(),
         lane_ahead: t.lane_ahead.clone(),
         look_back: t.look_back.clone(),
+        pass_on_right: t.pass_on_right.clone(),
         lane: None,
     }
 }
@@ -675,6 +676,7 @@ fn theory_line(
                     lane_rule: None,
                     lane_ahead: None,
                     look_back: None,
+                    pass_on_right: None,
                     ..point_series(
                         t,
                         &span,
@@ -752,6 +754,9 @@ fn ring_tag(t: &RawSweep) -> String {
     }
     if let Some(b) = &t.look_back {
         tag += &format!(", look_back = {}", b.get_ref());
+    }
+    if t.pass_on_right.as_ref().is_some_and(|b| !*b.get_ref()) {
+        tag += ", no passing on the right";
     }
     tag
 }

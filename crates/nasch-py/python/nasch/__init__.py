@@ -161,6 +161,12 @@ def _str(name: str, v):
     raise TypeError(f"{name}: expected a string, got {type(v).__name__} {v!r}")
 
 
+def _bool(name: str, v):
+    if v is None or isinstance(v, (bool, np.bool_)):
+        return None if v is None else bool(v)
+    raise TypeError(f"{name}: expected True or False, got {type(v).__name__} {v!r}")
+
+
 _ZONE_KEYS = ("first_site", "sites", "p", "vmax")
 _WINDOW_KEYS = ("name", "first_site", "sites", "detector")
 
@@ -220,26 +226,29 @@ def _zones(zones) -> list:
     return out
 
 
-_LANE_KEYS = ("p_change", "rule", "ahead", "look_back")
+_LANE_KEYS = ("p_change", "rule", "ahead", "look_back", "pass_on_right")
 
 
 def _lane_change(lane_change) -> tuple:
     """``lane_change`` (a mapping with some of ``p_change``, ``rule``, ``ahead``,
-    ``look_back``) as the engine's tuple; a wrong key or type is an error naming it."""
+    ``look_back``, ``pass_on_right``) as the engine's tuple; a wrong key or type is an error
+    naming it."""
     if lane_change is None:
-        return (None, None, None, None)
+        return (None, None, None, None, None)
     if not isinstance(lane_change, Mapping):
         raise TypeError("lane_change: expected a mapping with some of p_change, rule, ahead, "
-                        f"look_back, got {type(lane_change).__name__} {lane_change!r}")
+                        f"look_back, pass_on_right, got {type(lane_change).__name__} "
+                        f"{lane_change!r}")
     unknown = [k for k in lane_change if k not in _LANE_KEYS]
     if unknown:
         raise ValueError(f"lane_change: unknown key {unknown[0]!r}, expected some of "
-                         "p_change, rule, ahead, look_back")
+                         "p_change, rule, ahead, look_back, pass_on_right")
     return (
         _float("lane_change.p_change", lane_change.get("p_change")),
         _str("lane_change.rule", lane_change.get("rule")),
         _str("lane_change.ahead", lane_change.get("ahead")),
         _int("lane_change.look_back", lane_change.get("look_back")),
+        _bool("lane_change.pass_on_right", lane_change.get("pass_on_right")),
     )
 
 
@@ -508,7 +517,9 @@ def simulate(
         ``rule`` (``"symmetric"``, default, or ``"keep_right"``), ``ahead`` (``"gap_ge_l"``,
         default: the gap ahead in the target lane at least ``l = min(v + 1, vmax)``, or
         ``"gap_gt_l"``), ``look_back`` (empty sites needed behind the target site, default
-        ``vmax``). docs/config.md, "Several lanes", pins the rules.
+        ``vmax``), ``pass_on_right`` (``False``: a vehicle never draws level with the vehicle
+        ahead of it in the lane to its left; default ``True``). docs/config.md, "Several
+        lanes", pins the rules.
 
     Returns
     -------

@@ -31,7 +31,7 @@ def simulate(
     windows: List[Tuple[str, int, int, Optional[int]]],
     profile: bool,
     lanes: Optional[int],
-    lane_change: Tuple[Optional[float], Optional[str], Optional[str], Optional[int]],
+    lane_change: Tuple[Optional[float], Optional[str], Optional[str], Optional[int], Optional[bool]],
 ) -> Dict[str, Any]: ...
 def theory(
     source: str,
