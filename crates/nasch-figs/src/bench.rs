@@ -585,6 +585,47 @@ fn rate_of(rows: &[BenchRow], case: &str, engine: &str, one_thread: bool) -> Opt
         .map(|r| r.rate())
 }
 
+/// Cases timed beside a plainer road: which cases, the row beside them, and the summary line
+/// from the case's and that row's one-thread rates and the case's all-threads ratio.
+struct Beside {
+    is: fn(&str) -> bool,
+    row: &'static str,
+    say: fn(&str, f64, f64, &str) -> String,
+}
+
+const BESIDES: [Beside; 3] = [
+    Beside {
+        is: |c| c.starts_with("VDR"),
+        row: NASCH_BESIDE,
+        say: |case, v, n, all| {
+            format!(
+                "\n{case}: time per car-update against NaSch at the same `p`, `c` and start, one thread: {:.2}×; all threads / 1 thread: {all}.\n",
+                n / v
+            )
+        },
+    },
+    Beside {
+        is: |c| c.contains("zone of"),
+        row: ZONE_BESIDE,
+        say: |case, z, h, all| {
+            format!(
+                "\n{case}: car-updates/s against the ring without the zone, one thread: {:.2}; all threads / 1 thread: {all}.\n",
+                z / h
+            )
+        },
+    },
+    Beside {
+        is: |c| c.contains(" lanes ("),
+        row: LANE_BESIDE,
+        say: |case, z, h, all| {
+            format!(
+                "\n{case}: {z:.3e} car-updates/s on one thread, {:.2} of one lane's; all threads / 1 thread: {all}.\n",
+                z / h
+            )
+        },
+    },
+];
+
 /// The speed-ups that say how the engine does, from the rows of one [`run_bench`]: per case
 /// the engine over the baseline and all threads over one, then the non-dyadic case's time per
 /// car-update over the dyadic one's.
@@ -619,34 +660,12 @@ pub fn summary_markdown(rows: &[BenchRow]) -> String {
     if let (Some(d), Some(n)) = (cases.first(), cases.get(1)) {
         s += &non_dyadic(rows, d, n, &best);
     }
-    for case in cases.iter().filter(|c| c.starts_with("VDR")) {
-        let nasch = format!("{NASCH_BESIDE} ({})", Isa::detect().name());
-        if let (Some(v), Some(n)) = (find(case, &best, true), find(case, &nasch, true)) {
-            s += &format!(
-                "\n{case}: time per car-update against NaSch at the same `p`, `c` and start, one thread: {:.2}×; all threads / 1 thread: {}.\n",
-                n / v,
-                ratio(case, &best)
-            );
-        }
-    }
-    for case in cases.iter().filter(|c| c.contains("zone of")) {
-        let plain = format!("{ZONE_BESIDE} ({})", Isa::detect().name());
-        if let (Some(z), Some(h)) = (find(case, &best, true), find(case, &plain, true)) {
-            s += &format!(
-                "\n{case}: car-updates/s against the ring without the zone, one thread: {:.2}; all threads / 1 thread: {}.\n",
-                z / h,
-                ratio(case, &best)
-            );
-        }
-    }
-    for case in cases.iter().filter(|c| c.contains(" lanes (")) {
-        let one = format!("{LANE_BESIDE} ({})", Isa::detect().name());
-        if let (Some(z), Some(h)) = (find(case, &best, true), find(case, &one, true)) {
-            s += &format!(
-                "\n{case}: {z:.3e} car-updates/s on one thread, {:.2} of one lane's; all threads / 1 thread: {}.\n",
-                z / h,
-                ratio(case, &best)
-            );
+    for b in &BESIDES {
+        let plain = format!("{} ({})", b.row, Isa::detect().name());
+        for case in cases.iter().filter(|c| (b.is)(c)) {
+            if let (Some(x), Some(y)) = (find(case, &best, true), find(case, &plain, true)) {
+                s += &(b.say)(case, x, y, &ratio(case, &best));
+            }
         }
     }
     for case in &cases {

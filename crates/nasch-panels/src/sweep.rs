@@ -200,9 +200,10 @@ impl Curve {
         if self.homogeneous {
             parts.push("no zone".into());
         }
+        // A road of one lane says so only beside curves of several (in a legend among them).
         if !shared(&|c| c.lanes.tag()) && !self.lanes.is_one() {
             parts.push(self.lanes.tag());
-        } else if !shared(&|c| c.lanes.tag()) {
+        } else if !shared(&|c| c.lanes.tag()) && !all.is_empty() {
             parts.push("1 lane".into());
         }
         if parts.is_empty() {
