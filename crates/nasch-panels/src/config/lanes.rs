@@ -279,7 +279,8 @@ pub(super) fn of_series(road: &Road) -> Result<(LaneSpec, Option<u32>), ConfigEr
         }
         return Ok((LaneSpec::ONE, None));
     }
-    refuse_beside(road, lanes.map_or(road.series.span(), |(_, v)| v.span()))?;
+    let (own, at) = lanes.map_or((true, road.series.span()), |(own, v)| (own, v.span()));
+    refuse_beside(road, at, &road.field(own, "lanes"))?;
     let spec = LaneSpec {
         count,
         p_change: road.p_change(pick(mine.p_change, model.p_change))?,
@@ -304,7 +305,7 @@ pub(super) fn of_series(road: &Road) -> Result<(LaneSpec, Option<u32>), ConfigEr
 
 /// What several lanes cannot go with (yet): the ASEP, theories, open roads, zones, windows,
 /// time headways and profiles.
-fn refuse_beside(road: &Road, at: std::ops::Range<usize>) -> Result<(), ConfigError> {
+fn refuse_beside(road: &Road, at: std::ops::Range<usize>, field: &str) -> Result<(), ConfigError> {
     let raw = road.raw;
     let observable = raw.figure.observable;
     let homogeneous = road
@@ -332,9 +333,7 @@ fn refuse_beside(road: &Road, at: std::ops::Range<usize>) -> Result<(), ConfigEr
         None
     };
     match why {
-        Some(why) => Err(road
-            .src
-            .error(Some(at.start), format!("{}.lanes", road.name), why)),
+        Some(why) => Err(road.src.error(Some(at.start), field, why)),
         None => Ok(()),
     }
 }
