@@ -16,7 +16,8 @@
 use crate::checks::{find_peaks, Peak, PEAK_SIGMAS};
 use crate::config::ModelColumns;
 use crate::config::{
-    InitialName, LaneSpec, ModelKind, Regime, SeriesSource, Sweep, TheoryName, ZoneChange,
+    InitialName, LaneRuleName, LaneSpec, ModelKind, Regime, SeriesSource, Sweep, TheoryName,
+    ZoneChange,
 };
 use crate::result::LaneSummary;
 use crate::result::SeriesResult;
@@ -202,7 +203,15 @@ impl Curve {
         }
         // A road of one lane says so only beside curves of several (in a legend among them).
         if !shared(&|c| c.lanes.tag()) && !self.lanes.is_one() {
-            parts.push(self.lanes.tag());
+            // Beside keep-right curves a symmetric one says so.
+            let other_rule = all
+                .iter()
+                .any(|c| !c.lanes.is_one() && c.lanes.rule != self.lanes.rule);
+            let rule = match self.lanes.rule {
+                LaneRuleName::Symmetric if other_rule => ", symmetric",
+                _ => "",
+            };
+            parts.push(self.lanes.tag() + rule);
         } else if !shared(&|c| c.lanes.tag()) && !all.is_empty() {
             parts.push("1 lane".into());
         }

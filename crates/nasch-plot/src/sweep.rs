@@ -342,7 +342,9 @@ impl SweepFigure<'_> {
                     .iter()
                     .filter_map(|&(c, l)| Some((c, *l.share.get(lane)?)))
                     .collect();
-                let marker = Marker::CYCLE[lane % Marker::CYCLE.len()];
+                // Its own symbol for every line: curves apart by more than their colour.
+                let at = k * curve.lanes.count as usize + lane;
+                let marker = Marker::CYCLE[at % Marker::CYCLE.len()];
                 let side = match (lane, curve.lanes.count as usize) {
                     (0, _) => " (right)",
                     (l, n) if l + 1 == n => " (left)",
