@@ -2,6 +2,7 @@
 //! brake words) and ASEP random-sequential update, on [`Ring`].
 
 use crate::keystream::{correct, Keystream, BULK_MASKS, WORDS_PER_ROUND};
+use crate::kinds::SlowRule;
 use crate::zones::Zones;
 use crate::{BrakeMasks, Isa, Ring, SlowStart};
 use rand::Rng;
@@ -52,11 +53,13 @@ pub(crate) fn vdr_step(
 }
 
 /// How a parallel step moves the vehicles: the road's `vmax`, the brake draw (NaSch's when
-/// `p0 = p`) and the zones that change anything.
+/// `p0 = p`), the zones that change anything and the slow vehicles (their rule and which they
+/// are, one word per block).
 pub(crate) struct Rule<'a> {
     pub vmax: u8,
     pub slow: &'a SlowStart,
     pub zones: Option<&'a mut Zones>,
+    pub kinds: Option<(&'a SlowRule, &'a [u64])>,
 }
 
 /// Scratch space of [`nasch_step_ahead`], kept by the caller between steps.
@@ -81,7 +84,8 @@ pub(crate) struct Ahead {
 /// from the same words in the same order, so the same trajectory as [`nasch_step`]; `rng` is
 /// one step's words ahead of it until the last step (`another == false`), where they meet.
 /// The rule's zones correct their vehicles' brake bits after the slow-to-start correction, and
-/// cap their speeds, before the update ([`Zones::before_step`]).
+/// cap their speeds, before the update ([`Zones::before_step`]); then its slow vehicles theirs
+/// ([`SlowRule::before_step`]).
 pub(crate) fn nasch_step_ahead(
     ring: &mut Ring,
     isa: Isa,
@@ -90,7 +94,12 @@ pub(crate) fn nasch_step_ahead(
     ahead: &mut Ahead,
     another: bool,
 ) {
-    let Rule { vmax, slow, zones } = rule;
+    let Rule {
+        vmax,
+        slow,
+        zones,
+        kinds,
+    } = rule;
     let m = ring.gaps.len().div_ceil(64);
     let brake = &slow.brake;
     if !ahead.ready {
@@ -117,6 +126,11 @@ pub(crate) fn nasch_step_ahead(
     if let Some(z) = zones {
         let starters = slow_start.then_some(&ahead.starters[..]);
         z.before_step(ring, isa, &mut ahead.masks, starters, rng);
+    }
+    if let Some((kinds, members)) = kinds {
+        let starters = slow_start.then_some(&ahead.starters[..]);
+        let scratch = (&mut ahead.masks[..], &mut ahead.next);
+        kinds.before_step(ring, isa, scratch, (members, starters), rng);
     }
     // The kernel finds the next step's vehicles that can start while each block is in L1.
     ahead.starters_ready = slow_start && another;
@@ -321,6 +335,18 @@ impl<'a> ZonedSteps<'a> {
 
     /// One step on kernel `isa`; `another` as for [`nasch_step_ahead`].
     pub fn step(&mut self, ring: &mut Ring, isa: Isa, rng: &mut ChaCha8Rng, another: bool) {
+        self.step_kinds(ring, isa, rng, another, None)
+    }
+
+    /// [`ZonedSteps::step`] with slow vehicles: their rule and which they are.
+    pub fn step_kinds(
+        &mut self,
+        ring: &mut Ring,
+        isa: Isa,
+        rng: &mut ChaCha8Rng,
+        another: bool,
+        kinds: Option<(&SlowRule, &[u64])>,
+    ) {
         let (zones, vmax, p) = (self.zones, self.vmax, self.p);
         let mut running = self
             .running
@@ -330,6 +356,7 @@ impl<'a> ZonedSteps<'a> {
             vmax: vmax as u8,
             slow: self.slow,
             zones: running.as_deref_mut(),
+            kinds,
         };
         nasch_step_ahead(ring, isa, rule, rng, &mut self.ahead, another);
         if let Some(z) = running {

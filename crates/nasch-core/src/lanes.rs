@@ -154,6 +154,9 @@ pub struct LanesMeasure {
     pub changes: u64,
     /// Lane `k`'s observables, lanes in order.
     pub lanes: Vec<LaneMeasure>,
+    /// With slow vehicles ([`crate::kinds`]), each kind's observables over all lanes: the
+    /// road's vehicles, then the slow ones; empty for a road of one kind.
+    pub kinds: Vec<crate::KindMeasure>,
 }
 
 /// One lane's observables, over the samples (histograms, sums) or the measured steps.

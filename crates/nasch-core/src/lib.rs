@@ -35,6 +35,7 @@
 //!     zones: vec![],
 //!     observe: Default::default(),
 //!     lanes: Default::default(),
+//!     slow_vehicles: None,
 //! };
 //! let result = run(&params).unwrap();
 //! assert_eq!(result.samples, 100);
@@ -66,6 +67,7 @@ pub mod baseline;
 mod dynamics;
 mod histogram;
 mod keystream;
+pub mod kinds;
 pub mod lanes;
 mod model;
 pub mod multispin;
@@ -86,6 +88,7 @@ mod stats;
 mod zones;
 
 pub use histogram::Histogram;
+pub use kinds::{KindMeasure, SlowVehicles};
 pub use lanes::{
     lane_rng, vehicles_in_lane, AheadRule, LaneChange, LaneMeasure, LaneRule, Lanes, LanesMeasure,
     MAX_LANES,

@@ -1,6 +1,6 @@
 //! Plain run parameters and their validation.
 
-use crate::{Boundary, Initial, Lanes, Model, Observe, Update, Zone};
+use crate::{Boundary, Initial, Lanes, Model, Observe, SlowVehicles, Update, Zone};
 use std::fmt;
 
 /// Largest ring length: gaps are stored as `u32`, so `L − 1` must fit in one.
@@ -44,6 +44,9 @@ pub struct RunParams {
     /// The road's lanes and lane changes ([`Lanes`]; [`Lanes::ONE`]: one lane). With several,
     /// `vehicles` counts all lanes' (`N ≤ K · L`), `length` is one lane's.
     pub lanes: Lanes,
+    /// Slow vehicles among the road's ([`SlowVehicles`]; `None`: one kind). NaSch and
+    /// slow-to-start on a ring, with one lane or several.
+    pub slow_vehicles: Option<SlowVehicles>,
 }
 
 /// Most zones one road may have.
@@ -86,6 +89,12 @@ impl RunParams {
             );
         }
         if let Boundary::Open(b) = self.boundary {
+            if self.slow_vehicles.is_some() {
+                return err(
+                    "slow_vehicles",
+                    "slow vehicles run on a ring (an open road has one kind of vehicle)".into(),
+                );
+            }
             if self.lanes != Lanes::ONE {
                 return err(
                     "lanes",
@@ -96,6 +105,9 @@ impl RunParams {
         }
         if self.lanes != Lanes::ONE {
             self.validate_lanes()?;
+        }
+        if let Some(slow) = &self.slow_vehicles {
+            self.validate_slow(slow)?;
         }
         let room = self.length * self.lanes.count.max(1) as u64;
         if self.vehicles == 0 || self.vehicles > room {
@@ -271,18 +283,65 @@ impl RunParams {
                     .into(),
             );
         }
-        let one_lane_only = [
+        if let Some(what) = self.one_lane_of_one_kind() {
+            return err(
+                "lanes",
+                format!("{what} are measured on one lane only (lanes = 1), not on several"),
+            );
+        }
+        Ok(())
+    }
+
+    /// What the road has that is for one lane of one kind of vehicle only (the first of zones,
+    /// detectors and windows it has).
+    fn one_lane_of_one_kind(&self) -> Option<&'static str> {
+        [
             (!self.zones.is_empty(), "zones"),
             (self.detectors.is_some(), "time-headway detectors"),
             (
                 !self.observe.is_empty(),
                 "windows, detector sites and profiles",
             ),
-        ];
-        if let Some((_, what)) = one_lane_only.iter().find(|(on, _)| *on) {
+        ]
+        .into_iter()
+        .find_map(|(on, what)| on.then_some(what))
+    }
+
+    /// Slow vehicles: a fraction in `[0, 1]`, a `vmax` in `1..=` the road's, a `p` in
+    /// `[0, 1]`; NaSch or slow-to-start, without zones or what one kind observes only.
+    fn validate_slow(&self, slow: &SlowVehicles) -> Result<(), ParamError> {
+        let f = slow.fraction;
+        if !(0.0..=1.0).contains(&f) {
             return err(
-                "lanes",
-                format!("{what} are measured on one lane only (lanes = 1), not on several"),
+                "slow_fraction",
+                format!("the fraction of slow vehicles must be in [0, 1], got {f}"),
+            );
+        }
+        let Update::Parallel { vmax, .. } = self.model.update() else {
+            return err(
+                "slow_vehicles",
+                "slow vehicles are for NaSch and the slow-to-start model, not the ASEP".into(),
+            );
+        };
+        if slow.vmax == 0 || slow.vmax > vmax {
+            return err(
+                "slow_vmax",
+                format!(
+                    "the slow vehicles' vmax must be between 1 and the road's vmax = {vmax}, got {}",
+                    slow.vmax
+                ),
+            );
+        }
+        if let Some(p) = slow.p.filter(|p| !(0.0..=1.0).contains(p)) {
+            return err(
+                "slow_p",
+                format!("the slow vehicles' braking probability must be in [0, 1], got {p}"),
+            );
+        }
+        if let Some(what) = self.one_lane_of_one_kind() {
+            return err(
+                "slow_vehicles",
+                format!("{what} are for a road of one kind of vehicle, not with slow vehicles"),
             );
         }
         Ok(())

@@ -4,6 +4,7 @@
 //! [`trace`] steps a road for the tests.
 
 use crate::dynamics::ZonedSteps;
+use crate::kinds::{self, KindMeasure, SlowRule, SLOW};
 use crate::lanes::{change_rng, lane_rng, vehicles_in_lane, AheadRule, LaneChange, LaneMeasure};
 use crate::lanes::{LaneRule, LanesMeasure};
 use crate::observe::Accumulator;
@@ -50,6 +51,8 @@ struct Move {
 pub(crate) struct Changer {
     change: LaneChange,
     vmax: u32,
+    /// The slow vehicles' `vmax`, if there are any.
+    slow_vmax: Option<u32>,
     look_back: u64,
     draw: BrakeMasks,
     /// Per lane, each vehicle's site relative to the lane's vehicle 0.
@@ -59,11 +62,19 @@ pub(crate) struct Changer {
     candidates: Vec<Vec<u32>>,
     masks: Vec<u64>,
     /// Per lane, the indices of the vehicles leaving it, and the arrivals (site relative to
-    /// the lane's vehicle 0, speed).
+    /// the lane's vehicle 0, speed, kind).
     leaving: Vec<Vec<usize>>,
-    arriving: Vec<Vec<(u64, u8)>>,
-    /// A lane after the changes, sites and speeds ([`splice`]).
-    merged: (Vec<u64>, Vec<u8>),
+    arriving: Vec<Vec<(u64, u8, u8)>>,
+    /// A lane after the changes, sites, speeds and kinds ([`splice`]).
+    merged: Merged,
+}
+
+/// A lane's vehicles as [`splice`] writes them: sites, speeds and (with slow vehicles) kinds.
+#[derive(Default)]
+struct Merged {
+    sites: Vec<u64>,
+    speeds: Vec<u8>,
+    kinds: Vec<u8>,
 }
 
 /// Where a site of a lane stands among the lane's vehicles.
@@ -126,10 +137,11 @@ impl Cursor {
 }
 
 impl Changer {
-    pub fn new(change: LaneChange, vmax: u32) -> Changer {
+    pub fn new(change: LaneChange, vmax: u32, slow_vmax: Option<u32>) -> Changer {
         Changer {
             change,
             vmax,
+            slow_vmax,
             look_back: change.look_back.unwrap_or(vmax) as u64,
             draw: BrakeMasks::new(change.p_change),
             rel: Vec::new(),
@@ -138,7 +150,7 @@ impl Changer {
             masks: Vec::new(),
             leaving: Vec::new(),
             arriving: Vec::new(),
-            merged: (Vec::new(), Vec::new()),
+            merged: Merged::default(),
         }
     }
 
@@ -151,17 +163,17 @@ impl Changer {
         !b.occupied && ahead && b.behind >= self.look_back
     }
 
-    /// The lane vehicle `i` of lane `k` targets at step `t`, if any; `cursors` walk the
-    /// lanes to the right and to the left of `k`.
+    /// The lane vehicle `i` of lane `k` (of largest speed `vmax`) targets at step `t`, if
+    /// any; `cursors` walk the lanes to the right and to the left of `k`.
     fn target(
         &self,
         road: &[Ring],
-        (k, i, site): (usize, usize, u64),
+        (k, i, site, vmax): (usize, usize, u64, u32),
         t: u64,
         cursors: &mut [Cursor; 2],
     ) -> Option<usize> {
         let lane = &road[k];
-        let l = (lane.speeds[i] as u64 + 1).min(self.vmax as u64);
+        let l = (lane.speeds[i] as u64 + 1).min(vmax as u64);
         let short = (lane.gaps[i] as u64) < l;
         let left = (k + 1 < road.len()).then_some(k + 1);
         let right = k.checked_sub(1);
@@ -180,10 +192,23 @@ impl Changer {
     }
 
     /// The lane-change sub-step of step `t`; returns the changes out of each lane into `out`.
-    pub fn step(&mut self, road: &mut [Ring], t: u64, rng: &mut ChaCha8Rng, out: &mut [u64]) {
-        if self.change.p_change == 0.0 {
+    /// `kinds`, each lane's vehicles' kinds with slow vehicles, move with them.
+    pub fn step(
+        &mut self,
+        road: &mut [Ring],
+        kinds: Option<&mut [Vec<u8>]>,
+        t: u64,
+        rng: &mut ChaCha8Rng,
+        out: &mut [u64],
+    ) {
+        if self.change.p_change == 0.0 || road.len() < 2 {
             return;
         }
+        let (vmax, slow_vmax) = (self.vmax, self.slow_vmax.unwrap_or(self.vmax));
+        let own_vmax = |kinds: Option<&[u8]>, i: usize| match kinds {
+            Some(k) if k[i] == SLOW => slow_vmax,
+            _ => vmax,
+        };
         self.rel.resize_with(road.len(), Vec::new);
         self.candidates.resize_with(road.len(), Vec::new);
         self.wanted.clear();
@@ -192,13 +217,14 @@ impl Changer {
             // Under the keep-right rule every vehicle off the right lane may move right; else
             // only those whose gap is short of `l` want to change.
             let everyone = keep_right && k > 0;
-            candidates(
-                lane,
-                self.vmax,
-                everyone,
-                &mut self.rel[k],
-                &mut self.candidates[k],
-            );
+            let (rel, out) = (&mut self.rel[k], &mut self.candidates[k]);
+            match kinds.as_deref() {
+                Some(kinds) => {
+                    let of = &kinds[k][..];
+                    candidates(lane, |i| own_vmax(Some(of), i), everyone, rel, out)
+                }
+                None => candidates(lane, |_| vmax, everyone, rel, out),
+            }
         }
         for k in 0..road.len() {
             let (length, origin) = (road[k].length, road[k].origin);
@@ -206,7 +232,8 @@ impl Changer {
             for c in 0..self.candidates[k].len() {
                 let i = self.candidates[k][c] as usize;
                 let site = wrap(origin + self.rel[k][i], length);
-                if let Some(to) = self.target(road, (k, i, site), t, &mut cursors) {
+                let v = own_vmax(kinds.as_deref().map(|of| &of[k][..]), i);
+                if let Some(to) = self.target(road, (k, i, site, v), t, &mut cursors) {
                     self.wanted.push(Move {
                         from: k,
                         vehicle: i,
@@ -235,7 +262,7 @@ impl Changer {
         for m in &self.wanted {
             out[m.from] += 1;
         }
-        self.apply(road);
+        self.apply(road, kinds);
     }
 
     /// Drops the losers of two moves onto one site: on even steps the move to the left wins.
@@ -263,8 +290,9 @@ impl Changer {
         });
     }
 
-    /// Moves the vehicles of `self.wanted` and rebuilds each lane's gaps in its order.
-    fn apply(&mut self, road: &mut [Ring]) {
+    /// Moves the vehicles of `self.wanted` (and their kinds) and rebuilds each lane's gaps in
+    /// its order.
+    fn apply(&mut self, road: &mut [Ring], mut kinds: Option<&mut [Vec<u8>]>) {
         let k = road.len();
         self.leaving.resize_with(k, Vec::new);
         self.arriving.resize_with(k, Vec::new);
@@ -276,30 +304,40 @@ impl Changer {
             self.leaving[m.from].push(m.vehicle);
             let to = &road[m.to];
             let r = wrap(m.site + to.length - to.origin, to.length);
-            self.arriving[m.to].push((r, road[m.from].speeds[m.vehicle]));
+            let kind = kinds.as_deref().map_or(0, |k| k[m.from][m.vehicle]);
+            self.arriving[m.to].push((r, road[m.from].speeds[m.vehicle], kind));
         }
         for (j, lane) in road.iter_mut().enumerate() {
             if self.arriving[j].is_empty() && self.leaving[j].is_empty() {
                 continue;
             }
             self.arriving[j].sort_unstable();
+            let of = kinds.as_deref_mut().map(|k| &mut k[j]);
             splice(
-                &self.rel[j],
-                &lane.speeds,
+                (&self.rel[j], &lane.speeds, of.as_deref().map(|k| &k[..])),
                 &self.leaving[j],
                 &self.arriving[j],
                 &mut self.merged,
             );
             rebuild(lane, &self.merged);
+            if let Some(of) = of {
+                std::mem::swap(of, &mut self.merged.kinds);
+            }
         }
     }
 }
 
 /// Each vehicle's site relative to the lane's vehicle 0 into `rel`, and into `out` the
 /// vehicles that may want to change: all of them if `everyone`, else those whose gap is short
-/// of `l = min(v + 1, vmax)`. One pass without branches (most vehicles are not candidates, and
-/// which are is not predictable).
-fn candidates(lane: &Ring, vmax: u32, everyone: bool, rel: &mut Vec<u64>, out: &mut Vec<u32>) {
+/// of `l = min(v + 1, vmax(i))`. One pass without branches (most vehicles are not candidates,
+/// and which are is not predictable).
+fn candidates(
+    lane: &Ring,
+    vmax: impl Fn(usize) -> u32,
+    everyone: bool,
+    rel: &mut Vec<u64>,
+    out: &mut Vec<u32>,
+) {
     let n = lane.gaps.len();
     // Every entry is written below: growing without clearing first zeroes only new ones.
     rel.resize(n, 0);
@@ -316,7 +354,7 @@ fn candidates(lane: &Ring, vmax: u32, everyone: bool, rel: &mut Vec<u64>, out: &
         *r = x;
         x += g as u64 + 1;
         out[k] = i as u32;
-        k += (everyone || g < (v as u32 + 1).min(vmax)) as usize;
+        k += (everyone || g < (v as u32 + 1).min(vmax(i))) as usize;
     }
     out.truncate(k);
 }
@@ -330,47 +368,56 @@ fn wrap(x: u64, l: u64) -> u64 {
     }
 }
 
-/// A lane's vehicles after the changes into `out` (sites relative to its old vehicle 0, then
-/// speeds), sorted by site: the vehicles at `rel` with `speeds` but those `leaving` (sorted
-/// indices), and the `arriving` ones (sorted by site; never on a site the lane holds). Runs of
-/// vehicles that stay are copied whole.
+/// A lane's vehicles after the changes into `out` (sites relative to its old vehicle 0, speeds
+/// and, if `kinds`, kinds), sorted by site: the vehicles at `rel` with `speeds` but those
+/// `leaving` (sorted indices), and the `arriving` ones (sorted by site; never on a site the lane
+/// holds). Runs of vehicles that stay are copied whole.
 fn splice(
-    rel: &[u64],
-    speeds: &[u8],
+    (rel, speeds, kinds): (&[u64], &[u8], Option<&[u8]>),
     leaving: &[usize],
-    arriving: &[(u64, u8)],
-    out: &mut (Vec<u64>, Vec<u8>),
+    arriving: &[(u64, u8, u8)],
+    out: &mut Merged,
 ) {
-    let (sites, speed) = out;
-    sites.clear();
-    speed.clear();
+    out.sites.clear();
+    out.speeds.clear();
+    out.kinds.clear();
     let n = rel.len();
     let (mut i, mut a) = (0, 0);
-    let copy = |from: usize, to: usize, sites: &mut Vec<u64>, speed: &mut Vec<u8>| {
-        sites.extend_from_slice(&rel[from..to]);
-        speed.extend_from_slice(&speeds[from..to]);
+    let copy = |from: usize, to: usize, out: &mut Merged| {
+        out.sites.extend_from_slice(&rel[from..to]);
+        out.speeds.extend_from_slice(&speeds[from..to]);
+        if let Some(k) = kinds {
+            out.kinds.extend_from_slice(&k[from..to]);
+        }
+    };
+    let push = |(r, v, k): (u64, u8, u8), out: &mut Merged| {
+        out.sites.push(r);
+        out.speeds.push(v);
+        if kinds.is_some() {
+            out.kinds.push(k);
+        }
     };
     for end in leaving.iter().copied().chain(std::iter::once(n)) {
         // Stayers `i..end`, with the arrivals that come before the last of them.
         while i < end && a < arriving.len() && arriving[a].0 < rel[end - 1] {
             let at = i + rel[i..end].partition_point(|&r| r < arriving[a].0);
-            copy(i, at, sites, speed);
-            sites.push(arriving[a].0);
-            speed.push(arriving[a].1);
+            copy(i, at, out);
+            push(arriving[a], out);
             a += 1;
             i = at;
         }
-        copy(i, end, sites, speed);
+        copy(i, end, out);
         i = end + 1;
     }
-    for &(r, v) in &arriving[a..] {
-        sites.push(r);
-        speed.push(v);
+    for &arrival in &arriving[a..] {
+        push(arrival, out);
     }
 }
 
-/// `lane` holding the vehicles `(sites relative to its old vehicle 0, speeds)`, sorted by site.
-fn rebuild(lane: &mut Ring, (sites, speeds): &(Vec<u64>, Vec<u8>)) {
+/// `lane` holding the vehicles of `merged` (sites relative to its old vehicle 0, speeds),
+/// sorted by site.
+fn rebuild(lane: &mut Ring, merged: &Merged) {
+    let (sites, speeds) = (&merged.sites, &merged.speeds);
     let l = lane.length;
     lane.gaps.clear();
     lane.speeds.clear();
@@ -398,6 +445,18 @@ struct Road<'a> {
     /// Without passing on the right: how much each vehicle's gap was shortened for the
     /// forward sub-step (scratch).
     shortened: Option<Vec<u32>>,
+    /// With slow vehicles: who they are and how they drive.
+    kinds: Option<Kinds>,
+}
+
+/// The slow vehicles of a road as it runs.
+struct Kinds {
+    /// Their rule (`None`: they drive as the others do).
+    rule: Option<SlowRule>,
+    /// Each lane's vehicles' kinds, in the lane's order.
+    of: Vec<Vec<u8>>,
+    /// Each lane's slow vehicles, one word per block ([`kinds::members`]).
+    members: Vec<Vec<u64>>,
 }
 
 impl<'a> Road<'a> {
@@ -408,20 +467,36 @@ impl<'a> Road<'a> {
         let mut rngs: Vec<ChaCha8Rng> = (0..lanes.count)
             .map(|j| lane_rng(params.seed, params.stream, j))
             .collect();
-        let road = (0..lanes.count)
+        let road: Vec<Ring> = (0..lanes.count)
             .map(|j| initial_lane(params, j, &mut rngs[j as usize]))
             .collect();
+        let kinds = params.slow_vehicles.map(|slow| {
+            let counts: Vec<usize> = road.iter().map(|l| l.gaps.len()).collect();
+            let of = kinds::choose(&slow, &counts, params.seed, params.stream);
+            let mut members = vec![Vec::new(); of.len()];
+            for (m, k) in members.iter_mut().zip(&of) {
+                kinds::members(k, m);
+            }
+            let rule = SlowRule::new(&slow, vmax, p);
+            Kinds {
+                rule: (!rule.changes_nothing()).then_some(rule),
+                of,
+                members,
+            }
+        });
+        let slow_vmax = params.slow_vehicles.map(|s| s.vmax.min(vmax));
         Road {
             lanes: road,
             rngs,
             change_rng: change_rng(params.seed, params.stream),
-            changer: Changer::new(lanes.change, vmax),
+            changer: Changer::new(lanes.change, vmax, slow_vmax),
             steps: (0..lanes.count)
                 .map(|_| ZonedSteps::new(&[], vmax, p, slow))
                 .collect(),
             out: vec![0; lanes.count as usize],
             t: 0,
             shortened: (!lanes.change.pass_on_right).then(Vec::new),
+            kinds,
         }
     }
 
@@ -431,8 +506,18 @@ impl<'a> Road<'a> {
     fn step(&mut self, isa: Isa) {
         self.out.iter_mut().for_each(|o| *o = 0);
         let t = self.t;
+        let of = self.kinds.as_mut().map(|k| &mut k.of[..]);
         self.changer
-            .step(&mut self.lanes, t, &mut self.change_rng, &mut self.out);
+            .step(&mut self.lanes, of, t, &mut self.change_rng, &mut self.out);
+        if let Some(kinds) = self
+            .kinds
+            .as_mut()
+            .filter(|_| self.out.iter().any(|&o| o > 0))
+        {
+            for (m, k) in kinds.members.iter_mut().zip(&kinds.of) {
+                kinds::members(k, m);
+            }
+        }
         for k in 0..self.lanes.len() {
             let (here, left) = self.lanes.split_at_mut(k + 1);
             let lane = &mut here[k];
@@ -446,7 +531,11 @@ impl<'a> Road<'a> {
                 }
                 _ => None,
             };
-            self.steps[k].step(lane, isa, &mut self.rngs[k], false);
+            let kinds = self.kinds.as_ref().and_then(|kinds| {
+                let rule = kinds.rule.as_ref()?;
+                Some((rule, &kinds.members[k][..]))
+            });
+            self.steps[k].step_kinds(lane, isa, &mut self.rngs[k], false, kinds);
             if let Some(short) = short {
                 // The kernel moved the gaps on from the shortened ones: add back what was cut.
                 for (g, &d) in lane.gaps.iter_mut().zip(short.iter()) {
@@ -492,10 +581,14 @@ fn shorten_behind(lane: &mut Ring, left: &Ring, short: &mut Vec<u32>) {
     }
 }
 
-/// Steps the road of `params` (several lanes) `steps` times on kernel `isa` from its start,
-/// showing `each` the lanes after every step: the engine's trajectory, for the lockstep test
-/// against [`crate::reference::ReferenceLanes`].
-pub fn trace(params: &RunParams, isa: Isa, steps: u64, each: &mut dyn FnMut(&[Ring])) {
+/// What [`trace`] shows after every step: the lanes and each lane's vehicles' kinds.
+pub type Watch<'a> = dyn FnMut(&[Ring], &[Vec<u8>]) + 'a;
+
+/// Steps the road of `params` (several lanes, or slow vehicles) `steps` times on kernel `isa`
+/// from its start, showing `each` the lanes and each lane's vehicles' kinds (none without slow
+/// vehicles) after every step: the engine's trajectory, for the lockstep test against
+/// [`crate::reference::ReferenceLanes`].
+pub fn trace(params: &RunParams, isa: Isa, steps: u64, each: &mut Watch<'_>) {
     let Update::Parallel { p, p0, .. } = params.model.update() else {
         return;
     };
@@ -503,7 +596,7 @@ pub fn trace(params: &RunParams, isa: Isa, steps: u64, each: &mut dyn FnMut(&[Ri
     let mut road = Road::new(params, &slow);
     for _ in 0..steps {
         road.step(isa);
-        each(&road.lanes);
+        each(&road.lanes, road.kinds.as_ref().map_or(&[], |k| &k.of[..]));
     }
 }
 
@@ -520,6 +613,10 @@ pub(crate) fn run(
     let mut acc: Vec<Accumulator> = (0..k).map(|_| Accumulator::new(half)).collect();
     let mut measure = LanesMeasure {
         lanes: vec![LaneMeasure::default(); k],
+        kinds: match road.kinds {
+            Some(_) => vec![KindMeasure::default(); 2],
+            None => Vec::new(),
+        },
         ..LanesMeasure::default()
     };
     let mut report = Reporter::new(params.vehicles);
@@ -541,6 +638,13 @@ pub(crate) fn run(
             for ((a, lane), m) in acc.iter_mut().zip(&road.lanes).zip(&mut measure.lanes) {
                 a.sample(isa, lane, None);
                 m.vehicles += lane.gaps.len() as u128;
+            }
+            if let Some(kinds) = &road.kinds {
+                for (lane, of) in road.lanes.iter().zip(&kinds.of) {
+                    for (kind, m) in measure.kinds.iter_mut().enumerate() {
+                        m.sample(lane, of, kind as u8);
+                    }
+                }
             }
         }
         if !report.step(progress) {

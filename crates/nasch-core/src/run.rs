@@ -56,8 +56,8 @@ fn run_on_until(
     progress: &mut dyn FnMut(u64) -> bool,
 ) -> Result<Option<RunResult>, ParamError> {
     params.validate()?;
-    if let (true, Update::Parallel { p, p0, .. }) = (params.lanes.count > 1, params.model.update())
-    {
+    let road = params.lanes.count > 1 || params.slow_vehicles.is_some();
+    if let (true, Update::Parallel { p, p0, .. }) = (road, params.model.update()) {
         return Ok(crate::road::run(
             params,
             isa,

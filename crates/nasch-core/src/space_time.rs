@@ -51,6 +51,12 @@ pub fn space_time(
             message: "a road of several lanes has one diagram per lane: space_time_lanes".into(),
         });
     }
+    if params.slow_vehicles.is_some() {
+        return Err(ParamError {
+            field: "slow_vehicles",
+            message: "a road with slow vehicles is drawn by space_time_lanes".into(),
+        });
+    }
     let window = (first_site, sites, steps);
     let fixed = crate::zones::change_anything(
         &params.zones,
@@ -125,7 +131,8 @@ fn check_window(
     Ok(())
 }
 
-/// A road of several lanes (`RunParams::lanes`): after the warm-up, each lane's diagram of
+/// A road of several lanes (`RunParams::lanes`), or one with slow vehicles: after the warm-up,
+/// each lane's diagram of
 /// sites `first_site .. first_site + sites` for `steps` steps, lane 0 (the right-hand one)
 /// first. The lanes lie side by side, so the sites are the road's own (from each lane's
 /// `Ring::origin`), the same for every lane; row `t` is the state after measured step `t + 1`.
@@ -137,7 +144,7 @@ pub fn space_time_lanes(
 ) -> Result<Vec<SpaceTime>, ParamError> {
     let k = params.lanes.count.max(1);
     check_window(params, first_site, sites, steps, k as u64)?;
-    if k == 1 {
+    if k == 1 && params.slow_vehicles.is_none() {
         return Ok(vec![space_time(params, first_site, sites, steps)?]);
     }
     let blank = SpaceTime {
@@ -149,22 +156,27 @@ pub fn space_time_lanes(
     let mut out = vec![blank; k as usize];
     let (w, l) = (sites as usize, params.length);
     let mut t = 0u64;
-    crate::road::trace(params, Isa::detect(), params.warmup + steps, &mut |lanes| {
-        if let Some(row) = t.checked_sub(params.warmup) {
-            for (lane, d) in lanes.iter().zip(&mut out) {
-                let cells = &mut d.cells[row as usize * w..(row as usize + 1) * w];
-                let mut x = lane.origin();
-                for (&g, &v) in lane.gaps.iter().zip(&lane.speeds) {
-                    let site = x % l;
-                    if site >= first_site && site < first_site + sites {
-                        cells[(site - first_site) as usize] = v;
+    crate::road::trace(
+        params,
+        Isa::detect(),
+        params.warmup + steps,
+        &mut |lanes, _| {
+            if let Some(row) = t.checked_sub(params.warmup) {
+                for (lane, d) in lanes.iter().zip(&mut out) {
+                    let cells = &mut d.cells[row as usize * w..(row as usize + 1) * w];
+                    let mut x = lane.origin();
+                    for (&g, &v) in lane.gaps.iter().zip(&lane.speeds) {
+                        let site = x % l;
+                        if site >= first_site && site < first_site + sites {
+                            cells[(site - first_site) as usize] = v;
+                        }
+                        x += g as u64 + 1;
                     }
-                    x += g as u64 + 1;
                 }
             }
-        }
-        t += 1;
-    });
+            t += 1;
+        },
+    );
     Ok(out)
 }
 

@@ -20,6 +20,7 @@ fn params(vmax: u32, p: f64, length: u64, vehicles: u64) -> RunParams {
         zones: Vec::new(),
         observe: Default::default(),
         lanes: Default::default(),
+        slow_vehicles: None,
     }
 }
 
@@ -377,6 +378,7 @@ fn jam_distances_of_a_hand_made_ring() {
         zones: Vec::new(),
         observe: Default::default(),
         lanes: Default::default(),
+        slow_vehicles: None,
     };
     // A lone jammed vehicle: distance L − 1 = 9.
     let r = run(&p).unwrap();

@@ -6,7 +6,7 @@ use nasch_core::reference::ReferenceLanes;
 use nasch_core::road::trace;
 use nasch_core::{
     lane_rng, run, vehicles_in_lane, AheadRule, BrakeMasks, Initial, Isa, LaneChange, LaneRule,
-    Lanes, Model, Ring, RunParams,
+    Lanes, Model, Ring, RunParams, SlowVehicles,
 };
 
 fn params(model: Model, length: u64, vehicles: u64, lanes: Lanes) -> RunParams {
@@ -25,6 +25,7 @@ fn params(model: Model, length: u64, vehicles: u64, lanes: Lanes) -> RunParams {
         zones: vec![],
         observe: Default::default(),
         lanes,
+        slow_vehicles: None,
     }
 }
 
@@ -52,7 +53,7 @@ fn lockstep(p: &RunParams, steps: u64) {
     for isa in Isa::available() {
         let mut reference = ReferenceLanes::new(p).unwrap();
         let mut t = 0;
-        trace(p, isa, steps, &mut |road: &[Ring]| {
+        trace(p, isa, steps, &mut |road: &[Ring], kinds: &[Vec<u8>]| {
             reference.step();
             t += 1;
             for (k, lane) in road.iter().enumerate() {
@@ -60,6 +61,15 @@ fn lockstep(p: &RunParams, steps: u64) {
                     *lane,
                     reference.lane(k),
                     "{isa:?}, lane {k} after step {t}: {p:?}"
+                );
+            }
+            // With slow vehicles each one keeps its kind.
+            assert_eq!(kinds.is_empty(), p.slow_vehicles.is_none());
+            for (k, of) in kinds.iter().enumerate() {
+                assert_eq!(
+                    *of,
+                    reference.kinds(k),
+                    "{isa:?}, lane {k}'s kinds, step {t}"
                 );
             }
         });
@@ -211,7 +221,7 @@ fn no_passing_on_the_right_steps_as_the_reference() {
             };
             let last = |q: &RunParams| {
                 let mut out = Vec::new();
-                trace(q, Isa::detect(), 300, &mut |road: &[Ring]| {
+                trace(q, Isa::detect(), 300, &mut |road: &[Ring], _| {
                     out = road.to_vec()
                 });
                 out
@@ -259,7 +269,7 @@ fn lanes_without_changes_are_single_lane_rings() {
         })
         .collect();
     let mut masks = Vec::new();
-    trace(&p, Isa::detect(), 300, &mut |road: &[Ring]| {
+    trace(&p, Isa::detect(), 300, &mut |road: &[Ring], _| {
         for ((ring, rng), lane) in single.iter_mut().zip(road) {
             ring.step_nasch(5, &brake, rng, &mut masks);
             assert_eq!(ring, lane);
@@ -291,7 +301,7 @@ fn no_collision_and_no_vehicle_lost_on_a_long_run() {
         lanes(3, 1.0, LaneRule::Symmetric, AheadRule::GapAtLeast, None),
     );
     let mut steps = 0;
-    trace(&p, Isa::detect(), 20_000, &mut |road: &[Ring]| {
+    trace(&p, Isa::detect(), 20_000, &mut |road: &[Ring], _| {
         steps += 1;
         let mut vehicles = 0;
         for lane in road {
@@ -396,7 +406,7 @@ fn the_space_time_of_lanes_is_their_trajectory_at_the_road_sites() {
         &p,
         Isa::detect(),
         p.warmup + steps,
-        &mut |road: &[Ring]| {
+        &mut |road: &[Ring], _| {
             t += 1;
             let Some(row) = t.checked_sub(p.warmup + 1) else {
                 return;
@@ -428,4 +438,160 @@ fn the_space_time_of_lanes_is_their_trajectory_at_the_road_sites() {
     // A road of several lanes has one diagram per lane: the single-lane call refuses it.
     assert!(nasch_core::space_time(&p, 0, 10, 10).is_err());
     assert!(nasch_core::space_time_lanes(&p, 0, 0, 10).is_err());
+}
+
+/// Slow vehicles ([`nasch_core::kinds`]): `fraction` of them with `vmax_s` and `p_s`.
+fn with_slow(p: RunParams, fraction: f64, vmax: u32, ps: Option<f64>) -> RunParams {
+    RunParams {
+        slow_vehicles: Some(SlowVehicles {
+            fraction,
+            vmax,
+            p: ps,
+        }),
+        ..p
+    }
+}
+
+#[test]
+fn slow_vehicles_step_as_the_reference() {
+    use AheadRule::*;
+    use LaneRule::*;
+    let nasch = |vmax, p| Model::Nasch { vmax, p };
+    let vdr = |vmax, p, p0| Model::Vdr { vmax, p, p0 };
+    let cases = [
+        // One lane: platoons behind the slow vehicles.
+        (nasch(5, 0.5), 200, 30, Lanes::ONE, (0.2, 2, None)),
+        (nasch(5, 0.25), 300, 60, Lanes::ONE, (0.1, 1, Some(0.8))),
+        // Several lanes, each rule, own p above and below the road's.
+        (
+            nasch(5, 0.5),
+            150,
+            80,
+            lanes(2, 1.0, Symmetric, GapAtLeast, None),
+            (0.3, 3, Some(0.1)),
+        ),
+        (
+            nasch(4, 0.3),
+            120,
+            150,
+            lanes(3, 0.7, KeepRight, GapAbove, Some(2)),
+            (0.5, 2, Some(0.6)),
+        ),
+        (
+            vdr(5, 0.2, 0.6),
+            200,
+            150,
+            lanes(2, 1.0, KeepRight, GapAtLeast, None),
+            (0.25, 3, Some(0.4)),
+        ),
+        // Long lanes: the brake corrections from the keystream (64 blocks and more).
+        (
+            nasch(5, 0.5),
+            6000,
+            8400,
+            lanes(2, 1.0, Symmetric, GapAtLeast, None),
+            (0.3, 2, Some(0.2)),
+        ),
+        (nasch(3, 0.25), 6000, 4500, Lanes::ONE, (0.4, 1, Some(0.75))),
+    ];
+    for (model, length, vehicles, l, (f, vs, ps)) in cases {
+        let p = with_slow(params(model, length, vehicles, l), f, vs, ps);
+        lockstep(&p, if length > 1000 { 30 } else { 300 });
+    }
+    // Without passing on the right too.
+    let mut l = lanes(2, 1.0, KeepRight, GapAtLeast, None);
+    l.change.pass_on_right = false;
+    let p = with_slow(params(nasch(5, 0.25), 150, 60, l), 0.3, 2, None);
+    lockstep(&p, 300);
+}
+
+#[test]
+fn slow_vehicles_that_drive_as_the_others_change_nothing() {
+    // No slow vehicle, or slow vehicles with the road's vmax and p: the road's run, byte for
+    // byte, on one lane and on two.
+    for l in [
+        Lanes::ONE,
+        lanes(2, 1.0, LaneRule::Symmetric, AheadRule::GapAtLeast, None),
+    ] {
+        let plain = params(Model::Nasch { vmax: 5, p: 0.5 }, 300, 120, l);
+        let base = run(&plain).unwrap();
+        for (f, vs, ps) in [(0.0, 2, Some(0.1)), (1.0, 5, None), (0.5, 5, Some(0.5))] {
+            let r = run(&with_slow(plain.clone(), f, vs, ps)).unwrap();
+            assert_eq!(r.gap, base.gap, "{f} {vs} {ps:?}");
+            assert_eq!(r.jam, base.jam);
+            assert_eq!(r.speed, base.speed);
+            assert_eq!(r.displacement, base.displacement);
+            let kinds = &r.lanes.as_ref().unwrap().kinds;
+            assert_eq!(kinds.len(), 2);
+            let slow = (f * 120.0) as u128 * r.samples as u128;
+            assert_eq!(kinds[1].vehicles, slow);
+            assert_eq!(
+                kinds[0].vehicles + kinds[1].vehicles,
+                120 * r.samples as u128
+            );
+        }
+    }
+}
+
+#[test]
+fn on_one_lane_every_kind_has_the_same_mean_speed() {
+    // No vehicle passes another on one lane: over T steps two vehicles' displacements differ
+    // by less than L, so the kinds' mean speeds (every step sampled) by less than L / T.
+    let mut p = params(Model::Nasch { vmax: 5, p: 0.25 }, 400, 40, Lanes::ONE);
+    p.steps = 4000;
+    let p = with_slow(p, 0.1, 2, Some(0.1));
+    let r = run(&p).unwrap();
+    let kinds = &r.lanes.as_ref().unwrap().kinds;
+    let (fast, slow) = (kinds[0].mean_speed(), kinds[1].mean_speed());
+    let bound = p.length as f64 / p.steps as f64;
+    assert!(
+        (fast - slow).abs() < bound,
+        "{fast} vs {slow}, bound {bound}"
+    );
+    // And the slow vehicles cap everyone: at most their free speed 2 − 0.1.
+    assert!(slow <= 1.9 + bound, "{slow}");
+    // On two lanes the fast vehicles pass: well above the slow ones' largest speed.
+    let l = lanes(2, 1.0, LaneRule::Symmetric, AheadRule::GapAtLeast, None);
+    let two = with_slow(
+        RunParams {
+            lanes: l,
+            ..p.clone()
+        },
+        0.1,
+        2,
+        Some(0.1),
+    );
+    let r = run(&two).unwrap();
+    let kinds = &r.lanes.as_ref().unwrap().kinds;
+    assert!(kinds[1].mean_speed() <= 2.0);
+    assert!(kinds[0].mean_speed() > 3.0, "{}", kinds[0].mean_speed());
+}
+
+#[test]
+fn bad_slow_vehicles_are_errors() {
+    let base = params(Model::Nasch { vmax: 3, p: 0.5 }, 100, 30, Lanes::ONE);
+    let field = |p: RunParams| run(&p).unwrap_err().field;
+    assert_eq!(
+        field(with_slow(base.clone(), 1.5, 2, None)),
+        "slow_fraction"
+    );
+    assert_eq!(
+        field(with_slow(base.clone(), -0.1, 2, None)),
+        "slow_fraction"
+    );
+    assert_eq!(field(with_slow(base.clone(), 0.2, 4, None)), "slow_vmax");
+    assert_eq!(field(with_slow(base.clone(), 0.2, 0, None)), "slow_vmax");
+    assert_eq!(field(with_slow(base.clone(), 0.2, 2, Some(1.2))), "slow_p");
+    let asep = RunParams {
+        model: Model::Asep,
+        ..base.clone()
+    };
+    assert_eq!(field(with_slow(asep, 0.2, 1, None)), "slow_vehicles");
+    let detectors = RunParams {
+        detectors: Some(2),
+        ..base.clone()
+    };
+    assert_eq!(field(with_slow(detectors, 0.2, 2, None)), "slow_vehicles");
+    let err = run(&with_slow(base.clone(), 0.2, 4, None)).unwrap_err();
+    assert!(err.message.contains("vmax = 3"), "{}", err.message);
 }

@@ -69,6 +69,7 @@ fn params(vmax: u32, alpha: f64, beta: f64, p: f64, length: u64) -> RunParams {
         zones: Vec::new(),
         observe: Default::default(),
         lanes: Default::default(),
+        slow_vehicles: None,
     }
 }
 

@@ -25,6 +25,7 @@ fn ring_of_10_to_8_sites_runs() {
         zones: Vec::new(),
         observe: Default::default(),
         lanes: Default::default(),
+        slow_vehicles: None,
     };
     let r = run(&p).unwrap();
     assert_eq!(r.samples, 2);
@@ -51,6 +52,7 @@ fn ten_to_the_ten_car_updates_keep_exact_counts() {
         zones: Vec::new(),
         observe: Default::default(),
         lanes: Default::default(),
+        slow_vehicles: None,
     };
     assert_eq!(p.car_updates(), 10_000_000_000);
     let r = run(&p).unwrap();

@@ -26,6 +26,7 @@ fn params(length: u64, vehicles: u64, zones: Vec<Zone>, observe: Observe) -> Run
         zones,
         observe,
         lanes: Default::default(),
+        slow_vehicles: None,
     }
 }
 

@@ -19,6 +19,7 @@ fn params(model: Model, length: u64, vehicles: u64) -> RunParams {
         zones: Vec::new(),
         observe: Default::default(),
         lanes: Default::default(),
+        slow_vehicles: None,
     }
 }
 

@@ -20,6 +20,7 @@ fn params(model: Model, length: u64, c: f64, detectors: Option<u64>, stream: u64
         zones: Vec::new(),
         observe: Default::default(),
         lanes: Default::default(),
+        slow_vehicles: None,
     }
 }
 

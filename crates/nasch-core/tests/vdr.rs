@@ -21,6 +21,7 @@ fn params(model: Model, length: u64, vehicles: u64, initial: Initial) -> RunPara
         zones: Vec::new(),
         observe: Default::default(),
         lanes: Default::default(),
+        slow_vehicles: None,
     }
 }
 

@@ -25,6 +25,7 @@ fn params(model: Model, length: u64, vehicles: u64, zones: Vec<Zone>) -> RunPara
         zones,
         observe: Default::default(),
         lanes: Default::default(),
+        slow_vehicles: None,
     }
 }
 

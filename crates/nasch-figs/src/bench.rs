@@ -59,6 +59,7 @@ fn params(vmax: u32, p: f64, c: f64, length: u64, steps: u64, stream: u64) -> Ru
         zones: Vec::new(),
         observe: Default::default(),
         lanes: Default::default(),
+        slow_vehicles: None,
     }
 }
 

@@ -176,6 +176,7 @@ pub fn unit_params(panel: &Panel, mc: &McRun, unit: Unit) -> RunParams {
         zones: mc.zones(&panel.zones).iter().map(|z| z.engine()).collect(),
         observe: observe(panel, mc),
         lanes: mc.lanes.engine(),
+        slow_vehicles: None,
     }
 }
 

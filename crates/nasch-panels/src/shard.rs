@@ -126,8 +126,8 @@ fn result_json(r: &RunResult) -> Value {
     v
 }
 
-/// A road of several lanes: each lane's counts and the lane changes ([`result_json`]'s
-/// `lanes`).
+/// A road of several lanes (or with slow vehicles): each lane's counts, the lane changes and
+/// each kind's counts ([`result_json`]'s `lanes`).
 fn lanes_json(m: &nasch_core::LanesMeasure) -> Value {
     let lanes: Vec<Value> = m
         .lanes
@@ -145,7 +145,24 @@ fn lanes_json(m: &nasch_core::LanesMeasure) -> Value {
             })
         })
         .collect();
-    json!({ "steps": m.steps, "changes": m.changes, "lanes": lanes })
+    let kinds: Vec<Value> = m
+        .kinds
+        .iter()
+        .map(|k| {
+            json!({
+                "gap": histogram_json(&k.gap),
+                "speed": histogram_json(&k.speed),
+                "displacement": k.displacement.to_string(),
+                "jammed": k.jammed.to_string(),
+                "vehicles": k.vehicles.to_string(),
+            })
+        })
+        .collect();
+    let mut v = json!({ "steps": m.steps, "changes": m.changes, "lanes": lanes });
+    if !kinds.is_empty() {
+        v["kinds"] = Value::Array(kinds);
+    }
+    v
 }
 
 /// The counts of [`lanes_json`].
@@ -168,10 +185,29 @@ fn lanes_from(v: &Value) -> Result<nasch_core::LanesMeasure, Corrupt> {
             })
         })
         .collect::<Result<_, Corrupt>>()?;
+    // A road of one kind of vehicle has no `kinds`.
+    let kinds = match v.get("kinds") {
+        None => Vec::new(),
+        Some(_) => f
+            .list("kinds")?
+            .iter()
+            .map(|k| {
+                let f = Fields { v: k };
+                Ok(nasch_core::KindMeasure {
+                    gap: f.histogram("gap")?,
+                    speed: f.histogram("speed")?,
+                    displacement: f.u128("displacement")?,
+                    jammed: f.u128("jammed")?,
+                    vehicles: f.u128("vehicles")?,
+                })
+            })
+            .collect::<Result<_, Corrupt>>()?,
+    };
     Ok(nasch_core::LanesMeasure {
         steps: f.u64("steps")?,
         changes: f.u64("changes")?,
         lanes,
+        kinds,
     })
 }
 

@@ -28,6 +28,7 @@ fn main() {
                         zones: Vec::new(),
                         observe: Default::default(),
                         lanes: Default::default(),
+                        slow_vehicles: None,
                     })
                     .unwrap()
                 })

@@ -33,6 +33,7 @@ fn main() {
                     zones: Vec::new(),
                     observe: Default::default(),
                     lanes: Default::default(),
+                    slow_vehicles: None,
                 })
                 .unwrap()
             })

@@ -37,6 +37,7 @@ fn replicas(c: f64) -> (f64, Vec<RunResult>) {
                 zones: Vec::new(),
                 observe: Default::default(),
                 lanes: Default::default(),
+                slow_vehicles: None,
             })
             .unwrap()
         })
@@ -127,6 +128,7 @@ fn asep_gap_distribution_is_geometric() {
                 zones: Vec::new(),
                 observe: Default::default(),
                 lanes: Default::default(),
+                slow_vehicles: None,
             })
             .unwrap()
         })
@@ -177,6 +179,7 @@ fn multispin_vmax1_agrees_with_the_exact_finite_ring() {
                     zones: Vec::new(),
                     observe: Default::default(),
                     lanes: Default::default(),
+                    slow_vehicles: None,
                 })
                 .unwrap()
             })
@@ -246,6 +249,7 @@ fn the_open_road_agrees_with_its_exact_stationary_state() {
                     zones: Vec::new(),
                     observe: Default::default(),
                     lanes: Default::default(),
+                    slow_vehicles: None,
                 })
                 .unwrap();
                 *r.open.unwrap()
@@ -320,6 +324,7 @@ fn a_ring_with_zones_agrees_with_its_exact_stationary_state() {
                 zones: zones.clone(),
                 observe: Default::default(),
                 lanes: Default::default(),
+                slow_vehicles: None,
             })
             .unwrap()
         })
@@ -401,6 +406,7 @@ fn an_open_road_with_a_zone_agrees_with_its_exact_stationary_state() {
                     zones: vec![zone],
                     observe: Default::default(),
                     lanes: Default::default(),
+                    slow_vehicles: None,
                 })
                 .unwrap();
                 *r.open.unwrap()

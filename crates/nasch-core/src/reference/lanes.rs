@@ -1,11 +1,12 @@
-//! A road of several lanes site by site, straight from the rules of [`crate::lanes`]: the
-//! oracle of its engine. Each lane is a lattice of sites holding a speed or nothing; a lane
+//! A road of several lanes (or with slow vehicles) site by site, straight from the rules of
+//! [`crate::lanes`] and [`crate::kinds`]: the oracle of its engine. Each lane is a lattice of sites holding a speed or nothing; a lane
 //! change is found by walking the lattice, and each lane's forward step is
 //! [`ReferenceRing`]'s.
 
 use super::ReferenceRing;
 use crate::lanes::{change_rng, lane_rng};
 use crate::road::initial_lane;
+use crate::{kinds::SLOW, SlowVehicles};
 use crate::{AheadRule, BrakeMasks, LaneChange, LaneRule, Ring, RunParams, SlowStart, Update};
 use rand_chacha::ChaCha8Rng;
 
@@ -13,9 +14,14 @@ use rand_chacha::ChaCha8Rng;
 #[derive(Clone, Debug)]
 pub struct ReferenceLanes {
     sites: Vec<Vec<Option<u8>>>,
+    /// Each site's vehicle's kind (where `sites` holds one).
+    kind: Vec<Vec<u8>>,
     origin: Vec<u64>,
     change: LaneChange,
     vmax: u32,
+    /// The road's braking probability and its slow vehicles.
+    p: f64,
+    slow_vehicles: Option<SlowVehicles>,
     slow: SlowStart,
     rngs: Vec<ChaCha8Rng>,
     change_rng: ChaCha8Rng,
@@ -35,20 +41,34 @@ impl ReferenceLanes {
             .collect();
         let mut sites = Vec::new();
         let mut origin = Vec::new();
-        for j in 0..k {
-            let ring = initial_lane(params, j, &mut rngs[j as usize]);
+        let rings: Vec<Ring> = (0..k)
+            .map(|j| initial_lane(params, j, &mut rngs[j as usize]))
+            .collect();
+        let counts: Vec<usize> = rings.iter().map(|r| r.vehicles()).collect();
+        let kinds = match &params.slow_vehicles {
+            Some(s) => crate::kinds::choose(s, &counts, params.seed, params.stream),
+            None => counts.iter().map(|&n| vec![0; n]).collect(),
+        };
+        let mut kind = Vec::new();
+        for (ring, kinds) in rings.iter().zip(&kinds) {
             let mut lane = vec![None; params.length as usize];
-            for (x, &v) in ring.positions().iter().zip(ring.speeds()) {
+            let mut of = vec![0; params.length as usize];
+            for ((x, &v), &k) in ring.positions().iter().zip(ring.speeds()).zip(kinds) {
                 lane[*x as usize] = Some(v);
+                of[*x as usize] = k;
             }
             sites.push(lane);
+            kind.push(of);
             origin.push(ring.origin());
         }
         Some(ReferenceLanes {
             sites,
+            kind,
             origin,
             change: params.lanes.change,
             vmax,
+            p,
+            slow_vehicles: params.slow_vehicles,
             slow: SlowStart::new(p, p0),
             rngs,
             change_rng: change_rng(params.seed, params.stream),
@@ -96,10 +116,18 @@ impl ReferenceLanes {
         self.sites[j][x as usize].is_none() && ahead && self.behind(j, x) >= look_back
     }
 
+    /// The largest speed of the vehicle at site `x` of lane `k`.
+    fn vmax_of(&self, k: usize, x: u64) -> u32 {
+        match &self.slow_vehicles {
+            Some(s) if self.kind[k][x as usize] == SLOW => s.vmax.min(self.vmax),
+            _ => self.vmax,
+        }
+    }
+
     /// The lane the vehicle at site `x` of lane `k` targets this step.
     fn target(&self, k: usize, x: u64) -> Option<usize> {
         let v = self.sites[k][x as usize]? as u64;
-        let l = (v + 1).min(self.vmax as u64);
+        let l = (v + 1).min(self.vmax_of(k, x) as u64);
         let short = self.ahead(k, x) < l;
         let lanes = self.sites.len();
         let left = (k + 1 < lanes && self.safe(k + 1, x, l)).then_some(k + 1);
@@ -157,6 +185,7 @@ impl ReferenceLanes {
                 "two vehicles on lane {j} site {x}"
             );
             self.sites[j][x as usize] = v;
+            self.kind[j][x as usize] = self.kind[k][x as usize];
         }
         // A lane's vehicle 0: the first vehicle at or after the old one's site.
         for k in 0..lanes {
@@ -178,6 +207,8 @@ impl ReferenceLanes {
             if order.is_empty() {
                 continue;
             }
+            let kinds: Vec<u8> = order.iter().map(|&x| self.kind[k][x as usize]).collect();
+            let is_slow: Vec<bool> = kinds.iter().map(|&c| c == SLOW).collect();
             let mut lane = ReferenceRing {
                 speeds: order
                     .iter()
@@ -186,19 +217,21 @@ impl ReferenceLanes {
                 occupied: self.sites[k].iter().map(|s| s.is_some()).collect(),
                 positions: order,
             };
-            match self.limits(k) {
-                Some(limits) => {
-                    lane.step_vdr_limited(self.vmax, &self.slow, &limits, &mut self.rngs[k])
-                }
-                None => lane.step_vdr(self.vmax, &self.slow, &mut self.rngs[k]),
-            }
+            let limits = self.limits(k);
+            let slow_vehicles = self
+                .slow_vehicles
+                .as_ref()
+                .map(|s| (self.p, s, &is_slow[..]));
+            let rng = &mut self.rngs[k];
+            lane.step_road(self.vmax, &self.slow, limits.as_deref(), slow_vehicles, rng);
             self.sites[k] = vec![None; l as usize];
-            for (&x, &v) in lane.positions.iter().zip(&lane.speeds) {
+            for ((&x, &v), &c) in lane.positions.iter().zip(&lane.speeds).zip(&kinds) {
                 assert!(
                     self.sites[k][x as usize].is_none(),
                     "two vehicles on site {x}"
                 );
                 self.sites[k][x as usize] = Some(v);
+                self.kind[k][x as usize] = c;
             }
             self.origin[k] = lane.positions[0];
         }
@@ -244,6 +277,14 @@ impl ReferenceLanes {
                 .collect(),
             origin: self.origin[k],
         }
+    }
+
+    /// Lane `k`'s vehicles' kinds in its order (as [`ReferenceLanes::lane`]'s).
+    pub fn kinds(&self, k: usize) -> Vec<u8> {
+        self.order(k)
+            .iter()
+            .map(|&x| self.kind[k][x as usize])
+            .collect()
     }
 
     /// Vehicles per lane.

@@ -11,7 +11,8 @@ mod lanes;
 pub use lanes::ReferenceLanes;
 
 use crate::run::{drive, fast_sampler};
-use crate::{BrakeMasks, ParamError, Ring, RunParams, RunResult, SlowStart, Update, Zone};
+use crate::Zone;
+use crate::{BrakeMasks, ParamError, Ring, RunParams, RunResult, SlowStart, SlowVehicles, Update};
 use rand::RngCore;
 
 /// Vehicles on a lattice of sites, vehicle `n` keeping its identity.
@@ -86,20 +87,23 @@ impl ReferenceRing {
         zones: &[Zone],
         rng: &mut impl RngCore,
     ) {
-        self.step_limited(vmax, slow, (p, zones), None, rng)
+        self.step_limited(vmax, slow, (p, zones), (None, None), rng)
     }
 
-    /// [`ReferenceRing::step_vdr`] with vehicle `i`'s gap read as at most `limits[i]`: the
-    /// forward rule without passing on the right on a road of several lanes
-    /// ([`crate::lanes`]); slowing to the gap and "can start" both read the smaller.
-    pub fn step_vdr_limited(
+    /// [`ReferenceRing::step_vdr`] on a road of several lanes or with slow vehicles: with
+    /// vehicle `i`'s gap read as at most `limits[i]` if given (the forward rule without
+    /// passing on the right, [`crate::lanes`]; slowing to the gap and "can start" both read
+    /// the smaller), and with `kinds`, the road's `p`, the slow vehicles and which vehicles
+    /// are slow ([`crate::kinds`]).
+    pub fn step_road(
         &mut self,
         vmax: u32,
         slow: &SlowStart,
-        limits: &[u64],
+        limits: Option<&[u64]>,
+        kinds: Option<Slow<'_>>,
         rng: &mut impl RngCore,
     ) {
-        self.step_limited(vmax, slow, (0.0, &[]), Some(limits), rng)
+        self.step_limited(vmax, slow, (0.0, &[]), (limits, kinds), rng)
     }
 
     fn step_limited(
@@ -107,7 +111,7 @@ impl ReferenceRing {
         vmax: u32,
         slow: &SlowStart,
         (p, zones): (f64, &[Zone]),
-        limits: Option<&[u64]>,
+        (limits, kinds): (Option<&[u64]>, Option<Slow<'_>>),
         rng: &mut impl RngCore,
     ) {
         let n = self.positions.len();
@@ -132,6 +136,19 @@ impl ReferenceRing {
                 for (cap, _) in caps.iter_mut().zip(&inside).filter(|(_, &y)| y) {
                     *cap = v.min(vmax);
                 }
+            }
+        }
+        // The slow vehicles: their own p (but p0 where they can start), their own vmax.
+        if let Some((p, sv, is_slow)) = kinds {
+            if let Some(c) =
+                sv.p.map(|ps| SlowStart::new(p, ps))
+                    .filter(|c| !c.is_nasch())
+            {
+                let eligible = |i: usize| is_slow[i] && (slow.is_nasch() || !can_start[i]);
+                correct(&mut bits, &c, eligible, rng);
+            }
+            for (cap, _) in caps.iter_mut().zip(is_slow).filter(|(_, &y)| y) {
+                *cap = sv.vmax.min(vmax);
             }
         }
         self.update(&caps, &bits, limits);
@@ -224,6 +241,10 @@ fn correct(
         }
     }
 }
+
+/// A road's slow vehicles as a step sees them: the road's `p`, their parameters and which
+/// vehicles (in the ring's order) are slow.
+pub type Slow<'a> = (f64, &'a SlowVehicles, &'a [bool]);
 
 /// A whole NaSch or slow-to-start run on the reference implementation; same result as
 /// [`crate::run`] for the same parameters. Returns an error for the ASEP (it has no parallel

@@ -1,0 +1,191 @@
+//! Two kinds of vehicles (`RunParams::slow_vehicles`): a fraction of slow vehicles with their
+//! own `vmax` and, optionally, their own braking probability, among the road's; which vehicles
+//! are slow, the forward step's changes for them, and what is measured kind by kind.
+//!
+//! **The rules.** `N_s = round(slow_fraction · N)` of the `N` vehicles are slow, chosen
+//! uniformly at random at the start; a vehicle keeps its kind. A slow vehicle accelerates to
+//! at most its own `vmax_s ≤ vmax` (step 1 reads `min(v + 1, vmax_s)`) and brakes with its own
+//! `p_s` (the road's `p` if not given); everything else of the step is the road's, and a slow
+//! vehicle at rest that can start in the slow-to-start model brakes with the road's `p0`, as
+//! every vehicle at rest does. On a road of several lanes a slow vehicle changes lane by the
+//! rules of [`crate::lanes`] with `l = min(v + 1, vmax_s)`.
+//!
+//! **Random words.** The slow vehicles are chosen from the unit's stream at word `14 · 2^64`
+//! (the lanes use segments `0..8`, the lane changes 15): a partial Fisher–Yates shuffle of the
+//! vehicle indices (lane 0's vehicles in their order, then lane 1's, …), one
+//! `random_range(i..N)` per slow vehicle, so placing them draws nothing from any lane's words. A
+//! slow vehicle's brake bit is its lane's word bit corrected after the slow-to-start correction,
+//! from the lane's own words, exactly as [`SlowStart`] corrects the bits of the vehicles that
+//! can start (the correction from `p` to `p_s`, for the slow vehicles of each block). With
+//! `slow_fraction = 0` (or `vmax_s = vmax` and `p_s = p`) a lane's words are those of the road
+//! without slow vehicles, so its run is that road's, byte for byte.
+
+use crate::keystream::correct;
+use crate::{Histogram, Isa, Ring, SlowStart};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+/// Segment of the unit's stream the choice of the slow vehicles draws from.
+const KINDS_SEGMENT: u128 = 14;
+
+/// A vehicle's kind: 0 the road's vehicles, 1 the slow ones.
+pub const SLOW: u8 = 1;
+
+/// The slow vehicles of a road: how many, and how they drive.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlowVehicles {
+    /// Fraction of the vehicles that are slow, `[0, 1]`.
+    pub fraction: f64,
+    /// Their largest speed, `1..=` the road's `vmax`.
+    pub vmax: u32,
+    /// Their braking probability, `[0, 1]`; `None`: the road's `p`.
+    pub p: Option<f64>,
+}
+
+impl SlowVehicles {
+    /// The number of slow vehicles among `vehicles`: `round(fraction · N)`.
+    pub fn count(&self, vehicles: u64) -> u64 {
+        ((self.fraction * vehicles as f64).round() as u64).min(vehicles)
+    }
+}
+
+/// Each lane's vehicles' kinds at the start, lanes of `counts` vehicles in order.
+pub(crate) fn choose(
+    slow: &SlowVehicles,
+    counts: &[usize],
+    seed: u64,
+    stream: u64,
+) -> Vec<Vec<u8>> {
+    let n: usize = counts.iter().sum();
+    let mut rng = crate::unit_rng(seed, stream);
+    rng.set_word_pos(KINDS_SEGMENT << 64);
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    let mut kind = vec![0u8; n];
+    for i in 0..slow.count(n as u64) as usize {
+        let j = rng.random_range(i..n);
+        order.swap(i, j);
+        kind[order[i] as usize] = SLOW;
+    }
+    let mut lanes = Vec::with_capacity(counts.len());
+    let mut rest = &kind[..];
+    for &c in counts {
+        let (here, after) = rest.split_at(c);
+        lanes.push(here.to_vec());
+        rest = after;
+    }
+    lanes
+}
+
+/// What the forward step changes for the slow vehicles on a road of largest speed `vmax` and
+/// braking probability `p`.
+#[derive(Clone, Debug)]
+pub(crate) struct SlowRule {
+    /// From the road's `p` to the slow vehicles' (`None`: the same).
+    correction: Option<SlowStart>,
+    /// Their `vmax` where it is below the road's.
+    cap: Option<u8>,
+}
+
+impl SlowRule {
+    pub fn new(slow: &SlowVehicles, vmax: u32, p: f64) -> SlowRule {
+        let correction = slow
+            .p
+            .map(|ps| SlowStart::new(p, ps))
+            .filter(|c| !c.is_nasch());
+        SlowRule {
+            correction,
+            cap: (slow.vmax < vmax).then_some(slow.vmax as u8),
+        }
+    }
+
+    /// Whether the slow vehicles drive as the others do.
+    pub fn changes_nothing(&self) -> bool {
+        self.correction.is_none() && self.cap.is_none()
+    }
+
+    /// Before steps 1–4 (after the slow-to-start correction): corrects `masks` for the slow
+    /// vehicles, `members` one word per block, except the `starters` (which brake with `p0`),
+    /// from `rng` (many blocks from the keystream of `isa`, the same words); then caps their
+    /// speeds at one below their `vmax`, so that step 1 accelerates them to at most it.
+    pub fn before_step(
+        &self,
+        ring: &mut Ring,
+        isa: Isa,
+        (masks, words): (&mut [u64], &mut Vec<u64>),
+        (members, starters): (&[u64], Option<&[u64]>),
+        rng: &mut ChaCha8Rng,
+    ) {
+        if let Some(c) = &self.correction {
+            let lanes: Vec<u64> = match starters {
+                Some(s) => members.iter().zip(s).map(|(m, s)| m & !s).collect(),
+                None => members.to_vec(),
+            };
+            correct(c, &lanes, isa, masks, rng, words);
+        }
+        if let Some(cap) = self.cap {
+            for (k, &m) in members.iter().enumerate() {
+                let mut bits = m;
+                while bits != 0 {
+                    let i = 64 * k + bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    let v = &mut ring.speeds[i];
+                    *v = (*v).min(cap - 1);
+                }
+            }
+        }
+    }
+}
+
+/// A lane's slow vehicles as one word per block of 64 (bit `j` of word `k`: vehicle `64k + j`).
+pub(crate) fn members(kinds: &[u8], out: &mut Vec<u64>) {
+    out.clear();
+    out.resize(kinds.len().div_ceil(64), 0);
+    for (i, &k) in kinds.iter().enumerate() {
+        out[i / 64] |= ((k == SLOW) as u64) << (i % 64);
+    }
+}
+
+/// What the vehicles of one kind measured, over the samples.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct KindMeasure {
+    /// Their gaps (to the vehicle ahead in the lane, of either kind).
+    pub gap: Histogram,
+    /// Their speeds.
+    pub speed: Histogram,
+    /// Σ over samples of the sites they moved.
+    pub displacement: u128,
+    /// Σ over samples of those at speed 0.
+    pub jammed: u128,
+    /// Σ over samples of their number.
+    pub vehicles: u128,
+}
+
+impl KindMeasure {
+    /// Adds one sample of `lane`'s vehicles of kind `kind`, `kinds` the lane's.
+    pub(crate) fn sample(&mut self, lane: &Ring, kinds: &[u8], kind: u8) {
+        for ((&g, &v), _) in lane
+            .gaps
+            .iter()
+            .zip(&lane.speeds)
+            .zip(kinds)
+            .filter(|(_, &k)| k == kind)
+        {
+            self.gap.add(g as u64);
+            self.speed.add(v as u64);
+            self.displacement += v as u128;
+            self.jammed += (v == 0) as u128;
+            self.vehicles += 1;
+        }
+    }
+
+    /// Their mean speed.
+    pub fn mean_speed(&self) -> f64 {
+        self.displacement as f64 / self.vehicles as f64
+    }
+
+    /// Their share of the flux of a road of `sites` sites in all over `samples` samples:
+    /// `Σ v / (K L)` counted over them only.
+    pub fn flux(&self, sites: u64, samples: u64) -> f64 {
+        self.displacement as f64 / (sites as f64 * samples as f64)
+    }
+}
