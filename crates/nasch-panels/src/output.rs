@@ -3,8 +3,8 @@
 
 use crate::config::ModelColumns;
 use crate::rows::{
-    Column, DistributionRow, LaneCells, Line, OpenCells, SpaceTimeRow, StartCells, SweepRow, Table,
-    ZoneCells,
+    Column, DistributionRow, KindCells, LaneCells, Line, OpenCells, SpaceTimeRow, StartCells,
+    SweepRow, Table, ZoneCells,
 };
 use crate::runner::{PanelResult, Shown};
 use crate::Error;
@@ -160,6 +160,44 @@ fn has_lane_columns(r: &PanelResult) -> bool {
         .any(|m| !m.lanes.is_one())
 }
 
+/// Whether some Monte Carlo series of `r` has slow vehicles.
+fn has_kind_columns(r: &PanelResult) -> bool {
+    r.series
+        .iter()
+        .filter_map(|s| s.series.mc())
+        .any(|m| m.slow.is_some())
+}
+
+/// Series `s`'s cells of two kinds of vehicles: its slow vehicles, the kind it shows, and
+/// what each kind measured.
+fn kind_cells(s: &crate::result::SeriesResult) -> KindCells {
+    let Some((m, slow)) = s.series.mc().and_then(|m| Some((m, m.slow?))) else {
+        return KindCells::default();
+    };
+    let k = s.mc.as_ref().and_then(|x| x.kinds.as_ref());
+    // A kind the road has no vehicle of has no speed (and a share of the flux of 0).
+    let n = slow.engine().count(m.vehicles);
+    let has = [n < m.vehicles, n > 0];
+    let speed = |i: usize, f: fn(&nasch_core::Estimate) -> f64| {
+        k.filter(|_| has[i]).map(|k| f(&k.mean_speed[i]))
+    };
+    let at = |f: &dyn Fn(&crate::result::KindSummary) -> f64| k.map(f);
+    KindCells {
+        slow_fraction: Some(slow.fraction),
+        slow_vmax: Some(slow.vmax),
+        slow_p: slow.p,
+        vehicles: m.kind_shown.map(|v| v.as_str()),
+        speed_fast: speed(0, |e| e.mean),
+        speed_fast_stderr: speed(0, |e| e.stderr),
+        speed_slow: speed(1, |e| e.mean),
+        speed_slow_stderr: speed(1, |e| e.stderr),
+        flux_fast: at(&|k| k.flux[0].mean),
+        flux_fast_stderr: at(&|k| k.flux[0].stderr),
+        flux_slow: at(&|k| k.flux[1].mean),
+        flux_slow_stderr: at(&|k| k.flux[1].stderr),
+    }
+}
+
 /// Series `s`'s lane cells: its lanes, the lane it shows, and what they measured.
 fn lane_cells(s: &crate::result::SeriesResult) -> LaneCells {
     let Some(m) = s.series.mc().filter(|m| !m.lanes.is_one()) else {
@@ -248,6 +286,7 @@ pub fn distribution_table(r: &PanelResult) -> Table<DistributionRow> {
                 open: open_cells(d),
                 zone: zone_cells(r, d),
                 lanes: lane_cells(s),
+                kinds: kind_cells(s),
             });
         }
     }
@@ -257,6 +296,7 @@ pub fn distribution_table(r: &PanelResult) -> Table<DistributionRow> {
         open,
         zone: has_zone_columns(r),
         lanes: has_lane_columns(r),
+        kinds: has_kind_columns(r),
     }
 }
 
@@ -310,6 +350,12 @@ fn series_json(i: usize, s: &crate::result::SeriesResult) -> Value {
         if let Some(w) = &m.window_density {
             v["window_density"] = estimate(w);
         }
+        if let Some(k) = &m.kinds {
+            v["kinds"] = json!({
+                "mean_speed": { "fast": estimate(&k.mean_speed[0]), "slow": estimate(&k.mean_speed[1]) },
+                "flux": { "fast": estimate(&k.flux[0]), "slow": estimate(&k.flux[1]) },
+            });
+        }
         if let Some(l) = &m.lanes {
             v["lanes"] = json!({
                 "change_rate": estimate(&l.change_rate),
@@ -362,6 +408,7 @@ pub fn space_time_table(r: &PanelResult) -> Table<SpaceTimeRow> {
                 open: OpenCells::default(),
                 zone: ZoneCells::default(),
                 lanes: LaneCells::default(),
+                kinds: KindCells::default(),
             });
         }
     }
@@ -371,6 +418,7 @@ pub fn space_time_table(r: &PanelResult) -> Table<SpaceTimeRow> {
         open: false,
         zone: false,
         lanes: false,
+        kinds: false,
     }
 }
 
@@ -468,6 +516,7 @@ pub fn sweep_table(r: &PanelResult, sw: &crate::sweep::SweepResult) -> Table<Swe
             open: open_cells(s),
             zone: zone_cells(r, s),
             lanes: lane_cells(&r.series[pt.series]),
+            kinds: kind_cells(&r.series[pt.series]),
         });
     }
     for line in &sw.lines {
@@ -491,6 +540,7 @@ pub fn sweep_table(r: &PanelResult, sw: &crate::sweep::SweepResult) -> Table<Swe
                 open: OpenCells::default(),
                 zone: ZoneCells::default(),
                 lanes: LaneCells::default(),
+                kinds: KindCells::default(),
             });
         }
     }
@@ -500,6 +550,7 @@ pub fn sweep_table(r: &PanelResult, sw: &crate::sweep::SweepResult) -> Table<Swe
         open,
         zone: has_zone_columns(r),
         lanes: has_lane_columns(r),
+        kinds: has_kind_columns(r),
     }
 }
 

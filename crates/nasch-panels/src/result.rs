@@ -34,6 +34,18 @@ pub struct McSummary {
     /// A road of several lanes: its lane changes and each lane's share of the vehicles and
     /// flux (`None` on one lane).
     pub lanes: Option<LaneSummary>,
+    /// A road with slow vehicles: each kind's speed and flux (`None` with one kind).
+    pub kinds: Option<KindSummary>,
+}
+
+/// What a road with slow vehicles measured kind by kind (the road's own vehicles first, then
+/// the slow ones), with errors from the replicas.
+#[derive(Clone, Debug)]
+pub struct KindSummary {
+    /// Each kind's mean speed.
+    pub mean_speed: [Estimate; 2],
+    /// Each kind's share of the flux `Σ v / (K L)`: the two add up to the road's flux.
+    pub flux: [Estimate; 2],
 }
 
 /// What a road of several lanes measured lane by lane, with errors from the replicas.

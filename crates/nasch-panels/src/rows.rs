@@ -321,6 +321,38 @@ csv_row! {
     }
 }
 
+csv_row! {
+    /// The columns of a panel with slow vehicles, after all others (empty cells for a series
+    /// of one kind or a theory): the slow vehicles, the kind the row is of, and each kind's
+    /// mean speed and share of the flux (`fast`: the road's own vehicles).
+    pub struct KindCells {
+        /// Fraction of the vehicles that are slow.
+        pub slow_fraction: Option<f64>,
+        /// Their largest speed.
+        pub slow_vmax: Option<u32>,
+        /// Their braking probability (empty: the road's).
+        pub slow_p: Option<f64>,
+        /// The kind the row's histogram and scalars are of (empty: all vehicles).
+        pub vehicles: Option<&'static str>,
+        /// The road's own vehicles' mean speed.
+        pub speed_fast: Option<f64>,
+        /// Its standard error.
+        pub speed_fast_stderr: Option<f64>,
+        /// The slow vehicles' mean speed.
+        pub speed_slow: Option<f64>,
+        /// Its standard error.
+        pub speed_slow_stderr: Option<f64>,
+        /// The road's own vehicles' share of the flux.
+        pub flux_fast: Option<f64>,
+        /// Its standard error.
+        pub flux_fast_stderr: Option<f64>,
+        /// The slow vehicles' share of the flux.
+        pub flux_slow: Option<f64>,
+        /// Its standard error.
+        pub flux_slow_stderr: Option<f64>,
+    }
+}
+
 /// One row of a table: its own columns, then the optional groups.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Line<R> {
@@ -334,6 +366,8 @@ pub struct Line<R> {
     pub zone: ZoneCells,
     /// The lane columns.
     pub lanes: LaneCells,
+    /// The columns of two kinds of vehicles.
+    pub kinds: KindCells,
 }
 
 /// A CSV table of rows of kind `R`, with the optional column groups it has: the start columns
@@ -351,6 +385,8 @@ pub struct Table<R> {
     pub zone: bool,
     /// Whether it has the [`LaneCells`] columns.
     pub lanes: bool,
+    /// Whether it has the [`KindCells`] columns.
+    pub kinds: bool,
 }
 
 /// A column of a table, as the Python package hands it over.
@@ -402,6 +438,14 @@ impl<R: Row> Table<R> {
                     .zip(LaneCells::NUMERIC.iter().copied()),
             );
         }
+        if self.kinds {
+            cols.extend(
+                KindCells::COLUMNS
+                    .iter()
+                    .copied()
+                    .zip(KindCells::NUMERIC.iter().copied()),
+            );
+        }
         cols
     }
 
@@ -418,6 +462,9 @@ impl<R: Row> Table<R> {
         }
         if self.lanes {
             cells.extend(line.lanes.cells());
+        }
+        if self.kinds {
+            cells.extend(line.kinds.cells());
         }
         cells
     }
@@ -486,6 +533,7 @@ mod tests {
             open: OpenCells::default(),
             zone: ZoneCells::default(),
             lanes: LaneCells::default(),
+            kinds: KindCells::default(),
         };
         let t = Table {
             lines: vec![line(0, 0.25), line(1, 0.1)],
@@ -493,6 +541,7 @@ mod tests {
             open: false,
             zone: false,
             lanes: false,
+            kinds: false,
         };
         let csv = t.csv();
         let mut lines = csv.lines();

@@ -8,7 +8,7 @@
 
 use crate::config::{McRun, ObservableName, Panel, PanelKind, Series, SeriesSource, TheoryCurve};
 use crate::progress::Progress;
-use crate::result::{LaneSummary, McSummary, SeriesResult, PRECISION_FLOOR};
+use crate::result::{KindSummary, LaneSummary, McSummary, SeriesResult, PRECISION_FLOOR};
 use crate::sweep::SweepResult;
 use crate::Error;
 use nasch_core::{histogram_estimates, Estimate, Histogram, RunParams, RunResult};
@@ -176,7 +176,7 @@ pub fn unit_params(panel: &Panel, mc: &McRun, unit: Unit) -> RunParams {
         zones: mc.zones(&panel.zones).iter().map(|z| z.engine()).collect(),
         observe: observe(panel, mc),
         lanes: mc.lanes.engine(),
-        slow_vehicles: None,
+        slow_vehicles: mc.slow.map(|s| s.engine()),
     }
 }
 
@@ -206,9 +206,21 @@ fn lane_of<'a>(mc: &McRun, r: &'a RunResult) -> Option<&'a nasch_core::LaneMeasu
     r.lanes.as_deref()?.lanes.get(mc.lane? as usize)
 }
 
+/// What run `r` of a series of `mc` measured of the kind of vehicle it shows, if one.
+fn kind_of<'a>(mc: &McRun, r: &'a RunResult) -> Option<&'a nasch_core::KindMeasure> {
+    r.lanes.as_deref()?.kinds.get(mc.kind_shown?.index())
+}
+
 /// The histogram of `panel`'s observable in run `r` of a series of `mc`: the whole ring's
-/// (the open road's window's), or its `[[window]]`'s, or its lane's.
+/// (the open road's window's), or its `[[window]]`'s, its lane's or its kind's.
 fn histogram_of<'a>(panel: &Panel, mc: &McRun, r: &'a RunResult) -> &'a Histogram {
+    if let Some(k) = kind_of(mc, r) {
+        match panel.observable {
+            ObservableName::Gap => return &k.gap,
+            ObservableName::Speed => return &k.speed,
+            _ => {}
+        }
+    }
     if let Some(l) = lane_of(mc, r) {
         match panel.observable {
             ObservableName::Gap => return &l.gap,
@@ -587,9 +599,10 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
         points,
         per_replica,
         mc: Some(McSummary {
-            flux: scalar(&|r| match lane_of(mc, r) {
-                Some(l) => l.flux(mc.length, r.samples),
-                None => r.flux(),
+            flux: scalar(&|r| match (lane_of(mc, r), kind_of(mc, r)) {
+                (Some(l), _) => l.flux(mc.length, r.samples),
+                (None, Some(k)) => k.flux(r.length, r.samples),
+                (None, None) => r.flux(),
             }),
             jammed_fraction: scalar(&|r| jammed_fraction_of(mc, r)),
             mean_speed: scalar(&|r| mean_speed_of(mc, r)),
@@ -616,6 +629,7 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
             effective_p: mc.model.p().map(|_| runs[0].effective_p),
             max_rel_stderr,
             lanes: lane_summary(mc, runs),
+            kinds: kind_summary(mc, runs),
         }),
         theory_flux: None,
         theory_jammed_fraction: None,
@@ -623,22 +637,45 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
     }
 }
 
-/// The jammed fraction of run `r` where series `mc` looks: its window, its lane or the road.
+/// The jammed fraction of run `r` where series `mc` looks: its window, its lane, its kind of
+/// vehicle or the road.
 fn jammed_fraction_of(mc: &McRun, r: &RunResult) -> f64 {
-    match (window_of(mc, r), lane_of(mc, r)) {
-        (Some(w), _) => w.jammed as f64 / (w.vehicles as f64).max(1.0),
-        (None, Some(l)) => l.jammed as f64 / (l.vehicles as f64).max(1.0),
-        (None, None) => r.jammed_fraction(),
+    match (window_of(mc, r), lane_of(mc, r), kind_of(mc, r)) {
+        (Some(w), _, _) => w.jammed as f64 / (w.vehicles as f64).max(1.0),
+        (None, Some(l), _) => l.jammed as f64 / (l.vehicles as f64).max(1.0),
+        (None, None, Some(k)) => k.jammed as f64 / (k.vehicles as f64).max(1.0),
+        (None, None, None) => r.jammed_fraction(),
     }
 }
 
-/// The mean speed of run `r` where series `mc` looks: its window, its lane or the road.
+/// The mean speed of run `r` where series `mc` looks: its window, its lane, its kind of
+/// vehicle or the road.
 fn mean_speed_of(mc: &McRun, r: &RunResult) -> f64 {
-    match (window_of(mc, r), lane_of(mc, r)) {
-        (Some(w), _) => w.mean_speed(),
-        (None, Some(l)) => l.displacement as f64 / (l.vehicles as f64).max(1.0),
-        (None, None) => r.mean_speed(),
+    match (window_of(mc, r), lane_of(mc, r), kind_of(mc, r)) {
+        (Some(w), _, _) => w.mean_speed(),
+        (None, Some(l), _) => l.displacement as f64 / (l.vehicles as f64).max(1.0),
+        (None, None, Some(k)) => k.displacement as f64 / (k.vehicles as f64).max(1.0),
+        (None, None, None) => r.mean_speed(),
     }
+}
+
+/// A road with slow vehicles: each kind's mean speed and share of the flux, over the replicas.
+fn kind_summary(mc: &McRun, runs: &[RunResult]) -> Option<KindSummary> {
+    mc.slow?;
+    let measures: Vec<(&nasch_core::LanesMeasure, &RunResult)> = runs
+        .iter()
+        .filter_map(|r| Some((r.lanes.as_deref()?, r)))
+        .collect();
+    let each = |f: &dyn Fn(&nasch_core::KindMeasure, &RunResult) -> f64| -> [Estimate; 2] {
+        std::array::from_fn(|k| {
+            let values: Vec<f64> = measures.iter().map(|(m, r)| f(&m.kinds[k], r)).collect();
+            Estimate::from_replicas(&values)
+        })
+    };
+    Some(KindSummary {
+        mean_speed: each(&|k, _| k.displacement as f64 / (k.vehicles as f64).max(1.0)),
+        flux: each(&|k, r| k.flux(r.length, r.samples)),
+    })
 }
 
 /// A road of several lanes' changes and each lane's share and flux, over the replicas.

@@ -16,11 +16,11 @@
 use crate::checks::{find_peaks, Peak, PEAK_SIGMAS};
 use crate::config::ModelColumns;
 use crate::config::{
-    InitialName, LaneRuleName, LaneSpec, ModelKind, Regime, SeriesSource, Sweep, TheoryName,
-    ZoneChange,
+    InitialName, LaneRuleName, LaneSpec, ModelKind, Regime, SeriesSource, SlowSpec, Sweep,
+    TheoryName, ZoneChange,
 };
-use crate::result::LaneSummary;
 use crate::result::SeriesResult;
+use crate::result::{KindSummary, LaneSummary};
 use nasch_core::Estimate;
 
 /// One grid point.
@@ -52,6 +52,10 @@ pub struct Point {
     pub lanes: LaneSpec,
     /// What its lanes measured (`None` on one lane).
     pub lane_summary: Option<LaneSummary>,
+    /// The point's slow vehicles (`None`: one kind).
+    pub slow: Option<SlowSpec>,
+    /// What each kind measured (`None` with one kind).
+    pub kind_summary: Option<KindSummary>,
     /// Flux.
     pub flux: Estimate,
     /// Fraction of vehicles at speed 0.
@@ -130,6 +134,8 @@ pub struct Curve {
     pub homogeneous: bool,
     /// The lanes of its roads.
     pub lanes: LaneSpec,
+    /// Its roads' slow vehicles.
+    pub slow: Option<SlowSpec>,
     /// Indices into [`SweepResult::points`].
     pub points: Vec<usize>,
     /// The fitted flux maximum, or why there is none.
@@ -214,6 +220,9 @@ impl Curve {
             parts.push(self.lanes.tag() + rule);
         } else if !shared(&|c| c.lanes.tag()) && !all.is_empty() {
             parts.push("1 lane".into());
+        }
+        if let Some(slow) = self.slow.filter(|_| !shared(&|c| format!("{:?}", c.slow))) {
+            parts.push(slow.tag());
         }
         if parts.is_empty() {
             self.name(&[])
@@ -363,6 +372,8 @@ pub fn analyse(sweep: &Sweep, series: &[SeriesResult], zoned: bool) -> SweepResu
                 homogeneous: s.series.mc().is_some_and(|m| m.homogeneous),
                 lanes: s.series.mc().map_or(LaneSpec::ONE, |m| m.lanes),
                 lane_summary: mc.lanes.clone(),
+                slow: s.series.mc().and_then(|m| m.slow),
+                kind_summary: mc.kinds.clone(),
                 flux: mc.flux,
                 jammed_fraction: mc.jammed_fraction,
                 gap_zero: s.points.first().copied().unwrap_or(Estimate {
@@ -453,6 +464,7 @@ fn curves(points: &[Point], sweep: &Sweep, zoned: bool) -> Vec<Curve> {
                 && (c.length, c.warmup) == (pt.length, pt.warmup)
                 && (c.zone, c.homogeneous) == (pt.zone, pt.homogeneous)
                 && c.lanes == pt.lanes
+                && c.slow == pt.slow
         };
         match out.iter_mut().find(|c| same(c)) {
             Some(c) => c.points.push(i),
@@ -468,6 +480,7 @@ fn curves(points: &[Point], sweep: &Sweep, zoned: bool) -> Vec<Curve> {
                 zone: pt.zone,
                 homogeneous: pt.homogeneous,
                 lanes: pt.lanes,
+                slow: pt.slow,
                 points: vec![i],
                 maximum: Err(NoMaximum::NoPoints),
             }),

@@ -270,3 +270,63 @@ density = { from = 0.02, to = 0.36, step = 0.02 }
         assert!(e.contains("test.toml:") && e.contains("expect[0]."), "{e}");
     }
 }
+
+#[test]
+fn slow_vehicle_claims_fail_when_false() {
+    // Slow vehicles (vmax 2) among vmax 5, p 0.25 at c = 0.05, on one lane and on two.
+    let base = r#"
+[figure]
+id = "kinds"
+observable = "gap"
+x_max = 30
+plot = "slow_fraction"
+[model]
+vmax = 5
+p = 0.25
+slow_vmax = 2
+[run]
+length = 500
+warmup = 2000
+steps = 3000
+sample_every = 10
+replicas = 16
+seed = 7
+[[sweep]]
+density = [0.05]
+slow_fraction = [0.02, 0.5]
+[[sweep]]
+lanes = 2
+p_change = 1.0
+density = [0.05]
+slow_fraction = [0.02, 0.5]
+"#;
+    // The true claims first, then their false versions: on two lanes the fast vehicles pass
+    // (their speed is not the slow ones', the flux exceeds the slow free flow), and one lane
+    // carries less than two.
+    let o = outcomes(&format!(
+        "{base}[[expect]]\nlanes = 1\nkinds_same_speed = true\n\
+         [[expect]]\nlanes = 1\nflux_capped_by_slow = true\n\
+         [[expect]]\nlanes = 2\nslow_fraction = 0.02\nflux_above_lanes = 1\n\
+         [[expect]]\nlanes = 2\nslow_fraction = 0.02\nkinds_same_speed = true\n\
+         [[expect]]\nlanes = 2\nslow_fraction = 0.02\nflux_capped_by_slow = true\n\
+         [[expect]]\nlanes = 1\nslow_fraction = 0.02\nflux_above_lanes = 2\n"
+    ));
+    assert_eq!(o.len(), 6);
+    for (k, (ok, line)) in o.iter().enumerate() {
+        assert_eq!(*ok, k < 3, "{line}");
+    }
+    // Without slow vehicles, or compared with its own road: config errors naming the field.
+    for text in [
+        format!("{VMAX5}[[expect]]\nflux_capped_by_slow = true\n"),
+        format!("{base}[[expect]]\nlanes = 2\nflux_above_lanes = 2\n"),
+        base.replace("slow_vmax = 2", "slow_vmax = 6"),
+        base.replace("slow_vmax = 2", "slow_vmax = 2\nslow_p = 1.5"),
+        base.replace("slow_fraction = [0.02, 0.5]", "slow_fraction = [0.1, 1.5]"),
+    ] {
+        let e = Panel::from_toml(Path::new("test.toml"), &text)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("test.toml:"), "{e}");
+    }
+}

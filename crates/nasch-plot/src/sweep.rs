@@ -46,6 +46,7 @@ impl Figure for SweepFigure<'_> {
             Some(SweepPlot::PhaseDiagram) => self.phase_diagram(root),
             Some(SweepPlot::LaneChangeRate) => self.lane_chart(root, false),
             Some(SweepPlot::LaneUsage) => self.lane_chart(root, true),
+            Some(SweepPlot::SlowFraction) => self.slow_fraction_chart(root),
             _ => self.fundamental_diagram(root),
         }
     }
@@ -86,6 +87,30 @@ fn within(c: f64, c_max: f64) -> bool {
 /// Largest density of the grid, for the x axis.
 fn c_top(sw: &SweepResult) -> f64 {
     sw.points.iter().map(|p| p.density).fold(0.0, f64::max)
+}
+
+/// A slow-fraction line's key: the road's lane tag, the density's bits, the slow vehicles'
+/// `vmax` and `p` bits.
+type SlowKey = (String, u64, u32, Option<u64>);
+
+/// The grid points with slow vehicles as lines of equal road, density and slow vehicles'
+/// `vmax` and `p`, in the order they come.
+fn slow_lines(sw: &SweepResult) -> Vec<(SlowKey, Vec<usize>)> {
+    let mut lines: Vec<(SlowKey, Vec<usize>)> = Vec::new();
+    for (i, pt) in sw.points.iter().enumerate() {
+        let Some(s) = pt.slow else { continue };
+        let k = (
+            pt.lanes.tag(),
+            pt.density.to_bits(),
+            s.vmax,
+            s.p.map(f64::to_bits),
+        );
+        match lines.iter_mut().find(|(l, _)| *l == k) {
+            Some((_, pts)) => pts.push(i),
+            None => lines.push((k, vec![i])),
+        }
+    }
+    lines
 }
 
 /// The smallest positive difference between sorted values (the grid step), or `default`.
@@ -385,6 +410,76 @@ impl SweepFigure<'_> {
         }
         for (pts, color, marker, label) in &lines {
             draw_estimates(&mut chart, pts, (*color, *marker), label)?;
+        }
+        self.legend(&mut chart)
+    }
+
+    /// Flux against the fraction of slow vehicles: one line per road (lanes) and density, and
+    /// for each density the slow vehicles' free flow `c (vmax_s − p_s)` dashed, the flux one
+    /// lane is held to when every vehicle drives behind a slow one.
+    fn slow_fraction_chart<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), Error> {
+        let sw = self.sw;
+        let lines = slow_lines(sw);
+        let top = sw
+            .points
+            .iter()
+            .map(|p| p.flux.mean + p.flux.stderr)
+            .fold(0.0, f64::max)
+            .max(1e-6);
+        let mut chart = captioned_chart(
+            root,
+            &self.r.panel.title,
+            0.0..1.02,
+            0.0..top * 1.15,
+            (
+                "fraction of slow vehicles",
+                "flux J (vehicles per site per step, per lane)",
+            ),
+        )?;
+        let mut densities: Vec<u64> = lines.iter().map(|(k, _)| k.1).collect();
+        densities.sort_unstable();
+        densities.dedup();
+        let color_of =
+            |c: u64| PALETTE[densities.iter().position(|&d| d == c).unwrap_or(0) % PALETTE.len()];
+        for (n, (k, idx)) in lines.iter().enumerate() {
+            let marker = Marker::CYCLE[n % Marker::CYCLE.len()];
+            let mut pts: Vec<(f64, nasch_core::Estimate)> = idx
+                .iter()
+                .filter_map(|&i| Some((sw.points[i].slow?.fraction, sw.points[i].flux)))
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let road = match k.0.as_str() {
+                "" => "1 lane".to_string(),
+                t => t.to_string(),
+            };
+            let label = format!("{road}, c = {}", f64::from_bits(k.1));
+            draw_estimates(&mut chart, &pts, (color_of(k.1), marker), &label)?;
+        }
+        // Each density's free flow of the slow vehicles, once.
+        let mut drawn: Vec<(u64, u32, u64)> = Vec::new();
+        for (k, idx) in &lines {
+            let pt = &sw.points[idx[0]];
+            let Some(slow) = pt.slow else { continue };
+            let ps = slow.p.or(pt.p).unwrap_or(0.0);
+            if drawn.contains(&(k.1, slow.vmax, ps.to_bits())) {
+                continue;
+            }
+            drawn.push((k.1, slow.vmax, ps.to_bits()));
+            let y = f64::from_bits(k.1) * (slow.vmax as f64 - ps);
+            draw_plain_line(&mut chart, &[(0.0, y), (1.0, y)], color_of(k.1), 1)?;
+        }
+        if let Some(&(_, vs, ps)) = drawn.first() {
+            let ps = f64::from_bits(ps);
+            chart
+                .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                .map_err(err("legend"))?
+                .label(format!(
+                    "dashed: the slow vehicles' free flow c ({vs} − {ps})"
+                ))
+                .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK));
         }
         self.legend(&mut chart)
     }

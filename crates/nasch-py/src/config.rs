@@ -49,6 +49,9 @@ pub(crate) type LaneArg = (
     Option<bool>,
 );
 
+/// Slow vehicles as Python passes them: `(slow_fraction, slow_vmax, slow_p)`.
+pub(crate) type SlowArg = (Option<f64>, Option<i64>, Option<f64>);
+
 /// One window as Python passes it: `(name, first_site, sites, detector)`.
 pub(crate) type WindowArg = (String, i64, i64, Option<i64>);
 
@@ -130,6 +133,8 @@ pub(crate) struct Common {
     /// Lanes (`None`: one) and the lane change.
     pub(crate) lanes: Option<i64>,
     pub(crate) lane_change: LaneArg,
+    /// Slow vehicles (`None` fraction: one kind).
+    pub(crate) slow: SlowArg,
 }
 
 impl Common {
@@ -161,6 +166,10 @@ impl Common {
         set(&mut model, "lane_ahead", ahead.clone().map(Value::String));
         let look_back = whole("lane_change.look_back", *look_back)?;
         set(&mut model, "look_back", look_back);
+        let (fraction, slow_vmax, slow_p) = self.slow;
+        set(&mut model, "slow_fraction", fraction.map(Value::Float));
+        set(&mut model, "slow_vmax", whole("slow_vmax", slow_vmax)?);
+        set(&mut model, "slow_p", slow_p.map(Value::Float));
         root.insert("model".into(), Value::Table(model));
         let mut run = Table::new();
         for (key, v) in [

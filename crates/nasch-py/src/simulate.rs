@@ -122,6 +122,49 @@ fn lane_results<'py>(
     Ok(out)
 }
 
+/// A road with slow vehicles: each kind's mean speed and share of the flux, and each wanted
+/// gap or speed distribution kind by kind (`p` and `stderr` with the kind axis first, the
+/// road's own vehicles first). `variant(name, kind)` is the config of observable `name` shown
+/// for kind `"fast"` or `"slow"`.
+fn kind_results<'py>(
+    py: Python<'py>,
+    summary: &nasch_panels::result::KindSummary,
+    wanted: &[(&'static str, ObservableName)],
+    results: &[nasch_core::RunResult],
+    variant: &dyn Fn(&str, &str) -> PyResult<Table>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    let by_kind = |v: &[nasch_core::Estimate; 2]| -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("mean", v.map(|e| e.mean).to_vec().into_pyarray(py))?;
+        d.set_item("stderr", v.map(|e| e.stderr).to_vec().into_pyarray(py))?;
+        Ok(d)
+    };
+    out.set_item("mean_speed", by_kind(&summary.mean_speed)?)?;
+    out.set_item("flux", by_kind(&summary.flux)?)?;
+    // A distance between jams is between jams of either kind; no detectors with slow vehicles.
+    for &(name, _) in wanted.iter().filter(|(n, _)| matches!(*n, "gap" | "speed")) {
+        let (mut x, mut p, mut se) = (Vec::new(), Vec::new(), Vec::new());
+        for kind in ["fast", "slow"] {
+            let (panel, _) = self::panel(&variant(name, kind)?, "nasch.simulate")?;
+            let r = runner::assemble(&panel, results.to_vec()).map_err(run_error)?;
+            let s = &r.series[0];
+            x = (0..s.points.len() as u64)
+                .map(|i| i + r.panel.first_x())
+                .collect();
+            p.extend(s.points.iter().map(|e| e.mean));
+            se.extend(s.points.iter().map(|e| e.stderr));
+        }
+        let d = PyDict::new(py);
+        let n = x.len();
+        d.set_item("x", x.into_pyarray(py))?;
+        d.set_item("p", p.into_pyarray(py).reshape([2, n])?)?;
+        d.set_item("stderr", se.into_pyarray(py).reshape([2, n])?)?;
+        out.set_item(name, d)?;
+    }
+    Ok(out)
+}
+
 const OBSERVABLES: [(&str, ObservableName); 4] = [
     ("gap", ObservableName::Gap),
     ("jam_distance", ObservableName::JamDistance),
@@ -198,8 +241,13 @@ fn profiles(
     Ok(())
 }
 
-/// The config of an observable with `x_max` (none for a profile), shown in a window or a lane.
-type ConfigIn<'a> = dyn Fn(&str, Option<i64>, Option<&str>, Option<i64>) -> PyResult<Table> + 'a;
+/// The part of the road a series shows: a series key and its value (`lane = 2`,
+/// `vehicles = "slow"`).
+type Shown = Option<(&'static str, Value)>;
+
+/// The config of an observable with `x_max` (none for a profile), shown in a window, a lane or
+/// one kind of vehicle.
+type ConfigIn<'a> = dyn Fn(&str, Option<i64>, Option<&str>, Shown) -> PyResult<Table> + 'a;
 
 /// What a simulation measured besides the ring's distributions and scalars, from its runs.
 struct Parts<'a> {
@@ -234,20 +282,44 @@ impl Parts<'_> {
             profiles(py, out, results, &|name| config_in(name, None, None, None))?;
         }
         if let Some(summary) = r.series[0].mc.as_ref().and_then(|m| m.lanes.as_ref()) {
-            let in_lane =
-                |name: &str, lane: i64| config_in(name, Some(x_of(name)), None, Some(lane));
+            let in_lane = |name: &str, lane: i64| {
+                config_in(
+                    name,
+                    Some(x_of(name)),
+                    None,
+                    Some(("lane", Value::Integer(lane))),
+                )
+            };
             let per_lane = lane_results(py, summary, self.wanted, results, &in_lane)?;
             out.set_item("lanes", per_lane)?;
         }
+        if let Some(summary) = r.series[0].mc.as_ref().and_then(|m| m.kinds.as_ref()) {
+            let in_kind = |name: &str, kind: &str| {
+                let shown = ("vehicles", Value::String(kind.into()));
+                config_in(name, Some(x_of(name)), None, Some(shown))
+            };
+            let per_kind = kind_results(py, summary, self.wanted, results, &in_kind)?;
+            out.set_item("kinds", per_kind)?;
+        }
         Ok(())
     }
+}
+
+/// Detectors are for time headways only.
+fn check_detectors(detectors: Option<i64>, headways: bool) -> PyResult<()> {
+    if detectors.is_some() && !headways {
+        return Err(PyValueError::new_err(
+            "detectors: only time headways have detectors; add \"time_headway\" to observables",
+        ));
+    }
+    Ok(())
 }
 
 /// See `nasch.simulate`.
 #[pyfunction]
 #[pyo3(signature = (model, vmax, p, p0, density, length, warmup, steps, sample_every, replicas,
     seed, initial, observables, detectors, x_max, threads, progress, zones, windows, profile,
-    lanes, lane_change))]
+    lanes, lane_change, slow))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate<'py>(
     py: Python<'py>,
@@ -273,6 +345,7 @@ pub(crate) fn simulate<'py>(
     profile: bool,
     lanes: Option<i64>,
     lane_change: crate::config::LaneArg,
+    slow: crate::config::SlowArg,
 ) -> PyResult<Bound<'py, PyDict>> {
     let wanted = wanted(&observables)?;
     let common = Common {
@@ -290,12 +363,13 @@ pub(crate) fn simulate<'py>(
         zones,
         lanes,
         lane_change,
+        slow,
     };
     let headways = wanted.iter().any(|&(n, _)| n == "time_headway");
     // The config of the observable `name` with `x_max` (none for a profile), shown in
     // `window` (detectors only for time headways, which do not change the trajectory: every
     // observable comes from the same runs).
-    let config_in = |name: &str, x: Option<i64>, window: Option<&str>, lane: Option<i64>| {
+    let config_in = |name: &str, x: Option<i64>, window: Option<&str>, shown: Shown| {
         let mut root = common.config(name)?;
         let mut figure = table(&mut root, "figure");
         set(&mut figure, "x_max", whole("x_max", x)?);
@@ -311,16 +385,14 @@ pub(crate) fn simulate<'py>(
         if let Some(w) = window {
             series.insert("window".into(), Value::String(w.into()));
         }
-        set(&mut series, "lane", lane.map(Value::Integer));
+        if let Some((key, value)) = shown {
+            series.insert(key.into(), value);
+        }
         root.insert("series".into(), Value::Array(vec![Value::Table(series)]));
         Ok::<Table, PyErr>(root)
     };
     let config_for = |name: &str, x: i64| config_in(name, Some(x), None, None);
-    if detectors.is_some() && !headways {
-        return Err(PyValueError::new_err(
-            "detectors: only time headways have detectors; add \"time_headway\" to observables",
-        ));
-    }
+    check_detectors(detectors, headways)?;
     let run_as = if headways { "time_headway" } else { "gap" };
     let (mut panel, _) = self::panel(&config_for(run_as, x_max.unwrap_or(0))?, "nasch.simulate")?;
     panel.record_profile = profile;

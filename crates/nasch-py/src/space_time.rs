@@ -43,6 +43,7 @@ pub(crate) fn space_time<'py>(
         zones: Vec::new(),
         lanes: None,
         lane_change: Default::default(),
+        slow: Default::default(),
     };
     let mut root = common.config("space_time")?;
     let mut window = Table::new();

@@ -54,6 +54,7 @@ pub(crate) fn sweep(
         zones,
         lanes: None,
         lane_change: Default::default(),
+        slow: Default::default(),
     };
     let mut root = common.config("gap")?;
     let mut model_table = table(&mut root, "model");

@@ -279,6 +279,14 @@ BAD = [
     (dict(lanes=2, lane_change=dict(pass_on_right="no")), TypeError,
      "lane_change.pass_on_right: expected True or False"),
     (dict(lane_change=dict(pass_on_right=False)), ValueError, "lane_change.pass_on_right:"),
+    (dict(slow_fraction=1.5, slow_vmax=2), ValueError,
+     "slow_fraction: the fraction of slow vehicles slow_fraction must be in [0, 1], got 1.5"),
+    (dict(slow_fraction=0.1, slow_vmax=7), ValueError,
+     "slow_vmax: the slow vehicles' slow_vmax must be between 1 and the road's vmax = 5, got 7"),
+    (dict(slow_fraction=0.1, slow_p=-0.5), ValueError, "slow_p:"),
+    (dict(slow_vmax=2), ValueError, "slow_vmax: slow_vmax describes the slow vehicles"),
+    (dict(slow_fraction=0.1, observables=["time_headway"]), ValueError, "slow_fraction:"),
+    (dict(slow_fraction="0.1"), TypeError, "slow_fraction:"),
 ]
 
 
@@ -309,6 +317,23 @@ def test_two_lanes_have_a_lane_axis_and_without_changes_are_one_lane_twice():
     loose = nasch.simulate(**dict(SMALL, lanes=2, observables=["gap"],
                                   lane_change=dict(rule="keep_right")))
     assert strict.flux.mean != loose.flux.mean
+
+
+def test_slow_vehicles_have_a_kind_axis_and_hold_everyone_on_one_lane():
+    slow = nasch.simulate(**dict(SMALL, slow_fraction=0.1, slow_vmax=2))
+    kinds = slow.kinds
+    assert kinds is not None and slow.time_headway is None and slow.lanes is None
+    assert kinds.gap.p.shape == (2, len(kinds.gap.x)) == kinds.gap.stderr.shape
+    assert np.allclose(kinds.gap.p.sum(axis=1), 1.0)
+    # The kinds' shares of the flux add up to the flux; on one lane nobody passes, so both
+    # kinds drive at the slow ones' speed (within L/T of each other), at most 2 - p.
+    assert abs(kinds.flux.sum() - slow.flux.mean) < 1e-12
+    assert abs(kinds.mean_speed[0] - kinds.mean_speed[1]) < slow.length / SMALL["steps"]
+    assert kinds.mean_speed[1] <= 2.0 - 0.5 + 1e-9
+    # Slow vehicles that drive as the others change nothing, to the last bit.
+    same = nasch.simulate(**dict(SMALL, observables=["gap"], slow_fraction=0.3))
+    plain = nasch.simulate(**dict(SMALL, observables=["gap"]))
+    assert np.array_equal(same.gap.p, plain.gap.p) and same.flux == plain.flux
 
 
 @pytest.mark.parametrize("kwargs, kind, words", BAD, ids=[str(b[0]) for b in BAD])

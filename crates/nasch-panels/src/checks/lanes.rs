@@ -22,7 +22,7 @@ fn summary(s: &SeriesResult) -> Result<&LaneSummary, Outcome> {
 }
 
 /// The threshold of one of `tests` comparisons: `e.sigmas`, or the family-wise Student-t one.
-fn threshold(r: &PanelResult, e: &Expectation, tests: usize) -> f64 {
+pub(super) fn threshold(r: &PanelResult, e: &Expectation, tests: usize) -> f64 {
     if e.sigmas > 0.0 {
         return e.sigmas;
     }

@@ -27,9 +27,13 @@
 //! | `flux_agrees_with = "exact_ring"` (or `"two_cluster"`, `"comf"`) | every Monte Carlo flux equals the theory's at its density (and ring) |
 //! | `flux_on_jam_branch = true` | every slow-to-start (VDR) Monte Carlo flux equals the jammed branch's `(1 − p0)(1 − c)` (an infinite-ring result: `+ 1/L`) |
 //! | `flux_plateau = true` | every Monte Carlo flux equals the same constant, their inverse-variance weighted mean: the flux does not depend on the density there (a bottleneck's plateau) |
+//! | `kinds_same_speed = true` | on a road with slow vehicles both kinds have one mean speed, within the threshold plus `L/T` (over `T` measured steps no vehicle on one lane gains a lap on another): true on one lane, false where fast vehicles overtake |
+//! | `flux_capped_by_slow = true` | the flux is at most the slow vehicles' free flow `c (vmax_s − p_s)` plus `c L/T` and the threshold: true on one lane |
+//! | `flux_above_lanes = k` | each flux is above that of the series of the same model, density and slow vehicles on a road of `k` lanes |
 //!
 //! `series` selects by density (`series = 0.08`), by label (`series = "c = 0.08"`) or a list of
-//! either; `vmax = v`, `p = q`, `initial = "megajam"` and `length = L` restrict the choice to the
+//! either; `vmax = v`, `p = q`, `initial = "megajam"`, `length = L`, `lanes = k`,
+//! `lane_rule`, `pass_on_right` and `slow_fraction = f` restrict the choice to the
 //! series of that model, start and ring (in a sweep, the grid points of one curve); without any, every series (the Monte Carlo ones for `agrees_with`, `stationary` and
 //! `differs_more_at_lower_density`). A density picks the Monte Carlo series at that density if
 //! there is one, else the theory curve. `sigmas = k` overrides the significance threshold.
@@ -79,6 +83,7 @@
 
 pub mod claims;
 pub mod distance;
+mod kinds;
 mod lanes;
 pub mod peaks;
 pub mod report;
@@ -142,6 +147,9 @@ pub fn evaluate(e: &Expectation, r: &PanelResult) -> Outcome {
         Claim::LanesAlike => lanes::lanes_alike(r, e),
         Claim::MoreInLane(k) => lanes::more_in_lane(r, e, *k),
         Claim::ChangeRatePeakAboveFluxMaximum => lanes::change_rate_peak(r, e),
+        Claim::KindsSameSpeed => kinds::kinds_same_speed(r, e),
+        Claim::FluxCappedBySlow => kinds::flux_capped_by_slow(r, e),
+        Claim::FluxAboveLanes(k) => kinds::flux_above_lanes(r, e, *k),
     }
 }
 

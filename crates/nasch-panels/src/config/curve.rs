@@ -3,9 +3,9 @@
 //! (`runner::Solves` shares the solves behind it among the panels and claims of a run).
 
 use super::models::{ModelKind, ModelSpec};
-use super::names::{InitialName, ObservableName};
+use super::names::{InitialName, KindName, ObservableName};
 use super::sources::{Context, Request, TheoryName};
-use super::{LaneSpec, ModelColumns, ZoneChange, ZoneSpec};
+use super::{LaneSpec, ModelColumns, SlowSpec, ZoneChange, ZoneSpec};
 use crate::Error;
 use nasch_theory::Theory;
 use serde::Serialize;
@@ -49,6 +49,13 @@ pub struct McRun {
     /// road; left out of the JSON then).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lane: Option<u32>,
+    /// The road's slow vehicles (`None`: one kind; left out of the JSON then).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub slow: Option<SlowSpec>,
+    /// The kind of vehicle the series shows (`series.vehicles`; `None`: all, and left out of
+    /// the JSON then).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kind_shown: Option<KindName>,
 }
 
 /// The ends of an open road and the window its bulk observables are measured in.

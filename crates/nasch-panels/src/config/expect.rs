@@ -86,6 +86,15 @@ pub enum Claim {
     /// `change_rate_peak_above_flux_maximum = true`: over the selected grid points of one
     /// curve, the lane-change rate is largest at a density above the flux maximum `c_m`.
     ChangeRatePeakAboveFluxMaximum,
+    /// `kinds_same_speed = true`: both kinds have the same mean speed (true on one lane, where
+    /// no vehicle passes another).
+    KindsSameSpeed,
+    /// `flux_capped_by_slow = true`: the flux is at most the slow vehicles' free flow
+    /// `c (vmax_s − p_s)` (true on one lane).
+    FluxCappedBySlow,
+    /// `flux_above_lanes = k`: each selected grid point's flux is above that of the point of
+    /// the same model, density and slow vehicles on a road of `k` lanes.
+    FluxAboveLanes(u32),
 }
 
 impl Claim {
@@ -113,6 +122,9 @@ impl Claim {
                     | Claim::LanesAlike
                     | Claim::MoreInLane(_)
                     | Claim::ChangeRatePeakAboveFluxMaximum
+                    | Claim::KindsSameSpeed
+                    | Claim::FluxCappedBySlow
+                    | Claim::FluxAboveLanes(_)
             )
     }
 
@@ -132,6 +144,9 @@ impl Claim {
                 | Claim::LanesAlike
                 | Claim::MoreInLane(_)
                 | Claim::ChangeRatePeakAboveFluxMaximum
+                | Claim::KindsSameSpeed
+                | Claim::FluxCappedBySlow
+                | Claim::FluxAboveLanes(_)
         )
     }
 
@@ -190,7 +205,8 @@ const NO_CLAIM: &str = "no claim: give one of peaks, peak_at, mode_at, mode_at_l
      mode_at_most, mass_below, mass_at, agrees_with, flux_agrees_with, flux_on_jam_branch, \
      flux_plateau, flux_plateau_limit, higher_in, equal_in, stationary, increasing_at, \
      outer_peak_decreasing, differs_more_at_lower_density, coexistence, regime, \
-     coexistence_somewhere, lanes_alike, more_in_lane, change_rate_peak_above_flux_maximum";
+     coexistence_somewhere, lanes_alike, more_in_lane, change_rate_peak_above_flux_maximum, \
+     kinds_same_speed, flux_capped_by_slow, flux_above_lanes";
 
 /// One `[[expect]]` table.
 struct Table<'a> {
@@ -256,6 +272,11 @@ impl Table<'_> {
                 s.mc()
                     .is_some_and(|m| !m.lanes.is_one() && m.lanes.pass_on_right == *b.get_ref())
             })
+            && r.slow_fraction.as_ref().is_none_or(|f| {
+                s.mc()
+                    .and_then(|m| m.slow)
+                    .is_some_and(|slow| slow.fraction == *f.get_ref())
+            })
     }
 
     /// `series = …` and the filters `vmax`, `p`, `initial`, `length` resolved to indices;
@@ -272,6 +293,7 @@ impl Table<'_> {
             ("lanes", r.lanes.is_some()),
             ("lane_rule", r.lane_rule.is_some()),
             ("pass_on_right", r.pass_on_right.is_some()),
+            ("slow_fraction", r.slow_fraction.is_some()),
         ];
         let Some(v) = &self.r.series else {
             let Some(&(key, _)) = filters.iter().find(|f| f.1) else {
@@ -284,7 +306,7 @@ impl Table<'_> {
                 return Err(self.error(
                     key,
                     "no series has the vmax, p, initial, length, zone_p, zone_vmax, lanes, \
-                     lane_rule and pass_on_right selected",
+                     lane_rule, pass_on_right and slow_fraction selected",
                 ));
             }
             return Ok(Some(all));
@@ -337,7 +359,8 @@ impl Table<'_> {
         Ok(claims)
     }
 
-    /// `lanes_alike`, `more_in_lane` and `change_rate_peak_above_flux_maximum`, with their keys.
+    /// `lanes_alike`, `more_in_lane`, `change_rate_peak_above_flux_maximum` and the claims about
+    /// slow vehicles, with their keys.
     fn lane_claims(&self) -> Result<Vec<(Claim, &'static str)>, ConfigError> {
         let r = self.r;
         let mut claims = Vec::new();
@@ -366,6 +389,30 @@ impl Table<'_> {
             "change_rate_peak_above_flux_maximum",
             Claim::ChangeRatePeakAboveFluxMaximum,
         )?);
+        claims.extend(only_true(
+            r.kinds_same_speed,
+            "kinds_same_speed",
+            Claim::KindsSameSpeed,
+        )?);
+        claims.extend(only_true(
+            r.flux_capped_by_slow,
+            "flux_capped_by_slow",
+            Claim::FluxCappedBySlow,
+        )?);
+        if let Some(k) = &r.flux_above_lanes {
+            let lanes = *k.get_ref();
+            if lanes == 0 || lanes > nasch_core::MAX_LANES as u64 {
+                return Err(self.src.error(
+                    Some(k.span().start),
+                    self.field("flux_above_lanes"),
+                    format!(
+                        "flux_above_lanes names the lanes of the road compared with: 1..={}",
+                        nasch_core::MAX_LANES
+                    ),
+                ));
+            }
+            claims.push((Claim::FluxAboveLanes(lanes as u32), "flux_above_lanes"));
+        }
         Ok(claims)
     }
 
@@ -548,7 +595,10 @@ impl Table<'_> {
             | Claim::EqualIn(..)
             | Claim::LanesAlike
             | Claim::MoreInLane(_)
-            | Claim::ChangeRatePeakAboveFluxMaximum => 0.0,
+            | Claim::ChangeRatePeakAboveFluxMaximum
+            | Claim::KindsSameSpeed
+            | Claim::FluxCappedBySlow
+            | Claim::FluxAboveLanes(_) => 0.0,
             _ => PEAK_SIGMAS,
         });
         let line = self.src.line(self.start);
@@ -647,6 +697,7 @@ impl Table<'_> {
         run: &super::McRun,
     ) -> Result<(), ConfigError> {
         let k = run.lanes.count as usize;
+        let slow = run.slow.map_or(0, |f| f.engine().count(run.vehicles));
         let bad = match *claim {
             Claim::LanesAlike | Claim::ChangeRatePeakAboveFluxMaximum if k < 2 => {
                 format!(
@@ -657,6 +708,20 @@ impl Table<'_> {
             Claim::MoreInLane(lane) if lane >= k || k < 2 => format!(
                 "series \"{}\" has {k} lane(s): more_in_lane must name one of 1..={k} on a road \
                  of several lanes",
+                s.label
+            ),
+            Claim::KindsSameSpeed if slow == 0 || slow == run.vehicles => format!(
+                "series \"{}\" has {slow} slow vehicle(s) of {}: kinds_same_speed compares \
+                 the two kinds, so it needs both",
+                s.label, run.vehicles
+            ),
+            Claim::FluxCappedBySlow if slow == 0 => format!(
+                "series \"{}\" has no slow vehicle: flux_capped_by_slow needs one",
+                s.label
+            ),
+            Claim::FluxAboveLanes(other) if other == run.lanes.count => format!(
+                "series \"{}\" has {k} lane(s) itself: flux_above_lanes compares with a road \
+                 of another number of lanes",
                 s.label
             ),
             _ => return Ok(()),

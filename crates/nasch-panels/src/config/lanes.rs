@@ -159,7 +159,7 @@ pub(super) struct Road<'a> {
 }
 
 /// The series' own value of a key, else `[model]`'s: `(own, value)`.
-fn pick<'a, T>(
+pub(super) fn pick<'a, T>(
     mine: Option<&'a Spanned<T>>,
     model: Option<&'a Spanned<T>>,
 ) -> Option<(bool, &'a Spanned<T>)> {
@@ -168,7 +168,7 @@ fn pick<'a, T>(
 
 impl Road<'_> {
     /// The key's field name for messages: the series' or `[model]`'s.
-    fn field(&self, own: bool, key: &str) -> String {
+    pub(super) fn field(&self, own: bool, key: &str) -> String {
         match own {
             true => format!("{}.{key}", self.name),
             false => format!("model.{key}"),
@@ -280,7 +280,7 @@ pub(super) fn of_series(road: &Road) -> Result<(LaneSpec, Option<u32>), ConfigEr
         return Ok((LaneSpec::ONE, None));
     }
     let (own, at) = lanes.map_or((true, road.series.span()), |(own, v)| (own, v.span()));
-    refuse_beside(road, at, &road.field(own, "lanes"))?;
+    refuse_beside(road, at, &road.field(own, "lanes"), &LANES)?;
     let spec = LaneSpec {
         count,
         p_change: road.p_change(pick(mine.p_change, model.p_change))?,
@@ -303,9 +303,39 @@ pub(super) fn of_series(road: &Road) -> Result<(LaneSpec, Option<u32>), ConfigEr
     Ok((spec, lane))
 }
 
-/// What several lanes cannot go with (yet): the ASEP, theories, open roads, zones, windows,
-/// time headways and profiles.
-fn refuse_beside(road: &Road, at: std::ops::Range<usize>, field: &str) -> Result<(), ConfigError> {
+/// What a road of several lanes, or one with slow vehicles, cannot go with (yet), and what a
+/// config is told when it asks for it.
+pub(super) struct Refusals {
+    /// With a theory or the ASEP.
+    pub engine: &'static str,
+    pub open: &'static str,
+    pub zones: &'static str,
+    pub windows: &'static str,
+    pub time_headways: &'static str,
+    pub profiles: &'static str,
+    /// With a space-time diagram (`None`: it goes).
+    pub space_time: Option<&'static str>,
+}
+
+/// Several lanes: no theory, the ASEP, open roads, zones, windows, time headways or profiles.
+const LANES: Refusals = Refusals {
+    engine: "several lanes are simulated for NaSch and the slow-to-start model only: no \
+             theory has lanes, and the ASEP has none",
+    open: "an open road has one lane: several lanes run on a ring",
+    zones: "zones are on one lane only: remove the [[zone]] tables or set lanes = 1",
+    windows: "windows are on one lane only: remove the [[window]] tables or set lanes = 1",
+    time_headways: "time headways are measured on one lane only (so far): set lanes = 1",
+    profiles: "profiles are of one lane only (so far): set lanes = 1",
+    space_time: None,
+};
+
+/// Refuses what `refusals` lists for `road`, the key at `at` (`field`) the one that asked.
+pub(super) fn refuse_beside(
+    road: &Road,
+    at: std::ops::Range<usize>,
+    field: &str,
+    refusals: &Refusals,
+) -> Result<(), ConfigError> {
     let raw = road.raw;
     let observable = raw.figure.observable;
     let homogeneous = road
@@ -315,20 +345,19 @@ fn refuse_beside(road: &Road, at: std::ops::Range<usize>, field: &str) -> Result
         .as_ref()
         .is_some_and(|h| *h.get_ref());
     let why = if road.theory || !road.parallel {
-        Some(
-            "several lanes are simulated for NaSch and the slow-to-start model only: no \
-             theory has lanes, and the ASEP has none",
-        )
+        Some(refusals.engine)
     } else if road.open {
-        Some("an open road has one lane: several lanes run on a ring")
+        Some(refusals.open)
     } else if !raw.zone.is_empty() && !homogeneous {
-        Some("zones are on one lane only: remove the [[zone]] tables or set lanes = 1")
+        Some(refusals.zones)
     } else if !raw.window.is_empty() {
-        Some("windows are on one lane only: remove the [[window]] tables or set lanes = 1")
+        Some(refusals.windows)
     } else if observable == ObservableName::TimeHeadway {
-        Some("time headways are measured on one lane only (so far): set lanes = 1")
+        Some(refusals.time_headways)
     } else if observable.is_profile() {
-        Some("profiles are of one lane only (so far): set lanes = 1")
+        Some(refusals.profiles)
+    } else if observable == ObservableName::SpaceTime {
+        refusals.space_time
     } else {
         None
     };

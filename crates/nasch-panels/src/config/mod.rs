@@ -41,6 +41,7 @@
 //! records the peaks of its gap distribution in `0..=x_max`.
 mod curve;
 mod expect;
+mod kinds;
 mod lanes;
 pub mod memory;
 #[macro_use]
@@ -59,6 +60,7 @@ mod zones;
 
 pub use curve::{theory_label, McRun, TheoryCurve};
 pub use expect::{Bound, Claim, Expectation, AGREE_SIGMAS, PEAK_SIGMAS};
+pub use kinds::SlowSpec;
 pub use lanes::LaneSpec;
 pub use models::{ModelInfo, ModelKind, ModelSpec};
 pub use names::{

@@ -229,6 +229,8 @@ config_words! {
         LaneChangeRate = "lane_change_rate",
         /// Each lane's share of the vehicles against density, one line per lane and road.
         LaneUsage = "lane_usage",
+        /// Flux against the fraction of slow vehicles, one curve per road and density.
+        SlowFraction = "slow_fraction",
     }
 }
 
@@ -241,6 +243,7 @@ impl SweepPlot {
             SweepPlot::PhaseDiagram => "Open road: current over entry and exit",
             SweepPlot::LaneChangeRate => "Lane changes per vehicle per step",
             SweepPlot::LaneUsage => "Lane usage: share of the vehicles in each lane",
+            SweepPlot::SlowFraction => "Flux against the fraction of slow vehicles",
         }
     }
 }
@@ -254,6 +257,26 @@ config_words! {
         Ring = "ring",
         /// An open road.
         Open = "open",
+    }
+}
+
+config_words! {
+    /// `series.vehicles`: the kind of vehicle a series shows on a road with slow vehicles.
+    pub enum KindName {
+        /// The road's own vehicles.
+        Fast = "fast",
+        /// The slow vehicles.
+        Slow = "slow",
+    }
+}
+
+impl KindName {
+    /// The engine's index of the kind ([`nasch_core::kinds`]: 0 the road's, 1 the slow ones).
+    pub fn index(self) -> usize {
+        match self {
+            KindName::Fast => 0,
+            KindName::Slow => nasch_core::kinds::SLOW as usize,
+        }
     }
 }
 

@@ -3,7 +3,7 @@
 
 use super::models::ModelKind;
 use super::names::{
-    AheadName, BoundaryName, InitialName, LaneRuleName, Layout, LegendPosition, Marker,
+    AheadName, BoundaryName, InitialName, KindName, LaneRuleName, Layout, LegendPosition, Marker,
     ObservableName, Regime, SweepPlot, YScale,
 };
 use super::sources::Source;
@@ -82,6 +82,10 @@ pub(super) struct RawModel {
     pub lane_ahead: Option<Spanned<AheadName>>,
     pub look_back: Option<Spanned<u64>>,
     pub pass_on_right: Option<Spanned<bool>>,
+    /// Slow vehicles ([`super::kinds`]).
+    pub slow_fraction: Option<Spanned<f64>>,
+    pub slow_vmax: Option<Spanned<u64>>,
+    pub slow_p: Option<Spanned<f64>>,
 }
 
 /// `[observe]`: the bulk window of an open road.
@@ -186,6 +190,10 @@ pub(super) struct RawSweep {
     pub lane_ahead: Option<Spanned<AheadName>>,
     pub look_back: Option<Spanned<u64>>,
     pub pass_on_right: Option<Spanned<bool>>,
+    /// Slow vehicles ([`super::kinds`]): `slow_fraction` an axis.
+    pub slow_fraction: Option<Spanned<toml::Value>>,
+    pub slow_vmax: Option<Spanned<u64>>,
+    pub slow_p: Option<Spanned<f64>>,
     /// Theory flux lines over the table's `(vmax, p)`: `[{ source = "comf" }, …]`.
     #[serde(default)]
     pub theory: Vec<Spanned<RawSweepTheory>>,
@@ -239,6 +247,11 @@ pub(super) struct RawSeries {
     pub pass_on_right: Option<Spanned<bool>>,
     /// The lane whose histograms the series shows, `1..=lanes` (1 the right-hand lane).
     pub lane: Option<Spanned<u64>>,
+    /// Slow vehicles ([`super::kinds`]) and the kind whose histograms the series shows.
+    pub slow_fraction: Option<Spanned<f64>>,
+    pub slow_vmax: Option<Spanned<u64>>,
+    pub slow_p: Option<Spanned<f64>>,
+    pub vehicles: Option<Spanned<KindName>>,
 }
 
 #[derive(Deserialize)]
@@ -259,6 +272,11 @@ pub(super) struct RawExpect {
     pub lanes_alike: Option<bool>,
     pub more_in_lane: Option<Spanned<u64>>,
     pub change_rate_peak_above_flux_maximum: Option<bool>,
+    /// Claims about slow vehicles, and the filter on their fraction.
+    pub kinds_same_speed: Option<bool>,
+    pub flux_capped_by_slow: Option<bool>,
+    pub flux_above_lanes: Option<Spanned<u64>>,
+    pub slow_fraction: Option<Spanned<f64>>,
     pub peaks: Option<u64>,
     pub coexistence: Option<bool>,
     pub regime: Option<Regime>,

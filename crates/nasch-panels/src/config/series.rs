@@ -381,8 +381,8 @@ impl Ctx<'_> {
         let Some(theory) = m.source.theory() else {
             return self.mc_run(m).map(SeriesSource::MonteCarlo);
         };
-        // No theory has lanes: lane keys on a theory series are refused.
-        super::lanes::of_series(&super::lanes::Road {
+        // No theory has lanes or slow vehicles: their keys on a theory series are refused.
+        let road = super::lanes::Road {
             src: self.src,
             raw: self.raw,
             name: self.name,
@@ -391,7 +391,9 @@ impl Ctx<'_> {
             parallel: m.kind != ModelKind::Asep,
             open: m.open.is_some(),
             length: self.defaults.length,
-        })?;
+        };
+        super::lanes::of_series(&road)?;
+        super::kinds::of_series(&road, m.vmax)?;
         if let Some(v) = &r.initial {
             return Err(self.src.at(
                 v,
@@ -513,7 +515,7 @@ impl Ctx<'_> {
             Some(v) => check_length(self.src, v, &self.field("length"))?,
             None => self.defaults.length,
         };
-        let (lanes, lane) = super::lanes::of_series(&super::lanes::Road {
+        let road = super::lanes::Road {
             src: self.src,
             raw: self.raw,
             name: self.name,
@@ -522,7 +524,16 @@ impl Ctx<'_> {
             parallel: m.kind != ModelKind::Asep,
             open: m.open.is_some(),
             length: l,
-        })?;
+        };
+        let (lanes, lane) = super::lanes::of_series(&road)?;
+        let (slow, kind_shown) = super::kinds::of_series(&road, m.vmax)?;
+        if let (Some(_), Some(v)) = (lane, &r.vehicles) {
+            return Err(self.src.at(
+                v,
+                self.field("vehicles"),
+                "vehicles shows one kind of vehicle over all lanes: remove lane or vehicles",
+            ));
+        }
         // Density reads per lane: c · K · L vehicles on K lanes of L sites.
         let room = l * lanes.count as u64;
         let n = if m.open.is_some() {
@@ -578,6 +589,8 @@ impl Ctx<'_> {
             zone: self.zone_change()?,
             lanes,
             lane,
+            slow,
+            kind_shown,
         })
     }
 

@@ -173,22 +173,30 @@ pub(super) fn sweep_spec(
     }))
 }
 
-/// A lane plot needs roads of several lanes.
+/// A lane plot needs roads of several lanes, the slow-fraction plot slow vehicles.
 fn check_lane_plot(src: &ConfigText, raw: &RawConfig, plot: SweepPlot) -> Result<(), ConfigError> {
+    let tables = || raw.sweep.as_ref().into_iter().flat_map(|t| t.as_slice());
     let lanes_set = raw.model.as_ref().is_some_and(|m| m.lanes.is_some())
-        || raw
-            .sweep
-            .as_ref()
-            .is_some_and(|t| t.as_slice().iter().any(|t| t.lanes.is_some()));
-    if !matches!(plot, SweepPlot::LaneChangeRate | SweepPlot::LaneUsage) || lanes_set {
-        return Ok(());
-    }
+        || tables().any(|t| t.lanes.is_some());
+    let slow_set = raw
+        .model
+        .as_ref()
+        .is_some_and(|m| m.slow_fraction.is_some())
+        || tables().any(|t| t.slow_fraction.is_some());
+    let needs = match plot {
+        SweepPlot::LaneChangeRate | SweepPlot::LaneUsage if !lanes_set => {
+            "roads of several lanes measure: set lanes (2 or more)"
+        }
+        SweepPlot::SlowFraction if !slow_set => {
+            "roads with slow vehicles measure: set slow_fraction"
+        }
+        _ => return Ok(()),
+    };
     Err(src.error(
         raw.figure.plot.as_ref().map(|p| p.span().start),
         "figure.plot",
         format!(
-            "plot = \"{}\" draws what roads of several lanes measure: set lanes (2 or more) \
-             in [model] or in a [sweep] table",
+            "plot = \"{}\" draws what {needs} in [model] or in a [sweep] table",
             plot.as_str()
         ),
     ))
@@ -260,7 +268,14 @@ pub(super) fn grid(
         let (vmax, p) = model_axes(src, t, &field)?;
         let zone = zone_axes(src, t, &field)?;
         let changes = zone.changes();
-        let points = cells.len() * p.len() * vmax.len() * changes.len();
+        let slow = match &t.slow_fraction {
+            Some(v) => axis(src, v, &field("slow_fraction"))?
+                .into_iter()
+                .map(Some)
+                .collect(),
+            None => vec![None],
+        };
+        let points = cells.len() * p.len() * vmax.len() * changes.len() * slow.len();
         if out.len() + points > MAX_GRID_POINTS {
             return Err(src.error(
                 Some(table_span.start),
@@ -309,7 +324,7 @@ pub(super) fn grid(
             kind,
             start: (p0, initial),
         };
-        out.extend(table.points(defaults, (&vmax, &p, &changes), &cells));
+        out.extend(table.points(defaults, (&vmax, &p, &changes, &slow), &cells));
         axes.push((vmax, p, density));
     }
     add_theory_lines(src, tables, &mut grids, &axes, defaults, &mut out)?;
@@ -327,18 +342,22 @@ struct Table<'a> {
 }
 
 impl Table<'_> {
-    /// Its grid points, `vmax` outermost, then `p`, the zone's axes and the cells.
+    /// Its grid points, `vmax` outermost, then `p`, the zone's axes, the slow fraction and
+    /// the cells.
     fn points(
         &self,
         defaults: &Defaults,
-        (vmax, p, changes): (&Axis<u64>, &Axis<f64>, &[ZonePoint]),
+        (vmax, p, changes, slow): (&Axis<u64>, &Axis<f64>, &[ZonePoint], &Axis<f64>),
         cells: &[Cell],
     ) -> Vec<NamedSeries> {
         let (t, kind) = (self.t, self.kind);
         let mut out = Vec::new();
+        let grid = changes
+            .iter()
+            .flat_map(|&z| slow.iter().map(move |&f| (z, f)));
         for &v in vmax {
             for &q in p {
-                for &z in changes {
+                for (z, f) in grid.clone() {
                     for &cell in cells {
                         let (vmax, p) = (v.or(defaults.vmax.map(u64::from)), q.or(defaults.p));
                         let label = match cell {
@@ -346,8 +365,9 @@ impl Table<'_> {
                             Cell::Open(a, b) => point_label(kind, vmax, p, self.start, 0.0)
                                 .replace("c = 0", &format!("α = {a}, β = {b}")),
                         } + &zone_tag(z)
+                            + &f.map_or(String::new(), |f| format!(", slow fraction {f}"))
                             + &ring_tag(t);
-                        let series = point_series(t, self.span, (v, q, z), cell, label);
+                        let series = point_series(t, self.span, (v, q, z, f), cell, label);
                         out.push((
                             self.name.to_string(),
                             Spanned::new(self.span.clone(), series),
@@ -550,15 +570,18 @@ fn cells(
     }
 }
 
+/// A grid point's `vmax`, `p`, zone change and slow fraction (`None`: from [model]).
+type GridPoint = (Option<u64>, Option<f64>, ZonePoint, Option<f64>);
+
 /// A table's axes as written: `vmax` and `p` (`None`: from [model]) and the densities.
 type Axes = (Vec<Option<u64>>, Vec<Option<f64>>, Vec<f64>);
 
-/// Grid point `(v, q, zone, c)` of table `t` as a Monte Carlo `[[series]]` table labelled
-/// `label`.
+/// Grid point `(v, q, zone, slow fraction, c)` of table `t` as a Monte Carlo `[[series]]`
+/// table labelled `label`.
 fn point_series(
     t: &RawSweep,
     span: &std::ops::Range<usize>,
-    (v, q, (zone_p, zone_sites, zone_vmax)): (Option<u64>, Option<f64>, ZonePoint),
+    (v, q, (zone_p, zone_sites, zone_vmax), slow_fraction): GridPoint,
     cell: Cell,
     label: String,
 ) -> RawSeries {
@@ -603,6 +626,10 @@ fn point_series(
         look_back: t.look_back.clone(),
         pass_on_right: t.pass_on_right.clone(),
         lane: None,
+        slow_fraction: slow_fraction.map(|f| Spanned::new(spanned(&t.slow_fraction), f)),
+        slow_vmax: t.slow_vmax.clone(),
+        slow_p: t.slow_p.clone(),
+        vehicles: None,
     }
 }
 
@@ -677,10 +704,13 @@ fn theory_line(
                     lane_ahead: None,
                     look_back: None,
                     pass_on_right: None,
+                    // And of one kind of vehicle.
+                    slow_vmax: None,
+                    slow_p: None,
                     ..point_series(
                         t,
                         &span,
-                        (v, q, (None, None, None)),
+                        (v, q, (None, None, None), None),
                         Cell::Ring(c),
                         format!("{label}, {at}"),
                     )
@@ -757,6 +787,12 @@ fn ring_tag(t: &RawSweep) -> String {
     }
     if t.pass_on_right.as_ref().is_some_and(|b| !*b.get_ref()) {
         tag += ", no passing on the right";
+    }
+    if let Some(v) = &t.slow_vmax {
+        tag += &format!(", slow vmax {}", v.get_ref());
+    }
+    if let Some(p) = &t.slow_p {
+        tag += &format!(", slow p {}", p.get_ref());
     }
     tag
 }

@@ -272,6 +272,13 @@ pub(super) fn default_label(
         if let Some(k) = m.lane {
             tags.push(format!("lane {}", k + 1));
         }
+        // Slow vehicles the series sets itself, and the kind it shows.
+        if let Some(slow) = m.slow.filter(|_| r.slow_fraction.is_some()) {
+            tags.push(slow.tag());
+        }
+        if let Some(k) = m.kind_shown {
+            tags.push(format!("{} vehicles", k.as_str()));
+        }
     }
     let head = match (&r.density, source.open()) {
         (_, Some((alpha, beta))) => format!("α = {alpha}, β = {beta}"),

@@ -44,6 +44,8 @@ __all__ = [
     "Window",
     "Lanes",
     "LaneDistribution",
+    "Kinds",
+    "KindDistribution",
     "TheoryCurve",
     "PanelData",
     "SweepColumns",
@@ -322,6 +324,59 @@ def _lanes(d: Optional[dict]) -> Optional[Lanes]:
 
 
 @dataclass(frozen=True)
+class KindDistribution:
+    """A distribution kind by kind: ``p[0]`` and ``stderr[0]`` of the road's own vehicles,
+    ``p[1]`` and ``stderr[1]`` of the slow ones, at ``x``.
+
+    Attributes
+    ----------
+    x : numpy.ndarray of int, shape (n,)
+    p, stderr : numpy.ndarray of float, shape (2, n)
+    """
+
+    x: np.ndarray
+    p: np.ndarray
+    stderr: np.ndarray
+
+
+@dataclass(frozen=True)
+class Kinds:
+    """What ``nasch.simulate`` measured kind by kind on a road with slow vehicles (index 0 the
+    road's own vehicles, 1 the slow ones).
+
+    Attributes
+    ----------
+    mean_speed, mean_speed_stderr : numpy.ndarray, shape (2,)
+        Each kind's mean speed (0 for a kind with no vehicle), with errors.
+    flux, flux_stderr : numpy.ndarray, shape (2,)
+        Each kind's share of the flux ``sum of v / (K L)``: the two add up to ``flux``.
+    gap, speed : KindDistribution or None
+        The distributions asked for, with a kind axis.
+    """
+
+    mean_speed: np.ndarray
+    mean_speed_stderr: np.ndarray
+    flux: np.ndarray
+    flux_stderr: np.ndarray
+    gap: Optional[KindDistribution] = None
+    speed: Optional[KindDistribution] = None
+
+
+def _kinds(d: Optional[dict]) -> Optional[Kinds]:
+    if d is None:
+        return None
+    per = {k: KindDistribution(d[k]["x"], d[k]["p"], d[k]["stderr"])
+           for k in ("gap", "speed") if k in d}
+    return Kinds(
+        mean_speed=d["mean_speed"]["mean"],
+        mean_speed_stderr=d["mean_speed"]["stderr"],
+        flux=d["flux"]["mean"],
+        flux_stderr=d["flux"]["stderr"],
+        **per,
+    )
+
+
+@dataclass(frozen=True)
 class Window:
     """What ``nasch.simulate`` measured in one of its ``windows``: the vehicles standing on the
     window's sites at each sample.
@@ -388,6 +443,9 @@ class Simulation:
     lanes : Lanes or None
         With ``lanes >= 2``: the lane-change rate, each lane's share of the vehicles and flux,
         and the distributions lane by lane (the others are of all lanes together).
+    kinds : Kinds or None
+        With ``slow_fraction``: each kind's mean speed and share of the flux, and the gap and
+        speed distributions kind by kind (the others are of all vehicles together).
     """
 
     gap: Optional[Distribution]
@@ -411,6 +469,7 @@ class Simulation:
     density_profile: Optional[Distribution] = None
     speed_profile: Optional[Distribution] = None
     lanes: Optional[Lanes] = None
+    kinds: Optional[Kinds] = None
 
     def _distributions(self) -> Dict[str, Distribution]:
         names = ("gap", "jam_distance", "speed", "time_headway")
@@ -455,6 +514,9 @@ def simulate(
     profile: bool = False,
     lanes: int = 1,
     lane_change: Optional[Mapping] = None,
+    slow_fraction: Optional[float] = None,
+    slow_vmax: Optional[int] = None,
+    slow_p: Optional[float] = None,
 ) -> Simulation:
     """Simulate a ring of ``length`` sites at density ``density`` and measure its distributions.
 
@@ -520,6 +582,15 @@ def simulate(
         ``vmax``), ``pass_on_right`` (``False``: a vehicle never draws level with the vehicle
         ahead of it in the lane to its left; default ``True``). docs/config.md, "Several
         lanes", pins the rules.
+    slow_fraction : float, optional
+        Makes ``round(slow_fraction N)`` of the vehicles slow, ``0 <= slow_fraction <= 1``,
+        chosen at random at the start (NaSch and VDR on a ring, one lane or several, no
+        ``time_headway``); per-kind numbers in ``Simulation.kinds``.
+    slow_vmax : int, optional
+        The slow vehicles' vmax, ``1..=vmax`` (the road's if not given).
+    slow_p : float, optional
+        Their braking probability (the road's ``p`` if not given). docs/config.md, "Two kinds
+        of vehicles", pins the rules.
 
     Returns
     -------
@@ -527,7 +598,8 @@ def simulate(
     """
     if observables is None:
         names = ("gap", "jam_distance", "speed", "time_headway")
-        observables = names if lanes == 1 else names[:3]
+        one_kind = slow_fraction is None and slow_vmax is None and slow_p is None
+        observables = names if lanes == 1 and one_kind else names[:3]
     if isinstance(observables, str):
         observables = [observables]
     d = _nasch.simulate(
@@ -553,6 +625,8 @@ def simulate(
         bool(profile),
         None if lanes == 1 else _int("lanes", lanes),
         _lane_change(lane_change),
+        (_float("slow_fraction", slow_fraction), _int("slow_vmax", slow_vmax),
+         _float("slow_p", slow_p)),
     )
     names = ("gap", "jam_distance", "speed", "time_headway")
     dist = {k: _distribution(d[k]) if k in d else None for k in names}
@@ -584,6 +658,7 @@ def simulate(
         configs=dict(d["configs"]),
         windows=in_windows,
         lanes=_lanes(d.get("lanes")),
+        kinds=_kinds(d.get("kinds")),
         **profiles,
     )
 

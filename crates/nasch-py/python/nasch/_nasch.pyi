@@ -32,6 +32,7 @@ def simulate(
     profile: bool,
     lanes: Optional[int],
     lane_change: Tuple[Optional[float], Optional[str], Optional[str], Optional[int], Optional[bool]],
+    slow: Tuple[Optional[float], Optional[int], Optional[float]],
 ) -> Dict[str, Any]: ...
 def theory(
     source: str,
