@@ -444,8 +444,16 @@ impl SweepFigure<'_> {
         densities.dedup();
         let color_of =
             |c: u64| PALETTE[densities.iter().position(|&d| d == c).unwrap_or(0) % PALETTE.len()];
-        for (n, (k, idx)) in lines.iter().enumerate() {
-            let marker = Marker::CYCLE[n % Marker::CYCLE.len()];
+        // Colour names the density, the symbol the road.
+        let mut roads: Vec<&str> = Vec::new();
+        for (k, _) in &lines {
+            if !roads.contains(&k.0.as_str()) {
+                roads.push(&k.0);
+            }
+        }
+        for (k, idx) in &lines {
+            let road = roads.iter().position(|&r| r == k.0).unwrap_or(0);
+            let marker = Marker::CYCLE[road % Marker::CYCLE.len()];
             let mut pts: Vec<(f64, nasch_core::Estimate)> = idx
                 .iter()
                 .filter_map(|&i| Some((sw.points[i].slow?.fraction, sw.points[i].flux)))
