@@ -168,6 +168,9 @@ pub struct LaneMeasure {
     pub jam: Histogram,
     /// Speeds.
     pub speed: Histogram,
+    /// Time headways at the lane's detectors (`RunParams::detectors`, at the road's sites
+    /// `k L / n`), every measured step.
+    pub time_headway: Histogram,
     /// Σ over samples of the sites moved by the lane's vehicles.
     pub displacement: u128,
     /// Σ over samples of the lane's vehicles at speed 0.

@@ -364,16 +364,45 @@ impl Detectors {
         let (length, spacing) = (self.length, self.spacing);
         let (last, headways) = (&mut self.last, &mut self.headways);
         self.frame.advance_with(ring, moved, length, |start, d| {
-            // The detector bonds in start .. start + d.
-            let mut b = start.div_ceil(spacing) * spacing;
-            while b < start + d {
-                let i = ((b % length) / spacing) as usize;
-                let prev = std::mem::replace(&mut last[i], t);
-                if prev != u64::MAX {
-                    headways.add(t - prev);
-                }
-                b += spacing;
-            }
+            cross((length, spacing), last, headways, (start, d), t);
         });
+    }
+
+    /// After step `t` of a lane of a road of several lanes (or with slow vehicles), whose
+    /// vehicles stand at the road's own sites (from `Ring::origin`) and moved by their speeds
+    /// in the step, each from its site less its speed (a lane change is sideways, before the
+    /// move): the detectors stand at the road's sites `k L / n`.
+    pub fn after_lane_step(&mut self, lane: &Ring, t: u64) {
+        let (length, spacing) = (self.length, self.spacing);
+        let (last, headways) = (&mut self.last, &mut self.headways);
+        let mut x = lane.origin;
+        for (&g, &v) in lane.gaps.iter().zip(&lane.speeds) {
+            if v > 0 {
+                let start = (x + length - v as u64) % length;
+                cross((length, spacing), last, headways, (start, v as u64), t);
+            }
+            x = (x + g as u64 + 1) % length;
+        }
+    }
+}
+
+/// A vehicle's move of `d` sites from site `start` at step `t` past the detector bonds in
+/// `start .. start + d` (one every `spacing` sites of a ring of `length`): each records the time
+/// since its last crossing.
+fn cross(
+    (length, spacing): (u64, u64),
+    last: &mut [u64],
+    headways: &mut Histogram,
+    (start, d): (u64, u64),
+    t: u64,
+) {
+    let mut b = start.div_ceil(spacing) * spacing;
+    while b < start + d {
+        let i = ((b % length) / spacing) as usize;
+        let prev = std::mem::replace(&mut last[i], t);
+        if prev != u64::MAX {
+            headways.add(t - prev);
+        }
+        b += spacing;
     }
 }

@@ -28,7 +28,10 @@ pub struct RunParams {
     /// Stream index, one per independent unit of work (series × replica).
     pub stream: u64,
     /// Time headways: the number of detectors, on the bonds `k·L/n → k·L/n + 1` (`n` must
-    /// divide `L`); `None` measures none. Every step of the measurement is observed.
+    /// divide `L`); `None` measures none. Every step of the measurement is observed. On a
+    /// road of several lanes (or with slow vehicles) each lane has its detectors at the road's
+    /// own sites, and a vehicle crosses from its site less its speed (lane changes are
+    /// sideways); on one lane of one kind in vehicle 0's frame, as published.
     pub detectors: Option<u64>,
     /// The configuration the ring starts from.
     pub initial: Initial,
@@ -292,12 +295,11 @@ impl RunParams {
         Ok(())
     }
 
-    /// What the road has that is for one lane of one kind of vehicle only (the first of zones,
-    /// detectors and windows it has).
+    /// What the road has that is for one lane of one kind of vehicle only (the first of zones
+    /// and windows it has).
     fn one_lane_of_one_kind(&self) -> Option<&'static str> {
         [
             (!self.zones.is_empty(), "zones"),
-            (self.detectors.is_some(), "time-headway detectors"),
             (
                 !self.observe.is_empty(),
                 "windows, detector sites and profiles",

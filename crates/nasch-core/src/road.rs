@@ -7,7 +7,7 @@ use crate::dynamics::ZonedSteps;
 use crate::kinds::{self, KindMeasure, SlowRule, SLOW};
 use crate::lanes::{change_rng, lane_rng, vehicles_in_lane, AheadRule, LaneChange, LaneMeasure};
 use crate::lanes::{LaneRule, LanesMeasure};
-use crate::observe::Accumulator;
+use crate::observe::{Accumulator, Detectors};
 use crate::progress::Reporter;
 use crate::{BrakeMasks, Histogram, Initial, Isa, Ring, RunParams, RunResult, SlowStart, Update};
 use rand_chacha::ChaCha8Rng;
@@ -620,6 +620,8 @@ pub(crate) fn run(
         ..LanesMeasure::default()
     };
     let mut report = Reporter::new(params.vehicles);
+    // Time headways: each lane's detectors at the road's sites `k L / n`.
+    let mut detectors: Option<Vec<Detectors>> = None;
     for t in 0..params.warmup + params.steps {
         let measuring = t >= params.warmup;
         if measuring {
@@ -627,11 +629,21 @@ pub(crate) fn run(
                 m.vehicle_steps += lane.gaps.len() as u128;
             }
         }
+        if let (true, Some(n)) = (t == params.warmup, params.detectors) {
+            detectors = Some(
+                (0..k)
+                    .map(|_| Detectors::new(params.length, n, 0))
+                    .collect(),
+            );
+        }
         road.step(isa);
         if measuring {
             for (m, &o) in measure.lanes.iter_mut().zip(&road.out) {
                 m.changes_out += o;
                 measure.changes += o;
+            }
+            for (d, lane) in detectors.iter_mut().flatten().zip(&road.lanes) {
+                d.after_lane_step(lane, t - params.warmup);
             }
         }
         if measuring && (t - params.warmup + 1).is_multiple_of(params.sample_every) {
@@ -653,6 +665,13 @@ pub(crate) fn run(
     }
     report.finish(progress);
     measure.steps = params.steps;
+    for (m, d) in measure
+        .lanes
+        .iter_mut()
+        .zip(detectors.into_iter().flatten())
+    {
+        m.time_headway = d.headways;
+    }
     Some(total(params, acc, measure, slow.effective_p()))
 }
 
@@ -691,6 +710,7 @@ fn total(
         m.speed = a.speed;
         m.displacement = a.displacement;
         m.jammed = a.jammed;
+        r.time_headway.merge(&m.time_headway);
     }
     r.lanes = Some(Box::new(measure));
     r

@@ -367,7 +367,13 @@ fn bad_lanes_are_errors() {
     );
     assert_eq!(with(&|p| p.model = Model::Asep).field, "lanes");
     assert_eq!(with(&|p| p.vehicles = 201).field, "vehicles");
-    assert_eq!(with(&|p| p.detectors = Some(2)).field, "lanes");
+    let zone = nasch_core::Zone {
+        first_site: 1,
+        sites: 10,
+        p: Some(0.9),
+        vmax: None,
+    };
+    assert_eq!(with(&|p| p.zones = vec![zone]).field, "lanes");
     let open = with(&|p| {
         p.vehicles = 0;
         p.boundary = nasch_core::Boundary::Open(nasch_core::open::OpenBoundary {
@@ -587,11 +593,74 @@ fn bad_slow_vehicles_are_errors() {
         ..base.clone()
     };
     assert_eq!(field(with_slow(asep, 0.2, 1, None)), "slow_vehicles");
-    let detectors = RunParams {
-        detectors: Some(2),
+    let zoned = RunParams {
+        zones: vec![nasch_core::Zone {
+            first_site: 1,
+            sites: 10,
+            p: Some(0.9),
+            vmax: None,
+        }],
         ..base.clone()
     };
-    assert_eq!(field(with_slow(detectors, 0.2, 2, None)), "slow_vehicles");
+    assert_eq!(field(with_slow(zoned, 0.2, 2, None)), "slow_vehicles");
     let err = run(&with_slow(base.clone(), 0.2, 4, None)).unwrap_err();
     assert!(err.message.contains("vmax = 3"), "{}", err.message);
+}
+
+#[test]
+fn each_lane_times_its_own_detectors() {
+    // Two lanes (and one lane with slow vehicles): every measured step, each vehicle crossed
+    // the bonds from its site less its speed to its site, in its lane; each of a lane's
+    // detectors, at the road's sites k L / n, records the steps since its last crossing.
+    let l2 = lanes(2, 1.0, LaneRule::KeepRight, AheadRule::GapAtLeast, None);
+    let two = params(Model::Nasch { vmax: 5, p: 0.3 }, 200, 70, l2);
+    let slow = with_slow(
+        params(Model::Nasch { vmax: 4, p: 0.3 }, 200, 30, Lanes::ONE),
+        0.2,
+        2,
+        None,
+    );
+    for p in [two, slow] {
+        let p = RunParams {
+            detectors: Some(8),
+            ..p
+        };
+        let r = run(&p).unwrap();
+        let (spacing, length) = (p.length / 8, p.length);
+        let mut last = vec![vec![None::<u64>; 8]; p.lanes.count as usize];
+        let mut want = vec![nasch_core::Histogram::new(); p.lanes.count as usize];
+        let mut t = 0u64;
+        trace(
+            &p,
+            Isa::detect(),
+            p.warmup + p.steps,
+            &mut |road: &[Ring], _| {
+                if t >= p.warmup {
+                    for (k, lane) in road.iter().enumerate() {
+                        for (x, &v) in lane.positions().iter().zip(lane.speeds()) {
+                            for d in 1..=v as u64 {
+                                // Bond b joins sites b and b + 1; the vehicle left x - v.
+                                let b = (x + length - v as u64 + d - 1) % length;
+                                if b.is_multiple_of(spacing) {
+                                    let i = (b / spacing) as usize;
+                                    if let Some(prev) = last[k][i].replace(t - p.warmup) {
+                                        want[k].add(t - p.warmup - prev);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+                t += 1;
+            },
+        );
+        let lanes = r.lanes.as_ref().unwrap();
+        let mut all = nasch_core::Histogram::new();
+        for (k, h) in want.iter().enumerate() {
+            assert!(h.total() > 100, "lane {k}: {} headways", h.total());
+            assert_eq!(lanes.lanes[k].time_headway, *h, "lane {k}");
+            all.merge(h);
+        }
+        assert_eq!(r.time_headway, all);
+    }
 }

@@ -226,6 +226,7 @@ fn histogram_of<'a>(panel: &Panel, mc: &McRun, r: &'a RunResult) -> &'a Histogra
             ObservableName::Gap => return &l.gap,
             ObservableName::JamDistance => return &l.jam,
             ObservableName::Speed => return &l.speed,
+            ObservableName::TimeHeadway => return &l.time_headway,
             _ => {}
         }
     }

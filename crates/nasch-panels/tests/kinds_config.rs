@@ -84,7 +84,7 @@ fn slow_vehicles_refuse_what_is_for_one_kind() {
         "{HEAD}[model]\n{road}\nslow_fraction = 0.1\n[[zone]]\nfirst_site = 1\nsites = 10\np = 0.9\n[[series]]\ndensity = 0.2\n"
     );
     let headways = HEAD.replace("\"gap\"", "\"time_headway\"")
-        + &format!("[model]\n{road}\nslow_fraction = 0.1\n[[series]]\ndensity = 0.2\n");
+        + &format!("[model]\n{road}\nslow_fraction = 0.1\n[[series]]\ndensity = 0.2\nvehicles = \"slow\"\n");
     let asep =
         format!("{HEAD}[model]\nkind = \"asep\"\nslow_fraction = 0.1\n[[series]]\ndensity = 0.2\n");
     let jams = HEAD.replace("\"gap\"", "\"jam_distance\"")
@@ -107,7 +107,11 @@ fn slow_vehicles_refuse_what_is_for_one_kind() {
             "model.slow_fraction",
             "zones are for one kind of vehicle",
         ),
-        (headways, "model.slow_fraction", "time headways"),
+        (
+            headways,
+            "series[0].vehicles",
+            "any two vehicles passing a detector",
+        ),
         (asep, "model.slow_fraction", "the ASEP has one"),
         (jams, "series[0].vehicles", "between jams of either kind"),
         (plot, "figure.plot", "set slow_fraction"),

@@ -274,7 +274,7 @@ BAD = [
      "lane_change: unknown key 'rules'"),
     (dict(lane_change=dict(p_change=0.5)), ValueError, "lane_change.p_change:"),
     (dict(lanes=2, model="asep", vmax=None, p=None), ValueError, "lanes:"),
-    (dict(lanes=2, observables=["time_headway"]), ValueError, "lanes"),
+    (dict(lanes=2, observables=["time_headway"], detectors=3), ValueError, "detectors"),
     (dict(lanes="2"), TypeError, "lanes: expected a whole number"),
     (dict(lanes=2, lane_change=dict(pass_on_right="no")), TypeError,
      "lane_change.pass_on_right: expected True or False"),
@@ -285,7 +285,8 @@ BAD = [
      "slow_vmax: the slow vehicles' slow_vmax must be between 1 and the road's vmax = 5, got 7"),
     (dict(slow_fraction=0.1, slow_p=-0.5), ValueError, "slow_p:"),
     (dict(slow_vmax=2), ValueError, "slow_vmax: slow_vmax describes the slow vehicles"),
-    (dict(slow_fraction=0.1, observables=["time_headway"]), ValueError, "slow_fraction:"),
+    (dict(slow_fraction=0.1, zones=[dict(first_site=1, sites=10, p=0.9)]), ValueError,
+     "slow_fraction: zones are for one kind of vehicle"),
     (dict(slow_fraction="0.1"), TypeError, "slow_fraction:"),
 ]
 
@@ -293,7 +294,10 @@ BAD = [
 def test_two_lanes_have_a_lane_axis_and_without_changes_are_one_lane_twice():
     two = nasch.simulate(**dict(SMALL, lanes=2, lane_change=dict(p_change=1.0)))
     lanes = two.lanes
-    assert lanes is not None and lanes.count == 2 and two.time_headway is None
+    assert lanes is not None and lanes.count == 2 and two.time_headway is not None
+    # Each lane's detectors: the lanes' time headways together are the road's.
+    th = lanes.time_headway
+    assert th.p.shape == (2, len(th.x)) and np.allclose(th.p.sum(axis=1), 1.0)
     assert lanes.gap.p.shape == (2, len(lanes.gap.x)) == lanes.gap.stderr.shape
     assert lanes.share.shape == (2,) and abs(lanes.share.sum() - 1.0) < 1e-12
     assert lanes.change_rate.mean > 0
@@ -322,7 +326,7 @@ def test_two_lanes_have_a_lane_axis_and_without_changes_are_one_lane_twice():
 def test_slow_vehicles_have_a_kind_axis_and_hold_everyone_on_one_lane():
     slow = nasch.simulate(**dict(SMALL, slow_fraction=0.1, slow_vmax=2))
     kinds = slow.kinds
-    assert kinds is not None and slow.time_headway is None and slow.lanes is None
+    assert kinds is not None and slow.time_headway is not None and slow.lanes is None
     assert kinds.gap.p.shape == (2, len(kinds.gap.x)) == kinds.gap.stderr.shape
     assert np.allclose(kinds.gap.p.sum(axis=1), 1.0)
     # The kinds' shares of the flux add up to the flux; on one lane nobody passes, so both

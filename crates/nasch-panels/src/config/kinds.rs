@@ -14,7 +14,7 @@
 //! the road's own) picks one kind: its gaps, speeds, flux (that kind's share of `Σ v / (K L)`),
 //! mean speed and jammed fraction. The rules are pinned in [`nasch_core::kinds`]. Monte Carlo
 //! only, on a ring, one lane or several, NaSch or the slow-to-start model, without zones,
-//! windows, time headways, profiles or space-time diagrams (yet).
+//! windows, profiles or space-time diagrams (yet); time headways are of all vehicles.
 
 use super::lanes::{pick, refuse_beside, Refusals, Road};
 use super::names::{KindName, ObservableName};
@@ -51,8 +51,8 @@ impl SlowSpec {
     }
 }
 
-/// Slow vehicles: no theory, the ASEP, open roads, zones, windows, time headways, profiles or
-/// space-time diagrams.
+/// Slow vehicles: no theory, the ASEP, open roads, zones, windows, profiles or space-time
+/// diagrams.
 const SLOW: Refusals = Refusals {
     engine: "slow vehicles are simulated for NaSch and the slow-to-start model only: no \
              theory has two kinds of vehicles, and the ASEP has one",
@@ -60,8 +60,6 @@ const SLOW: Refusals = Refusals {
     zones: "zones are for one kind of vehicle: remove the [[zone]] tables or slow_fraction",
     windows: "windows are for one kind of vehicle: remove the [[window]] tables or \
               slow_fraction",
-    time_headways: "time headways are measured for one kind of vehicle (so far): remove \
-                    slow_fraction",
     profiles: "profiles are of one kind of vehicle (so far): remove slow_fraction",
     space_time: Some(
         "space-time diagrams are of one kind of vehicle (so far): remove slow_fraction",
@@ -102,13 +100,20 @@ pub(super) fn of_series(
             ),
         ));
     }
-    if let (Some(v), ObservableName::JamDistance) = (&r.vehicles, road.raw.figure.observable) {
-        return Err(src.at(
-            v,
-            road.field(true, "vehicles"),
+    let observable = road.raw.figure.observable;
+    let why = match observable {
+        ObservableName::JamDistance => Some(
             "distances between jams are between jams of either kind: a jam-distance panel \
              shows all vehicles (remove vehicles)",
-        ));
+        ),
+        ObservableName::TimeHeadway => Some(
+            "a time headway is between any two vehicles passing a detector: a time-headway \
+             panel shows all vehicles (remove vehicles)",
+        ),
+        _ => None,
+    };
+    if let (Some(v), Some(why)) = (&r.vehicles, why) {
+        return Err(src.at(v, road.field(true, "vehicles"), why));
     }
     let spec = SlowSpec {
         fraction,

@@ -15,7 +15,8 @@
 //! Density and flux read per lane: `N = round(c · K · L)` vehicles on `K` lanes of `L` sites,
 //! `J = Σ v / (K L)`. Lanes are numbered `1..=K` from the right in a config (lane 1 is the
 //! engine's lane 0). Several lanes are for NaSch and the slow-to-start model on a ring, Monte
-//! Carlo only (no theory has lanes), without zones, windows, time headways or profiles (yet). A
+//! Carlo only (no theory has lanes), without zones, windows or profiles (yet); each lane's time
+//! headways are measured at detectors at the road's sites `k L / n`. A
 //! space-time series shows one lane (`lane`); series that differ only in their lane show the
 //! lanes of one run (`runner::space_time_runs`).
 
@@ -311,20 +312,18 @@ pub(super) struct Refusals {
     pub open: &'static str,
     pub zones: &'static str,
     pub windows: &'static str,
-    pub time_headways: &'static str,
     pub profiles: &'static str,
     /// With a space-time diagram (`None`: it goes).
     pub space_time: Option<&'static str>,
 }
 
-/// Several lanes: no theory, the ASEP, open roads, zones, windows, time headways or profiles.
+/// Several lanes: no theory, the ASEP, open roads, zones, windows or profiles.
 const LANES: Refusals = Refusals {
     engine: "several lanes are simulated for NaSch and the slow-to-start model only: no \
              theory has lanes, and the ASEP has none",
     open: "an open road has one lane: several lanes run on a ring",
     zones: "zones are on one lane only: remove the [[zone]] tables or set lanes = 1",
     windows: "windows are on one lane only: remove the [[window]] tables or set lanes = 1",
-    time_headways: "time headways are measured on one lane only (so far): set lanes = 1",
     profiles: "profiles are of one lane only (so far): set lanes = 1",
     space_time: None,
 };
@@ -352,8 +351,6 @@ pub(super) fn refuse_beside(
         Some(refusals.zones)
     } else if !raw.window.is_empty() {
         Some(refusals.windows)
-    } else if observable == ObservableName::TimeHeadway {
-        Some(refusals.time_headways)
     } else if observable.is_profile() {
         Some(refusals.profiles)
     } else if observable == ObservableName::SpaceTime {

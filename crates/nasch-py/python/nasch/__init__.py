@@ -292,7 +292,7 @@ class Lanes:
         Each lane's share of the vehicles (lane 1, the right-hand one, first), with errors.
     flux, flux_stderr : numpy.ndarray, shape (lanes,)
         Each lane's flux ``sum of v / L`` over its own ``L`` sites.
-    gap, jam_distance, speed : LaneDistribution or None
+    gap, jam_distance, speed, time_headway : LaneDistribution or None
         The distributions asked for, with a lane axis.
     """
 
@@ -305,13 +305,14 @@ class Lanes:
     gap: Optional[LaneDistribution] = None
     jam_distance: Optional[LaneDistribution] = None
     speed: Optional[LaneDistribution] = None
+    time_headway: Optional[LaneDistribution] = None
 
 
 def _lanes(d: Optional[dict]) -> Optional[Lanes]:
     if d is None:
         return None
     per = {k: LaneDistribution(d[k]["x"], d[k]["p"], d[k]["stderr"])
-           for k in ("gap", "jam_distance", "speed") if k in d}
+           for k in ("gap", "jam_distance", "speed", "time_headway") if k in d}
     return Lanes(
         count=d["count"],
         change_rate=_estimate(d["change_rate"]),
@@ -541,8 +542,9 @@ def simulate(
     model : {"nasch", "vdr", "asep"}
         The update rule; ``"vdr"`` (slow to start) needs ``p0``.
     observables : sequence of {"gap", "jam_distance", "speed", "time_headway"}, optional
-        What to measure; all come from the same runs (all four if not given; without
-        ``time_headway`` on several lanes, which have no detectors yet).
+        What to measure; all come from the same runs (all four if not given). On several
+        lanes (or with slow vehicles) each lane's time-headway detectors stand at the road's
+        sites ``k L / n``.
     detectors : int, optional
         Time-headway detectors, equally spaced bonds (every bond if not given; must divide
         ``length``).
@@ -584,8 +586,8 @@ def simulate(
         lanes", pins the rules.
     slow_fraction : float, optional
         Makes ``round(slow_fraction N)`` of the vehicles slow, ``0 <= slow_fraction <= 1``,
-        chosen at random at the start (NaSch and VDR on a ring, one lane or several, no
-        ``time_headway``); per-kind numbers in ``Simulation.kinds``.
+        chosen at random at the start (NaSch and VDR on a ring, one lane or several);
+        per-kind numbers in ``Simulation.kinds``.
     slow_vmax : int, optional
         The slow vehicles' vmax, ``1..=vmax`` (the road's if not given).
     slow_p : float, optional
@@ -598,8 +600,7 @@ def simulate(
     """
     if observables is None:
         names = ("gap", "jam_distance", "speed", "time_headway")
-        one_kind = slow_fraction is None and slow_vmax is None and slow_p is None
-        observables = names if lanes == 1 and one_kind else names[:3]
+        observables = names
     if isinstance(observables, str):
         observables = [observables]
     d = _nasch.simulate(
