@@ -116,11 +116,13 @@ impl SlowRule {
         rng: &mut ChaCha8Rng,
     ) {
         if let Some(c) = &self.correction {
-            let lanes: Vec<u64> = match starters {
-                Some(s) => members.iter().zip(s).map(|(m, s)| m & !s).collect(),
-                None => members.to_vec(),
-            };
-            correct(c, &lanes, isa, masks, rng, words);
+            match starters {
+                Some(s) => {
+                    let lanes: Vec<u64> = members.iter().zip(s).map(|(m, s)| m & !s).collect();
+                    correct(c, &lanes, isa, masks, rng, words);
+                }
+                None => correct(c, members, isa, masks, rng, words),
+            }
         }
         if let Some(cap) = self.cap {
             for (k, &m) in members.iter().enumerate() {

@@ -85,39 +85,11 @@ fn lane_results<'py>(
     let k = summary.share.len();
     out.set_item("count", k)?;
     out.set_item("change_rate", estimate(py, &summary.change_rate)?)?;
-    let by_lane = |v: &[nasch_core::Estimate]| -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item(
-            "mean",
-            v.iter()
-                .map(|e| e.mean)
-                .collect::<Vec<f64>>()
-                .into_pyarray(py),
-        )?;
-        let se: Vec<f64> = v.iter().map(|e| e.stderr).collect();
-        d.set_item("stderr", se.into_pyarray(py))?;
-        Ok(d)
-    };
-    out.set_item("share", by_lane(&summary.share)?)?;
-    out.set_item("flux", by_lane(&summary.flux)?)?;
+    out.set_item("share", estimates(py, &summary.share)?)?;
+    out.set_item("flux", estimates(py, &summary.flux)?)?;
     for &(name, _) in wanted {
-        let (mut x, mut p, mut se) = (Vec::new(), Vec::new(), Vec::new());
-        for lane in 1..=k as i64 {
-            let (panel, _) = self::panel(&variant(name, lane)?, "nasch.simulate")?;
-            let r = runner::assemble(&panel, results.to_vec()).map_err(run_error)?;
-            let s = &r.series[0];
-            x = (0..s.points.len() as u64)
-                .map(|i| i + r.panel.first_x())
-                .collect();
-            p.extend(s.points.iter().map(|e| e.mean));
-            se.extend(s.points.iter().map(|e| e.stderr));
-        }
-        let d = PyDict::new(py);
-        let n = x.len();
-        d.set_item("x", x.into_pyarray(py))?;
-        d.set_item("p", p.into_pyarray(py).reshape([k, n])?)?;
-        d.set_item("stderr", se.into_pyarray(py).reshape([k, n])?)?;
-        out.set_item(name, d)?;
+        let configs = (1..=k as i64).map(|lane| variant(name, lane));
+        out.set_item(name, stacked(py, configs, results)?)?;
     }
     Ok(out)
 }
@@ -134,35 +106,51 @@ fn kind_results<'py>(
     variant: &dyn Fn(&str, &str) -> PyResult<Table>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
-    let by_kind = |v: &[nasch_core::Estimate; 2]| -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("mean", v.map(|e| e.mean).to_vec().into_pyarray(py))?;
-        d.set_item("stderr", v.map(|e| e.stderr).to_vec().into_pyarray(py))?;
-        Ok(d)
-    };
-    out.set_item("mean_speed", by_kind(&summary.mean_speed)?)?;
-    out.set_item("flux", by_kind(&summary.flux)?)?;
-    // A distance between jams is between jams of either kind; no detectors with slow vehicles.
+    out.set_item("mean_speed", estimates(py, &summary.mean_speed)?)?;
+    out.set_item("flux", estimates(py, &summary.flux)?)?;
+    // Distances between jams and time headways are of all vehicles, not kind by kind.
     for &(name, _) in wanted.iter().filter(|(n, _)| matches!(*n, "gap" | "speed")) {
-        let (mut x, mut p, mut se) = (Vec::new(), Vec::new(), Vec::new());
-        for kind in ["fast", "slow"] {
-            let (panel, _) = self::panel(&variant(name, kind)?, "nasch.simulate")?;
-            let r = runner::assemble(&panel, results.to_vec()).map_err(run_error)?;
-            let s = &r.series[0];
-            x = (0..s.points.len() as u64)
-                .map(|i| i + r.panel.first_x())
-                .collect();
-            p.extend(s.points.iter().map(|e| e.mean));
-            se.extend(s.points.iter().map(|e| e.stderr));
-        }
-        let d = PyDict::new(py);
-        let n = x.len();
-        d.set_item("x", x.into_pyarray(py))?;
-        d.set_item("p", p.into_pyarray(py).reshape([2, n])?)?;
-        d.set_item("stderr", se.into_pyarray(py).reshape([2, n])?)?;
-        out.set_item(name, d)?;
+        let configs = ["fast", "slow"].into_iter().map(|kind| variant(name, kind));
+        out.set_item(name, stacked(py, configs, results)?)?;
     }
     Ok(out)
+}
+
+/// Estimates as `{"mean": array, "stderr": array}`.
+fn estimates<'py>(py: Python<'py>, v: &[nasch_core::Estimate]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let mean: Vec<f64> = v.iter().map(|e| e.mean).collect();
+    let se: Vec<f64> = v.iter().map(|e| e.stderr).collect();
+    d.set_item("mean", mean.into_pyarray(py))?;
+    d.set_item("stderr", se.into_pyarray(py))?;
+    Ok(d)
+}
+
+/// One distribution of `results` as each of `configs` shows it (a lane, a kind), stacked:
+/// `x`, and `p` and `stderr` with one row per config.
+fn stacked<'py>(
+    py: Python<'py>,
+    configs: impl Iterator<Item = PyResult<Table>>,
+    results: &[nasch_core::RunResult],
+) -> PyResult<Bound<'py, PyDict>> {
+    let (mut x, mut p, mut se, mut rows) = (Vec::new(), Vec::new(), Vec::new(), 0);
+    for config in configs {
+        let (panel, _) = self::panel(&config?, "nasch.simulate")?;
+        let r = runner::assemble(&panel, results.to_vec()).map_err(run_error)?;
+        let s = &r.series[0];
+        x = (0..s.points.len() as u64)
+            .map(|i| i + r.panel.first_x())
+            .collect();
+        p.extend(s.points.iter().map(|e| e.mean));
+        se.extend(s.points.iter().map(|e| e.stderr));
+        rows += 1;
+    }
+    let d = PyDict::new(py);
+    let n = x.len();
+    d.set_item("x", x.into_pyarray(py))?;
+    d.set_item("p", p.into_pyarray(py).reshape([rows, n])?)?;
+    d.set_item("stderr", se.into_pyarray(py).reshape([rows, n])?)?;
+    Ok(d)
 }
 
 const OBSERVABLES: [(&str, ObservableName); 4] = [
