@@ -32,7 +32,9 @@
 //!    would be without braking, so it never draws level with it. Everything of the step that
 //!    reads a gap (slowing to it, the slow-to-start model's "can start") reads this one.
 //!
-//! Steps are counted from 0 at the start of the warm-up.
+//! Steps are counted from 0 at the start of the warm-up. On an open road every lane has its
+//! own entry and exit ([`crate::open`]'s rules, the same `α` and `β`); what the lane change
+//! sees at the road's ends, and its draws there, are [`crate::open_lanes`]'s.
 //!
 //! **Random words.** Lane `k` has its own generator, the unit's ChaCha8 stream from word
 //! `k · 2^64` on ([`lane_rng`]): it places the lane's vehicles at the start and draws the
@@ -46,7 +48,7 @@
 //! leaves, the first vehicle at or after its site (cyclically, after the changes) takes over.
 //! Vehicle `N_k` of lane `k` at the start is `⌊(k + 1) N / K⌋ − ⌊k N / K⌋`.
 
-use crate::Histogram;
+use crate::{BrakeMasks, Histogram};
 use rand_chacha::ChaCha8Rng;
 
 /// Most lanes a road may have.
@@ -105,6 +107,138 @@ impl LaneChange {
     };
 }
 
+impl LaneChange {
+    /// Whether a move of a vehicle wanting `l` sites to a site described by `b` is safe, for
+    /// a road of largest speed `vmax` (the default `look_back`).
+    pub(crate) fn safe(&self, b: Beside, l: u64, vmax: u32) -> bool {
+        let ahead = match self.ahead {
+            AheadRule::GapAtLeast => b.ahead >= l,
+            AheadRule::GapAbove => b.ahead > l,
+        };
+        !b.occupied && ahead && b.behind >= self.look_back.unwrap_or(vmax) as u64
+    }
+
+    /// The lane a vehicle of lane `k` of `lanes` targets at step `t`, its own gap being short
+    /// of `l` or not; `safe(j)` says whether the move to lane `j` is safe (asked only about
+    /// lanes the vehicle wants).
+    pub(crate) fn target(
+        &self,
+        (t, k, lanes): (u64, usize, usize),
+        short: bool,
+        mut safe: impl FnMut(usize) -> bool,
+    ) -> Option<usize> {
+        // Left only to overtake; right to overtake (symmetric) or whenever safe (keep right).
+        let wants_left = short;
+        let wants_right = short || self.rule == LaneRule::KeepRight;
+        let left = (wants_left && k + 1 < lanes && safe(k + 1)).then_some(k + 1);
+        let right = (wants_right && k > 0 && safe(k - 1)).then(|| k - 1);
+        match self.rule {
+            LaneRule::Symmetric if t.is_multiple_of(2) => left.or(right),
+            LaneRule::Symmetric => right.or(left),
+            LaneRule::KeepRight => left.or(right),
+        }
+    }
+}
+
+/// Where a site of a lane stands among the lane's vehicles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Beside {
+    pub occupied: bool,
+    /// Empty sites ahead of the site.
+    pub ahead: u64,
+    /// Empty sites behind it.
+    pub behind: u64,
+}
+
+impl Beside {
+    /// An occupied site.
+    pub const OCCUPIED: Beside = Beside {
+        occupied: true,
+        ahead: 0,
+        behind: 0,
+    };
+}
+
+/// A vehicle's move to another lane, decided for this step.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Move {
+    pub from: usize,
+    /// Index in its lane.
+    pub vehicle: usize,
+    pub to: usize,
+    /// Its site.
+    pub site: u64,
+}
+
+/// The moves of one lane-change sub-step: those wanted, in lane order and within a lane in
+/// vehicle order, then [`Decisions::settle`]d.
+pub(crate) struct Decisions {
+    pub wanted: Vec<Move>,
+    draw: BrakeMasks,
+    p_change: f64,
+    masks: Vec<u64>,
+}
+
+impl Decisions {
+    pub fn new(p_change: f64) -> Decisions {
+        Decisions {
+            wanted: Vec::new(),
+            draw: BrakeMasks::new(p_change),
+            p_change,
+            masks: Vec::new(),
+        }
+    }
+
+    /// Keeps the wanted moves that draw a change (one `p_change` bit each, in order, from
+    /// `rng`; none drawn at `p_change = 1`) and win their site at step `t` (two moves onto one
+    /// site: on even steps the one to the left).
+    pub fn settle(&mut self, t: u64, rng: &mut ChaCha8Rng) {
+        if self.p_change < 1.0 {
+            self.masks.clear();
+            self.masks.resize(self.wanted.len().div_ceil(64), 0);
+            self.draw.fill(rng, &mut self.masks);
+            let masks = &self.masks;
+            let mut n = 0;
+            self.wanted.retain(|_| {
+                let keep = masks[n / 64] >> (n % 64) & 1 == 1;
+                n += 1;
+                keep
+            });
+        }
+        self.resolve(t);
+    }
+
+    /// Drops the losers of two moves onto one site.
+    fn resolve(&mut self, t: u64) {
+        // Moves onto one site come from both sides of its lane: sort by (lane, site).
+        if self.wanted.len() < 2 || !self.wanted.iter().any(|m| m.to != m.from + 1) {
+            return;
+        }
+        let w = &self.wanted;
+        let mut order: Vec<usize> = (0..w.len()).collect();
+        order.sort_by_key(|&i| (w[i].to, w[i].site, w[i].from));
+        let mut lose = vec![false; w.len()];
+        for pair in order.windows(2) {
+            let (a, b) = (w[pair[0]], w[pair[1]]);
+            if a.to == b.to && a.site == b.site {
+                // `a` comes from the lane on the right (moving left), `b` from the left.
+                let loser = if t.is_multiple_of(2) {
+                    pair[1]
+                } else {
+                    pair[0]
+                };
+                lose[loser] = true;
+            }
+        }
+        let mut n = 0;
+        self.wanted.retain(|_| {
+            let keep = !lose[n];
+            n += 1;
+            keep
+        });
+    }
+}
+
 /// Which lanes a vehicle targets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LaneRule {
@@ -157,6 +291,9 @@ pub struct LanesMeasure {
     /// With slow vehicles ([`crate::kinds`]), each kind's observables over all lanes: the
     /// road's vehicles, then the slow ones; empty for a road of one kind.
     pub kinds: Vec<crate::KindMeasure>,
+    /// An open road ([`crate::open_lanes`]): each lane's histograms and sums are of its
+    /// window, its flux the current through its exit.
+    pub open: bool,
 }
 
 /// One lane's observables, over the samples (histograms, sums) or the measured steps.
@@ -181,9 +318,22 @@ pub struct LaneMeasure {
     pub vehicle_steps: u128,
     /// Vehicles that left the lane during the measured steps.
     pub changes_out: u64,
+    /// On an open road, the lane's vehicles through its exit during the measured steps.
+    pub exits: u64,
 }
 
 impl LanesMeasure {
+    /// Lane `k`'s flux: on a ring `Σ v / L` per sample ([`LaneMeasure::flux`], lanes of
+    /// `length` sites, `samples` samples), on an open road the vehicles through its exit per
+    /// step.
+    pub fn flux(&self, k: usize, length: u64, samples: u64) -> f64 {
+        let lane = &self.lanes[k];
+        match self.open {
+            true => lane.exits as f64 / self.steps as f64,
+            false => lane.flux(length, samples),
+        }
+    }
+
     /// Lane changes per vehicle per step.
     pub fn change_rate(&self) -> f64 {
         let v: u128 = self.lanes.iter().map(|l| l.vehicle_steps).sum();
@@ -197,7 +347,8 @@ impl LaneMeasure {
         self.displacement as f64 / (length as f64 * samples as f64)
     }
 
-    /// The lane's density `N_k / L`, averaged over samples.
+    /// The lane's density `N_k / L`, averaged over samples (on an open road, `length` is its
+    /// window's sites).
     pub fn density(&self, length: u64, samples: u64) -> f64 {
         self.vehicles as f64 / (length as f64 * samples as f64)
     }

@@ -73,6 +73,7 @@ mod model;
 pub mod multispin;
 mod observe;
 pub mod open;
+pub mod open_lanes;
 mod params;
 mod progress;
 pub mod reference;

@@ -44,7 +44,8 @@
 //! [`OpenRoad`] keeps the vehicles front first, positions and speeds, as a window over a queue:
 //! a vehicle that leaves moves the window's start, one that enters is pushed at its end, and
 //! the storage is compacted now and then. `reference::ReferenceRoad` is the site-oriented
-//! oracle it is tested against step by step.
+//! oracle it is tested against step by step. Several lanes, each an [`OpenRoad`], are
+//! [`crate::open_lanes`]'s.
 
 pub use crate::model::{OpenBoundary, MAX_OPEN_LENGTH};
 pub use crate::result::OpenMeasure;
@@ -73,7 +74,7 @@ pub struct OpenRoad {
 const NO_ZONE: u8 = u8::MAX;
 
 /// A vehicle's gap when nothing is ahead of it: no speed reaches it.
-const FREE: u64 = u64::MAX / 2;
+pub(crate) const FREE: u64 = u64::MAX / 2;
 
 impl OpenRoad {
     /// An empty road of `length` sites (2 to [`MAX_OPEN_LENGTH`], checked by the caller).
@@ -134,6 +135,40 @@ impl OpenRoad {
         &self.v[self.head..]
     }
 
+    /// The road after a lane-change sub-step: without the vehicles at indices `leaving`
+    /// (front first, ascending), with those `arriving` (site, speed; on sites the road does not
+    /// hold, in any order).
+    pub(crate) fn exchange(&mut self, leaving: &[usize], arriving: &mut [(u32, u8)]) {
+        arriving.sort_unstable_by_key(|a| std::cmp::Reverse(a.0));
+        let (x, v) = (&self.x[self.head..], &self.v[self.head..]);
+        let mut stay = (0..x.len())
+            .filter(|i| leaving.binary_search(i).is_err())
+            .peekable();
+        let mut come = arriving.iter().peekable();
+        let (mut nx, mut nv) = (Vec::with_capacity(x.len() + arriving.len()), Vec::new());
+        loop {
+            // Front first: the larger site goes next.
+            let from_stay = match (stay.peek(), come.peek()) {
+                (Some(&i), Some(a)) => x[i] > a.0,
+                (Some(_), None) => true,
+                (None, Some(_)) => false,
+                (None, None) => break,
+            };
+            if from_stay {
+                let i = stay.next().expect("peeked");
+                nx.push(x[i]);
+                nv.push(v[i]);
+            } else {
+                let &(s, u) = come.next().expect("peeked");
+                nx.push(s);
+                nv.push(u);
+            }
+        }
+        self.x = nx;
+        self.v = nv;
+        self.head = 0;
+    }
+
     /// One step with the words [`crate::open`] documents; `crossed(a, b)` is called for every
     /// vehicle that moved from site `a` to site `b > a` (`L + 1` for the one that left).
     /// Returns whether a vehicle left.
@@ -143,6 +178,21 @@ impl OpenRoad {
         exit: &BrakeMasks,
         entry: &BrakeMasks,
         rng: &mut impl RngCore,
+        crossed: impl FnMut(u64, u64),
+    ) -> bool {
+        self.step_capped(slow, (exit, entry), None, rng, crossed)
+    }
+
+    /// [`OpenRoad::step`] with each vehicle's gap (front first) at most `caps[i]`, if given:
+    /// no passing on the right on a road of several lanes ([`crate::lanes`]). The front
+    /// vehicle leaves through an open exit if its speed, slowed to its gap, carries it past
+    /// site `L` (without a cap: always, the open exit being a free road).
+    pub(crate) fn step_capped(
+        &mut self,
+        slow: &SlowStart,
+        (exit, entry): (&BrakeMasks, &BrakeMasks),
+        caps: Option<&[u64]>,
+        rng: &mut impl RngCore,
         mut crossed: impl FnMut(u64, u64),
     ) -> bool {
         let exit_open = exit.mask(rng) & 1 == 1;
@@ -151,12 +201,14 @@ impl OpenRoad {
         let (x, v) = (&mut self.x[self.head..], &mut self.v[self.head..]);
         let n = x.len();
         let site_one_empty = x.last().is_none_or(|&b| b > 1);
+        let cap = |i: usize, g: u64| caps.map_or(g, |c| g.min(c[i]));
         let gap = |i: usize, x: &[u32]| -> u64 {
-            match i {
+            let g = match i {
                 0 if exit_open => FREE,
                 0 => l - x[0] as u64,
                 _ => (x[i - 1] - x[i] - 1) as u64,
-            }
+            };
+            cap(i, g)
         };
         self.masks.clear();
         self.masks.resize(n.div_ceil(64), 0);
@@ -180,7 +232,7 @@ impl OpenRoad {
             let g = if i == 0 {
                 gap(0, x)
             } else {
-                (ahead - x[i] - 1) as u64
+                cap(i, (ahead - x[i] - 1) as u64)
             };
             ahead = x[i];
             let cap = match Self::zone_at(&self.zone_of, x[i]) {
@@ -188,7 +240,7 @@ impl OpenRoad {
                 None => vmax,
             };
             let v1 = v[i].saturating_add(1).min(cap) as u64;
-            if i == 0 && exit_open && x[0] as u64 + v1 > l {
+            if i == 0 && exit_open && x[0] as u64 + v1.min(g) > l {
                 left = true;
                 v[0] = v1 as u8;
                 crossed(x[0] as u64, l + 1);

@@ -99,10 +99,7 @@ impl RunParams {
                 );
             }
             if self.lanes != Lanes::ONE {
-                return err(
-                    "lanes",
-                    "an open road has one lane (several lanes run on a ring)".into(),
-                );
+                self.validate_lanes()?;
             }
             return self.validate_open(&b);
         }
@@ -261,8 +258,8 @@ impl RunParams {
         self.validate_common()
     }
 
-    /// A road of several lanes ([`Lanes`]): NaSch or slow-to-start on a ring, the lane
-    /// change's parameters in range, and what one lane observes only on one lane.
+    /// A road of several lanes ([`Lanes`]): NaSch or slow-to-start, on a ring or an open road,
+    /// the lane change's parameters in range, and what one lane observes only on one lane.
     fn validate_lanes(&self) -> Result<(), ParamError> {
         use crate::MAX_LANES;
         let l = &self.lanes;

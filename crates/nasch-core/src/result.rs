@@ -44,12 +44,18 @@ pub struct RunResult {
 
 impl RunResult {
     /// Flux `J = Σ v / L`, averaged over samples; on an open road the current through the
-    /// exit, every measured step.
+    /// exit (per lane on several), every measured step.
     pub fn flux(&self) -> f64 {
         if let Some(o) = &self.open {
-            return o.current();
+            return o.current() / self.lane_count();
         }
         self.displacement as f64 / (self.length as f64 * self.samples as f64)
+    }
+
+    /// The road's lanes (1 without [`RunResult::lanes`]): an open road's current reads per
+    /// lane.
+    fn lane_count(&self) -> f64 {
+        self.lanes.as_ref().map_or(1, |m| m.lanes.len().max(1)) as f64
     }
 
     /// Vehicles observed over all samples: `N` per sample on a ring, those in the window on
@@ -71,7 +77,8 @@ impl RunResult {
     /// means the warm-up was too short.
     pub fn flux_halves(&self) -> (f64, f64) {
         if let Some(o) = &self.open {
-            return o.current_halves();
+            let (a, b) = o.current_halves();
+            return (a / self.lane_count(), b / self.lane_count());
         }
         let half = self.samples / 2;
         let l = self.length as f64;

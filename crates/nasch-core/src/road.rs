@@ -5,11 +5,11 @@
 
 use crate::dynamics::ZonedSteps;
 use crate::kinds::{self, KindMeasure, SlowRule, SLOW};
-use crate::lanes::{change_rng, lane_rng, vehicles_in_lane, AheadRule, LaneChange, LaneMeasure};
-use crate::lanes::{LaneRule, LanesMeasure};
+use crate::lanes::{change_rng, lane_rng, vehicles_in_lane, Beside, Decisions, LaneChange};
+use crate::lanes::{LaneMeasure, LaneRule, LanesMeasure, Move};
 use crate::observe::{Accumulator, Detectors};
 use crate::progress::Reporter;
-use crate::{BrakeMasks, Histogram, Initial, Isa, Ring, RunParams, RunResult, SlowStart, Update};
+use crate::{Histogram, Initial, Isa, Ring, RunParams, RunResult, SlowStart, Update};
 use rand_chacha::ChaCha8Rng;
 
 /// A ring of `length` sites with no vehicle on it.
@@ -36,31 +36,17 @@ pub(crate) fn initial_lane(params: &RunParams, k: u32, rng: &mut ChaCha8Rng) -> 
     }
 }
 
-/// A vehicle's move to another lane, decided for this step.
-#[derive(Clone, Copy, Debug)]
-struct Move {
-    from: usize,
-    /// Index in its lane.
-    vehicle: usize,
-    to: usize,
-    /// Its site (absolute, `0..L`).
-    site: u64,
-}
-
 /// The lane-change sub-step with its scratch space, kept between steps.
 pub(crate) struct Changer {
     change: LaneChange,
     vmax: u32,
     /// The slow vehicles' `vmax`, if there are any.
     slow_vmax: Option<u32>,
-    look_back: u64,
-    draw: BrakeMasks,
     /// Per lane, each vehicle's site relative to the lane's vehicle 0.
     rel: Vec<Vec<u64>>,
-    wanted: Vec<Move>,
+    decisions: Decisions,
     /// Per lane, the vehicles that may want to change ([`candidates`]).
     candidates: Vec<Vec<u32>>,
-    masks: Vec<u64>,
     /// Per lane, the indices of the vehicles leaving it, and the arrivals (site relative to
     /// the lane's vehicle 0, speed, kind).
     leaving: Vec<Vec<usize>>,
@@ -75,16 +61,6 @@ struct Merged {
     sites: Vec<u64>,
     speeds: Vec<u8>,
     kinds: Vec<u8>,
-}
-
-/// Where a site of a lane stands among the lane's vehicles.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Beside {
-    occupied: bool,
-    /// Empty sites ahead of the site (`L − 1` in an empty lane).
-    ahead: u64,
-    /// Empty sites behind it.
-    behind: u64,
 }
 
 /// A walk along one lane's vehicles for sites met in increasing order (relative to the lane's
@@ -120,11 +96,7 @@ impl Cursor {
         }
         self.next = i;
         if i < n && rel[i] == r {
-            return Beside {
-                occupied: true,
-                ahead: 0,
-                behind: 0,
-            };
+            return Beside::OCCUPIED;
         }
         let next = if i < n { rel[i] } else { rel[0] + l };
         let prev = if i > 0 { rel[i - 1] } else { rel[n - 1] };
@@ -142,25 +114,13 @@ impl Changer {
             change,
             vmax,
             slow_vmax,
-            look_back: change.look_back.unwrap_or(vmax) as u64,
-            draw: BrakeMasks::new(change.p_change),
             rel: Vec::new(),
-            wanted: Vec::new(),
+            decisions: Decisions::new(change.p_change),
             candidates: Vec::new(),
-            masks: Vec::new(),
             leaving: Vec::new(),
             arriving: Vec::new(),
             merged: Merged::default(),
         }
-    }
-
-    /// Whether a move of a vehicle wanting `l` sites to a site described by `b` is safe.
-    fn safe(&self, b: Beside, l: u64) -> bool {
-        let ahead = match self.change.ahead {
-            AheadRule::GapAtLeast => b.ahead >= l,
-            AheadRule::GapAbove => b.ahead > l,
-        };
-        !b.occupied && ahead && b.behind >= self.look_back
     }
 
     /// The lane vehicle `i` of lane `k` (of largest speed `vmax`) targets at step `t`, if
@@ -175,20 +135,11 @@ impl Changer {
         let lane = &road[k];
         let l = (lane.speeds[i] as u64 + 1).min(vmax as u64);
         let short = (lane.gaps[i] as u64) < l;
-        let left = (k + 1 < road.len()).then_some(k + 1);
-        let right = k.checked_sub(1);
-        // Left only to overtake; right to overtake (symmetric) or whenever safe (keep right).
-        let wants_left = short;
-        let wants_right = short || self.change.rule == LaneRule::KeepRight;
-        let [c_right, c_left] = cursors;
-        let safe = |j: usize, c: &mut Cursor| self.safe(c.beside(&road[j], &self.rel[j], site), l);
-        let left = left.filter(|_| wants_left).filter(|&j| safe(j, c_left));
-        let right = right.filter(|_| wants_right).filter(|&j| safe(j, c_right));
-        match self.change.rule {
-            LaneRule::Symmetric if t.is_multiple_of(2) => left.or(right),
-            LaneRule::Symmetric => right.or(left),
-            LaneRule::KeepRight => left.or(right),
-        }
+        let change = &self.change;
+        change.target((t, k, road.len()), short, |j| {
+            let c = &mut cursors[(j > k) as usize];
+            change.safe(c.beside(&road[j], &self.rel[j], site), l, self.vmax)
+        })
     }
 
     /// The lane-change sub-step of step `t`; returns the changes out of each lane into `out`.
@@ -211,7 +162,7 @@ impl Changer {
         };
         self.rel.resize_with(road.len(), Vec::new);
         self.candidates.resize_with(road.len(), Vec::new);
-        self.wanted.clear();
+        self.decisions.wanted.clear();
         let keep_right = self.change.rule == LaneRule::KeepRight;
         for (k, lane) in road.iter().enumerate() {
             // Under the keep-right rule every vehicle off the right lane may move right; else
@@ -234,7 +185,7 @@ impl Changer {
                 let site = wrap(origin + self.rel[k][i], length);
                 let v = own_vmax(kinds.as_deref().map(|of| &of[k][..]), i);
                 if let Some(to) = self.target(road, (k, i, site, v), t, &mut cursors) {
-                    self.wanted.push(Move {
+                    self.decisions.wanted.push(Move {
                         from: k,
                         vehicle: i,
                         to,
@@ -243,54 +194,17 @@ impl Changer {
                 }
             }
         }
-        if self.change.p_change < 1.0 {
-            self.masks.clear();
-            self.masks.resize(self.wanted.len().div_ceil(64), 0);
-            self.draw.fill(rng, &mut self.masks);
-            let masks = &self.masks;
-            let mut n = 0;
-            self.wanted.retain(|_| {
-                let keep = masks[n / 64] >> (n % 64) & 1 == 1;
-                n += 1;
-                keep
-            });
-        }
-        self.resolve(t);
-        if self.wanted.is_empty() {
+        self.decisions.settle(t, rng);
+        if self.decisions.wanted.is_empty() {
             return;
         }
-        for m in &self.wanted {
+        for m in &self.decisions.wanted {
             out[m.from] += 1;
         }
         self.apply(road, kinds);
     }
 
-    /// Drops the losers of two moves onto one site: on even steps the move to the left wins.
-    fn resolve(&mut self, t: u64) {
-        // Moves onto one site come from both sides of its lane: sort by (lane, site).
-        if self.wanted.len() < 2 || !self.wanted.iter().any(|m| m.to != m.from + 1) {
-            return;
-        }
-        let mut order: Vec<usize> = (0..self.wanted.len()).collect();
-        order.sort_by_key(|&i| (self.wanted[i].to, self.wanted[i].site, self.wanted[i].from));
-        let mut lose = vec![false; self.wanted.len()];
-        for w in order.windows(2) {
-            let (a, b) = (self.wanted[w[0]], self.wanted[w[1]]);
-            if a.to == b.to && a.site == b.site {
-                // `a` comes from the lane on the right (moving left), `b` from the left.
-                let loser = if t.is_multiple_of(2) { w[1] } else { w[0] };
-                lose[loser] = true;
-            }
-        }
-        let mut n = 0;
-        self.wanted.retain(|_| {
-            let keep = !lose[n];
-            n += 1;
-            keep
-        });
-    }
-
-    /// Moves the vehicles of `self.wanted` (and their kinds) and rebuilds each lane's gaps in
+    /// Moves the vehicles of the settled decisions (and their kinds) and rebuilds each lane's gaps in
     /// its order.
     fn apply(&mut self, road: &mut [Ring], mut kinds: Option<&mut [Vec<u8>]>) {
         let k = road.len();
@@ -300,7 +214,7 @@ impl Changer {
         self.arriving.iter_mut().for_each(Vec::clear);
         // `wanted` is in lane order and, within a lane, in vehicle order: each lane's leavers
         // come sorted.
-        for m in &self.wanted {
+        for m in &self.decisions.wanted {
             self.leaving[m.from].push(m.vehicle);
             let to = &road[m.to];
             let r = wrap(m.site + to.length - to.origin, to.length);

@@ -56,6 +56,14 @@ fn run_on_until(
     progress: &mut dyn FnMut(u64) -> bool,
 ) -> Result<Option<RunResult>, ParamError> {
     params.validate()?;
+    if let (Boundary::Open(b), Update::Parallel { p, p0, .. }) =
+        (&params.boundary, params.model.update())
+    {
+        if params.lanes.count > 1 {
+            let slow = SlowStart::new(p, p0);
+            return Ok(crate::open_lanes::run(params, b, slow, progress));
+        }
+    }
     let road = params.lanes.count > 1 || params.slow_vehicles.is_some();
     if let (true, Update::Parallel { p, p0, .. }) = (road, params.model.update()) {
         return Ok(crate::road::run(

@@ -374,16 +374,18 @@ fn bad_lanes_are_errors() {
         vmax: None,
     };
     assert_eq!(with(&|p| p.zones = vec![zone]).field, "lanes");
-    let open = with(&|p| {
-        p.vehicles = 0;
-        p.boundary = nasch_core::Boundary::Open(nasch_core::open::OpenBoundary {
-            alpha: 0.5,
-            beta: 0.5,
-            first_site: 1,
-            sites: 10,
-        })
+    // An open road of several lanes is a road (tests/open_lanes.rs), with its own checks.
+    let mut open = ok.clone();
+    open.vehicles = 0;
+    open.boundary = nasch_core::Boundary::Open(nasch_core::open::OpenBoundary {
+        alpha: 0.5,
+        beta: 0.5,
+        first_site: 1,
+        sites: 10,
     });
-    assert_eq!(open.field, "lanes");
+    assert!(open.validate().is_ok());
+    open.lanes.change.p_change = 2.0;
+    assert_eq!(open.validate().unwrap_err().field, "p_change");
     let full = RunParams {
         vehicles: 200,
         ..ok.clone()

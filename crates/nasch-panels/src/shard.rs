@@ -143,6 +143,7 @@ fn lanes_json(m: &nasch_core::LanesMeasure) -> Value {
                 "vehicles": l.vehicles.to_string(),
                 "vehicle_steps": l.vehicle_steps.to_string(),
                 "changes_out": l.changes_out,
+                "exits": l.exits,
             })
         })
         .collect();
@@ -162,6 +163,9 @@ fn lanes_json(m: &nasch_core::LanesMeasure) -> Value {
     let mut v = json!({ "steps": m.steps, "changes": m.changes, "lanes": lanes });
     if !kinds.is_empty() {
         v["kinds"] = Value::Array(kinds);
+    }
+    if m.open {
+        v["open"] = Value::Bool(true);
     }
     v
 }
@@ -184,6 +188,7 @@ fn lanes_from(v: &Value) -> Result<nasch_core::LanesMeasure, Corrupt> {
                 vehicles: f.u128("vehicles")?,
                 vehicle_steps: f.u128("vehicle_steps")?,
                 changes_out: f.u64("changes_out")?,
+                exits: f.u64("exits")?,
             })
         })
         .collect::<Result<_, Corrupt>>()?;
@@ -210,6 +215,7 @@ fn lanes_from(v: &Value) -> Result<nasch_core::LanesMeasure, Corrupt> {
         changes: f.u64("changes")?,
         lanes,
         kinds,
+        open: v.get("open").and_then(Value::as_bool).unwrap_or(false),
     })
 }
 

@@ -155,28 +155,7 @@ impl ReferenceLanes {
                 }
             }
         }
-        if self.change.p_change < 1.0 {
-            let mut masks = vec![0u64; wanted.len().div_ceil(64)];
-            BrakeMasks::new(self.change.p_change).fill(&mut self.change_rng, &mut masks);
-            let mut i = 0;
-            wanted.retain(|_| {
-                i += 1;
-                super::bit(&masks, i - 1)
-            });
-        }
-        // Two vehicles onto one site: the one moving left on even steps.
-        let even = self.t.is_multiple_of(2);
-        let taken: Vec<(usize, u64, usize)> = wanted
-            .iter()
-            .copied()
-            .filter(|&(k, x, j)| {
-                let rival = wanted
-                    .iter()
-                    .any(|&(k2, x2, j2)| j2 == j && x2 == x && k2 != k);
-                let moving_left = j == k + 1;
-                !rival || moving_left == even
-            })
-            .collect();
+        let taken = settle(wanted, self.change.p_change, &mut self.change_rng, self.t);
         let l = self.length();
         for &(k, x, j) in &taken {
             let v = self.sites[k][x as usize].take();
@@ -294,4 +273,36 @@ impl ReferenceLanes {
             .map(|s| s.iter().filter(|x| x.is_some()).count())
             .collect()
     }
+}
+
+/// Of the `wanted` moves `(from, site, to)` (in lane order, then vehicle order), those that draw
+/// a change (`p_change`, one bit each from `rng`, none at 1) and win their site at step `t`
+/// (two onto one site: the one moving left on even steps).
+pub(super) fn settle(
+    mut wanted: Vec<(usize, u64, usize)>,
+    p_change: f64,
+    rng: &mut ChaCha8Rng,
+    t: u64,
+) -> Vec<(usize, u64, usize)> {
+    if p_change < 1.0 {
+        let mut masks = vec![0u64; wanted.len().div_ceil(64)];
+        BrakeMasks::new(p_change).fill(rng, &mut masks);
+        let mut i = 0;
+        wanted.retain(|_| {
+            i += 1;
+            super::bit(&masks, i - 1)
+        });
+    }
+    let even = t.is_multiple_of(2);
+    wanted
+        .iter()
+        .copied()
+        .filter(|&(k, x, j)| {
+            let rival = wanted
+                .iter()
+                .any(|&(k2, x2, j2)| j2 == j && x2 == x && k2 != k);
+            let moving_left = j == k + 1;
+            !rival || moving_left == even
+        })
+        .collect()
 }

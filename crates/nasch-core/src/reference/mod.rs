@@ -7,8 +7,10 @@
 //! vehicle order), so for the same `(seed, stream)` both produce the same trajectory.
 
 mod lanes;
+mod open_lanes;
 
 pub use lanes::ReferenceLanes;
+pub use open_lanes::ReferenceOpenLanes;
 
 use crate::run::{drive, fast_sampler};
 use crate::Zone;
@@ -324,6 +326,20 @@ impl ReferenceRoad {
         entry: &BrakeMasks,
         rng: &mut impl RngCore,
     ) -> bool {
+        self.step_limited(vmax, slow, (exit, entry), None, rng)
+    }
+
+    /// [`ReferenceRoad::step`] with the gap of the `i`-th vehicle from the exit at most
+    /// `limits[i]`, if given (no passing on the right); the front vehicle leaves through an
+    /// open exit if its speed slowed to its gap carries it past site `L`.
+    pub fn step_limited(
+        &mut self,
+        vmax: u32,
+        slow: &SlowStart,
+        (exit, entry): (&BrakeMasks, &BrakeMasks),
+        limits: Option<&[u64]>,
+        rng: &mut impl RngCore,
+    ) -> bool {
         let l = self.sites.len();
         let exit_open = exit.mask(rng) & 1 == 1;
         let may_enter = entry.mask(rng) & 1 == 1;
@@ -342,7 +358,10 @@ impl ReferenceRoad {
                 d
             }
         };
-        let gaps: Vec<u64> = (0..n).map(|i| gap(cars[i].0, i == 0)).collect();
+        let limit = |i: usize| limits.map_or(u64::MAX, |m| m[i]);
+        let gaps: Vec<u64> = (0..n)
+            .map(|i| gap(cars[i].0, i == 0).min(limit(i)))
+            .collect();
         let mut masks = vec![0u64; n.div_ceil(64)];
         slow.brake.fill(rng, &mut masks);
         let mut bits: Vec<bool> = (0..n).map(|i| bit(&masks, i)).collect();
@@ -363,7 +382,7 @@ impl ReferenceRoad {
                 .and_then(|z| z.vmax)
                 .map_or(vmax, |c| c.min(vmax));
             let v1 = (v as u32 + 1).min(cap) as u64;
-            if i == 0 && exit_open && x + v1 > l as u64 {
+            if i == 0 && exit_open && x + v1.min(gaps[0]) > l as u64 {
                 left = true;
                 continue;
             }
