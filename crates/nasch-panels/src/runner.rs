@@ -206,6 +206,16 @@ fn lane_of<'a>(mc: &McRun, r: &'a RunResult) -> Option<&'a nasch_core::LaneMeasu
     r.lanes.as_deref()?.lanes.get(mc.lane? as usize)
 }
 
+/// The flux of the lane a series of `mc` shows in run `r` (its current on an open road).
+fn lane_flux(mc: &McRun, r: &RunResult) -> f64 {
+    match (r.lanes.as_deref(), mc.lane) {
+        (Some(m), Some(k)) if (k as usize) < m.lanes.len() => {
+            m.flux(k as usize, mc.length, r.samples)
+        }
+        _ => 0.0,
+    }
+}
+
 /// What run `r` of a series of `mc` measured of the kind of vehicle it shows, if one.
 fn kind_of<'a>(mc: &McRun, r: &'a RunResult) -> Option<&'a nasch_core::KindMeasure> {
     r.lanes.as_deref()?.kinds.get(mc.kind_shown?.index())
@@ -601,7 +611,7 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
         per_replica,
         mc: Some(McSummary {
             flux: scalar(&|r| match (lane_of(mc, r), kind_of(mc, r)) {
-                (Some(l), _) => l.flux(mc.length, r.samples),
+                (Some(_), _) => lane_flux(mc, r),
                 (None, Some(k)) => k.flux(r.length, r.samples),
                 (None, None) => r.flux(),
             }),
@@ -616,14 +626,17 @@ fn summarise_mc(panel: &Panel, s: &Series, mc: &McRun, runs: &[RunResult]) -> Se
             car_updates,
             window_density: match (mc.open, mc.window) {
                 _ if mc.lane.is_some() => Some(scalar(&|r| {
-                    lane_of(mc, r).map_or(0.0, |l| l.density(mc.length, r.samples))
+                    // An open road's lane is measured in its window.
+                    let sites = mc.open.map_or(mc.length, |o| o.sites);
+                    lane_of(mc, r).map_or(0.0, |l| l.density(sites, r.samples))
                 })),
                 (_, Some(i)) => Some(scalar(&|r| {
                     window_of(mc, r).map_or(0.0, |w| w.density(panel.windows[i].sites, r.samples))
                 })),
                 (Some(o), None) => Some(scalar(&|r| {
+                    // Per lane, as the current reads.
                     let w = r.open.as_ref().map_or(0, |m| m.window_vehicles);
-                    w as f64 / (o.sites as f64 * r.samples as f64)
+                    w as f64 / ((o.sites * mc.lanes.count as u64) as f64 * r.samples as f64)
                 })),
                 (None, None) => None,
             },
@@ -702,7 +715,7 @@ fn lane_summary(mc: &McRun, runs: &[RunResult]) -> Option<LaneSummary> {
             })
             .collect(),
         flux: (0..lanes)
-            .map(|k| each(&|m| m.lanes[k].flux(mc.length, samples)))
+            .map(|k| each(&|m| m.flux(k, mc.length, samples)))
             .collect(),
     })
 }

@@ -272,6 +272,46 @@ density = { from = 0.02, to = 0.36, step = 0.02 }
 }
 
 #[test]
+fn open_lane_claims_fail_when_false() {
+    // Two lanes of an open road under keep-right: the right lane fuller at low density (entry
+    // 0.2 below exit 1), the lanes alike where the exit jams the road (exit 0.1, entry 1).
+    let base = r#"
+[figure]
+id = "open-lanes"
+observable = "gap"
+x_max = 30
+plot = "phase_diagram"
+[model]
+vmax = 5
+p = 0.25
+boundary = "open"
+lanes = 2
+p_change = 1.0
+lane_rule = "keep_right"
+[run]
+length = 100
+warmup = 1000
+steps = 4000
+sample_every = 10
+replicas = 8
+seed = 5
+[[sweep]]
+alpha = [0.2, 1.0]
+beta = [0.1, 1.0]
+"#;
+    let o = outcomes(&format!(
+        "{base}[[expect]]\nalpha = {{ max = 0.2 }}\nbeta = {{ min = 1.0 }}\nmore_in_lane = 1\n\
+         [[expect]]\nalpha = {{ min = 1.0 }}\nbeta = {{ max = 0.1 }}\nlanes_alike = true\n\
+         [[expect]]\nalpha = {{ max = 0.2 }}\nbeta = {{ min = 1.0 }}\nlanes_alike = true\n\
+         [[expect]]\nalpha = {{ max = 0.2 }}\nbeta = {{ min = 1.0 }}\nmore_in_lane = 2\n"
+    ));
+    assert_eq!(o.len(), 4);
+    for (k, (ok, line)) in o.iter().enumerate() {
+        assert_eq!(*ok, k < 2, "{line}");
+    }
+}
+
+#[test]
 fn slow_vehicle_claims_fail_when_false() {
     // Slow vehicles (vmax 2) among vmax 5, p 0.25 at c = 0.05, on one lane and on two.
     let base = r#"

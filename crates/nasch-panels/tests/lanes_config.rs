@@ -148,3 +148,65 @@ fn a_space_time_panel_shows_the_lanes_of_one_run() {
         "{e}"
     );
 }
+
+/// An open road of two lanes: each lane's series reads its own current, the road's the mean
+/// of the lanes' (the current reads per lane); the `alpha` and `beta` filters of an
+/// `[[expect]]` table are checked intervals.
+#[test]
+fn an_open_road_of_two_lanes_reads_per_lane() {
+    let text = format!(
+        "{HEAD}sample_every = 5\n[model]\nvmax = 5\np = 0.25\nboundary = \"open\"\nlanes = 2\n\
+         p_change = 1.0\nlane_rule = \"keep_right\"\n\
+         [[series]]\nalpha = 0.3\nbeta = 0.9\n\
+         [[series]]\nalpha = 0.3\nbeta = 0.9\nlane = 1\n\
+         [[series]]\nalpha = 0.3\nbeta = 0.9\nlane = 2\n"
+    );
+    let p = Panel::from_toml(Path::new("open.toml"), &text).unwrap_or_else(|e| panic!("{e}"));
+    let run = p.series[0].mc().unwrap();
+    assert_eq!(run.lanes.count, 2);
+    assert!(run.open.is_some());
+    let r = nasch_panels::runner::run_panel(&p, &nasch_panels::progress::Silent).unwrap();
+    // Each series is its own run: rerun the engine on each one's replicas and read the lanes.
+    for (j, lane) in [(0, None), (1, Some(0)), (2, Some(1))] {
+        let mc = p.series[j].mc().unwrap();
+        let each: Vec<f64> = (0..p.run.replicas)
+            .map(|replica| {
+                let unit = nasch_panels::runner::Unit { series: j, replica };
+                let params = nasch_panels::runner::unit_params(&p, mc, unit);
+                let got = nasch_core::run(&params).unwrap();
+                let m = got.lanes.as_deref().unwrap();
+                assert!(m.open);
+                let exits = |k: usize| m.lanes[k].exits as f64 / m.steps as f64;
+                match lane {
+                    Some(k) => exits(k),
+                    None => (exits(0) + exits(1)) / 2.0,
+                }
+            })
+            .collect();
+        let mean = each.iter().sum::<f64>() / each.len() as f64;
+        let flux = r.series[j].mc.as_ref().unwrap().flux.mean;
+        assert!(
+            (flux - mean).abs() < 1e-12,
+            "series {j}: {flux} against {mean}"
+        );
+    }
+    for (filter, why) in [
+        (
+            "alpha = { min = 0.6, max = 0.5 }",
+            "min = 0.6 is above max = 0.5",
+        ),
+        ("beta = {}", "give min, max or both"),
+        ("alpha = { max = 0.1 }", "no series has"),
+    ] {
+        let bad = format!("{text}[[expect]]\n{filter}\nlanes_alike = true\n");
+        let e = Panel::from_toml(Path::new("open.toml"), &bad)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("open.toml:") && e.contains("expect[0]."),
+            "{e}"
+        );
+        assert!(e.contains(why), "{filter}: {e}");
+    }
+}

@@ -18,11 +18,20 @@ use plotters::prelude::*;
 /// Height of a fundamental diagram's zoomed chart, below the whole range's.
 const ZOOM_HEIGHT: u32 = 440;
 
+/// Width of one map of a phase diagram of three maps or more.
+const MAP_WIDTH: u32 = 420;
+
 /// Renders a sweep panel to PNG bytes and an SVG document.
 pub fn render(r: &PanelResult, sw: &SweepResult) -> Result<(Vec<u8>, String), Error> {
     let figure = SweepFigure { r, sw };
+    let plot = r.panel.kind.sweep().map(|s| s.plot);
     match r.panel.kind.sweep().and_then(|s| s.zoom) {
         Some(_) => crate::render_sized(&figure, (crate::SIZE.0, crate::SIZE.1 + ZOOM_HEIGHT)),
+        // Three maps or more side by side get room for the values in their cells.
+        None if plot == Some(SweepPlot::PhaseDiagram) && sw.curves.len() > 2 => {
+            let width = crate::SIZE.0.max(MAP_WIDTH * sw.curves.len() as u32);
+            crate::render_sized(&figure, (width, crate::SIZE.1))
+        }
         None => crate::render_figure(&figure),
     }
 }
@@ -183,6 +192,13 @@ impl SweepFigure<'_> {
         }
         if let Some(p0) = curve.p0 {
             caption += &format!(", p0 = {p0}");
+        }
+        // Maps of roads of several lanes are named by their lanes (the title names the model).
+        if sw.curves.iter().any(|c| !c.lanes.is_one()) {
+            caption = match curve.lanes.is_one() {
+                true => "1 lane".to_string(),
+                false => curve.lanes.tag(),
+            };
         }
         caption += &format!(" (largest J = {top:.4})");
         let mut chart = ChartBuilder::on(area)

@@ -109,15 +109,15 @@ pub fn flux_capped_by_slow(r: &PanelResult, e: &Expectation) -> Outcome {
     }
 }
 
-/// The Monte Carlo series of `r` like series `j` (model, density, ring, slow vehicles) but on
-/// a road of `lanes` lanes.
+/// The Monte Carlo series of `r` like series `j` (model, density, ring or open road's ends,
+/// slow vehicles) but on a road of `lanes` lanes.
 fn partner(r: &PanelResult, j: usize, lanes: u32) -> Option<usize> {
     let m = r.series[j].series.mc()?;
     r.series.iter().position(|s| {
         s.series.mc().is_some_and(|o| {
             o.lanes.count == lanes
-                && (o.model, o.length, o.warmup, o.steps, o.slow)
-                    == (m.model, m.length, m.warmup, m.steps, m.slow)
+                && (o.model, o.length, o.warmup, o.steps, o.slow, o.open)
+                    == (m.model, m.length, m.warmup, m.steps, m.slow, m.open)
                 && s.series.density() == r.series[j].series.density()
         })
     })

@@ -21,6 +21,15 @@ fn summary(s: &SeriesResult) -> Result<&LaneSummary, Outcome> {
     })
 }
 
+/// How a message names a series: `c = 0.1` on a ring, its label on an open road (whose density
+/// is an outcome).
+fn point(s: &SeriesResult) -> String {
+    match s.series.source.open() {
+        Some(_) => format!("\"{}\"", s.series.label),
+        None => format!("c = {}", s.series.density()),
+    }
+}
+
 /// The threshold of one of `tests` comparisons: `e.sigmas`, or the family-wise Student-t one.
 pub(super) fn threshold(r: &PanelResult, e: &Expectation, tests: usize) -> f64 {
     if e.sigmas > 0.0 {
@@ -53,13 +62,13 @@ pub fn lanes_alike(r: &PanelResult, e: &Expectation) -> Outcome {
     let mut sums = Vec::new();
     for &j in &e.series {
         match summary(&r.series[j]) {
-            Ok(l) => sums.push((r.series[j].series.density(), l)),
+            Ok(l) => sums.push((point(&r.series[j]), l)),
             Err(o) => return o,
         }
     }
     let tests: usize = sums.iter().map(|(_, l)| 2 * (l.share.len() / 2)).sum();
     let t = threshold(r, e, tests);
-    let (mut worst, mut at, mut bad) = (0.0f64, f64::NAN, Vec::new());
+    let (mut worst, mut at, mut bad) = (0.0f64, "none".to_string(), Vec::new());
     for (c, l) in &sums {
         let n = l.share.len();
         for k in 0..n / 2 {
@@ -75,11 +84,11 @@ pub fn lanes_alike(r: &PanelResult, e: &Expectation) -> Outcome {
                     _ => z_of(a, b),
                 };
                 if z.is_nan() || z.abs() > worst {
-                    (worst, at) = (z.abs(), *c);
+                    (worst, at) = (z.abs(), c.clone());
                 }
                 if z.is_nan() || z.abs() > t {
                     bad.push(format!(
-                        "c = {c}: lanes {} and {} differ in {what} by {z:.1}σ",
+                        "{c}: lanes {} and {} differ in {what} by {z:.1}σ",
                         k + 1,
                         m + 1
                     ));
@@ -91,7 +100,7 @@ pub fn lanes_alike(r: &PanelResult, e: &Expectation) -> Outcome {
         passed: bad.is_empty(),
         summary: format!(
             "{} series: lanes_alike: mirror lanes' shares and fluxes equal within {t:.2}σ \
-             ({tests} comparisons; largest {worst:.1}σ at c = {at})",
+             ({tests} comparisons; largest {worst:.1}σ at {at})",
             sums.len()
         ),
         details: bad.join("; "),
@@ -102,23 +111,23 @@ pub fn lanes_alike(r: &PanelResult, e: &Expectation) -> Outcome {
 /// vehicles, by more than the threshold.
 pub fn more_in_lane(r: &PanelResult, e: &Expectation, k: usize) -> Outcome {
     let t = threshold(r, e, e.series.len());
-    let (mut least, mut at, mut bad) = (f64::INFINITY, f64::NAN, Vec::new());
+    let (mut least, mut at, mut bad) = (f64::INFINITY, "none".to_string(), Vec::new());
     for &j in &e.series {
         let l = match summary(&r.series[j]) {
             Ok(l) => l,
             Err(o) => return o,
         };
-        let c = r.series[j].series.density();
+        let c = point(&r.series[j]);
         let Some(s) = l.share.get(k) else {
-            return Outcome::failed(format!("c = {c}: no lane {}", k + 1));
+            return Outcome::failed(format!("{c}: no lane {}", k + 1));
         };
         let z = (s.mean - 1.0 / l.share.len() as f64) / s.stderr;
         if z.is_nan() || z < least {
-            (least, at) = (z, c);
+            (least, at) = (z, c.clone());
         }
         if z.is_nan() || z <= t {
             bad.push(format!(
-                "c = {c}: share {:.4} ± {:.4} ({z:.1}σ)",
+                "{c}: share {:.4} ± {:.4} ({z:.1}σ)",
                 s.mean, s.stderr
             ));
         }
@@ -127,7 +136,7 @@ pub fn more_in_lane(r: &PanelResult, e: &Expectation, k: usize) -> Outcome {
         passed: bad.is_empty(),
         summary: format!(
             "{} series: more_in_lane = {}: its share above 1/K by more than {t:.2}σ each \
-             (least {least:.1}σ at c = {at})",
+             (least {least:.1}σ at {at})",
             e.series.len(),
             k + 1
         ),

@@ -277,6 +277,31 @@ impl Table<'_> {
                     .and_then(|m| m.slow)
                     .is_some_and(|slow| slow.fraction == *f.get_ref())
             })
+            && (r.alpha.is_none() && r.beta.is_none()
+                || s.source.open().is_some_and(|(a, b)| {
+                    within(r.alpha.as_ref(), a) && within(r.beta.as_ref(), b)
+                }))
+    }
+
+    /// The `alpha` and `beta` filters checked: each an interval with an end given.
+    fn ranges(&self) -> Result<(), ConfigError> {
+        for (key, range) in [("alpha", &self.r.alpha), ("beta", &self.r.beta)] {
+            let Some(v) = range else { continue };
+            let (lo, hi) = (v.get_ref().min, v.get_ref().max);
+            let bad = match (lo, hi) {
+                (None, None) => Some("give min, max or both".to_string()),
+                (Some(a), Some(b)) if a > b => Some(format!("min = {a} is above max = {b}")),
+                _ => None,
+            };
+            if let Some(why) = bad {
+                return Err(self.src.at(
+                    v,
+                    self.field(key),
+                    format!("{key} selects the open roads whose {key} lies in [min, max]: {why}"),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// `series = …` and the filters `vmax`, `p`, `initial`, `length` resolved to indices;
@@ -294,7 +319,10 @@ impl Table<'_> {
             ("lane_rule", r.lane_rule.is_some()),
             ("pass_on_right", r.pass_on_right.is_some()),
             ("slow_fraction", r.slow_fraction.is_some()),
+            ("alpha", r.alpha.is_some()),
+            ("beta", r.beta.is_some()),
         ];
+        self.ranges()?;
         let Some(v) = &self.r.series else {
             let Some(&(key, _)) = filters.iter().find(|f| f.1) else {
                 return Ok(None);
@@ -306,7 +334,7 @@ impl Table<'_> {
                 return Err(self.error(
                     key,
                     "no series has the vmax, p, initial, length, zone_p, zone_vmax, lanes, \
-                     lane_rule, pass_on_right and slow_fraction selected",
+                     lane_rule, pass_on_right, slow_fraction, alpha and beta selected",
                 ));
             }
             return Ok(Some(all));
@@ -728,6 +756,14 @@ impl Table<'_> {
         };
         Err(self.error(key, bad))
     }
+}
+
+/// Whether `x` lies in the filter's interval (`None`: no filter), ends included to rounding.
+fn within(range: Option<&Spanned<super::raw::RawRange>>, x: f64) -> bool {
+    range.is_none_or(|r| {
+        let r = r.get_ref();
+        r.min.is_none_or(|lo| x >= lo - 1e-12) && r.max.is_none_or(|hi| x <= hi + 1e-12)
+    })
 }
 
 /// Resolves one selector (a density or a label) to a series index.

@@ -56,7 +56,7 @@ impl SlowSpec {
 const SLOW: Refusals = Refusals {
     engine: "slow vehicles are simulated for NaSch and the slow-to-start model only: no \
              theory has two kinds of vehicles, and the ASEP has one",
-    open: "an open road has one kind of vehicle: slow vehicles run on a ring",
+    open: Some("an open road has one kind of vehicle: slow vehicles run on a ring"),
     zones: "zones are for one kind of vehicle: remove the [[zone]] tables or slow_fraction",
     windows: "windows are for one kind of vehicle: remove the [[window]] tables or \
               slow_fraction",

@@ -14,9 +14,11 @@
 //!
 //! Density and flux read per lane: `N = round(c · K · L)` vehicles on `K` lanes of `L` sites,
 //! `J = Σ v / (K L)`. Lanes are numbered `1..=K` from the right in a config (lane 1 is the
-//! engine's lane 0). Several lanes are for NaSch and the slow-to-start model on a ring, Monte
+//! engine's lane 0). Several lanes are for NaSch and the slow-to-start model on a ring or an
+//! open road (each lane with its own entry and exit; the current `J` reads per lane), Monte
 //! Carlo only (no theory has lanes), without zones, windows or profiles (yet); each lane's time
-//! headways are measured at detectors at the road's sites `k L / n`. A
+//! headways are measured at detectors at the road's sites `k L / n` (on an open road, at its
+//! window's). A
 //! space-time series shows one lane (`lane`); series that differ only in their lane show the
 //! lanes of one run (`runner::space_time_runs`).
 
@@ -309,7 +311,8 @@ pub(super) fn of_series(road: &Road) -> Result<(LaneSpec, Option<u32>), ConfigEr
 pub(super) struct Refusals {
     /// With a theory or the ASEP.
     pub engine: &'static str,
-    pub open: &'static str,
+    /// With an open road (`None`: it goes).
+    pub open: Option<&'static str>,
     pub zones: &'static str,
     pub windows: &'static str,
     pub profiles: &'static str,
@@ -317,11 +320,11 @@ pub(super) struct Refusals {
     pub space_time: Option<&'static str>,
 }
 
-/// Several lanes: no theory, the ASEP, open roads, zones, windows or profiles.
+/// Several lanes: no theory, the ASEP, zones, windows or profiles.
 const LANES: Refusals = Refusals {
     engine: "several lanes are simulated for NaSch and the slow-to-start model only: no \
              theory has lanes, and the ASEP has none",
-    open: "an open road has one lane: several lanes run on a ring",
+    open: None,
     zones: "zones are on one lane only: remove the [[zone]] tables or set lanes = 1",
     windows: "windows are on one lane only: remove the [[window]] tables or set lanes = 1",
     profiles: "profiles are of one lane only (so far): set lanes = 1",
@@ -345,8 +348,8 @@ pub(super) fn refuse_beside(
         .is_some_and(|h| *h.get_ref());
     let why = if road.theory || !road.parallel {
         Some(refusals.engine)
-    } else if road.open {
-        Some(refusals.open)
+    } else if road.open && refusals.open.is_some() {
+        refusals.open
     } else if !raw.zone.is_empty() && !homogeneous {
         Some(refusals.zones)
     } else if !raw.window.is_empty() {

@@ -269,6 +269,9 @@ pub(super) struct RawExpect {
     pub lanes: Option<Spanned<u64>>,
     pub lane_rule: Option<Spanned<LaneRuleName>>,
     pub pass_on_right: Option<Spanned<bool>>,
+    /// Filters on an open road's entry and exit probabilities: `{ min = …, max = … }`.
+    pub alpha: Option<Spanned<RawRange>>,
+    pub beta: Option<Spanned<RawRange>>,
     pub lanes_alike: Option<bool>,
     pub more_in_lane: Option<Spanned<u64>>,
     pub change_rate_peak_above_flux_maximum: Option<bool>,
@@ -299,6 +302,14 @@ pub(super) struct RawExpect {
     pub differs_more_at_lower_density: Option<Source>,
     pub stationary: Option<bool>,
     pub sigmas: Option<f64>,
+}
+
+/// A closed interval of an `[[expect]]` filter; either end may be left open.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawRange {
+    pub min: Option<f64>,
+    pub max: Option<f64>,
 }
 
 #[derive(Deserialize)]
