@@ -152,19 +152,35 @@ pub(crate) fn members(kinds: &[u8], out: &mut Vec<u64>) {
 pub struct KindMeasure {
     /// Their gaps (to the vehicle ahead in the lane, of either kind).
     pub gap: Histogram,
+    /// Distances between jams from those at speed 0: the empty sites to the next vehicle at
+    /// speed 0 ahead in the lane, of either kind (`L − 1` for the lane's only one).
+    pub jam: Histogram,
     /// Their speeds.
     pub speed: Histogram,
+    /// Time headways ending with one of them crossing a detector: the steps since the
+    /// vehicle before it, of either kind, crossed there (every measured step).
+    pub time_headway: Histogram,
     /// Σ over samples of the sites they moved.
     pub displacement: u128,
     /// Σ over samples of those at speed 0.
     pub jammed: u128,
     /// Σ over samples of their number.
     pub vehicles: u128,
+    /// Per lane, Σ over samples of their number in it (lane usage).
+    pub lane_vehicles: Vec<u128>,
+    /// Σ over measured steps of their number (before the lane changes).
+    pub vehicle_steps: u128,
+    /// Their lane changes during the measured steps.
+    pub changes: u64,
 }
 
 impl KindMeasure {
-    /// Adds one sample of `lane`'s vehicles of kind `kind`, `kinds` the lane's.
-    pub(crate) fn sample(&mut self, lane: &Ring, kinds: &[u8], kind: u8) {
+    /// Adds one sample of lane `k`'s vehicles (`lane`) of kind `kind`, `kinds` the lane's.
+    pub(crate) fn sample(&mut self, k: usize, lane: &Ring, kinds: &[u8], kind: u8) {
+        if self.lane_vehicles.len() <= k {
+            self.lane_vehicles.resize(k + 1, 0);
+        }
+        let before = self.vehicles;
         for ((&g, &v), _) in lane
             .gaps
             .iter()
@@ -178,6 +194,42 @@ impl KindMeasure {
             self.jammed += (v == 0) as u128;
             self.vehicles += 1;
         }
+        self.lane_vehicles[k] += self.vehicles - before;
+        self.sample_jams(lane, kinds, kind);
+    }
+
+    /// The distances between jams from the lane's vehicles of `kind` at speed 0.
+    fn sample_jams(&mut self, lane: &Ring, kinds: &[u8], kind: u8) {
+        // Sites (from the lane's vehicle 0) and kinds of the vehicles at speed 0, in order.
+        let mut x = 0u64;
+        let mut stopped: Vec<(u64, u8)> = Vec::new();
+        for ((&g, &v), &c) in lane.gaps.iter().zip(&lane.speeds).zip(kinds) {
+            if v == 0 {
+                stopped.push((x, c));
+            }
+            x += g as u64 + 1;
+        }
+        let n = stopped.len();
+        for (j, &(at, c)) in stopped.iter().enumerate() {
+            if c == kind {
+                let ahead = match j + 1 < n {
+                    true => stopped[j + 1].0,
+                    false => stopped[0].0 + lane.length,
+                };
+                self.jam.add(ahead - at - 1);
+            }
+        }
+    }
+
+    /// Their lane changes per vehicle per step.
+    pub fn change_rate(&self) -> f64 {
+        self.changes as f64 / self.vehicle_steps as f64
+    }
+
+    /// Their share in lane `k` (of their number, over the samples).
+    pub fn lane_share(&self, k: usize) -> f64 {
+        let n = self.lane_vehicles.get(k).copied().unwrap_or(0);
+        n as f64 / (self.vehicles as f64).max(1.0)
     }
 
     /// Their mean speed.

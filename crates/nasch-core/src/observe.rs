@@ -372,14 +372,32 @@ impl Detectors {
     /// vehicles stand at the road's own sites (from `Ring::origin`) and moved by their speeds
     /// in the step, each from its site less its speed (a lane change is sideways, before the
     /// move): the detectors stand at the road's sites `k L / n`.
-    pub fn after_lane_step(&mut self, lane: &Ring, t: u64) {
+    /// With `kinds` (the lane's vehicles' kinds), each headway is also added to `by_kind[c]`
+    /// for the kind `c` of the vehicle whose crossing ends it.
+    pub fn after_lane_step(
+        &mut self,
+        lane: &Ring,
+        kinds: Option<&[u8]>,
+        by_kind: &mut [Histogram],
+        t: u64,
+    ) {
         let (length, spacing) = (self.length, self.spacing);
         let (last, headways) = (&mut self.last, &mut self.headways);
         let mut x = lane.origin;
-        for (&g, &v) in lane.gaps.iter().zip(&lane.speeds) {
+        for (i, (&g, &v)) in lane.gaps.iter().zip(&lane.speeds).enumerate() {
             if v > 0 {
                 let start = (x + length - v as u64) % length;
-                cross((length, spacing), last, headways, (start, v as u64), t);
+                let mine = kinds.and_then(|k| by_kind.get_mut(k[i] as usize));
+                match mine {
+                    Some(h) => {
+                        let both = |d: u64| {
+                            headways.add(d);
+                            h.add(d);
+                        };
+                        cross_with((length, spacing), last, (start, v as u64), t, both);
+                    }
+                    None => cross((length, spacing), last, headways, (start, v as u64), t),
+                }
             }
             x = (x + g as u64 + 1) % length;
         }
@@ -396,12 +414,23 @@ fn cross(
     (start, d): (u64, u64),
     t: u64,
 ) {
+    cross_with((length, spacing), last, (start, d), t, |h| headways.add(h));
+}
+
+/// [`cross`], each time headway given to `record`.
+fn cross_with(
+    (length, spacing): (u64, u64),
+    last: &mut [u64],
+    (start, d): (u64, u64),
+    t: u64,
+    mut record: impl FnMut(u64),
+) {
     let mut b = start.div_ceil(spacing) * spacing;
     while b < start + d {
         let i = ((b % length) / spacing) as usize;
         let prev = std::mem::replace(&mut last[i], t);
         if prev != u64::MAX {
-            headways.add(t - prev);
+            record(t - prev);
         }
         b += spacing;
     }

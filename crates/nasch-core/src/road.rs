@@ -53,6 +53,8 @@ pub(crate) struct Changer {
     arriving: Vec<Vec<(u64, u8, u8)>>,
     /// A lane after the changes, sites, speeds and kinds ([`splice`]).
     merged: Merged,
+    /// With slow vehicles, the changes of each kind in the last sub-step.
+    kind_changes: [u64; 2],
 }
 
 /// A lane's vehicles as [`splice`] writes them: sites, speeds and (with slow vehicles) kinds.
@@ -120,6 +122,7 @@ impl Changer {
             leaving: Vec::new(),
             arriving: Vec::new(),
             merged: Merged::default(),
+            kind_changes: [0; 2],
         }
     }
 
@@ -152,6 +155,7 @@ impl Changer {
         rng: &mut ChaCha8Rng,
         out: &mut [u64],
     ) {
+        self.kind_changes = [0; 2];
         if self.change.p_change == 0.0 || road.len() < 2 {
             return;
         }
@@ -200,6 +204,9 @@ impl Changer {
         }
         for m in &self.decisions.wanted {
             out[m.from] += 1;
+            if let Some(kinds) = kinds.as_deref() {
+                self.kind_changes[kinds[m.from][m.vehicle] as usize] += 1;
+            }
         }
         self.apply(road, kinds);
     }
@@ -461,6 +468,32 @@ impl<'a> Road<'a> {
     }
 }
 
+impl Road<'_> {
+    /// One measured step's vehicles, lane by lane and kind by kind, before the step.
+    fn count_vehicles(&self, measure: &mut LanesMeasure) {
+        for (m, lane) in measure.lanes.iter_mut().zip(&self.lanes) {
+            m.vehicle_steps += lane.gaps.len() as u128;
+        }
+        if let Some(kinds) = &self.kinds {
+            for of in &kinds.of {
+                let slow = of.iter().filter(|&&c| c == SLOW).count() as u128;
+                measure.kinds[0].vehicle_steps += of.len() as u128 - slow;
+                measure.kinds[1].vehicle_steps += slow;
+            }
+        }
+    }
+
+    /// One sample of each kind's vehicles, lane by lane (nothing with one kind).
+    fn sample_kinds(&self, measures: &mut [KindMeasure]) {
+        let Some(kinds) = &self.kinds else { return };
+        for (j, (lane, of)) in self.lanes.iter().zip(&kinds.of).enumerate() {
+            for (kind, m) in measures.iter_mut().enumerate() {
+                m.sample(j, lane, of, kind as u8);
+            }
+        }
+    }
+}
+
 /// No passing on the right ([`crate::lanes`] states the rule): each gap of `lane` cut to
 /// `d + w − 1` (at least 0) for the first vehicle of `left` at or after the vehicle's site, `d`
 /// sites ahead with speed `w`; what was cut into `short`. One walk along both lanes.
@@ -534,14 +567,13 @@ pub(crate) fn run(
         ..LanesMeasure::default()
     };
     let mut report = Reporter::new(params.vehicles);
-    // Time headways: each lane's detectors at the road's sites `k L / n`.
+    // Time headways: each lane's detectors at the road's sites `k L / n`, and each kind's.
     let mut detectors: Option<Vec<Detectors>> = None;
+    let mut kind_headways = vec![Histogram::new(); measure.kinds.len()];
     for t in 0..params.warmup + params.steps {
         let measuring = t >= params.warmup;
         if measuring {
-            for (m, lane) in measure.lanes.iter_mut().zip(&road.lanes) {
-                m.vehicle_steps += lane.gaps.len() as u128;
-            }
+            road.count_vehicles(&mut measure);
         }
         if let (true, Some(n)) = (t == params.warmup, params.detectors) {
             detectors = Some(
@@ -556,8 +588,13 @@ pub(crate) fn run(
                 m.changes_out += o;
                 measure.changes += o;
             }
-            for (d, lane) in detectors.iter_mut().flatten().zip(&road.lanes) {
-                d.after_lane_step(lane, t - params.warmup);
+            for (kind, m) in measure.kinds.iter_mut().enumerate() {
+                m.changes += road.changer.kind_changes[kind];
+            }
+            let of = road.kinds.as_ref().map(|k| &k.of[..]);
+            for (j, (d, lane)) in detectors.iter_mut().flatten().zip(&road.lanes).enumerate() {
+                let kinds = of.map(|of| &of[j][..]);
+                d.after_lane_step(lane, kinds, &mut kind_headways, t - params.warmup);
             }
         }
         if measuring && (t - params.warmup + 1).is_multiple_of(params.sample_every) {
@@ -565,13 +602,7 @@ pub(crate) fn run(
                 a.sample(isa, lane, None);
                 m.vehicles += lane.gaps.len() as u128;
             }
-            if let Some(kinds) = &road.kinds {
-                for (lane, of) in road.lanes.iter().zip(&kinds.of) {
-                    for (kind, m) in measure.kinds.iter_mut().enumerate() {
-                        m.sample(lane, of, kind as u8);
-                    }
-                }
-            }
+            road.sample_kinds(&mut measure.kinds);
         }
         if !report.step(progress) {
             return None;
@@ -579,6 +610,10 @@ pub(crate) fn run(
     }
     report.finish(progress);
     measure.steps = params.steps;
+    for (m, h) in measure.kinds.iter_mut().zip(kind_headways) {
+        m.time_headway = h;
+        m.lane_vehicles.resize(k, 0);
+    }
     for (m, d) in measure
         .lanes
         .iter_mut()

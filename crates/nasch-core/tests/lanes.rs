@@ -631,15 +631,18 @@ fn each_lane_times_its_own_detectors() {
         let (spacing, length) = (p.length / 8, p.length);
         let mut last = vec![vec![None::<u64>; 8]; p.lanes.count as usize];
         let mut want = vec![nasch_core::Histogram::new(); p.lanes.count as usize];
+        // With slow vehicles, each kind's: the headways its vehicles' crossings end.
+        let mut by_kind = vec![nasch_core::Histogram::new(); 2];
         let mut t = 0u64;
         trace(
             &p,
             Isa::detect(),
             p.warmup + p.steps,
-            &mut |road: &[Ring], _| {
+            &mut |road: &[Ring], kinds: &[Vec<u8>]| {
                 if t >= p.warmup {
                     for (k, lane) in road.iter().enumerate() {
-                        for (x, &v) in lane.positions().iter().zip(lane.speeds()) {
+                        let speeds = lane.positions().into_iter().zip(lane.speeds());
+                        for (j, (x, &v)) in speeds.enumerate() {
                             for d in 1..=v as u64 {
                                 // Bond b joins sites b and b + 1; the vehicle left x - v.
                                 let b = (x + length - v as u64 + d - 1) % length;
@@ -647,6 +650,9 @@ fn each_lane_times_its_own_detectors() {
                                     let i = (b / spacing) as usize;
                                     if let Some(prev) = last[k][i].replace(t - p.warmup) {
                                         want[k].add(t - p.warmup - prev);
+                                        if let Some(of) = kinds.get(k) {
+                                            by_kind[of[j] as usize].add(t - p.warmup - prev);
+                                        }
                                     }
                                 }
                             }
@@ -656,6 +662,14 @@ fn each_lane_times_its_own_detectors() {
                 t += 1;
             },
         );
+        if let Some(m) = r.lanes.as_ref().filter(|m| !m.kinds.is_empty()) {
+            assert!(by_kind[1].total() > 20, "{}", by_kind[1].total());
+            assert_eq!(
+                m.kinds[0].time_headway, by_kind[0],
+                "the road's own vehicles'"
+            );
+            assert_eq!(m.kinds[1].time_headway, by_kind[1], "the slow vehicles'");
+        }
         let lanes = r.lanes.as_ref().unwrap();
         let mut all = nasch_core::Histogram::new();
         for (k, h) in want.iter().enumerate() {
@@ -665,4 +679,74 @@ fn each_lane_times_its_own_detectors() {
         }
         assert_eq!(r.time_headway, all);
     }
+}
+
+/// Each kind's counts add up to the road's: distances between jams and time headways bin by
+/// bin (every stopped vehicle and every crossing counted for its own kind), lane changes,
+/// vehicle-steps and lane usage; and the slow vehicles' lane changes are counted as the
+/// reference makes them.
+#[test]
+fn the_kinds_add_up_to_the_road() {
+    let base = RunParams {
+        warmup: 200,
+        steps: 2000,
+        sample_every: 5,
+        detectors: Some(5),
+        ..params(
+            Model::Nasch { vmax: 5, p: 0.25 },
+            500,
+            150,
+            lanes(2, 1.0, LaneRule::Symmetric, AheadRule::GapAtLeast, None),
+        )
+    };
+    let p = with_slow(base, 0.2, 2, None);
+    let r = run(&p).unwrap();
+    let m = r.lanes.as_deref().unwrap();
+    let [fast, slow] = &m.kinds[..] else {
+        panic!("two kinds")
+    };
+    let merged = |a: &nasch_core::Histogram, b: &nasch_core::Histogram| {
+        let mut h = a.clone();
+        h.merge(b);
+        h
+    };
+    assert_eq!(merged(&fast.jam, &slow.jam), r.jam);
+    assert_eq!(
+        merged(&fast.time_headway, &slow.time_headway),
+        r.time_headway
+    );
+    assert!(slow.jam.total() > 0 && slow.time_headway.total() > 0);
+    assert_eq!(fast.changes + slow.changes, m.changes);
+    assert!(slow.changes > 0 && fast.changes > 0);
+    let steps: u128 = m.lanes.iter().map(|l| l.vehicle_steps).sum();
+    assert_eq!(fast.vehicle_steps + slow.vehicle_steps, steps);
+    assert_eq!(slow.vehicle_steps, 30 * 2000);
+    for (k, lane) in m.lanes.iter().enumerate() {
+        assert_eq!(fast.lane_vehicles[k] + slow.lane_vehicles[k], lane.vehicles);
+    }
+    // The slow vehicles' distances between jams, from the trajectory: every sample, each
+    // stopped slow vehicle's empty sites to the next stopped vehicle ahead in its lane.
+    let mut want = nasch_core::Histogram::new();
+    let mut t = 0u64;
+    trace(&p, Isa::detect(), p.warmup + p.steps, &mut |road, kinds| {
+        if t >= p.warmup && (t - p.warmup + 1).is_multiple_of(p.sample_every) {
+            for (lane, of) in road.iter().zip(kinds) {
+                let x = lane.positions();
+                let stopped: Vec<usize> = (0..x.len()).filter(|&i| lane.speeds()[i] == 0).collect();
+                for (j, &i) in stopped.iter().enumerate() {
+                    let next = stopped[(j + 1) % stopped.len()];
+                    let d = (x[next] + 2 * p.length - x[i] - 1) % p.length;
+                    if of[i] == nasch_core::kinds::SLOW {
+                        want.add(if stopped.len() == 1 { p.length - 1 } else { d });
+                    }
+                }
+            }
+        }
+        t += 1;
+    });
+    assert_eq!(slow.jam, want);
+    let share: f64 = (0..2).map(|k| slow.lane_share(k)).sum();
+    assert!((share - 1.0).abs() < 1e-12);
+    // Slow vehicles (vmax 2) are rarely short of their l: they change less than the others.
+    assert!(slow.change_rate() < fast.change_rate(), "{slow:?}");
 }

@@ -351,9 +351,18 @@ fn series_json(i: usize, s: &crate::result::SeriesResult) -> Value {
             v["window_density"] = estimate(w);
         }
         if let Some(k) = &m.kinds {
+            let each = |e: &[nasch_core::Estimate; 2]| json!({ "fast": estimate(&e[0]), "slow": estimate(&e[1]) });
+            let share = |kind: usize| {
+                k.share
+                    .iter()
+                    .map(|s| estimate(&s[kind]))
+                    .collect::<Vec<_>>()
+            };
             v["kinds"] = json!({
-                "mean_speed": { "fast": estimate(&k.mean_speed[0]), "slow": estimate(&k.mean_speed[1]) },
-                "flux": { "fast": estimate(&k.flux[0]), "slow": estimate(&k.flux[1]) },
+                "mean_speed": each(&k.mean_speed),
+                "flux": each(&k.flux),
+                "change_rate": each(&k.change_rate),
+                "lane_share": { "fast": share(0), "slow": share(1) },
             });
         }
         if let Some(l) = &m.lanes {

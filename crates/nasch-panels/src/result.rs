@@ -46,6 +46,10 @@ pub struct KindSummary {
     pub mean_speed: [Estimate; 2],
     /// Each kind's share of the flux `Σ v / (K L)`: the two add up to the road's flux.
     pub flux: [Estimate; 2],
+    /// Each kind's lane changes per vehicle per step (0 on one lane).
+    pub change_rate: [Estimate; 2],
+    /// Lane by lane (lane 1 first), each kind's share of its vehicles in that lane (lane usage).
+    pub share: Vec<[Estimate; 2]>,
 }
 
 /// What a road of several lanes measured lane by lane, with errors from the replicas.

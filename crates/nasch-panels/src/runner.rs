@@ -227,7 +227,9 @@ fn histogram_of<'a>(panel: &Panel, mc: &McRun, r: &'a RunResult) -> &'a Histogra
     if let Some(k) = kind_of(mc, r) {
         match panel.observable {
             ObservableName::Gap => return &k.gap,
+            ObservableName::JamDistance => return &k.jam,
             ObservableName::Speed => return &k.speed,
+            ObservableName::TimeHeadway => return &k.time_headway,
             _ => {}
         }
     }
@@ -686,9 +688,12 @@ fn kind_summary(mc: &McRun, runs: &[RunResult]) -> Option<KindSummary> {
             Estimate::from_replicas(&values)
         })
     };
+    let lanes = mc.lanes.count as usize;
     Some(KindSummary {
         mean_speed: each(&|k, _| k.displacement as f64 / (k.vehicles as f64).max(1.0)),
         flux: each(&|k, r| k.flux(r.length, r.samples)),
+        change_rate: each(&|k, _| k.changes as f64 / (k.vehicle_steps as f64).max(1.0)),
+        share: (0..lanes).map(|j| each(&|k, _| k.lane_share(j))).collect(),
     })
 }
 

@@ -151,12 +151,18 @@ fn lanes_json(m: &nasch_core::LanesMeasure) -> Value {
         .kinds
         .iter()
         .map(|k| {
+            let lane_vehicles: Vec<String> = k.lane_vehicles.iter().map(u128::to_string).collect();
             json!({
                 "gap": histogram_json(&k.gap),
+                "jam": histogram_json(&k.jam),
                 "speed": histogram_json(&k.speed),
+                "time_headway": histogram_json(&k.time_headway),
                 "displacement": k.displacement.to_string(),
                 "jammed": k.jammed.to_string(),
                 "vehicles": k.vehicles.to_string(),
+                "lane_vehicles": lane_vehicles,
+                "vehicle_steps": k.vehicle_steps.to_string(),
+                "changes": k.changes,
             })
         })
         .collect();
@@ -200,12 +206,26 @@ fn lanes_from(v: &Value) -> Result<nasch_core::LanesMeasure, Corrupt> {
             .iter()
             .map(|k| {
                 let f = Fields { v: k };
+                let lane_vehicles = f
+                    .list("lane_vehicles")?
+                    .iter()
+                    .map(|n| {
+                        n.as_str()
+                            .and_then(|t| t.parse().ok())
+                            .ok_or(Corrupt::Mistyped("lane_vehicles".into(), "whole numbers"))
+                    })
+                    .collect::<Result<_, _>>()?;
                 Ok(nasch_core::KindMeasure {
                     gap: f.histogram("gap")?,
+                    jam: f.histogram("jam")?,
                     speed: f.histogram("speed")?,
+                    time_headway: f.histogram("time_headway")?,
                     displacement: f.u128("displacement")?,
                     jammed: f.u128("jammed")?,
                     vehicles: f.u128("vehicles")?,
+                    lane_vehicles,
+                    vehicle_steps: f.u128("vehicle_steps")?,
+                    changes: f.u64("changes")?,
                 })
             })
             .collect::<Result<_, Corrupt>>()?,

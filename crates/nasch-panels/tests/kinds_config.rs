@@ -83,12 +83,8 @@ fn slow_vehicles_refuse_what_is_for_one_kind() {
     let zone = format!(
         "{HEAD}[model]\n{road}\nslow_fraction = 0.1\n[[zone]]\nfirst_site = 1\nsites = 10\np = 0.9\n[[series]]\ndensity = 0.2\n"
     );
-    let headways = HEAD.replace("\"gap\"", "\"time_headway\"")
-        + &format!("[model]\n{road}\nslow_fraction = 0.1\n[[series]]\ndensity = 0.2\nvehicles = \"slow\"\n");
     let asep =
         format!("{HEAD}[model]\nkind = \"asep\"\nslow_fraction = 0.1\n[[series]]\ndensity = 0.2\n");
-    let jams = HEAD.replace("\"gap\"", "\"jam_distance\"")
-        + &format!("[model]\n{road}\nslow_fraction = 0.1\n[[series]]\ndensity = 0.2\nvehicles = \"slow\"\n");
     let plot =
         format!("{HEAD}plot = \"slow_fraction\"\n[model]\n{road}\n[[sweep]]\ndensity = [0.1]\n")
             .replacen("[run]", "plot = \"slow_fraction\"\n[run]", 1)
@@ -107,13 +103,7 @@ fn slow_vehicles_refuse_what_is_for_one_kind() {
             "model.slow_fraction",
             "zones are for one kind of vehicle",
         ),
-        (
-            headways,
-            "series[0].vehicles",
-            "any two vehicles passing a detector",
-        ),
         (asep, "model.slow_fraction", "the ASEP has one"),
-        (jams, "series[0].vehicles", "between jams of either kind"),
         (plot, "figure.plot", "set slow_fraction"),
     ] {
         let e = Panel::from_toml(Path::new("kinds.toml"), &text)
@@ -124,6 +114,38 @@ fn slow_vehicles_refuse_what_is_for_one_kind() {
             e.starts_with("kinds.toml:") && e.contains(field) && e.contains(why),
             "{e}"
         );
+    }
+}
+
+/// A kind's distances between jams and time headways are shown (its own: the engine's test
+/// `the_kinds_add_up_to_the_road` counts them), beside its lane changes and lane usage.
+#[test]
+fn each_kind_shows_its_jams_and_time_headways() {
+    for observable in ["jam_distance", "time_headway"] {
+        let text = HEAD.replace("\"gap\"", &format!("\"{observable}\""))
+            + if observable == "time_headway" {
+                "detectors = 5\n"
+            } else {
+                ""
+            }
+            + "[model]\nvmax = 5\np = 0.5\nslow_fraction = 0.2\nslow_vmax = 2\n\
+               [[series]]\ndensity = 0.3\nvehicles = \"slow\"\n\
+               [[series]]\ndensity = 0.3\nvehicles = \"fast\"\n[[series]]\ndensity = 0.3\n";
+        let p = Panel::from_toml(Path::new("kinds.toml"), &text).unwrap_or_else(|e| panic!("{e}"));
+        let r = nasch_panels::runner::run_panel(&p, &nasch_panels::progress::Silent).unwrap();
+        assert_eq!(r.series.len(), 3, "{observable}");
+        let mass = |j: usize| r.series[j].points.iter().map(|e| e.mean).sum::<f64>();
+        assert!(
+            mass(0) > 0.5 && mass(1) > 0.5,
+            "{observable}: {} {}",
+            mass(0),
+            mass(1)
+        );
+        assert_ne!(r.series[0].points, r.series[1].points, "{observable}");
+        let kinds = r.series[0].mc.as_ref().unwrap().kinds.as_ref().unwrap();
+        // Slow vehicles on one lane never change lanes, and all are in lane 1.
+        assert_eq!(kinds.change_rate[1].mean, 0.0);
+        assert_eq!(kinds.share[0][1].mean, 1.0);
     }
 }
 

@@ -94,8 +94,8 @@ fn lane_results<'py>(
     Ok(out)
 }
 
-/// A road with slow vehicles: each kind's mean speed and share of the flux, and each wanted
-/// gap or speed distribution kind by kind (`p` and `stderr` with the kind axis first, the
+/// A road with slow vehicles: each kind's mean speed, share of the flux, lane-change rate and
+/// lane usage, and each wanted distribution kind by kind (`p` and `stderr` with the kind axis first, the
 /// road's own vehicles first). `variant(name, kind)` is the config of observable `name` shown
 /// for kind `"fast"` or `"slow"`.
 fn kind_results<'py>(
@@ -108,8 +108,23 @@ fn kind_results<'py>(
     let out = PyDict::new(py);
     out.set_item("mean_speed", estimates(py, &summary.mean_speed)?)?;
     out.set_item("flux", estimates(py, &summary.flux)?)?;
-    // Distances between jams and time headways are of all vehicles, not kind by kind.
-    for &(name, _) in wanted.iter().filter(|(n, _)| matches!(*n, "gap" | "speed")) {
+    out.set_item("change_rate", estimates(py, &summary.change_rate)?)?;
+    // Lane usage: one row per kind, one column per lane.
+    let share = PyDict::new(py);
+    for (key, f) in [("mean", true), ("stderr", false)] {
+        let rows: Vec<Vec<f64>> = (0..2)
+            .map(|kind| {
+                let of = |e: &[nasch_core::Estimate; 2]| match f {
+                    true => e[kind].mean,
+                    false => e[kind].stderr,
+                };
+                summary.share.iter().map(of).collect()
+            })
+            .collect();
+        share.set_item(key, numpy::PyArray2::from_vec2(py, &rows)?)?;
+    }
+    out.set_item("lane_share", share)?;
+    for &(name, _) in wanted {
         let configs = ["fast", "slow"].into_iter().map(|kind| variant(name, kind));
         out.set_item(name, stacked(py, configs, results)?)?;
     }

@@ -334,6 +334,16 @@ def test_slow_vehicles_have_a_kind_axis_and_hold_everyone_on_one_lane():
     assert abs(kinds.flux.sum() - slow.flux.mean) < 1e-12
     assert abs(kinds.mean_speed[0] - kinds.mean_speed[1]) < slow.length / SMALL["steps"]
     assert kinds.mean_speed[1] <= 2.0 - 0.5 + 1e-9
+    # Every distribution has a kind axis; on one lane nobody changes lanes.
+    for d in (kinds.jam_distance, kinds.speed, kinds.time_headway):
+        assert d.p.shape == (2, len(d.x)) and np.allclose(d.p.sum(axis=1), 1.0)
+    assert not kinds.change_rate.any() and kinds.lane_share.shape == (2, 1)
+    assert np.allclose(kinds.lane_share, 1.0)
+    # On two lanes each kind's lane usage adds up to one, and both kinds change lanes.
+    two = nasch.simulate(**dict(SMALL, observables=["gap"], lanes=2, slow_fraction=0.2,
+                                slow_vmax=2)).kinds
+    assert two.lane_share.shape == (2, 2) and np.allclose(two.lane_share.sum(axis=1), 1.0)
+    assert (two.change_rate > 0).all() and two.change_rate_stderr.shape == (2,)
     # Slow vehicles that drive as the others change nothing, to the last bit.
     same = nasch.simulate(**dict(SMALL, observables=["gap"], slow_fraction=0.3))
     plain = nasch.simulate(**dict(SMALL, observables=["gap"]))

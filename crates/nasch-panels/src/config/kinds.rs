@@ -11,13 +11,15 @@
 //! ```
 //!
 //! A series with slow vehicles shows all vehicles unless `vehicles = "slow"` (or `"fast"`,
-//! the road's own) picks one kind: its gaps, speeds, flux (that kind's share of `Σ v / (K L)`),
-//! mean speed and jammed fraction. The rules are pinned in [`nasch_core::kinds`]. Monte Carlo
-//! only, on a ring, one lane or several, NaSch or the slow-to-start model, without zones,
-//! windows, profiles or space-time diagrams (yet); time headways are of all vehicles.
+//! the road's own) picks one kind: its gaps, speeds, distances between jams (from its stopped
+//! vehicles to the next stopped vehicle ahead, of either kind), time headways (those its
+//! vehicles end at a detector, the time since the vehicle before, of either kind, crossed),
+//! flux (that kind's share of `Σ v / (K L)`), mean speed and jammed fraction. The rules are
+//! pinned in [`nasch_core::kinds`]. Monte Carlo only, on a ring, one lane or several, NaSch or
+//! the slow-to-start model, without zones, windows, profiles or space-time diagrams (yet).
 
 use super::lanes::{pick, refuse_beside, Refusals, Road};
-use super::names::{KindName, ObservableName};
+use super::names::KindName;
 use super::span::ConfigError;
 use serde::Serialize;
 use toml::Spanned;
@@ -99,21 +101,6 @@ pub(super) fn of_series(
                 "the fraction of slow vehicles slow_fraction must be in [0, 1], got {fraction}"
             ),
         ));
-    }
-    let observable = road.raw.figure.observable;
-    let why = match observable {
-        ObservableName::JamDistance => Some(
-            "distances between jams are between jams of either kind: a jam-distance panel \
-             shows all vehicles (remove vehicles)",
-        ),
-        ObservableName::TimeHeadway => Some(
-            "a time headway is between any two vehicles passing a detector: a time-headway \
-             panel shows all vehicles (remove vehicles)",
-        ),
-        _ => None,
-    };
-    if let (Some(v), Some(why)) = (&r.vehicles, why) {
-        return Err(src.at(v, road.field(true, "vehicles"), why));
     }
     let spec = SlowSpec {
         fraction,

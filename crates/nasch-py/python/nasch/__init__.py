@@ -351,28 +351,46 @@ class Kinds:
         Each kind's mean speed (0 for a kind with no vehicle), with errors.
     flux, flux_stderr : numpy.ndarray, shape (2,)
         Each kind's share of the flux ``sum of v / (K L)``: the two add up to ``flux``.
-    gap, speed : KindDistribution or None
-        The distributions asked for, with a kind axis.
+    change_rate, change_rate_stderr : numpy.ndarray, shape (2,)
+        Each kind's lane changes per vehicle per step (0 on one lane).
+    lane_share, lane_share_stderr : numpy.ndarray, shape (2, lanes)
+        Lane usage kind by kind: the share of each kind's vehicles in each lane (lane 1, the
+        right-hand one, first); each row adds up to 1.
+    gap, jam_distance, speed, time_headway : KindDistribution or None
+        The distributions asked for, with a kind axis: a kind's distances between jams are
+        from its stopped vehicles to the next stopped vehicle ahead (of either kind), its time
+        headways those its vehicles end at a detector (the time since the vehicle before, of
+        either kind, crossed).
     """
 
     mean_speed: np.ndarray
     mean_speed_stderr: np.ndarray
     flux: np.ndarray
     flux_stderr: np.ndarray
+    change_rate: np.ndarray
+    change_rate_stderr: np.ndarray
+    lane_share: np.ndarray
+    lane_share_stderr: np.ndarray
     gap: Optional[KindDistribution] = None
+    jam_distance: Optional[KindDistribution] = None
     speed: Optional[KindDistribution] = None
+    time_headway: Optional[KindDistribution] = None
 
 
 def _kinds(d: Optional[dict]) -> Optional[Kinds]:
     if d is None:
         return None
     per = {k: KindDistribution(d[k]["x"], d[k]["p"], d[k]["stderr"])
-           for k in ("gap", "speed") if k in d}
+           for k in ("gap", "jam_distance", "speed", "time_headway") if k in d}
     return Kinds(
         mean_speed=d["mean_speed"]["mean"],
         mean_speed_stderr=d["mean_speed"]["stderr"],
         flux=d["flux"]["mean"],
         flux_stderr=d["flux"]["stderr"],
+        change_rate=d["change_rate"]["mean"],
+        change_rate_stderr=d["change_rate"]["stderr"],
+        lane_share=d["lane_share"]["mean"],
+        lane_share_stderr=d["lane_share"]["stderr"],
         **per,
     )
 
