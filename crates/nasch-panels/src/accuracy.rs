@@ -3,9 +3,9 @@
 //! their distributions, with standard errors from the replicas. `cargo xtask figures
 //! --update-readme` writes the table into the README.
 
-use crate::checks::replica_distance;
 use crate::config::ModelColumns;
 use crate::config::PanelKind;
+use crate::distance::replica_distance;
 use crate::runner::PanelResult;
 use nasch_core::Estimate;
 

@@ -25,8 +25,10 @@
 pub mod accuracy;
 pub mod checks;
 pub mod config;
+pub mod distance;
 mod error;
 pub mod output;
+pub mod peaks;
 pub mod progress;
 pub mod result;
 pub mod rows;

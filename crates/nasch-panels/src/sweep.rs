@@ -13,12 +13,13 @@
 //! is made when the largest flux is within `fit_half_width` points of the grid's edge or the
 //! parabola is not concave.
 
-use crate::checks::{find_peaks, Peak, PEAK_SIGMAS};
 use crate::config::ModelColumns;
+use crate::config::PEAK_SIGMAS;
 use crate::config::{
     InitialName, LaneRuleName, LaneSpec, ModelKind, Regime, SeriesSource, SlowSpec, Sweep,
     TheoryName, ZoneChange,
 };
+use crate::peaks::{find_peaks, Peak};
 use crate::result::SeriesResult;
 use crate::result::{KindSummary, LaneSummary};
 use nasch_core::Estimate;
@@ -92,7 +93,7 @@ impl Point {
 
     /// What the significant peaks of the point's gap distribution say.
     pub fn regime(&self) -> Regime {
-        crate::checks::regime(&self.peaks)
+        crate::peaks::regime(&self.peaks)
     }
 
     /// Whether the peaks in range decide the regime: two of them do, one or none only when the
@@ -303,7 +304,7 @@ pub struct TheoryPoint {
 impl TheoryPoint {
     /// What the theory's local maxima say (the regime rule of the Monte Carlo points).
     pub fn regime(&self) -> Regime {
-        crate::checks::regime(&self.peaks)
+        crate::peaks::regime(&self.peaks)
     }
 }
 
@@ -416,7 +417,7 @@ fn theory_lines(series: &[SeriesResult]) -> Vec<TheoryLine> {
         let tv = series
             .iter()
             .find(|m| m.series.is_mc() && m.series.same_point(&s.series))
-            .map(|m| crate::checks::replica_distance(&m.per_replica, &curve));
+            .map(|m| crate::distance::replica_distance(&m.per_replica, &curve));
         let point = TheoryPoint {
             series: i,
             density: t.density,

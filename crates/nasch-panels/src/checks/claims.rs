@@ -1,10 +1,10 @@
 //! One function per claim kind: each looks at a panel's data and says whether the claim holds,
 //! in one summary line, with the deciding numbers for a failure.
 
-use super::distance::replica_distance;
-use super::peaks::{coexists, peaks, regime, Peak};
 use super::Outcome;
 use crate::config::{Bound, Expectation, McRun, Regime, TheoryCurve, TheoryName};
+use crate::distance::replica_distance;
+use crate::peaks::{coexists, peaks, regime, Peak};
 use crate::result::SeriesResult;
 use crate::runner::PanelResult;
 use crate::Error;

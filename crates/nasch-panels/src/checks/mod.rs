@@ -1,5 +1,5 @@
 //! Evaluation of the paper's claims (`[[expect]]` in a panel config, validated into
-//! [`Expectation`]s by `config`) on freshly computed data. [`peaks`] is the peak rule,
+//! [`Expectation`]s by `config`) on freshly computed data. [`crate::peaks`] is the peak rule,
 //! [`claims`] has one function per claim kind, [`report`] the lines and tables a check prints.
 //!
 //! # Kinds
@@ -82,16 +82,12 @@
 //! true plateau fails less often than the family-wise rate says, never more.
 
 pub mod claims;
-pub mod distance;
 mod kinds;
 mod lanes;
-pub mod peaks;
 pub mod report;
 pub mod student;
 
 pub use crate::config::{AGREE_SIGMAS, PEAK_SIGMAS};
-pub use distance::{replica_distance, total_variation};
-pub use peaks::{coexists, find_peaks, peaks, regime, Peak, MIN_PROMINENCE_FRACTION};
 pub use report::report_line;
 
 use crate::config::{Claim, Expectation};

@@ -1,5 +1,5 @@
 //! The peak rule: which local maxima of a distribution are significant (see the module docs of
-//! [`crate::checks`] for the rule and why).
+//! [`crate::checks`] for the rule and why), read by the sweep's analysis and by the claims.
 
 use crate::config::Regime;
 use crate::result::SeriesResult;
