@@ -20,7 +20,7 @@
 use crate::lanes::{change_rng, lane_rng, Beside, Decisions, LaneChange, LaneMeasure};
 use crate::lanes::{LaneRule, LanesMeasure, Move};
 use crate::open::{OpenBoundary, OpenDetectors, OpenMeasure, OpenRoad, OpenSampler, FREE};
-use crate::{BrakeMasks, Histogram, RunParams, RunResult, SlowStart};
+use crate::{BrakeMasks, RunParams, RunResult, SlowStart};
 use rand_chacha::ChaCha8Rng;
 
 /// An open road of several lanes as it runs.
@@ -301,22 +301,9 @@ fn total(
         car_updates,
         ..OpenMeasure::default()
     };
-    let mut r = RunResult {
-        length: params.length * params.lanes.count as u64,
-        vehicles: 0,
-        samples: samplers.first().map_or(0, |s| s.samples),
-        gap: Histogram::new(),
-        jam: Histogram::new(),
-        speed: Histogram::new(),
-        time_headway: Histogram::new(),
-        displacement: 0,
-        jammed: 0,
-        displacement_first_half: 0,
-        effective_p: slow.effective_p(),
-        open: None,
-        sites: None,
-        lanes: None,
-    };
+    let length = params.length * params.lanes.count as u64;
+    let samples = samplers.first().map_or(0, |s| s.samples);
+    let mut r = RunResult::empty(length, 0, samples, slow.effective_p());
     let mut detectors = detectors.into_iter();
     for (s, m) in samplers.into_iter().zip(&mut measure.lanes) {
         r.gap.merge(&s.gap);

@@ -43,6 +43,26 @@ pub struct RunResult {
 }
 
 impl RunResult {
+    /// A road's result before its lanes' counts are added in: the sizes, no counts.
+    pub(crate) fn empty(length: u64, vehicles: u64, samples: u64, effective_p: f64) -> RunResult {
+        RunResult {
+            length,
+            vehicles,
+            samples,
+            gap: Histogram::new(),
+            jam: Histogram::new(),
+            speed: Histogram::new(),
+            time_headway: Histogram::new(),
+            displacement: 0,
+            jammed: 0,
+            displacement_first_half: 0,
+            effective_p,
+            open: None,
+            sites: None,
+            lanes: None,
+        }
+    }
+
     /// Flux `J = Σ v / L`, averaged over samples; on an open road the current through the
     /// exit (per lane on several), every measured step.
     pub fn flux(&self) -> f64 {

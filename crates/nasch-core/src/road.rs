@@ -631,22 +631,9 @@ fn total(
     mut measure: LanesMeasure,
     effective_p: f64,
 ) -> RunResult {
-    let mut r = RunResult {
-        length: params.length * params.lanes.count as u64,
-        vehicles: params.vehicles,
-        samples: acc.first().map_or(0, |a| a.samples),
-        gap: Histogram::new(),
-        jam: Histogram::new(),
-        speed: Histogram::new(),
-        time_headway: Histogram::new(),
-        displacement: 0,
-        jammed: 0,
-        displacement_first_half: 0,
-        effective_p,
-        open: None,
-        sites: None,
-        lanes: None,
-    };
+    let length = params.length * params.lanes.count as u64;
+    let samples = acc.first().map_or(0, |a| a.samples);
+    let mut r = RunResult::empty(length, params.vehicles, samples, effective_p);
     for (a, m) in acc.into_iter().zip(&mut measure.lanes) {
         r.gap.merge(&a.gap);
         r.jam.merge(&a.jam);

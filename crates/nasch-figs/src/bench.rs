@@ -169,6 +169,17 @@ pub const LANE_CASES: [(u32, nasch_core::LaneRule); 3] = [
 /// The row name of one lane beside a road of several lanes.
 pub const LANE_BESIDE: &str = "one lane at the same density";
 
+/// Roads with slow vehicles `(lanes, fraction, slow vmax)` at NaSch `vmax = 5`, `p = 0.5`,
+/// `c = 0.1` per lane (two lanes: symmetric, `p_change = 1`), each beside the same road
+/// without them.
+pub const KIND_CASES: [(u32, f64, u32); 2] = [(1, 0.1, 2), (2, 0.1, 2)];
+
+/// The row name of a road without slow vehicles beside one with them.
+pub const KIND_BESIDE: &str = "the same road without slow vehicles";
+
+/// The row name of one lane beside an open road of several lanes.
+pub const OPEN_LANE_BESIDE: &str = "the open road of one lane";
+
 /// Open-road cases `(vmax, p, alpha, beta)`: the exact solution's maximal-current phase at
 /// `vmax = 1`, and `vmax = 5` fed as fast as the entry can. A road of [`OPEN_LENGTH`] sites,
 /// warmed up for `2 L` steps from empty, then the bench's steps.
@@ -352,7 +363,75 @@ pub fn run_bench(
     rows.extend(zone_rows(length, steps, threads, best, progress)?);
     rows.extend(lane_rows(length, steps, threads, best, progress)?);
     rows.extend(open_rows(steps, threads, best, progress)?);
+    rows.extend(open_lane_rows(steps, threads, best, progress)?);
     Ok(rows)
+}
+
+/// `count` lanes under `rule`, every change taken (`p_change = 1`).
+fn lanes_of(count: u32, rule: nasch_core::LaneRule) -> nasch_core::Lanes {
+    nasch_core::Lanes {
+        count,
+        change: nasch_core::LaneChange {
+            p_change: 1.0,
+            rule,
+            ..nasch_core::LaneChange::NONE
+        },
+    }
+}
+
+/// An open road of two lanes (vmax 5, p 0.5, fed as fast as its entries can, symmetric lane
+/// change) on one thread and on all, beside the same open road of one lane: both counted by
+/// the engine, their vehicles coming and going.
+fn open_lane_rows(
+    steps: u64,
+    threads: usize,
+    best: Isa,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<BenchRow>, Error> {
+    let (length, vmax, p) = (OPEN_LENGTH, 5, 0.5);
+    let case = format!("open road vmax = {vmax}, p = {p}, α = 1, β = 1, 2 lanes (symmetric, p_change = 1), L = {length}");
+    let road = |stream, count| RunParams {
+        lanes: lanes_of(count, nasch_core::LaneRule::Symmetric),
+        ..open_road((vmax, p), (1.0, 1.0), steps, stream)
+    };
+    let counted = |r: &RunParams| -> Result<u128, Error> {
+        let got = run(r).map_err(bad)?;
+        Ok(got.open.as_ref().map_or(0, |o| o.car_updates))
+    };
+    let (one, lone) = (road(0, 2), road(0, 1));
+    let units: Vec<RunParams> = (0..threads as u64).map(|s| road(s, 2)).collect();
+    let all = units.iter().map(counted).sum::<Result<u128, Error>>()?;
+    let mut contenders = Vec::from(engine_pair(best, &one, &units, (counted(&one)?, all)));
+    contenders.push((
+        format!("{OPEN_LANE_BESIDE} ({})", best.name()),
+        1,
+        counted(&lone)?,
+        Box::new(|| run(&lone).map(|_| ()).map_err(bad)),
+    ));
+    in_rounds(&case, contenders, progress)
+}
+
+/// An open road of [`OPEN_LENGTH`] sites with entry `alpha` and exit `beta`, its bulk window
+/// the middle half, warmed up for `2 L` steps from empty.
+fn open_road(
+    (vmax, p): (u32, f64),
+    (alpha, beta): (f64, f64),
+    steps: u64,
+    stream: u64,
+) -> RunParams {
+    let length = OPEN_LENGTH;
+    let (first_site, sites) = nasch_core::open::OpenBoundary::middle_half(length);
+    RunParams {
+        vehicles: 0,
+        warmup: 2 * length,
+        boundary: nasch_core::Boundary::Open(nasch_core::open::OpenBoundary {
+            alpha,
+            beta,
+            first_site,
+            sites,
+        }),
+        ..params(vmax, p, 0.5, length, steps, stream)
+    }
 }
 
 /// [`OPEN_CASES`]: the open road on one thread and on all, and a ring of the same length at
@@ -369,18 +448,8 @@ fn open_rows(
     for (vmax, p, alpha, beta) in OPEN_CASES {
         let case =
             format!("open road vmax = {vmax}, p = {p}, α = {alpha}, β = {beta}, L = {length}");
-        let (first_site, sites) = nasch_core::open::OpenBoundary::middle_half(length);
-        let road = |stream| RunParams {
-            vehicles: 0,
-            warmup: 2 * length,
-            boundary: nasch_core::Boundary::Open(nasch_core::open::OpenBoundary {
-                alpha,
-                beta,
-                first_site,
-                sites,
-            }),
-            ..params(vmax, p, 0.5, length, steps, stream)
-        };
+        let sites = nasch_core::open::OpenBoundary::middle_half(length).1;
+        let road = |stream| open_road((vmax, p), (alpha, beta), steps, stream);
         let one = road(0);
         let units: Vec<RunParams> = (0..threads as u64).map(road).collect();
         // One untimed run for the engine's count of car-updates and the bulk density.
@@ -514,7 +583,8 @@ fn zone_rows(
 }
 
 /// [`LANE_CASES`]: a road of `K` lanes of `length` sites on one thread and on all, and one
-/// lane at the same density on one thread, in rounds.
+/// lane at the same density on one thread; [`KIND_CASES`]: a road with slow vehicles on one
+/// thread and on all, and the same road without them on one thread; each in rounds.
 fn lane_rows(
     length: u64,
     steps: u64,
@@ -523,6 +593,14 @@ fn lane_rows(
     progress: &mut dyn FnMut(&str),
 ) -> Result<Vec<BenchRow>, Error> {
     let (vmax, p, c) = (5, 0.5, 0.1);
+    let road = |count: u32, rule, stream| {
+        let one = params(vmax, p, c, length, steps, stream);
+        RunParams {
+            vehicles: one.vehicles * count as u64,
+            lanes: lanes_of(count, rule),
+            ..one
+        }
+    };
     let mut rows = Vec::new();
     for (count, rule) in LANE_CASES {
         let name = match rule {
@@ -532,26 +610,28 @@ fn lane_rows(
         let case = format!(
             "NaSch vmax = {vmax}, p = {p}, c = {c}, {count} lanes ({name}, p_change = 1), L = {length}"
         );
-        let lanes = nasch_core::Lanes {
-            count,
-            change: nasch_core::LaneChange {
-                p_change: 1.0,
-                rule,
-                ..nasch_core::LaneChange::NONE
-            },
-        };
-        let units: Vec<RunParams> = (0..threads as u64)
-            .map(|s| {
-                let one = params(vmax, p, c, length, steps, s);
-                RunParams {
-                    vehicles: one.vehicles * count as u64,
-                    lanes,
-                    ..one
-                }
-            })
-            .collect();
+        let units: Vec<RunParams> = (0..threads as u64).map(|s| road(count, rule, s)).collect();
         let plain = params(vmax, p, c, length, steps, 0);
         rows.extend(beside(&case, best, &units, LANE_BESIDE, &plain, progress)?);
+    }
+    for (count, fraction, slow_vmax) in KIND_CASES {
+        let case = format!(
+            "NaSch vmax = {vmax}, p = {p}, c = {c}, {count} lane(s), slow fraction {fraction} (vmax {slow_vmax}), L = {length}"
+        );
+        let symmetric = nasch_core::LaneRule::Symmetric;
+        let slow = Some(nasch_core::SlowVehicles {
+            fraction,
+            vmax: slow_vmax,
+            p: None,
+        });
+        let units: Vec<RunParams> = (0..threads as u64)
+            .map(|s| RunParams {
+                slow_vehicles: slow,
+                ..road(count, symmetric, s)
+            })
+            .collect();
+        let plain = road(count, symmetric, 0);
+        rows.extend(beside(&case, best, &units, KIND_BESIDE, &plain, progress)?);
     }
     Ok(rows)
 }
@@ -594,7 +674,7 @@ struct Beside {
     say: fn(&str, f64, f64, &str) -> String,
 }
 
-const BESIDES: [Beside; 3] = [
+const BESIDES: [Beside; 5] = [
     Beside {
         is: |c| c.starts_with("VDR"),
         row: NASCH_BESIDE,
@@ -616,7 +696,27 @@ const BESIDES: [Beside; 3] = [
         },
     },
     Beside {
-        is: |c| c.contains(" lanes ("),
+        is: |c| c.contains("slow fraction"),
+        row: KIND_BESIDE,
+        say: |case, z, h, all| {
+            format!(
+                "\n{case}: {z:.3e} car-updates/s on one thread, {:.2} of the same road's without slow vehicles; all threads / 1 thread: {all}.\n",
+                z / h
+            )
+        },
+    },
+    Beside {
+        is: |c| c.starts_with("open road") && c.contains(" lanes ("),
+        row: OPEN_LANE_BESIDE,
+        say: |case, z, h, all| {
+            format!(
+                "\n{case}: {z:.3e} car-updates/s on one thread, {:.2} of the open road of one lane's; all threads / 1 thread: {all}.\n",
+                z / h
+            )
+        },
+    },
+    Beside {
+        is: |c| c.contains(" lanes (") && !c.starts_with("open road"),
         row: LANE_BESIDE,
         say: |case, z, h, all| {
             format!(

@@ -107,13 +107,13 @@ impl ReferenceLanes {
 
     /// Whether a vehicle at site `x` wanting `l` sites may move to lane `j`.
     fn safe(&self, j: usize, x: u64, l: u64) -> bool {
-        let look_back = self.change.look_back.unwrap_or(self.vmax) as u64;
-        let gap = self.ahead(j, x);
-        let ahead = match self.change.ahead {
-            AheadRule::GapAtLeast => gap >= l,
-            AheadRule::GapAbove => gap > l,
-        };
-        self.sites[j][x as usize].is_none() && ahead && self.behind(j, x) >= look_back
+        let empty = self.sites[j][x as usize].is_none();
+        safe(
+            &self.change,
+            self.vmax,
+            l,
+            (empty, self.ahead(j, x), self.behind(j, x)),
+        )
     }
 
     /// The largest speed of the vehicle at site `x` of lane `k`.
@@ -132,12 +132,7 @@ impl ReferenceLanes {
         let lanes = self.sites.len();
         let left = (k + 1 < lanes && self.safe(k + 1, x, l)).then_some(k + 1);
         let right = (k > 0 && self.safe(k - 1, x, l)).then(|| k - 1);
-        match self.change.rule {
-            LaneRule::Symmetric if !short => None,
-            LaneRule::Symmetric if self.t.is_multiple_of(2) => left.or(right),
-            LaneRule::Symmetric => right.or(left),
-            LaneRule::KeepRight => left.filter(|_| short).or(right),
-        }
+        choose(self.change.rule, self.t, short, (left, right))
     }
 
     /// The lane-change sub-step; returns the number of vehicles that changed.
@@ -272,6 +267,38 @@ impl ReferenceLanes {
             .iter()
             .map(|s| s.iter().filter(|x| x.is_some()).count())
             .collect()
+    }
+}
+
+/// Whether a move of a vehicle wanting `l` sites to a site is safe: the site `empty`, `ahead`
+/// and `behind` empty sites beside it in the target lane.
+pub(super) fn safe(
+    change: &LaneChange,
+    vmax: u32,
+    l: u64,
+    (empty, ahead, behind): (bool, u64, u64),
+) -> bool {
+    let look_back = change.look_back.unwrap_or(vmax) as u64;
+    let room = match change.ahead {
+        AheadRule::GapAtLeast => ahead >= l,
+        AheadRule::GapAbove => ahead > l,
+    };
+    empty && room && behind >= look_back
+}
+
+/// The lane a vehicle targets at step `t` under `rule`, its own gap `short` of `l` or not,
+/// given the safe lanes to its left and right.
+pub(super) fn choose(
+    rule: LaneRule,
+    t: u64,
+    short: bool,
+    (left, right): (Option<usize>, Option<usize>),
+) -> Option<usize> {
+    match rule {
+        LaneRule::Symmetric if !short => None,
+        LaneRule::Symmetric if t.is_multiple_of(2) => left.or(right),
+        LaneRule::Symmetric => right.or(left),
+        LaneRule::KeepRight => left.filter(|_| short).or(right),
     }
 }
 

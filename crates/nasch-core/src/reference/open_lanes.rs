@@ -2,10 +2,10 @@
 //! [`crate::open_lanes`]: the oracle of its engine. Each lane is a [`ReferenceRoad`]; a lane
 //! change is found by walking the lanes' sites.
 
-use super::lanes::settle;
+use super::lanes::{choose, safe, settle};
 use super::ReferenceRoad;
 use crate::lanes::{change_rng, lane_rng};
-use crate::{AheadRule, Boundary, BrakeMasks, LaneChange, LaneRule, RunParams, SlowStart, Update};
+use crate::{Boundary, BrakeMasks, LaneChange, RunParams, SlowStart, Update};
 use rand_chacha::ChaCha8Rng;
 
 /// A gap that no speed reaches: no vehicle ahead (or behind) to the road's end.
@@ -81,13 +81,13 @@ impl ReferenceOpenLanes {
     }
 
     fn safe(&self, j: usize, x: u64, l: u64) -> bool {
-        let look_back = self.change.look_back.unwrap_or(self.vmax) as u64;
-        let gap = self.ahead(j, x);
-        let ahead = match self.change.ahead {
-            AheadRule::GapAtLeast => gap >= l,
-            AheadRule::GapAbove => gap > l,
-        };
-        self.at(j, x).is_none() && ahead && self.behind(j, x) >= look_back
+        let empty = self.at(j, x).is_none();
+        safe(
+            &self.change,
+            self.vmax,
+            l,
+            (empty, self.ahead(j, x), self.behind(j, x)),
+        )
     }
 
     /// The lane the vehicle at site `x` of lane `k` targets this step.
@@ -98,12 +98,7 @@ impl ReferenceOpenLanes {
         let lanes = self.roads.len();
         let left = (k + 1 < lanes && self.safe(k + 1, x, l)).then_some(k + 1);
         let right = (k > 0 && self.safe(k - 1, x, l)).then(|| k - 1);
-        match self.change.rule {
-            LaneRule::Symmetric if !short => None,
-            LaneRule::Symmetric if self.t.is_multiple_of(2) => left.or(right),
-            LaneRule::Symmetric => right.or(left),
-            LaneRule::KeepRight => left.filter(|_| short).or(right),
-        }
+        choose(self.change.rule, self.t, short, (left, right))
     }
 
     /// The lane-change sub-step; returns the number of vehicles that changed.
