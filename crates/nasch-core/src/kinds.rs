@@ -147,6 +147,44 @@ pub(crate) fn members(kinds: &[u8], out: &mut Vec<u64>) {
     }
 }
 
+/// Adds one sample of lane `k`'s vehicles (`lane`, `kinds` their kinds) to each kind's
+/// measures (`measures[kind]`), in one pass: the histograms and sums, the lane usage, and each
+/// stopped vehicle's distance to the next stopped vehicle ahead, of either kind.
+pub(crate) fn sample(measures: &mut [KindMeasure], k: usize, lane: &Ring, kinds: &[u8]) {
+    let mut counts = [0u128; 2];
+    let mut x = 0u64;
+    // The first stopped vehicle's site, and the last one's with its kind (the one behind the
+    // next stopped vehicle met).
+    let (mut first, mut behind): (Option<u64>, Option<(u64, usize)>) = (None, None);
+    for ((&g, &v), &c) in lane.gaps.iter().zip(&lane.speeds).zip(kinds) {
+        let (c, m) = (c as usize, &mut measures[c as usize]);
+        m.gap.add(g as u64);
+        m.speed.add(v as u64);
+        m.displacement += v as u128;
+        m.jammed += (v == 0) as u128;
+        counts[c] += 1;
+        if v == 0 {
+            if let Some((at, kind)) = behind {
+                measures[kind].jam.add(x - at - 1);
+            }
+            first.get_or_insert(x);
+            behind = Some((x, c));
+        }
+        x += g as u64 + 1;
+    }
+    // The last stopped vehicle's is around the ring to the first (`L − 1` if it is alone).
+    if let (Some(f), Some((at, kind))) = (first, behind) {
+        measures[kind].jam.add(f + lane.length - at - 1);
+    }
+    for (m, n) in measures.iter_mut().zip(counts) {
+        if m.lane_vehicles.len() <= k {
+            m.lane_vehicles.resize(k + 1, 0);
+        }
+        m.lane_vehicles[k] += n;
+        m.vehicles += n;
+    }
+}
+
 /// What the vehicles of one kind measured, over the samples.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct KindMeasure {
@@ -175,52 +213,6 @@ pub struct KindMeasure {
 }
 
 impl KindMeasure {
-    /// Adds one sample of lane `k`'s vehicles (`lane`) of kind `kind`, `kinds` the lane's.
-    pub(crate) fn sample(&mut self, k: usize, lane: &Ring, kinds: &[u8], kind: u8) {
-        if self.lane_vehicles.len() <= k {
-            self.lane_vehicles.resize(k + 1, 0);
-        }
-        let before = self.vehicles;
-        for ((&g, &v), _) in lane
-            .gaps
-            .iter()
-            .zip(&lane.speeds)
-            .zip(kinds)
-            .filter(|(_, &k)| k == kind)
-        {
-            self.gap.add(g as u64);
-            self.speed.add(v as u64);
-            self.displacement += v as u128;
-            self.jammed += (v == 0) as u128;
-            self.vehicles += 1;
-        }
-        self.lane_vehicles[k] += self.vehicles - before;
-        self.sample_jams(lane, kinds, kind);
-    }
-
-    /// The distances between jams from the lane's vehicles of `kind` at speed 0.
-    fn sample_jams(&mut self, lane: &Ring, kinds: &[u8], kind: u8) {
-        // Sites (from the lane's vehicle 0) and kinds of the vehicles at speed 0, in order.
-        let mut x = 0u64;
-        let mut stopped: Vec<(u64, u8)> = Vec::new();
-        for ((&g, &v), &c) in lane.gaps.iter().zip(&lane.speeds).zip(kinds) {
-            if v == 0 {
-                stopped.push((x, c));
-            }
-            x += g as u64 + 1;
-        }
-        let n = stopped.len();
-        for (j, &(at, c)) in stopped.iter().enumerate() {
-            if c == kind {
-                let ahead = match j + 1 < n {
-                    true => stopped[j + 1].0,
-                    false => stopped[0].0 + lane.length,
-                };
-                self.jam.add(ahead - at - 1);
-            }
-        }
-    }
-
     /// Their lane changes per vehicle per step.
     pub fn change_rate(&self) -> f64 {
         self.changes as f64 / self.vehicle_steps as f64

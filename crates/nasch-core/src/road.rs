@@ -475,8 +475,8 @@ impl Road<'_> {
             m.vehicle_steps += lane.gaps.len() as u128;
         }
         if let Some(kinds) = &self.kinds {
-            for of in &kinds.of {
-                let slow = of.iter().filter(|&&c| c == SLOW).count() as u128;
+            for (of, members) in kinds.of.iter().zip(&kinds.members) {
+                let slow: u128 = members.iter().map(|w| w.count_ones() as u128).sum();
                 measure.kinds[0].vehicle_steps += of.len() as u128 - slow;
                 measure.kinds[1].vehicle_steps += slow;
             }
@@ -487,9 +487,7 @@ impl Road<'_> {
     fn sample_kinds(&self, measures: &mut [KindMeasure]) {
         let Some(kinds) = &self.kinds else { return };
         for (j, (lane, of)) in self.lanes.iter().zip(&kinds.of).enumerate() {
-            for (kind, m) in measures.iter_mut().enumerate() {
-                m.sample(j, lane, of, kind as u8);
-            }
+            kinds::sample(measures, j, lane, of);
         }
     }
 }
