@@ -68,6 +68,8 @@ pub struct OpenRoad {
     zones: Vec<(Option<SlowStart>, u8)>,
     /// The zone of each site `1..=L` (index into `zones`), empty without zones.
     zone_of: Vec<u8>,
+    /// Where [`OpenRoad::exchange`] writes the road anew (kept to reuse its storage).
+    spare: (Vec<u32>, Vec<u8>),
 }
 
 /// No zone on a site of [`OpenRoad::zone_of`].
@@ -88,6 +90,7 @@ impl OpenRoad {
             masks: Vec::new(),
             zones: Vec::new(),
             zone_of: Vec::new(),
+            spare: (Vec::new(), Vec::new()),
         }
     }
 
@@ -145,7 +148,9 @@ impl OpenRoad {
             .filter(|i| leaving.binary_search(i).is_err())
             .peekable();
         let mut come = arriving.iter().peekable();
-        let (mut nx, mut nv) = (Vec::with_capacity(x.len() + arriving.len()), Vec::new());
+        let (nx, nv) = &mut self.spare;
+        nx.clear();
+        nv.clear();
         loop {
             // Front first: the larger site goes next.
             let from_stay = match (stay.peek(), come.peek()) {
@@ -164,8 +169,8 @@ impl OpenRoad {
                 nv.push(u);
             }
         }
-        self.x = nx;
-        self.v = nv;
+        std::mem::swap(&mut self.x, nx);
+        std::mem::swap(&mut self.v, nv);
         self.head = 0;
     }
 
