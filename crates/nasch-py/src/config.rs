@@ -18,6 +18,9 @@ fn parameter(field: &str) -> String {
     if let Some(rest) = field.strip_prefix("window[") {
         return format!("windows[{rest}");
     }
+    if let Some(rest) = field.strip_prefix("observe.") {
+        return format!("bulk.{rest}");
+    }
     let last = field.rsplit('.').next().unwrap_or(field);
     match last {
         "kind" => "model",
@@ -135,6 +138,10 @@ pub(crate) struct Common {
     pub(crate) lane_change: LaneArg,
     /// Slow vehicles (`None` fraction: one kind).
     pub(crate) slow: SlowArg,
+    /// `"ring"` or `"open"` (`None`: a ring).
+    pub(crate) boundary: Option<String>,
+    /// An open road's bulk window, `(first_site, sites)` (`None`: the middle half).
+    pub(crate) bulk: Option<(i64, i64)>,
 }
 
 impl Common {
@@ -170,7 +177,19 @@ impl Common {
         set(&mut model, "slow_fraction", fraction.map(Value::Float));
         set(&mut model, "slow_vmax", whole("slow_vmax", slow_vmax)?);
         set(&mut model, "slow_p", slow_p.map(Value::Float));
+        set(
+            &mut model,
+            "boundary",
+            self.boundary.clone().map(Value::String),
+        );
         root.insert("model".into(), Value::Table(model));
+        if let Some((first_site, sites)) = self.bulk {
+            let mut observe = Table::new();
+            let first_site = whole("bulk.first_site", Some(first_site))?;
+            set(&mut observe, "first_site", first_site);
+            set(&mut observe, "sites", whole("bulk.sites", Some(sites))?);
+            root.insert("observe".into(), Value::Table(observe));
+        }
         let mut run = Table::new();
         for (key, v) in [
             ("length", self.length),

@@ -26,9 +26,9 @@ use pyo3::prelude::*;
 /// The words a config (and so a call) may use for the enumerated parameters, from the
 /// registries, so that the Python `Literal` types can be tested against them.
 fn words(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
-    use nasch_panels::config::{InitialName, ModelKind, ObservableName, TheoryName};
+    use nasch_panels::config::{BoundaryName, InitialName, ModelKind, ObservableName, TheoryName};
     let d = pyo3::types::PyDict::new(py);
-    let words: [(&str, Vec<&str>); 4] = [
+    let words: [(&str, Vec<&str>); 5] = [
         ("model", ModelKind::ALL.iter().map(|m| m.as_str()).collect()),
         (
             "source",
@@ -41,6 +41,10 @@ fn words(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
         (
             "observable",
             ObservableName::ALL.iter().map(|o| o.as_str()).collect(),
+        ),
+        (
+            "boundary",
+            BoundaryName::ALL.iter().map(|b| b.as_str()).collect(),
         ),
     ];
     for (key, list) in words {

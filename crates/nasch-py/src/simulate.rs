@@ -211,8 +211,21 @@ fn scalars(py: Python<'_>, out: &Bound<'_, PyDict>, r: &PanelResult) -> PyResult
     out.set_item("jammed_fraction", estimate(py, &mc.jammed_fraction)?)?;
     out.set_item("mean_speed", estimate(py, &mc.mean_speed)?)?;
     out.set_item("flux_drift", estimate(py, &mc.flux_drift)?)?;
-    out.set_item("density", s.series.density())?;
-    out.set_item("vehicles", s.series.vehicles())?;
+    match s.series.source.open() {
+        // An open road has no fixed density or number of vehicles: its bulk window's density
+        // is measured.
+        Some((alpha, beta)) => {
+            out.set_item("alpha", alpha)?;
+            out.set_item("beta", beta)?;
+            if let Some(d) = &mc.window_density {
+                out.set_item("bulk_density", estimate(py, d)?)?;
+            }
+        }
+        None => {
+            out.set_item("density", s.series.density())?;
+            out.set_item("vehicles", s.series.vehicles())?;
+        }
+    }
     out.set_item("length", s.series.length())?;
     out.set_item("replicas", r.panel.run.replicas)?;
     out.set_item("samples_per_replica", mc.samples_per_replica)?;
@@ -318,9 +331,39 @@ fn check_detectors(detectors: Option<i64>, headways: bool) -> PyResult<()> {
     Ok(())
 }
 
+/// The road as Python passes it: `(boundary, density, (alpha, beta), bulk window)`; a ring has
+/// a density, an open road its ends' rates and perhaps the `(first_site, sites)` it is measured
+/// in.
+type RoadArg = (
+    Option<String>,
+    Option<f64>,
+    (Option<f64>, Option<f64>),
+    Option<(i64, i64)>,
+);
+
+/// The one `[[series]]` of a simulation: a ring's density or an open road's ends, in a window,
+/// a lane or one kind of vehicle if `window` or `shown`.
+fn series_table(
+    (density, (alpha, beta)): (Option<f64>, (Option<f64>, Option<f64>)),
+    window: Option<&str>,
+    shown: Shown,
+) -> Table {
+    let mut series = Table::new();
+    set(&mut series, "density", density.map(Value::Float));
+    set(&mut series, "alpha", alpha.map(Value::Float));
+    set(&mut series, "beta", beta.map(Value::Float));
+    if let Some(w) = window {
+        series.insert("window".into(), Value::String(w.into()));
+    }
+    if let Some((key, value)) = shown {
+        series.insert(key.into(), value);
+    }
+    series
+}
+
 /// See `nasch.simulate`.
 #[pyfunction]
-#[pyo3(signature = (model, vmax, p, p0, density, length, warmup, steps, sample_every, replicas,
+#[pyo3(signature = (model, vmax, p, p0, road, length, warmup, steps, sample_every, replicas,
     seed, initial, observables, detectors, x_max, threads, progress, zones, windows, profile,
     lanes, lane_change, slow))]
 #[allow(clippy::too_many_arguments)]
@@ -330,7 +373,7 @@ pub(crate) fn simulate<'py>(
     vmax: Option<i64>,
     p: Option<f64>,
     p0: Option<f64>,
-    density: f64,
+    road: RoadArg,
     length: Option<i64>,
     warmup: Option<i64>,
     steps: Option<i64>,
@@ -351,6 +394,7 @@ pub(crate) fn simulate<'py>(
     slow: crate::config::SlowArg,
 ) -> PyResult<Bound<'py, PyDict>> {
     let wanted = wanted(&observables)?;
+    let (boundary, density, ends, bulk) = road;
     let common = Common {
         model,
         vmax,
@@ -367,6 +411,8 @@ pub(crate) fn simulate<'py>(
         lanes,
         lane_change,
         slow,
+        boundary,
+        bulk,
     };
     let headways = wanted.iter().any(|&(n, _)| n == "time_headway");
     // The config of the observable `name` with `x_max` (none for a profile), shown in
@@ -383,14 +429,7 @@ pub(crate) fn simulate<'py>(
             root.insert("run".into(), Value::Table(run));
         }
         crate::config::add_windows(&mut root, &windows)?;
-        let mut series = Table::new();
-        series.insert("density".into(), Value::Float(density));
-        if let Some(w) = window {
-            series.insert("window".into(), Value::String(w.into()));
-        }
-        if let Some((key, value)) = shown {
-            series.insert(key.into(), value);
-        }
+        let series = series_table((density, ends), window, shown);
         root.insert("series".into(), Value::Array(vec![Value::Table(series)]));
         Ok::<Table, PyErr>(root)
     };

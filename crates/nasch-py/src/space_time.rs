@@ -44,6 +44,8 @@ pub(crate) fn space_time<'py>(
         lanes: None,
         lane_change: Default::default(),
         slow: Default::default(),
+        boundary: None,
+        bulk: None,
     };
     let mut root = common.config("space_time")?;
     let mut window = Table::new();

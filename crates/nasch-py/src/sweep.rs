@@ -55,6 +55,8 @@ pub(crate) fn sweep(
         lanes: None,
         lane_change: Default::default(),
         slow: Default::default(),
+        boundary: None,
+        bulk: None,
     };
     let mut root = common.config("gap")?;
     let mut model_table = table(&mut root, "model");

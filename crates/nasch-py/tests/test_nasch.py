@@ -350,6 +350,68 @@ def test_slow_vehicles_have_a_kind_axis_and_hold_everyone_on_one_lane():
     assert np.array_equal(same.gap.p, plain.gap.p) and same.flux == plain.flux
 
 
+OPEN = dict(boundary="open", length=200, warmup=2000, steps=20000, replicas=4, seed=5)
+
+
+@pytest.mark.parametrize("observable", ["gap", "speed", "time_headway"])
+def test_an_open_road_is_the_cli_run_and_its_exact_bulk(xtask, tmp_path, observable):
+    # NaSch vmax = 1 on an open road in its low-density phase: the bulk density and the current
+    # of the exact solution (README, "Open roads"), within 5 standard errors and the O(1/L) of
+    # a road of L sites, and every number the CLI's for the config it returns.
+    r = nasch.simulate(**OPEN, vmax=1, p=0.25, alpha=0.2, beta=0.8,
+                       observables=("gap", "speed", "time_headway"))
+    assert r.boundary == "open" and (r.alpha, r.beta) == (0.2, 0.8)
+    assert r.density is None and r.vehicles is None and "open road" in repr(r)
+    exact = nasch.theory("exact_open", "density_profile", vmax=1, p=0.25, alpha=0.2, beta=0.8,
+                         length=r.length)
+    for got, want in ((r.bulk_density, exact.density), (r.flux, exact.flux)):
+        assert abs(got.mean - want) < 5 * got.stderr + 1 / r.length, (got, want)
+    d = getattr(r, observable)
+    rows = cli_rows(xtask, tmp_path, r.configs[observable])
+    assert [int(row["x"]) for row in rows] == list(d.x)
+    assert [float(row["probability"]) for row in rows] == list(d.p)
+    assert [float(row["stderr"]) for row in rows] == list(d.stderr)
+
+
+def test_an_open_road_of_two_lanes_reads_per_lane_and_its_bulk_can_be_moved():
+    two = nasch.simulate(**OPEN, alpha=1.0, beta=0.8, lanes=2, observables=["gap"])
+    assert two.lanes.flux.shape == (2,)
+    # The current per lane: the road's is the lanes' mean.
+    assert abs(two.lanes.flux.mean() - two.flux.mean) < 1e-12
+    assert np.allclose(two.lanes.gap.p.sum(axis=1), 1.0)
+    # The bulk window moves the distributions, not the current (the same runs).
+    half = nasch.simulate(**OPEN, alpha=1.0, beta=0.8, observables=["gap"])
+    near_exit = nasch.simulate(**OPEN, alpha=1.0, beta=0.8, observables=["gap"],
+                               bulk={"first_site": 151, "sites": 50})
+    assert near_exit.flux == half.flux
+    assert not np.array_equal(near_exit.gap.per_replica, half.gap.per_replica)
+    assert near_exit.bulk_density != half.bulk_density
+
+
+OPEN_BAD = [
+    (dict(boundary="open", alpha=0.5, beta=0.5, density=0.1), ValueError, "density:"),
+    (dict(alpha=0.5), ValueError, "alpha: only an open road"),
+    (dict(bulk={"first_site": 1, "sites": 10}), ValueError, "bulk: only an open road"),
+    (dict(boundary="open", alpha=0.5), ValueError, "beta:"),
+    (dict(boundary="open", alpha=1.5, beta=0.5), ValueError, "alpha:"),
+    (dict(boundary="opn"), ValueError, "boundary: unknown road"),
+    (dict(boundary="open", alpha=0.5, beta=0.5, bulk={"first_site": 150, "sites": 100}),
+     ValueError, "bulk.sites:"),
+    (dict(boundary="open", alpha=0.5, beta=0.5, bulk={"first": 1}), ValueError, "bulk: unknown"),
+    (dict(boundary="open", alpha=0.5, beta=0.5, bulk=(1, 2)), TypeError, "bulk:"),
+    (dict(boundary="open", alpha=0.5, beta=0.5, slow_fraction=0.1), ValueError,
+     "slow_fraction:"),
+    (dict(boundary="open", alpha=0.5, beta=0.5, model="asep"), ValueError, "boundary:"),
+]
+
+
+@pytest.mark.parametrize("kwargs, kind, words", OPEN_BAD, ids=[str(b[0]) for b in OPEN_BAD])
+def test_bad_open_road_arguments_name_the_parameter(kwargs, kind, words):
+    with pytest.raises(kind) as e:
+        nasch.simulate(length=200, warmup=0, steps=100, replicas=2, **kwargs)
+    assert words in str(e.value), str(e.value)
+
+
 @pytest.mark.parametrize("kwargs, kind, words", BAD, ids=[str(b[0]) for b in BAD])
 def test_bad_arguments_raise_with_the_config_wording(kwargs, kind, words):
     args = dict(SMALL, **kwargs)
@@ -460,6 +522,7 @@ def test_the_literal_types_list_the_words_the_configs_accept():
     assert list(typing.get_args(nasch.Source)) == _nasch.WORDS["source"]
     assert list(typing.get_args(nasch.Initial)) == _nasch.WORDS["initial"]
     assert list(typing.get_args(nasch.Observable)) == _nasch.WORDS["observable"]
+    assert list(typing.get_args(nasch.Boundary)) == _nasch.WORDS["boundary"]
 
 
 def test_results_read_like_numpy_and_scipy_ones():

@@ -55,6 +55,7 @@ __all__ = [
     "Observable",
     "Source",
     "Initial",
+    "Boundary",
     "EMPTY",
 ]
 
@@ -70,6 +71,8 @@ Source = Literal["mean_field", "two_cluster", "exact_ring", "comf", "comf2", "n_
                  "exact_open"]
 #: The configuration a ring starts from.
 Initial = Literal["random", "homogeneous", "megajam"]
+#: A ring, or an open road fed at its entry and emptied at its exit.
+Boundary = Literal["ring", "open"]
 
 
 def _pandas():
@@ -226,6 +229,23 @@ def _zones(zones) -> list:
             _int(f"{name}.vmax", z.get("vmax")),
         ))
     return out
+
+
+def _bulk(bulk):
+    """An open road's bulk window (a mapping with ``first_site`` and ``sites``) as the engine's
+    pair; a wrong key or type is an error naming ``bulk``."""
+    if bulk is None:
+        return None
+    if not isinstance(bulk, Mapping):
+        raise TypeError("bulk: expected a mapping with first_site and sites, got "
+                        f"{type(bulk).__name__} {bulk!r}")
+    unknown = [k for k in bulk if k not in ("first_site", "sites")]
+    if unknown:
+        raise ValueError(f"bulk: unknown key {unknown[0]!r}, expected first_site and sites")
+    for k in ("first_site", "sites"):
+        if k not in bulk:
+            raise ValueError(f"bulk: {k} is required")
+    return (_int("bulk.first_site", bulk["first_site"]), _int("bulk.sites", bulk["sites"]))
 
 
 _LANE_KEYS = ("p_change", "rule", "ahead", "look_back", "pass_on_right")
@@ -441,10 +461,20 @@ class Simulation:
         Sites per step.
     flux_drift : Estimate
         Second half of the run minus the first: consistent with 0 once the warm-up sufficed.
-    density : float
-        The realised density ``N/L``.
-    vehicles, length : int
-        ``N`` and ``L``.
+    density : float or None
+        The realised density ``N/L`` of a ring (``None`` on an open road: see
+        ``bulk_density``).
+    vehicles : int or None
+        ``N`` on a ring (``None`` on an open road, whose vehicles come and go).
+    length : int
+        ``L``.
+    boundary : {"ring", "open"}
+        The road.
+    alpha, beta : float or None
+        An open road's entry and exit rates.
+    bulk_density : Estimate or None
+        An open road's density in its bulk window (per lane), where its distributions and
+        scalars are measured; ``flux`` is its current (per lane).
     replicas, samples_per_replica, car_updates : int
         The statistics behind the numbers.
     effective_p : float or None
@@ -475,8 +505,8 @@ class Simulation:
     jammed_fraction: Estimate
     mean_speed: Estimate
     flux_drift: Estimate
-    density: float
-    vehicles: int
+    density: Optional[float]
+    vehicles: Optional[int]
     length: int
     replicas: int
     samples_per_replica: int
@@ -489,14 +519,22 @@ class Simulation:
     speed_profile: Optional[Distribution] = None
     lanes: Optional[Lanes] = None
     kinds: Optional[Kinds] = None
+    boundary: Boundary = "ring"
+    alpha: Optional[float] = None
+    beta: Optional[float] = None
+    bulk_density: Optional[Estimate] = None
 
     def _distributions(self) -> Dict[str, Distribution]:
         names = ("gap", "jam_distance", "speed", "time_headway")
         return {n: getattr(self, n) for n in names if getattr(self, n) is not None}
 
     def __repr__(self) -> str:
-        return (f"Simulation(c = {self.density:.6g}, L = {self.length}, N = {self.vehicles}, "
-                f"{self.replicas} replicas, flux = {self.flux!r}, "
+        if self.boundary == "open":
+            road = (f"open road, alpha = {self.alpha:.6g}, beta = {self.beta:.6g}, "
+                    f"L = {self.length}, bulk density = {self.bulk_density!r}")
+        else:
+            road = f"c = {self.density:.6g}, L = {self.length}, N = {self.vehicles}"
+        return (f"Simulation({road}, {self.replicas} replicas, flux = {self.flux!r}, "
                 f"distributions: {', '.join(self._distributions())})")
 
     def to_pandas(self):
@@ -513,7 +551,7 @@ def simulate(
     *,
     vmax: Optional[int] = None,
     p: Optional[float] = None,
-    density: float = 0.1,
+    density: Optional[float] = None,
     length: int = 10_000,
     warmup: int = 10_000,
     steps: int = 100_000,
@@ -525,7 +563,7 @@ def simulate(
     detectors: Optional[int] = None,
     x_max: Optional[int] = None,
     p0: Optional[float] = None,
-    initial: Initial = "random",
+    initial: Optional[Initial] = None,
     threads: Optional[int] = None,
     progress: bool = False,
     zones: Sequence[Mapping] = (),
@@ -536,8 +574,13 @@ def simulate(
     slow_fraction: Optional[float] = None,
     slow_vmax: Optional[int] = None,
     slow_p: Optional[float] = None,
+    boundary: Boundary = "ring",
+    alpha: Optional[float] = None,
+    beta: Optional[float] = None,
+    bulk: Optional[Mapping] = None,
 ) -> Simulation:
-    """Simulate a ring of ``length`` sites at density ``density`` and measure its distributions.
+    """Simulate a ring of ``length`` sites at density ``density``, or an open road fed at rate
+    ``alpha`` and emptied at rate ``beta``, and measure its distributions.
 
     Parameters
     ----------
@@ -545,10 +588,11 @@ def simulate(
         Largest speed in sites per step: 5 for NaSch and VDR if not given; the ASEP has none.
     p : float, optional
         Braking probability: 0.5 for NaSch and VDR if not given; the ASEP has none.
-    density : float
-        Vehicles per site ``c``, ``0 < c <= 1``; ``N = round(c K L)`` vehicles on ``K`` lanes.
+    density : float, optional
+        Vehicles per site ``c`` of a ring, ``0 < c <= 1`` (0.1 if not given); ``N = round(c K
+        L)`` vehicles on ``K`` lanes. An open road has none (its density is measured).
     length : int
-        Ring sites ``L`` (of each lane).
+        Sites ``L`` of the ring or the open road (of each lane).
     warmup, steps : int
         Steps discarded, then measured.
     sample_every : int
@@ -570,8 +614,9 @@ def simulate(
         Largest x returned for every distribution (the largest seen if not given).
     p0 : float, optional
         The slow-to-start model's braking probability at rest.
-    initial : {"random", "homogeneous", "megajam"}
-        The configuration the ring starts from.
+    initial : {"random", "homogeneous", "megajam"}, optional
+        The configuration a ring starts from (``"random"`` if not given; an open road starts
+        empty).
     threads : int, optional
         Worker threads (all cores if not given; the numbers do not depend on it).
     progress : bool
@@ -611,11 +656,31 @@ def simulate(
     slow_p : float, optional
         Their braking probability (the road's ``p`` if not given). docs/config.md, "Two kinds
         of vehicles", pins the rules.
+    boundary : {"ring", "open"}
+        ``"open"``: an open road of ``length`` sites (NaSch and the slow-to-start model, one
+        lane or several), starting empty; README, "Open roads", pins its entry and exit. Its
+        distributions and scalars are those of its bulk window, ``flux`` is its current.
+    alpha, beta : float
+        An open road's entry and exit rates, ``0 < alpha, beta <= 1`` (both required there).
+    bulk : mapping, optional
+        An open road's bulk window, ``{"first_site": s, "sites": n}`` (sites ``1..=length``;
+        the middle half if not given).
 
     Returns
     -------
     Simulation
     """
+    boundary = _str("boundary", boundary)
+    if boundary not in ("ring", "open"):
+        raise ValueError(f"boundary: unknown road {boundary!r}, expected \"ring\" or \"open\"")
+    if boundary == "open" and density is not None:
+        raise ValueError("density: an open road has no density to set (it starts empty and is "
+                         "fed at rate alpha); give alpha and beta, or boundary=\"ring\"")
+    if boundary != "open":
+        density = 0.1 if density is None else density
+        for name, v in (("alpha", alpha), ("beta", beta), ("bulk", bulk)):
+            if v is not None:
+                raise ValueError(f"{name}: only an open road has it; add boundary=\"open\"")
     if observables is None:
         names = ("gap", "jam_distance", "speed", "time_headway")
         observables = names
@@ -626,7 +691,8 @@ def simulate(
         _int("vmax", vmax),
         _float("p", p),
         _float("p0", p0),
-        _float("density", density),
+        (None if boundary == "ring" else boundary, _float("density", density), (_float("alpha", alpha), _float("beta", beta)),
+         _bulk(bulk)),
         _int("length", length),
         _int("warmup", warmup),
         _int("steps", steps),
@@ -666,8 +732,8 @@ def simulate(
         jammed_fraction=_estimate(d["jammed_fraction"]),
         mean_speed=_estimate(d["mean_speed"]),
         flux_drift=_estimate(d["flux_drift"]),
-        density=d["density"],
-        vehicles=d["vehicles"],
+        density=d.get("density"),
+        vehicles=d.get("vehicles"),
         length=d["length"],
         replicas=d["replicas"],
         samples_per_replica=d["samples_per_replica"],
@@ -678,6 +744,10 @@ def simulate(
         windows=in_windows,
         lanes=_lanes(d.get("lanes")),
         kinds=_kinds(d.get("kinds")),
+        boundary="open" if "alpha" in d else "ring",
+        alpha=d.get("alpha"),
+        beta=d.get("beta"),
+        bulk_density=_estimate(d["bulk_density"]) if "bulk_density" in d else None,
         **profiles,
     )
 
