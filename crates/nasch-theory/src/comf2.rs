@@ -24,7 +24,10 @@
 //! reduction, [`crate::fixed_point::BandedChain`]), mixed by Anderson acceleration
 //! ([`crate::fixed_point`]) with the mean gap pinned between steps, and accepts a point on the
 //! plain update's residual (below 1e-9, mostly 1e-13 – 1e-12). Where the preconditioned mixing
-//! stalls (p = 0.9, vmax ≥ 3, c around 0.3 – 0.5) the plain one takes over. Cost per density
+//! stalls (p = 0.9, vmax ≥ 3, c around 0.3 – 0.5) the plain one takes over. The gaps are kept
+//! up to a range widened by half until its last gaps hold nothing; a range that an iterate near
+//! the fixed point already shows too short (mass at its edge, a real tail behind it) is given
+//! up at once instead of converged on first. Cost per density
 //! (`cargo run --release -p nasch-theory --example comf2 -- VMAX P C...`, 2-core machine):
 //! vmax = 2, p = 0.5: 0.002 – 0.05 s from c = 0.06 (0.2 s at 0.02); p = 0.9: 0.01 – 0.8 s (2.6 s
 //! at 0.02; refused at 0.01). vmax = 3, p = 0.5: 0.004 – 0.2 s; p = 0.9: 0.2 – 4 s. vmax = 5,
@@ -151,6 +154,23 @@ fn grouped(outcomes: [(usize, f64); 2]) -> ([Move; 2], usize) {
     (out, kinds)
 }
 
+/// What [`Layout::converge`] ended with: evaluations, the plain update's residual (the
+/// mixing's own where `short`) and whether the range was given up as too short.
+struct Converged {
+    iterations: u64,
+    residual: f64,
+    short: bool,
+}
+
+/// The mixing's residual below which [`Layout::converge`] watches the last gaps of a range that
+/// can still be widened, and the mass there that gives the range up. A range that holds less
+/// at the edge is converged on first (it is often long enough, or nearly: a range given up
+/// with 1e-12 there costs a full solve on the next, widest one, and ends a few 1e-10 further
+/// from the fixed point, docs/speed.md).
+const WATCH_RESIDUAL: f64 = 1e-6;
+const WATCH_EDGE: f64 = 1e-10;
+const WATCH_TAIL: f64 = 10.0;
+
 /// The sizes and the leader's side of one update.
 struct Layout {
     vmax: usize,
@@ -214,9 +234,9 @@ impl Layout {
         &self,
         pi: &mut Vec<f64>,
         c: f64,
-        first: bool,
+        (first, watch): (bool, bool),
         stop: &AtomicBool,
-    ) -> Result<(u64, f64), DomainError> {
+    ) -> Result<Converged, DomainError> {
         // The preconditioned update's own residual bottoms out near 1e-12 (rounding in the
         // elimination), below which the plain update's decides.
         let settings = Anderson {
@@ -239,16 +259,40 @@ impl Layout {
             let o = fixed_point::solve(pi, near, stop, |x, out| self.update(x, out), pin);
             iterations += o.iterations;
         }
-        let o = fixed_point::solve(
+        // With `watch`, a range whose last gaps already hold mass once the mixing is near its
+        // fixed point is given up at once: converging on it first (a stall of a thousand
+        // evaluations where the tail presses on the last gap) only to widen it after is most
+        // of a slow solve.
+        let short = |x: &[f64], r: f64| {
+            if !watch || r >= WATCH_RESIDUAL || self.edge(x) <= WATCH_EDGE {
+                return false;
+            }
+            // Mass far out that the iteration's own error could hold (a dense road's iterates
+            // spread some 1e-8 over a short range, flat) is no tail: the third quarter of the
+            // range must hold far more than the residual.
+            let row = self.v * self.ny;
+            let g = self.gaps;
+            let third: f64 = x[g / 2 * row..3 * g / 4 * row].iter().sum();
+            third > WATCH_TAIL * r
+        };
+        let o = fixed_point::solve_watching(
             pi,
             settings,
             stop,
             |x, out| self.update_preconditioned(x, out),
             pin,
+            short,
         );
         iterations += o.iterations;
         if o.stopped {
             return Err(DomainError::Stopped);
+        }
+        if o.gave_up {
+            return Ok(Converged {
+                iterations,
+                residual: o.residual,
+                short: true,
+            });
         }
         let mut residual = self.residual(pi);
         if residual.is_nan() || residual >= ACCEPTED {
@@ -273,11 +317,22 @@ impl Layout {
                 "densities where the comf2 fixed point converges (residual below 1e-9)",
             ));
         }
-        Ok((iterations, residual))
+        Ok(Converged {
+            iterations,
+            residual,
+            short: false,
+        })
     }
 
     fn nx(&self) -> usize {
         self.gaps * self.v
+    }
+
+    /// The mass on the last `vmax + 1` gaps kept, which a range long enough leaves empty.
+    fn edge(&self, pi: &[f64]) -> f64 {
+        pi[(self.gaps - self.vmax - 1) * self.v * self.ny..]
+            .iter()
+            .sum()
     }
 
     /// `π1(x) = Σ_ŷ π(x, ŷ)`.
@@ -508,23 +563,35 @@ impl Comf2 {
 
     /// [`Comf2::solve`], ended with [`DomainError::Stopped`] when `stop` is set.
     pub fn solve_until(vmax: u32, c: f64, p: f64, stop: &AtomicBool) -> Result<Comf2, DomainError> {
+        Comf2::solve_watching(vmax, c, p, stop, true)
+    }
+
+    /// [`Comf2::solve_until`], giving up short gap ranges early if `watch`.
+    fn solve_watching(
+        vmax: u32,
+        c: f64,
+        p: f64,
+        stop: &AtomicBool,
+        watch: bool,
+    ) -> Result<Comf2, DomainError> {
         check(vmax, c, p)?;
         let vmax = vmax as usize;
         // The leader's gap is kept up to vmax, all its coming move depends on.
         let cap = vmax;
         let mut layout = Layout::new(vmax, cap, gaps_kept(vmax, c), p);
-        let (v, ny) = (layout.v, layout.ny);
+        let ny = layout.ny;
         let mut pi = layout.product_start(c);
         let mut iterations = 0;
         let mut residual;
         loop {
-            let (n, r) = layout.converge(&mut pi, c, iterations == 0, stop)?;
-            iterations += n;
-            residual = r;
+            let wider = layout.nx() * ny * 3 / 2 <= MAX_STATES;
+            let first = iterations == 0;
+            let done = layout.converge(&mut pi, c, (first, watch && wider), stop)?;
+            iterations += done.iterations;
+            residual = done.residual;
             // The last gaps kept must hold (almost) nothing, or the range was too short for
             // this tail: widen it by half, padding the solution with empty rows, and go on.
-            let edge: f64 = pi[(layout.gaps - vmax - 1) * v * ny..].iter().sum();
-            if edge < 1e-15 || layout.nx() * ny * 3 / 2 > MAX_STATES {
+            if !done.short && (layout.edge(&pi) < 1e-15 || !wider) {
                 break;
             }
             layout.gaps += layout.gaps / 2;
@@ -734,5 +801,44 @@ mod tests {
             assert!((total - 1.0).abs() < 1e-9, "{vmax} {c}: Σ P̃ = {total}");
             assert!((mean - expect).abs() < 1e-6 * expect, "{mean} vs {expect}");
         }
+    }
+
+    /// Giving a gap range up as soon as it shows too short saves most of a slow solve's
+    /// evaluations (3 727 before at this point) and ends at the same point within the theory
+    /// rows' tolerance (1e-9); the flat iteration noise a dense road's iterates leave at the edge
+    /// of its short range is no tail: that solve is the one without the watch, to the bit.
+    #[test]
+    fn a_short_range_is_given_up_at_once_and_noise_is_no_tail() {
+        let never = AtomicBool::new(false);
+        let watched = Comf2::solve_watching(3, 0.3, 0.9, &never, true).unwrap();
+        let converged = Comf2::solve_watching(3, 0.3, 0.9, &never, false).unwrap();
+        assert!(
+            watched.iterations() < converged.iterations() / 2,
+            "{} evaluations watched, {} not",
+            watched.iterations(),
+            converged.iterations()
+        );
+        let (a, b) = (
+            watched.gap_distribution(400),
+            converged.gap_distribution(400),
+        );
+        let (ja, jb) = (
+            watched.jam_distance_distribution(400),
+            converged.jam_distance_distribution(400),
+        );
+        let moved = a
+            .iter()
+            .chain(&ja)
+            .zip(b.iter().chain(&jb))
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        assert!(moved < 1e-9, "moved by {moved}");
+        let dense = Comf2::solve_watching(5, 0.94, 0.9, &never, true).unwrap();
+        let plain = Comf2::solve_watching(5, 0.94, 0.9, &never, false).unwrap();
+        let same = dense.pi == plain.pi && dense.iterations() == plain.iterations();
+        assert!(
+            same,
+            "c = 0.94 gave a range up: {} evaluations",
+            dense.iterations()
+        );
     }
 }

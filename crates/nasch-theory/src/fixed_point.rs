@@ -33,10 +33,25 @@ pub struct Outcome {
     pub converged: bool,
     /// Whether the caller's stop flag ended the solve.
     pub stopped: bool,
+    /// Whether the caller's watch ended it ([`solve_watching`]).
+    pub gave_up: bool,
     /// Evaluations of `G`.
     pub iterations: u64,
     /// `max |G(x) − x|` at the returned `x`.
     pub residual: f64,
+}
+
+impl Outcome {
+    /// A solve that ended after `iterations` at `residual`, not converged.
+    fn ended(iterations: u64, residual: f64) -> Outcome {
+        Outcome {
+            converged: false,
+            stopped: false,
+            gave_up: false,
+            iterations,
+            residual,
+        }
+    }
 }
 
 /// Settings of [`solve`].
@@ -70,8 +85,22 @@ pub fn solve(
     x: &mut Vec<f64>,
     settings: Anderson,
     stop: &AtomicBool,
+    map: impl FnMut(&[f64], &mut [f64]),
+    project: impl FnMut(&mut [f64]),
+) -> Outcome {
+    solve_watching(x, settings, stop, map, project, |_, _| false)
+}
+
+/// [`solve`], ended early when `give_up(G(x), residual)` says the problem itself must change
+/// (a `comf2` gap range that the iterates already show too short): `x` then holds that `G(x)`,
+/// not converged.
+pub fn solve_watching(
+    x: &mut Vec<f64>,
+    settings: Anderson,
+    stop: &AtomicBool,
     mut map: impl FnMut(&[f64], &mut [f64]),
     mut project: impl FnMut(&mut [f64]),
+    mut give_up: impl FnMut(&[f64], f64) -> bool,
 ) -> Outcome {
     let mut g = vec![0.0; x.len()];
     let mut f = vec![0.0; x.len()];
@@ -85,10 +114,8 @@ pub fn solve(
         if stop.load(Ordering::Relaxed) {
             x.clone_from(&best_x);
             return Outcome {
-                converged: false,
                 stopped: true,
-                iterations,
-                residual: best,
+                ..Outcome::ended(iterations, best)
             };
         }
         map(x, &mut g);
@@ -101,20 +128,20 @@ pub fn solve(
             std::mem::swap(x, &mut g);
             return Outcome {
                 converged: true,
-                stopped: false,
-                iterations,
-                residual,
+                ..Outcome::ended(iterations, residual)
+            };
+        }
+        if give_up(&g, residual) {
+            std::mem::swap(x, &mut g);
+            return Outcome {
+                gave_up: true,
+                ..Outcome::ended(iterations, residual)
             };
         }
         let stalled = iterations - improved > STALL;
         if iterations >= settings.max_iterations || stalled || !residual.is_finite() {
             x.clone_from(&best_x);
-            return Outcome {
-                converged: false,
-                stopped: false,
-                iterations,
-                residual: best,
-            };
+            return Outcome::ended(iterations, best);
         }
         if residual > RESET * best {
             // The mixing went astray (near convergence its differences are rounding): go back
@@ -124,12 +151,7 @@ pub fn solve(
             resets += 1;
             if resets > MAX_RESETS {
                 x.clone_from(&best_x);
-                return Outcome {
-                    converged: false,
-                    stopped: false,
-                    iterations,
-                    residual: best,
-                };
+                return Outcome::ended(iterations, best);
             }
             continue;
         }
