@@ -210,3 +210,24 @@ fn an_open_road_of_two_lanes_reads_per_lane() {
         assert!(e.contains(why), "{filter}: {e}");
     }
 }
+
+/// Beside series of several lanes a one-lane series says "1 lane" in its label (as a sweep's
+/// one-lane curves do); on a panel of one lane it says nothing of lanes.
+#[test]
+fn a_one_lane_series_says_so_beside_several() {
+    let text = |second: &str| {
+        format!("{HEAD}[model]\nvmax = 5\np = 0.5\n[[series]]\ndensity = 0.2\n{second}")
+    };
+    let beside =
+        text("[[series]]\ndensity = 0.2\nlanes = 2\n[[series]]\ndensity = 0.3\nlanes = 1\n");
+    let p = Panel::from_toml(Path::new("l.toml"), &beside).unwrap_or_else(|e| panic!("{e}"));
+    let labels: Vec<&str> = p.series.iter().map(|s| s.label.as_str()).collect();
+    assert_eq!(
+        labels,
+        ["c = 0.2 (1 lane)", "c = 0.2 (2 lanes)", "c = 0.3 (1 lane)"]
+    );
+    let alone = text("[[series]]\ndensity = 0.3\n");
+    let p = Panel::from_toml(Path::new("l.toml"), &alone).unwrap_or_else(|e| panic!("{e}"));
+    let labels: Vec<&str> = p.series.iter().map(|s| s.label.as_str()).collect();
+    assert_eq!(labels, ["c = 0.2", "c = 0.3"]);
+}

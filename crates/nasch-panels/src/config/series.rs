@@ -60,6 +60,10 @@ fn build(
     let any_theory = items
         .iter()
         .any(|(_, s)| s.get_ref().source.is_some_and(|x| x != Source::Mc));
+    // A road of one lane says so beside series of several lanes, as a sweep's curves do.
+    let beside_lanes = items
+        .iter()
+        .any(|(_, s)| s.get_ref().lanes.as_ref().is_some_and(|k| *k.get_ref() > 1));
     let mut markers = MarkerCycle::default();
     let mut out: Vec<Series> = Vec::new();
     for (name, s) in items {
@@ -78,7 +82,10 @@ fn build(
             .unwrap_or_else(|| markers.next(matches!(source, SeriesSource::MonteCarlo(_))));
         let label = match &r.label {
             Some(l) => l.get_ref().clone(),
-            None => super::title::default_label(r, &source, resolved.kind, any_theory),
+            None => {
+                let context = (any_theory, beside_lanes);
+                super::title::default_label(r, &source, resolved.kind, context)
+            }
         };
         if let Some(j) = out.iter().position(|t| t.label == label) {
             let at = r.label.as_ref().map_or(s.span().start, |l| l.span().start);

@@ -219,12 +219,13 @@ pub fn fill(
     Ok(out)
 }
 
-/// The label of a series without `label`.
+/// The label of a series without `label`; `panel_has_theory`, `beside_lanes`: whether some
+/// series of its panel is a theory curve, and whether some sets several lanes.
 pub(super) fn default_label(
     r: &RawSeries,
     source: &SeriesSource,
     kind: ModelKind,
-    panel_has_theory: bool,
+    (panel_has_theory, beside_lanes): (bool, bool),
 ) -> String {
     let mut tags = Vec::new();
     let ModelColumns { vmax, p, .. } = source.model_columns();
@@ -266,8 +267,11 @@ pub(super) fn default_label(
             tags.push(m.zone.tag());
         }
         // Lanes the series sets itself (the panel's own, from [model], go in the title).
-        if r.lanes.is_some() || r.p_change.is_some() || r.lane_rule.is_some() {
+        if (r.lanes.is_some() || r.p_change.is_some() || r.lane_rule.is_some()) && !m.lanes.is_one()
+        {
             tags.push(m.lanes.tag());
+        } else if beside_lanes && m.lanes.is_one() {
+            tags.push("1 lane".to_string());
         }
         if let Some(k) = m.lane {
             tags.push(format!("lane {}", k + 1));
