@@ -13,9 +13,17 @@ use toml::{Table, Value};
 /// The first zone's axes as Python passes them: its `p`, sites and `vmax`.
 type ZoneAxes = (Option<Vec<f64>>, Option<Vec<i64>>, Option<Vec<i64>>);
 
+/// The road's axes as Python passes them: `(boundary, density, (alpha, beta))`, a ring's
+/// densities or an open road's entry and exit rates.
+type RoadAxes = (
+    Option<String>,
+    Option<Vec<f64>>,
+    (Option<Vec<f64>>, Option<Vec<f64>>),
+);
+
 /// See `nasch.sweep`: the sweep CSV's columns (built in Rust from its rows) and the config's text.
 #[pyfunction]
-#[pyo3(signature = (model, vmax, p, p0, density, length, warmup, steps, sample_every, replicas,
+#[pyo3(signature = (model, vmax, p, p0, road, length, warmup, steps, sample_every, replicas,
     seed, initial, x_max, threads, progress, zones, zone_axes))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn sweep(
@@ -24,7 +32,7 @@ pub(crate) fn sweep(
     vmax: Option<Vec<i64>>,
     p: Option<Vec<f64>>,
     p0: Option<f64>,
-    density: Vec<f64>,
+    road: RoadAxes,
     length: Option<i64>,
     warmup: Option<i64>,
     steps: Option<i64>,
@@ -39,6 +47,8 @@ pub(crate) fn sweep(
     zone_axes: ZoneAxes,
 ) -> PyResult<(Bound<'_, PyDict>, String)> {
     let asep = model == "asep";
+    let (boundary, density, (alpha, beta)) = road;
+    let open = boundary.as_deref() == Some("open");
     let common = Common {
         model,
         vmax: None,
@@ -55,7 +65,7 @@ pub(crate) fn sweep(
         lanes: None,
         lane_change: Default::default(),
         slow: Default::default(),
-        boundary: None,
+        boundary,
         bulk: None,
     };
     let mut root = common.config("gap")?;
@@ -69,6 +79,9 @@ pub(crate) fn sweep(
     root.insert("model".into(), Value::Table(model_table));
     let mut figure = table(&mut root, "figure");
     set(&mut figure, "x_max", whole("x_max", Some(x_max))?);
+    // An open road's grid is drawn (in the CLI) as its phase diagram.
+    let plot = open.then(|| Value::String("phase_diagram".into()));
+    set(&mut figure, "plot", plot);
     root.insert("figure".into(), Value::Table(figure));
     let mut grid = Table::new();
     let list = |xs: Vec<Value>| Value::Array(xs);
@@ -82,10 +95,11 @@ pub(crate) fn sweep(
     if let Some(q) = p.filter(|_| !asep) {
         grid.insert("p".into(), list(q.into_iter().map(Value::Float).collect()));
     }
-    grid.insert(
-        "density".into(),
-        list(density.into_iter().map(Value::Float).collect()),
-    );
+    for (key, axis) in [("density", density), ("alpha", alpha), ("beta", beta)] {
+        if let Some(xs) = axis {
+            grid.insert(key.into(), list(xs.into_iter().map(Value::Float).collect()));
+        }
+    }
     // The first zone's axes: its p, sites and vmax.
     let (zone_p, zone_sites, zone_vmax) = zone_axes;
     if let Some(q) = zone_p {

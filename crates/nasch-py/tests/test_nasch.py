@@ -388,6 +388,26 @@ def test_an_open_road_of_two_lanes_reads_per_lane_and_its_bulk_can_be_moved():
     assert near_exit.bulk_density != half.bulk_density
 
 
+def test_an_open_road_sweep_is_its_phase_diagram_point_by_point():
+    # Grid point k is series k of the config: the first point is simulate's road to the bit,
+    # and the current grows with alpha in the low-density phase (beta = 0.8).
+    grid = dict(length=200, warmup=2000, steps=10000, replicas=4, vmax=[1], p=[0.25])
+    s = nasch.sweep(boundary="open", alpha=[0.2, 0.4], beta=[0.8], **grid)
+    assert list(s["alpha"]) == [0.2, 0.4] and list(s["beta"]) == [0.8, 0.8]
+    r = nasch.simulate(boundary="open", vmax=1, p=0.25, alpha=0.2, beta=0.8, length=200,
+                       warmup=2000, steps=10000, replicas=4, observables=["gap"])
+    assert s["flux"][0] == r.flux.mean and s["flux_stderr"][0] == r.flux.stderr
+    assert s["density"][0] == r.bulk_density.mean
+    assert s["flux"][1] > s["flux"][0] + 5 * (s["flux_stderr"][0] + s["flux_stderr"][1])
+    assert 'plot = "phase_diagram"' in s.config
+    with pytest.raises(ValueError, match="density: an open road"):
+        nasch.sweep(boundary="open", alpha=[0.2], beta=[0.8], density=[0.1], **grid)
+    with pytest.raises(ValueError, match="beta: an open road"):
+        nasch.sweep(boundary="open", alpha=[0.2], **grid)
+    with pytest.raises(ValueError, match="alpha: only an open road"):
+        nasch.sweep(alpha=[0.2], **grid)
+
+
 OPEN_BAD = [
     (dict(boundary="open", alpha=0.5, beta=0.5, density=0.1), ValueError, "density:"),
     (dict(alpha=0.5), ValueError, "alpha: only an open road"),

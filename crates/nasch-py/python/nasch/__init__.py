@@ -160,6 +160,11 @@ def _float(name: str, v):
     return float(v)
 
 
+def _floats(name: str, xs):
+    """A sequence of numbers as floats, ``None`` kept; a non-number is a TypeError naming it."""
+    return None if xs is None else [_float(name, x) for x in xs]
+
+
 def _str(name: str, v):
     if v is None or isinstance(v, str):
         return v
@@ -918,7 +923,7 @@ def sweep(
     *,
     vmax: Optional[Sequence[int]] = None,
     p: Optional[Sequence[float]] = None,
-    density: Sequence[float] = (0.1,),
+    density: Optional[Sequence[float]] = None,
     length: int = 10_000,
     warmup: int = 10_000,
     steps: int = 100_000,
@@ -928,22 +933,33 @@ def sweep(
     model: Model = "nasch",
     x_max: int = 40,
     p0: Optional[float] = None,
-    initial: Initial = "random",
+    initial: Optional[Initial] = None,
     threads: Optional[int] = None,
     progress: bool = False,
     zones: Sequence[Mapping] = (),
     zone_p: Optional[Sequence[float]] = None,
     zone_sites: Optional[Sequence[int]] = None,
     zone_vmax: Optional[Sequence[int]] = None,
+    boundary: Boundary = "ring",
+    alpha: Optional[Sequence[float]] = None,
+    beta: Optional[Sequence[float]] = None,
 ) -> SweepColumns:
-    """Monte Carlo over the grid ``vmax x p x density``.
+    """Monte Carlo over the grid ``vmax x p x density``, or ``vmax x p x alpha x beta`` on an
+    open road.
 
     Parameters
     ----------
     vmax, p : sequence, optional
         The grid's axes (``[5]`` and ``[0.5]`` if not given; the ASEP has neither).
-    density : sequence of float
-        The density axis.
+    density : sequence of float, optional
+        The density axis of a ring (``[0.1]`` if not given).
+    boundary : {"ring", "open"}
+        ``"open"``: every grid point an open road of ``length`` sites (as in ``simulate``).
+    alpha, beta : sequence of float
+        An open road's axes of entry and exit rates (both required there; the phase diagram
+        ``J(alpha, beta)`` of ``configs/open-phase-diagram.toml``); the columns ``alpha``,
+        ``beta`` name each point (``first_site``, ``sites`` its bulk window), ``flux`` is its
+        current and ``density`` the density measured in the bulk window.
     x_max : int
         The gap distribution's peaks are sought in ``0..=x_max``.
     length, warmup, steps, sample_every, replicas, seed, model, p0, initial, threads, progress, zones
@@ -964,6 +980,20 @@ def sweep(
     """
     vs = None if vmax is None else [_int("vmax", v) for v in vmax]
     ps = None if p is None else [_float("p", x) for x in p]
+    boundary = _str("boundary", boundary)
+    if boundary not in ("ring", "open"):
+        raise ValueError(f"boundary: unknown road {boundary!r}, expected \"ring\" or \"open\"")
+    if boundary == "open":
+        if density is not None:
+            raise ValueError("density: an open road has no density axis; give alpha and beta")
+        for name, axis in (("alpha", alpha), ("beta", beta)):
+            if axis is None:
+                raise ValueError(f"{name}: an open road's sweep needs {name}, a sequence of rates")
+    else:
+        density = (0.1,) if density is None else density
+        for name, axis in (("alpha", alpha), ("beta", beta)):
+            if axis is not None:
+                raise ValueError(f"{name}: only an open road has it; add boundary=\"open\"")
     if model != "asep":
         vs = vs if vs is not None else [5]
         ps = ps if ps is not None else [0.5]
@@ -972,7 +1002,8 @@ def sweep(
         vs,
         ps,
         _float("p0", p0),
-        [_float("density", c) for c in density],
+        (None if boundary == "ring" else boundary, _floats("density", density),
+         (_floats("alpha", alpha), _floats("beta", beta))),
         _int("length", length),
         _int("warmup", warmup),
         _int("steps", steps),

@@ -66,7 +66,7 @@ def sweep(
     vmax: Optional[List[int]],
     p: Optional[List[float]],
     p0: Optional[float],
-    density: List[float],
+    road: Tuple[Optional[str], Optional[List[float]], Tuple[Optional[List[float]], Optional[List[float]]]],
     length: Optional[int],
     warmup: Optional[int],
     steps: Optional[int],
