@@ -230,4 +230,12 @@ fn a_one_lane_series_says_so_beside_several() {
     let p = Panel::from_toml(Path::new("l.toml"), &alone).unwrap_or_else(|e| panic!("{e}"));
     let labels: Vec<&str> = p.series.iter().map(|s| s.label.as_str()).collect();
     assert_eq!(labels, ["c = 0.2", "c = 0.3"]);
+    // A panel of two lanes (named in its title) with one series of one lane.
+    let one = format!(
+        "{HEAD}[model]\nvmax = 5\np = 0.5\nlanes = 2\n[[series]]\ndensity = 0.2\n\
+         [[series]]\ndensity = 0.2\nlanes = 1\n"
+    );
+    let p = Panel::from_toml(Path::new("l.toml"), &one).unwrap_or_else(|e| panic!("{e}"));
+    let labels: Vec<&str> = p.series.iter().map(|s| s.label.as_str()).collect();
+    assert_eq!(labels, ["c = 0.2", "c = 0.2 (1 lane)"]);
 }

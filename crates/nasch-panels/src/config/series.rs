@@ -61,9 +61,9 @@ fn build(
         .iter()
         .any(|(_, s)| s.get_ref().source.is_some_and(|x| x != Source::Mc));
     // A road of one lane says so beside series of several lanes, as a sweep's curves do.
-    let beside_lanes = items
-        .iter()
-        .any(|(_, s)| s.get_ref().lanes.as_ref().is_some_and(|k| *k.get_ref() > 1));
+    let several = |k: &Option<Spanned<u64>>| k.as_ref().is_some_and(|k| *k.get_ref() > 1);
+    let beside_lanes = raw.model.as_ref().is_some_and(|m| several(&m.lanes))
+        || items.iter().any(|(_, s)| several(&s.get_ref().lanes));
     let mut markers = MarkerCycle::default();
     let mut out: Vec<Series> = Vec::new();
     for (name, s) in items {
