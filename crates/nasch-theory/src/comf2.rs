@@ -28,12 +28,10 @@
 //! up to a range widened by half until its last gaps hold nothing; a range that an iterate near
 //! the fixed point already shows too short (mass at its edge, a real tail behind it) is given
 //! up at once instead of converged on first. Cost per density
-//! (`cargo run --release -p nasch-theory --example comf2 -- VMAX P C...`, 2-core machine):
-//! vmax = 2, p = 0.5: 0.002 – 0.05 s from c = 0.06 (0.2 s at 0.02); p = 0.9: 0.01 – 0.8 s (2.6 s
-//! at 0.02; refused at 0.01). vmax = 3, p = 0.5: 0.004 – 0.2 s; p = 0.9: 0.2 – 4 s. vmax = 5,
-//! p = 0.5: 0.02 – 1.5 s; p = 0.25: 0.04 – 1.5 s; p = 0.9: 0.15 – 6 s above c = 0.35, 6 – 74 s
-//! below (times of an earlier, slower evaluation of the same iterates; today's are in
-//! `docs/speed.md`). A point that does not converge is refused, not shown.
+//! (`cargo run --release -p nasch-theory --example comf2 -- VMAX P C...`, 2-core machine,
+//! c = 0.05 – 0.9): vmax = 2: at most 0.6 s (p = 0.9); vmax = 3: 0.1 s at p ≤ 0.5, 1.7 s at
+//! p = 0.9; vmax = 5: 0.5 s at p = 0.25, 1.6 s at p = 0.5, 13 s at p = 0.9, c = 0.05 (the table
+//! in docs/theory.md). A point that does not converge is refused, not shown.
 
 use crate::comf::outcomes as moves;
 use crate::error::{check_density, check_p};
