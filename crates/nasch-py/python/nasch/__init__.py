@@ -236,6 +236,28 @@ def _zones(zones) -> list:
     return out
 
 
+def _road(boundary, density, default, open_only: dict):
+    """``boundary`` checked, as the config writes it (``None`` for a ring), and the density to
+    use: a ring's (``default`` if not given) takes none of ``open_only``; an open road has no
+    density and needs ``alpha`` and ``beta``. Errors name the parameter."""
+    boundary = _str("boundary", boundary)
+    if boundary not in ("ring", "open"):
+        raise ValueError(f"boundary: unknown road {boundary!r}, expected \"ring\" or \"open\"")
+    if boundary == "ring":
+        for name, v in open_only.items():
+            if v is not None:
+                raise ValueError(f"{name}: only an open road has it; add boundary=\"open\"")
+        return None, default if density is None else density
+    if density is not None:
+        raise ValueError("density: an open road has no density to set (it starts empty and is "
+                         "fed at rate alpha); give alpha and beta, or boundary=\"ring\"")
+    for name in ("alpha", "beta"):
+        if open_only[name] is None:
+            raise ValueError(f"{name}: an open road needs {name}, its "
+                             f"{'entry' if name == 'alpha' else 'exit'} rate")
+    return boundary, None
+
+
 def _bulk(bulk):
     """An open road's bulk window (a mapping with ``first_site`` and ``sites``) as the engine's
     pair; a wrong key or type is an error naming ``bulk``."""
@@ -675,17 +697,7 @@ def simulate(
     -------
     Simulation
     """
-    boundary = _str("boundary", boundary)
-    if boundary not in ("ring", "open"):
-        raise ValueError(f"boundary: unknown road {boundary!r}, expected \"ring\" or \"open\"")
-    if boundary == "open" and density is not None:
-        raise ValueError("density: an open road has no density to set (it starts empty and is "
-                         "fed at rate alpha); give alpha and beta, or boundary=\"ring\"")
-    if boundary != "open":
-        density = 0.1 if density is None else density
-        for name, v in (("alpha", alpha), ("beta", beta), ("bulk", bulk)):
-            if v is not None:
-                raise ValueError(f"{name}: only an open road has it; add boundary=\"open\"")
+    boundary, density = _road(boundary, density, 0.1, dict(alpha=alpha, beta=beta, bulk=bulk))
     if observables is None:
         names = ("gap", "jam_distance", "speed", "time_headway")
         observables = names
@@ -696,7 +708,7 @@ def simulate(
         _int("vmax", vmax),
         _float("p", p),
         _float("p0", p0),
-        (None if boundary == "ring" else boundary, _float("density", density), (_float("alpha", alpha), _float("beta", beta)),
+        (boundary, _float("density", density), (_float("alpha", alpha), _float("beta", beta)),
          _bulk(bulk)),
         _int("length", length),
         _int("warmup", warmup),
@@ -749,7 +761,7 @@ def simulate(
         windows=in_windows,
         lanes=_lanes(d.get("lanes")),
         kinds=_kinds(d.get("kinds")),
-        boundary="open" if "alpha" in d else "ring",
+        boundary="ring" if boundary is None else boundary,
         alpha=d.get("alpha"),
         beta=d.get("beta"),
         bulk_density=_estimate(d["bulk_density"]) if "bulk_density" in d else None,
@@ -980,20 +992,7 @@ def sweep(
     """
     vs = None if vmax is None else [_int("vmax", v) for v in vmax]
     ps = None if p is None else [_float("p", x) for x in p]
-    boundary = _str("boundary", boundary)
-    if boundary not in ("ring", "open"):
-        raise ValueError(f"boundary: unknown road {boundary!r}, expected \"ring\" or \"open\"")
-    if boundary == "open":
-        if density is not None:
-            raise ValueError("density: an open road has no density axis; give alpha and beta")
-        for name, axis in (("alpha", alpha), ("beta", beta)):
-            if axis is None:
-                raise ValueError(f"{name}: an open road's sweep needs {name}, a sequence of rates")
-    else:
-        density = (0.1,) if density is None else density
-        for name, axis in (("alpha", alpha), ("beta", beta)):
-            if axis is not None:
-                raise ValueError(f"{name}: only an open road has it; add boundary=\"open\"")
+    boundary, density = _road(boundary, density, (0.1,), dict(alpha=alpha, beta=beta))
     if model != "asep":
         vs = vs if vs is not None else [5]
         ps = ps if ps is not None else [0.5]
@@ -1002,8 +1001,7 @@ def sweep(
         vs,
         ps,
         _float("p0", p0),
-        (None if boundary == "ring" else boundary, _floats("density", density),
-         (_floats("alpha", alpha), _floats("beta", beta))),
+        (boundary, _floats("density", density), (_floats("alpha", alpha), _floats("beta", beta))),
         _int("length", length),
         _int("warmup", warmup),
         _int("steps", steps),
